@@ -1,0 +1,103 @@
+# MIRACLE pipeline. `make demo` runs everything on the embedded (simulated) default data; `make test` runs all tests.
+# Point targets at your own data with RAW=, DATASET=, RUN=, POLICY=, GO1=, BUNDLE=, KEY=.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+
+VENV       ?= .venv
+PY         := $(VENV)/bin/python
+MIRACLE    := $(VENV)/bin/miracle
+STAMP      := $(VENV)/.setup-stamp
+TORCH_SPEC ?= torch==2.13.0
+
+OUT          ?= out
+DEFAULT_RAW  := $(OUT)/raw
+RAW          ?= $(DEFAULT_RAW)
+TRUTH        ?= $(OUT)/truth/ground_truth.json
+DATASET      ?= $(OUT)/dataset
+RUN          ?= $(OUT)/run
+POLICY       ?= $(OUT)/policy
+GO1          ?= $(OUT)/go1
+BUNDLE       ?= $(OUT)/bundle
+KEY          ?= $(OUT)/secrets/pseudonym.key
+PARTICIPANTS ?= 15
+SEED         ?= 0
+EXECUTOR     ?= local
+WORKERS      ?= 2
+FORMAT       ?= mcap
+SCENARIOS    ?=
+MENAGERIE_ROOT ?=
+export MENAGERIE_ROOT
+
+# Ground truth is only known for simulated data: pass it when RAW is the default simulated study.
+TRUTH_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),--truth $(TRUTH))
+# A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
+KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
+
+.PHONY: help setup demo simulate ingest verify tiers train export validate-go1 handoff test lint format bench soak clean
+
+help:  ## list the targets
+	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "$(TORCH_SPEC)"
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+setup: $(STAMP)  ## create .venv and install the project with its test extras
+
+demo: $(STAMP)  ## the whole pipeline on the embedded default data
+	$(MAKE) --no-print-directory ingest tiers train export validate-go1 handoff
+
+$(DEFAULT_RAW)/.simulated: $(STAMP)
+	$(MIRACLE) simulate --out $(DEFAULT_RAW) --truth-out $(TRUTH) --participants $(PARTICIPANTS) --seed $(SEED)
+	touch $@
+
+simulate: $(DEFAULT_RAW)/.simulated  ## write the simulated default study in DeFINE's format (out/raw)
+
+ingest: $(STAMP) $(if $(filter $(DEFAULT_RAW),$(RAW)),$(DEFAULT_RAW)/.simulated)  ## raw DeFINE logs -> anonymised MCAP episodes
+	$(MIRACLE) ingest $(RAW) --out $(DATASET) $(KEY_ARG) $(TRUTH_ARG) --executor $(EXECUTOR) --workers $(WORKERS)
+
+verify: $(STAMP)  ## re-hash and re-validate a dataset or bundle
+	$(MIRACLE) verify $(DATASET)
+
+tiers: $(STAMP)  ## assign curriculum tiers by trial index
+	$(MIRACLE) tiers $(DATASET)
+
+train: $(STAMP)  ## deep MaxEnt IRL per curriculum tier
+	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
+	$(MIRACLE) tiers $(DATASET)
+	$(MIRACLE) train $(DATASET) --out $(RUN)
+
+export: $(STAMP)  ## export the versioned policy artifact
+	$(MIRACLE) export $(RUN) --out $(POLICY)
+
+validate-go1: $(STAMP)  ## MuJoCo Unitree Go1 validation of the policy artifact
+	@test -f $(POLICY)/policy.json || $(MAKE) --no-print-directory train export
+	$(MIRACLE) validate-go1 $(POLICY) --out $(GO1) $(if $(SCENARIOS),--scenarios $(SCENARIOS))
+
+handoff: $(STAMP)  ## bundle the dataset for other labs
+	$(MIRACLE) handoff $(DATASET) --out $(BUNDLE) --format $(FORMAT)
+
+test: $(STAMP)  ## lint and all tests
+	$(MAKE) --no-print-directory lint
+	$(PY) -m pytest -n 2 -q
+
+lint: $(STAMP)  ## ruff (lint + format check) and the layer contracts
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/lint-imports
+
+format: $(STAMP)  ## apply ruff's formatting and fixes
+	$(VENV)/bin/ruff format .
+	$(VENV)/bin/ruff check --fix .
+
+bench: $(STAMP)  ## benchmarks side by side with their peers (ratios)
+	$(PY) -m bench
+
+soak: $(STAMP)  ## long fault-injection soak (not part of make test)
+	$(PY) -m pytest -q -m soak -p no:xdist
+
+clean:  ## remove out/ (keeps .venv)
+	rm -rf $(OUT)

@@ -1,0 +1,1 @@
+"""One module per ``miracle`` subcommand, each with ``register(subparsers)``."""

@@ -1,0 +1,79 @@
+"""Data contracts: JSON Schemas for every MCAP channel, the manifest and the artifacts.
+
+``schemas`` imports nothing of the project. Schema files live in ``schemas/json/<name>.json``; a schema's
+name is its file stem (``foxglove.PoseInFrame``, ``miracle.manifest``, ...). Validation happens at every
+boundary: where a stage writes a record and where a stage (or a receiving lab) reads one.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import cache
+from importlib import resources
+from typing import Any
+
+import jsonschema
+
+from schemas.errors import (
+    ArtifactError,
+    ConfigError,
+    InputError,
+    LockError,
+    MiracleError,
+    SchemaError,
+)
+
+__all__ = [
+    "ArtifactError",
+    "ConfigError",
+    "InputError",
+    "LockError",
+    "MiracleError",
+    "SchemaError",
+    "available",
+    "load_schema",
+    "schema_bytes",
+    "validate",
+    "validator",
+]
+
+
+def available() -> list[str]:
+    """Names of every schema shipped in ``schemas/json``."""
+    root = resources.files("schemas") / "json"
+    return sorted(p.name[: -len(".json")] for p in root.iterdir() if p.name.endswith(".json"))
+
+
+@cache
+def schema_bytes(name: str) -> bytes:
+    """The schema file's exact bytes (what goes into an MCAP Schema record)."""
+    path = resources.files("schemas") / "json" / f"{name}.json"
+    if not path.is_file():
+        msg = f"no schema named {name!r} in schemas/json (known: {', '.join(available())})"
+        raise SchemaError(msg)
+    return path.read_bytes()
+
+
+@cache
+def load_schema(name: str) -> dict[str, Any]:
+    """The parsed schema ``name``."""
+    schema: dict[str, Any] = json.loads(schema_bytes(name))
+    return schema
+
+
+@cache
+def validator(name: str) -> jsonschema.protocols.Validator:
+    """A compiled validator for ``name`` (cached: validating in a loop stays cheap)."""
+    schema = load_schema(name)
+    cls = jsonschema.validators.validator_for(schema)
+    cls.check_schema(schema)
+    return cls(schema, format_checker=cls.FORMAT_CHECKER)
+
+
+def validate(name: str, record: Any, where: str) -> None:
+    """Raise :class:`SchemaError` naming ``where`` (a file, a topic) if ``record`` breaks schema ``name``."""
+    error = jsonschema.exceptions.best_match(validator(name).iter_errors(record))
+    if error is not None:
+        path = "/".join(str(p) for p in error.absolute_path) or "<root>"
+        msg = f"{where}: does not match schema {name!r} at {path}: {error.message[:300]}"
+        raise SchemaError(msg)

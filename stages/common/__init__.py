@@ -1,0 +1,1 @@
+"""Shared I/O for every stage: atomic writes, hashing, output locks, the episode format and its reader."""
