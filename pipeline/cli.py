@@ -49,6 +49,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"miracle {args.command}: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"miracle {args.command}: interrupted; rerun to resume (finished outputs are kept)", file=sys.stderr)
+        print(
+            f"miracle {args.command}: interrupted; rerun to resume (finished outputs are kept)",
+            file=sys.stderr,
+        )
         return 130
     return code

@@ -46,7 +46,7 @@ def atomic_open(path: Path) -> Iterator[IO[bytes]]:
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600 files; datasets are meant to be read
+        tmp.chmod(0o644)  # mkstemp makes 0600 files; datasets are meant to be read
         tmp.replace(path)
     except OSError as err:
         tmp.unlink(missing_ok=True)

@@ -33,7 +33,9 @@ def output_lock(folder: Path) -> Iterator[Path]:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError as err:
-            msg = f"{folder}: another run is writing to this folder; wait for it to finish or use another --out"
+            msg = (
+                f"{folder}: another run is writing to this folder; wait for it to finish or use another --out"
+            )
             raise LockError(msg) from err
         yield folder
     finally:

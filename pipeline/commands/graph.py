@@ -1,0 +1,22 @@
+"""``miracle graph``: print the stage graph."""
+
+from __future__ import annotations
+
+import argparse
+
+from pipeline.graph import order
+
+__all__ = ["register"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("graph", help="print the stage graph (what each stage reads and writes)")
+    parser.set_defaults(func=_run)
+
+
+def _run(_args: argparse.Namespace) -> int:
+    for stage in order():
+        ins = ", ".join(stage.inputs) or "-"
+        outs = ", ".join(stage.outputs)
+        print(f"{stage.name:<13} {ins:>14} -> {outs:<12} {stage.doc}")
+    return 0
