@@ -1,0 +1,142 @@
+"""Map a pure function over work items on this machine or on Ray, with the same results either way.
+
+``map_ordered(fn, items, ExecutorSpec(...))`` returns ``[fn(x) for x in items]`` in input order whatever the
+backend and the number of workers, so outputs are byte-identical across executors. Stages stay
+unaware of the engine: they hand over a module-level function and picklable items.
+
+- ``serial``: in this process (``workers=1`` of ``local`` is the same).
+- ``local``: a ``ProcessPoolExecutor`` with ``workers`` processes (``spawn`` context: no inherited state).
+- ``ray``: Ray tasks (``pip install .[ray]``), connecting to ``RAY_ADDRESS`` when set, else starting a
+  local Ray instance; a failed task is retried ``retries`` times by Ray, then reported with its item.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from schemas.errors import ConfigError, MiracleError
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+EXECUTORS = ("serial", "local", "ray")
+
+__all__ = ["EXECUTORS", "ExecutorSpec", "TaskError", "map_ordered"]
+
+
+class TaskError(MiracleError):
+    """A work item failed on every try."""
+
+
+@dataclass(frozen=True)
+class ExecutorSpec:
+    """Which engine runs the work, and how wide."""
+
+    kind: str = "local"
+    workers: int = 2
+    retries: int = 2
+    address: str | None = None  # Ray cluster address; default: RAY_ADDRESS, else a local instance
+
+    def __post_init__(self) -> None:
+        if self.kind not in EXECUTORS:
+            msg = f"executor {self.kind!r} is not one of {', '.join(EXECUTORS)}"
+            raise ConfigError(msg)
+        if self.workers < 1:
+            msg = f"workers must be at least 1, got {self.workers}"
+            raise ConfigError(msg)
+        if self.retries < 0:
+            msg = f"retries must be at least 0, got {self.retries}"
+            raise ConfigError(msg)
+
+
+def map_ordered(
+    fn: Callable[[T], R],
+    items: Iterable[T],
+    spec: ExecutorSpec,
+    *,
+    progress: Callable[[int], None] | None = None,
+    describe: Callable[[T], str] = lambda item: repr(item)[:80],
+) -> list[R]:
+    """``[fn(x) for x in items]`` on the chosen engine, in input order; ``progress(1)`` after each item."""
+    work = list(items)
+    if not work:
+        return []
+    if spec.kind == "ray":
+        return _map_ray(fn, work, spec, progress, describe)
+    if spec.kind == "serial" or spec.workers == 1 or len(work) == 1:
+        return _map_serial(fn, work, spec, progress, describe)
+    return _map_local(fn, work, spec, progress, describe)
+
+
+def _tick(progress: Callable[[int], None] | None) -> None:
+    if progress is not None:
+        progress(1)
+
+
+def _failed(item_name: str, tries: int, err: BaseException) -> TaskError:
+    msg = f"task {item_name} failed after {tries} tries: {type(err).__name__}: {err}"
+    return TaskError(msg)
+
+
+def _call_with_retries(fn: Callable[[T], R], item: T, retries: int, name: str) -> R:
+    last: BaseException | None = None
+    for _ in range(retries + 1):
+        try:
+            return fn(item)
+        except MiracleError:
+            raise  # a user-facing error is deterministic: retrying cannot help
+        except Exception as err:  # retried, then reported with the item
+            last = err
+    assert last is not None
+    raise _failed(name, retries + 1, last) from last
+
+
+def _map_serial(fn, work, spec, progress, describe):  # type: ignore[no-untyped-def]
+    out = []
+    for item in work:
+        out.append(_call_with_retries(fn, item, spec.retries, describe(item)))
+        _tick(progress)
+    return out
+
+
+def _map_local(fn, work, spec, progress, describe):  # type: ignore[no-untyped-def]
+    ctx = multiprocessing.get_context("spawn")
+    results: list[Any] = [None] * len(work)
+    with ProcessPoolExecutor(max_workers=min(spec.workers, len(work)), mp_context=ctx) as pool:
+        futures = [pool.submit(_call_with_retries, fn, item, spec.retries, describe(item)) for item in work]
+        for index, future in enumerate(futures):
+            results[index] = future.result()
+            _tick(progress)
+    return results
+
+
+def _map_ray(fn, work, spec, progress, describe):  # type: ignore[no-untyped-def]
+    try:
+        import ray  # noqa: PLC0415 - optional extra
+    except ImportError as err:
+        msg = "executor 'ray' needs the ray extra: pip install '.[ray]' (or use --executor local)"
+        raise ConfigError(msg) from err
+    if not ray.is_initialized():
+        address = spec.address or os.environ.get("RAY_ADDRESS")
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=spec.workers, include_dashboard=False, log_to_driver=False)
+    remote = ray.remote(max_retries=spec.retries, retry_exceptions=True)(fn)
+    refs = [remote.remote(item) for item in work]
+    results: list[Any] = []
+    for item, ref in zip(work, refs, strict=True):
+        try:
+            results.append(ray.get(ref))
+        except ray.exceptions.RayTaskError as err:
+            cause = err.cause if isinstance(err.cause, BaseException) else err
+            if isinstance(cause, MiracleError):
+                raise cause from err
+            raise _failed(describe(item), spec.retries + 1, cause) from err
+        _tick(progress)
+    return results
