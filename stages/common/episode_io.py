@@ -1,0 +1,251 @@
+"""The episode format's one writer and one reader; docs/FORMAT.md is the contract they implement.
+
+An episode is an MCAP file (zstd chunks of fixed size, ``json`` messages, ``jsonschema`` schemas loaded
+from ``schemas/json``) with the channels ``/tf``, ``/scene``, ``/participant/pose``, ``/participant/raw``,
+``/stimulus/pose`` and one metadata record ``episode`` whose values are JSON-encoded strings. Nothing in
+the bytes depends on the clock or the machine: the same :class:`EpisodeData` always gives the same file.
+
+Readers trust nothing: every schema record must equal this version's ``schemas/`` file, every message and
+the decoded metadata must validate, and times must increase. Errors are :class:`ArtifactError` (unreadable,
+tampered, inconsistent) or :class:`SchemaError` (a record breaks its schema), naming the file.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from io import BytesIO
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from mcap.writer import CompressionType, Writer
+
+import schemas
+from schemas.errors import ArtifactError, InputError
+from stages.common.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.episode_contents import McapContents, decode_messages, read_mcap
+from stages.common.episode_messages import (
+    ROOM_FRAME,
+    WORLD_FRAME,
+    encode_json,
+    encode_raw_row,
+    encode_transform,
+    pose_template,
+    seconds_to_ns,
+    yaw_from_quaternion,
+)
+from stages.common.hashing import sha256_bytes
+
+__all__ = [
+    "CHANNELS",
+    "FORMAT_VERSION",
+    "MANIFEST_NAME",
+    "METADATA_NAME",
+    "Episode",
+    "EpisodeData",
+    "McapContents",
+    "encode_episode",
+    "episode_id",
+    "read_episode",
+    "read_manifest",
+    "read_mcap",
+    "write_episode",
+    "write_manifest",
+]
+
+FORMAT_VERSION = 1
+METADATA_NAME = "episode"
+MANIFEST_NAME = "manifest.json"
+CHUNK_SIZE = 1 << 20
+LIBRARY = f"miracle-episode/{FORMAT_VERSION}"
+TOPIC_TF, TOPIC_SCENE = "/tf", "/scene"
+TOPIC_POSE, TOPIC_RAW, TOPIC_STIMULUS = "/participant/pose", "/participant/raw", "/stimulus/pose"
+#: (topic, schema name, channel metadata), in channel-id order.
+CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = (
+    (TOPIC_TF, "foxglove.FrameTransform", {}),
+    (TOPIC_SCENE, "foxglove.SceneUpdate", {}),
+    (TOPIC_POSE, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME}),
+    (TOPIC_RAW, "miracle.RawRow", {}),
+    (TOPIC_STIMULUS, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME, "reconstructed": "true"}),
+)
+
+
+def episode_id(participant: str, session: int, trial: int) -> str:
+    """File stem ``<participant>_S<sss>_T<ttt>`` (FORMAT.md, "Layout")."""
+    return f"{participant}_S{session:03d}_T{trial:03d}"
+
+
+@dataclass(frozen=True)
+class EpisodeData:
+    """Everything an episode file holds, as the writer takes it.
+
+    ``t`` (N,) seconds since the first kept row (``t[0] == 0``, strictly increasing); ``xy`` (N, 2) and
+    ``yaw`` (N,) the participant's room-frame pose; ``stimulus_xy`` (N, 2) the reconstructed fly (NaN rows
+    are not written); ``raw_fields`` the rows' columns as text with ``time`` rebased; ``row_index`` the
+    source line of each row; ``repaired`` the repair reasons per row; ``scene`` a ``foxglove.SceneUpdate``.
+    """
+
+    meta: dict[str, Any]
+    t: np.ndarray
+    xy: np.ndarray
+    yaw: np.ndarray
+    stimulus_xy: np.ndarray
+    stimulus_z: float
+    raw_fields: tuple[dict[str, str], ...]
+    row_index: np.ndarray
+    repaired: tuple[tuple[str, ...], ...]
+    scene: dict[str, Any]
+
+    def __post_init__(self) -> None:
+        n = len(self.t)
+        shapes = {
+            "xy": (self.xy.shape, (n, 2)),
+            "yaw": (self.yaw.shape, (n,)),
+            "stimulus_xy": (self.stimulus_xy.shape, (n, 2)),
+            "row_index": (self.row_index.shape, (n,)),
+            "raw_fields": ((len(self.raw_fields),), (n,)),
+            "repaired": ((len(self.repaired),), (n,)),
+        }
+        for name, (got, want) in shapes.items():
+            if got != want:
+                msg = f"EpisodeData.{name} has shape {got}, expected {want} (t has {n} rows)"
+                raise ValueError(msg)
+        if n == 0 or self.t[0] != 0.0 or np.any(np.diff(self.t) <= 0):
+            msg = f"EpisodeData.t must start at 0 and strictly increase ({n} rows)"
+            raise ValueError(msg)
+        if not (
+            np.all(np.isfinite(self.xy)) and np.all(np.isfinite(self.yaw)) and np.isfinite(self.stimulus_z)
+        ):
+            msg = "EpisodeData.xy/yaw/stimulus_z hold NaN or inf; drop such rows before writing"
+            raise ValueError(msg)
+
+
+def _metadata_record(meta: dict[str, Any], where: str) -> dict[str, str]:
+    schemas.validate("miracle.episode", meta, where)
+    dumps = json.dumps
+    return {k: dumps(meta[k], sort_keys=True, separators=(",", ":"), allow_nan=False) for k in sorted(meta)}
+
+
+def encode_episode(data: EpisodeData) -> bytes:
+    """The MCAP bytes of ``data`` (deterministic). The metadata, the scene and the first message of each
+    per-row channel are schema-validated here; the per-row encoders are fixed templates."""
+    where = f"episode {data.meta.get('episode_id', '?')}"
+    record = _metadata_record(data.meta, where)
+    schemas.validate("foxglove.SceneUpdate", data.scene, f"{where} /scene")
+    buf = BytesIO()
+    writer = Writer(buf, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD, enable_data_crcs=True)
+    writer.start(profile="", library=LIBRARY)
+    schema_ids: dict[str, int] = {}
+    channel_ids: dict[str, int] = {}
+    for topic, name, channel_meta in CHANNELS:
+        if name not in schema_ids:
+            schema_ids[name] = writer.register_schema(name, "jsonschema", schemas.schema_bytes(name))
+        channel_ids[topic] = writer.register_channel(topic, "json", schema_ids[name], dict(channel_meta))
+    writer.add_message(channel_ids[TOPIC_TF], 0, encode_transform(0, WORLD_FRAME, ROOM_FRAME), 0, 0)
+    writer.add_message(channel_ids[TOPIC_SCENE], 0, encode_json(data.scene), 0, 0)
+    pose_id, raw_id, stim_id = channel_ids[TOPIC_POSE], channel_ids[TOPIC_RAW], channel_ids[TOPIC_STIMULUS]
+    template = pose_template(ROOM_FRAME)
+    stim_ok = np.all(np.isfinite(data.stimulus_xy), axis=1).tolist()
+    xs, ys = data.xy[:, 0].tolist(), data.xy[:, 1].tolist()
+    qzs, qws = np.sin(data.yaw / 2.0).tolist(), np.cos(data.yaw / 2.0).tolist()
+    sxs, sys_ = data.stimulus_xy[:, 0].tolist(), data.stimulus_xy[:, 1].tolist()
+    stim_z = float(data.stimulus_z)
+    rows, fields, repaired = data.row_index.tolist(), data.raw_fields, data.repaired
+    add = writer.add_message
+    stim_seq = 0
+    for i, t in enumerate(data.t.tolist()):
+        ns = seconds_to_ns(t)
+        sec, nsec = divmod(ns, 1_000_000_000)
+        pose = (template % (sec, nsec, xs[i], ys[i], 0.0, qzs[i], qws[i])).encode()
+        raw = encode_raw_row(ns, rows[i], fields[i], repaired[i])
+        if i == 0:
+            schemas.validate("foxglove.PoseInFrame", json.loads(pose), f"{where} {TOPIC_POSE}")
+            schemas.validate("miracle.RawRow", json.loads(raw), f"{where} {TOPIC_RAW}")
+        add(pose_id, ns, pose, ns, i)
+        add(raw_id, ns, raw, ns, i)
+        if stim_ok[i]:
+            add(
+                stim_id,
+                ns,
+                (template % (sec, nsec, sxs[i], sys_[i], stim_z, 0.0, 1.0)).encode(),
+                ns,
+                stim_seq,
+            )
+            stim_seq += 1
+    writer.add_metadata(METADATA_NAME, record)
+    writer.finish()
+    return buf.getvalue()
+
+
+def write_episode(path: Path, data: EpisodeData) -> str:
+    """Atomically write ``data`` to ``path``; return the file's SHA-256 (hex)."""
+    blob = encode_episode(data)
+    atomic_write_bytes(path, blob)
+    return sha256_bytes(blob)
+
+
+@dataclass(frozen=True)
+class Episode:
+    """A read episode: ``meta`` (decoded ``episode`` metadata), ``t`` (N,) seconds from the start, ``xy``
+    (N, 2) room-frame metres, ``yaw`` (N,) rad, ``stimulus_xy`` (N, 2) reconstructed fly (NaN where not
+    reconstructable)."""
+
+    path: Path
+    meta: dict[str, Any]
+    t: np.ndarray
+    xy: np.ndarray
+    yaw: np.ndarray
+    stimulus_xy: np.ndarray
+
+
+def read_episode(path: Path) -> Episode:
+    """Read and fully check the episode at ``path`` (see the module docstring)."""
+    path = Path(path)
+    contents = read_mcap(path)
+    decoded = decode_messages(contents, path)
+    poses = decoded.by_topic.get(TOPIC_POSE, [])
+    n = len(poses)
+    if n == 0 or len(decoded.by_topic.get(TOPIC_RAW, [])) != n:
+        msg = f"{path}: {n} poses and {len(decoded.by_topic.get(TOPIC_RAW, []))} raw rows; re-run ingest"
+        raise ArtifactError(msg)
+    times = np.array([ns for ns, _ in poses], dtype=np.int64)
+    if times[0] != 0 or np.any(np.diff(times) <= 0):
+        msg = f"{path}: pose times do not start at 0 and strictly increase; the file is damaged, re-ingest"
+        raise ArtifactError(msg)
+    xy = np.array([[m["pose"]["position"]["x"], m["pose"]["position"]["y"]] for _, m in poses])
+    yaw = np.array([yaw_from_quaternion(m["pose"]["orientation"]) for _, m in poses])
+    stimulus = np.full((n, 2), np.nan)
+    index = {ns: i for i, ns in enumerate(times.tolist())}
+    for ns, m in decoded.by_topic.get(TOPIC_STIMULUS, []):
+        if ns not in index:
+            msg = f"{path}: a stimulus message at {ns} ns has no participant pose; the file is damaged"
+            raise ArtifactError(msg)
+        stimulus[index[ns]] = (m["pose"]["position"]["x"], m["pose"]["position"]["y"])
+    return Episode(path, decoded.meta, times / 1e9, xy, yaw, stimulus)
+
+
+def read_manifest(dataset: Path) -> dict[str, Any]:
+    """``dataset/manifest.json``, parsed and validated against ``miracle.manifest``."""
+    path = Path(dataset) / MANIFEST_NAME
+    try:
+        manifest: dict[str, Any] = json.loads(path.read_bytes())
+    except FileNotFoundError as err:
+        msg = f"{path}: no manifest; is {dataset} a dataset written by `miracle ingest`?"
+        raise ArtifactError(msg) from err
+    except (OSError, ValueError) as err:
+        msg = f"{path}: unreadable manifest ({err}); re-run `miracle ingest` to rewrite it"
+        raise ArtifactError(msg) from err
+    schemas.validate("miracle.manifest", manifest, str(path))
+    return manifest
+
+
+def write_manifest(dataset: Path, manifest: dict[str, Any]) -> None:
+    """Validate ``manifest`` and write it atomically as canonical JSON (episodes sorted by path)."""
+    path = Path(dataset) / MANIFEST_NAME
+    manifest = {**manifest, "episodes": sorted(manifest.get("episodes", []), key=lambda e: e["path"])}
+    schemas.validate("miracle.manifest", manifest, str(path))
+    if not Path(dataset).is_dir():
+        msg = f"{dataset}: dataset folder does not exist; create it (ingest does) before writing the manifest"
+        raise InputError(msg)
+    atomic_write_json(path, manifest)

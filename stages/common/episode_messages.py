@@ -1,0 +1,111 @@
+"""JSON encoding of the episode channels' messages (docs/FORMAT.md, "Channels").
+
+Encoders are plain string templates: for finite floats ``repr`` is exactly what ``json.dumps`` writes, so
+the bytes equal ``json.dumps(msg, separators=(",", ":"))`` while costing a fraction of it (the ingest
+benchmark depends on this). tests/stages/common/test_episode_io.py checks that equality; readers validate
+every message against its schema.
+
+Heading (FORMAT.md): yaw ``psi`` about +z is stored as the quaternion ``(0, 0, sin(psi/2), cos(psi/2))``
+and decoded as ``psi = 2 atan2(q_z, q_w)``.
+"""
+
+from __future__ import annotations
+
+import json
+import json.encoder
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+__all__ = [
+    "ROOM_FRAME",
+    "WORLD_FRAME",
+    "encode_json",
+    "encode_pose",
+    "encode_raw_row",
+    "encode_transform",
+    "ns_to_stamp",
+    "pose_template",
+    "seconds_to_ns",
+    "yaw_from_quaternion",
+    "yaw_quaternion",
+]
+
+ROOM_FRAME = "room"
+WORLD_FRAME = "world"
+_NS = 1_000_000_000
+#: ``json.dumps`` of one string with ``ensure_ascii=False`` (the C encoder when available).
+_encode_string = json.encoder.encode_basestring
+
+
+def seconds_to_ns(seconds: float) -> int:
+    """Nanoseconds of ``seconds`` rounded to the microsecond (DeFINE logs at most millisecond times)."""
+    return round(seconds * 1_000_000) * 1000
+
+
+def ns_to_stamp(ns: int) -> dict[str, int]:
+    """``{sec, nsec}`` of a non-negative nanosecond count."""
+    return {"sec": ns // _NS, "nsec": ns % _NS}
+
+
+def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """``(x, y, z, w)`` of a rotation by ``yaw`` radians about +z."""
+    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+def yaw_from_quaternion(q: Mapping[str, float]) -> float:
+    """Yaw about +z of a quaternion ``{x, y, z, w}`` (``2 atan2(z, w)``, wrapped to (-pi, pi])."""
+    yaw = 2.0 * math.atan2(q["z"], q["w"])
+    return math.atan2(math.sin(yaw), math.cos(yaw))
+
+
+def pose_template(frame_id: str) -> str:
+    """A ``%``-format string of a ``foxglove.PoseInFrame`` in ``frame_id`` taking
+    ``(sec, nsec, x, y, z, q_z, q_w)``; every float must be a finite Python ``float``."""
+    frame = json.dumps(frame_id).replace("%", "%%")
+    return (
+        '{"timestamp":{"sec":%d,"nsec":%d},"frame_id":'
+        + frame
+        + ',"pose":{"position":{"x":%r,"y":%r,"z":%r},'
+        '"orientation":{"x":0.0,"y":0.0,"z":%r,"w":%r}}}'
+    )
+
+
+def encode_pose(ns: int, frame_id: str, position: tuple[float, float, float], yaw: float) -> bytes:
+    """A ``foxglove.PoseInFrame`` message at ``ns`` (nanoseconds since the episode start)."""
+    values = (*position, yaw)
+    if not all(math.isfinite(v) for v in values):
+        msg = f"non-finite pose {values!r} cannot be written as JSON; drop the row before encoding"
+        raise ValueError(msg)
+    _, _, qz, qw = yaw_quaternion(yaw)
+    x, y, z = (float(v) for v in position)
+    return (pose_template(frame_id) % (ns // _NS, ns % _NS, x, y, z, qz, qw)).encode()
+
+
+def encode_raw_row(ns: int, row_index: int, fields: Mapping[str, str], repaired: Sequence[str]) -> bytes:
+    """A ``miracle.RawRow`` message: the row's columns as text (``time`` already rebased by the caller)."""
+    enc = _encode_string
+    body = ",".join([enc(k) + ":" + enc(v) for k, v in fields.items()])
+    fixes = ",".join([enc(r) for r in sorted(repaired)])
+    return (
+        f'{{"timestamp":{{"sec":{ns // _NS},"nsec":{ns % _NS}}},"row_index":{row_index},'
+        f'"fields":{{{body}}},"repaired":[{fixes}]}}'
+    ).encode()
+
+
+def encode_transform(ns: int, parent: str, child: str) -> bytes:
+    """An identity ``foxglove.FrameTransform`` from ``parent`` to ``child``."""
+    return encode_json(
+        {
+            "timestamp": ns_to_stamp(ns),
+            "parent_frame_id": parent,
+            "child_frame_id": child,
+            "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
+            "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+        }
+    )
+
+
+def encode_json(message: Any) -> bytes:
+    """Compact, key-order-preserving JSON of ``message`` (NaN refused)."""
+    return json.dumps(message, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode()
