@@ -1,0 +1,143 @@
+"""``--format rosbag2``: each MCAP episode as a rosbag2 bag (MCAP storage), written with ``rosbags``.
+
+Topics of a bag (every stamp is time since the episode start, as in the MCAP episode):
+
+| bag topic | type | from |
+| --- | --- | --- |
+| ``/tf_static`` | ``tf2_msgs/msg/TFMessage`` (latched) | ``/tf`` (``foxglove.FrameTransform``) |
+| ``/scene`` | ``visualization_msgs/msg/MarkerArray`` (latched) | ``/scene`` (``foxglove.SceneUpdate``) |
+| ``/participant/pose`` | ``geometry_msgs/msg/PoseStamped`` | ``/participant/pose`` |
+| ``/participant/raw`` | ``miracle_msgs/msg/RawRow`` | ``/participant/raw`` (``miracle.RawRow``) |
+| ``/stimulus/pose`` | ``geometry_msgs/msg/PoseStamped`` | ``/stimulus/pose`` (reconstructed) |
+| ``/participant/path`` | ``nav_msgs/msg/Path`` | every participant pose, once, at the last one |
+| ``/episode`` | ``miracle_msgs/msg/Episode`` (latched) | the ``episode`` metadata record and the tier |
+
+The bag's ``metadata.yaml`` also carries the episode record as ``custom_data["miracle.episode"]`` (JSON).
+A channel without a mapping raises :class:`BundleError` rather than being dropped.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.errors import WriterError
+
+from stages.common.episode_contents import DecodedEpisode, decode_messages, read_mcap
+from stages.handoff import ros_convert as conv
+from stages.handoff.errors import BundleError
+from stages.handoff.rosmsgs import typestore
+
+__all__ = ["TOPICS", "BagSummary", "write_bag"]
+
+_ZERO = QosTime(0, 0)
+LATCHED = Qos(
+    QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
+    _ZERO, _ZERO, QosLiveliness.AUTOMATIC, _ZERO, False,
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class _Topic:
+    name: str
+    msgtype: str
+    latched: bool = False
+
+
+# MCAP topic -> bag topic
+TOPICS: dict[str, _Topic] = {
+    "/tf": _Topic("/tf_static", "tf2_msgs/msg/TFMessage", latched=True),
+    "/scene": _Topic("/scene", "visualization_msgs/msg/MarkerArray", latched=True),
+    "/participant/pose": _Topic("/participant/pose", "geometry_msgs/msg/PoseStamped"),
+    "/participant/raw": _Topic("/participant/raw", "miracle_msgs/msg/RawRow"),
+    "/stimulus/pose": _Topic("/stimulus/pose", "geometry_msgs/msg/PoseStamped"),
+}
+PATH_TOPIC = _Topic("/participant/path", "nav_msgs/msg/Path")
+EPISODE_TOPIC = _Topic("/episode", "miracle_msgs/msg/Episode", latched=True)
+
+
+@dataclass(frozen=True)
+class BagSummary:
+    """What one bag holds: its folder (relative to the bundle when built by the stage) and counts."""
+
+    path: Path
+    messages: dict[str, int] = field(default_factory=dict)
+
+
+class _Bag:
+    """A rosbags Writer with lazily added connections and per-topic counts."""
+
+    def __init__(self, writer: Writer) -> None:
+        self.writer = writer
+        self.connections: dict[str, Any] = {}
+        self.counts: Counter[str] = Counter()
+
+    def write(self, topic: _Topic, log_time: int, message: Any) -> None:
+        if topic.name not in self.connections:
+            self.connections[topic.name] = self.writer.add_connection(
+                topic.name,
+                topic.msgtype,
+                typestore=typestore(),
+                offered_qos_profiles=[LATCHED] if topic.latched else [],
+            )
+        data = typestore().serialize_cdr(message, topic.msgtype)
+        self.writer.write(self.connections[topic.name], log_time, data)
+        self.counts[topic.name] += 1
+
+
+def _converters(where: str) -> dict[str, Callable[[dict[str, Any]], Any]]:
+    return {
+        "/tf": conv.tf_message,
+        "/scene": lambda m: conv.marker_array(m, where),
+        "/participant/pose": conv.pose_stamped,
+        "/participant/raw": conv.raw_row,
+        "/stimulus/pose": conv.pose_stamped,
+    }
+
+
+def _timeline(decoded: DecodedEpisode) -> list[tuple[int, int, str, Any]]:
+    """Every message as ``(log_time, topic rank, topic, JSON)``, in time order (topics in TOPICS order)."""
+    rank = {topic: i for i, topic in enumerate(TOPICS)}
+    items = [(ns, rank[t], t, m) for t, msgs in decoded.by_topic.items() for ns, m in msgs]
+    return sorted(items, key=lambda item: item[:2])
+
+
+def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummary:
+    """Write the MCAP ``episode`` as a new rosbag2 bag folder ``bag_dir`` (which must not exist).
+
+    The episode is read and checked by :mod:`stages.common.episode_contents` first, so a damaged or
+    tampered file never turns into a bag.
+    """
+    episode, bag_dir = Path(episode), Path(bag_dir)
+    decoded = decode_messages(read_mcap(episode), episode)
+    unknown = sorted(set(decoded.by_topic) - set(TOPICS))
+    if unknown:
+        msg = f"{episode}: channel {unknown[0]!r} has no rosbag2 mapping; add it to {__name__}.TOPICS"
+        raise BundleError(msg)
+    converters = _converters(str(episode))
+    try:
+        writer = Writer(bag_dir, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
+    except WriterError as err:
+        msg = f"{bag_dir}: cannot start a rosbag2 bag ({err}); remove the folder or choose another --out"
+        raise BundleError(msg) from err
+    meta = decoded.meta
+    writer.set_custom_data("miracle.episode", json.dumps(meta, sort_keys=True, ensure_ascii=False))
+    with writer:
+        bag = _Bag(writer)
+        bag.write(EPISODE_TOPIC, 0, conv.episode_msg(meta, tier))
+        poses: list[Any] = []
+        last = 0
+        for ns, _rank, topic, message in _timeline(decoded):
+            ros = converters[topic](message)
+            bag.write(TOPICS[topic], ns, ros)
+            if topic == "/participant/pose":
+                poses.append(ros)
+            last = max(last, ns)
+        bag.write(PATH_TOPIC, last, conv.path_msg(poses))
+    return BagSummary(bag_dir, dict(sorted(bag.counts.items())))

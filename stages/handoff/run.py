@@ -1,0 +1,131 @@
+"""``run(config) -> HandoffResult``: bundle a dataset for another lab.
+
+The bundle is built in a staging folder beside ``config.out`` (``.tmp-<name>-staging``, locked while in
+use) and moved into place only when complete and self-verified, so ``out`` is always either the previous
+bundle or the new one. An existing ``out`` is replaced only if it is a bundle (it has
+``manifest-sha256.txt``) or empty; anything else is refused. Layout of a bundle::
+
+    README.md  LICENSE.md  bundle.json  manifest.json  manifest-sha256.txt
+    episodes/*.mcap  reports/*  schemas/json/*.json  schemas/msg/*.msg  foxglove/layout.json
+    rosbag2/<episode_id>/{metadata.yaml, <episode_id>.mcap}  ros2/miracle_msgs/...   (--format rosbag2)
+"""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from stages.common.atomic import atomic_write_json, atomic_write_text
+from stages.common.bagit import CHECKSUMS, check_checksums, write_checksums
+from stages.common.dataset import read_episode_meta
+from stages.common.episode_io import read_manifest
+from stages.common.lock import output_lock
+from stages.handoff.bundle import copy_dataset_files, write_ros_package, write_schemas
+from stages.handoff.card import BundleFacts, render_card
+from stages.handoff.card_facts import card_facts
+from stages.handoff.config import HandoffConfig
+from stages.handoff.errors import BundleError, HandoffInputError
+from stages.handoff.foxglove_layout import layout
+from stages.handoff.licence import licence_text
+from stages.handoff.rosbag2 import write_bag
+from stages.handoff.rosmsgs import ROS_DISTRO
+
+__all__ = ["BUNDLE_FORMAT", "HandoffResult", "run"]
+
+BUNDLE_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class HandoffResult:
+    """Where the bundle is and what it holds."""
+
+    bundle: Path
+    episodes: int
+    bags: int
+    files: int
+    formats: tuple[str, ...]
+
+
+def _version(package: str) -> str:
+    try:
+        return metadata.version(package)
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def _bundle_record(config: HandoffConfig, manifest: dict[str, Any], bags: int) -> dict[str, Any]:
+    """``bundle.json``: how the bundle was made. No path, host or time (it must be safe to publish)."""
+    return {
+        "bundle_format": BUNDLE_FORMAT,
+        "dataset_format_version": manifest["format_version"],
+        "dataset_tool_version": manifest["tool_version"],
+        "handoff_tool_version": _version("miracle-nav"),
+        "formats": list(config.formats),
+        "licence": config.licence,
+        "episodes": len(manifest["episodes"]),
+        "rosbag2": {"bags": bags, "storage": "mcap", "ros_distro": ROS_DISTRO} if bags else None,
+        "card": {"title": config.title, "maintainer": config.maintainer, "contact": config.contact,
+                 "origin": config.origin, "ethics": config.ethics},
+        "versions": {name: _version(name) for name in ("mcap", "rosbags")},
+    }  # fmt: skip
+
+
+def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> HandoffResult:
+    entries = manifest["episodes"]
+    bar = tqdm(entries, desc="handoff: episodes", unit="ep", disable=not config.progress)
+    episode_bytes = copy_dataset_files(config.dataset, target, manifest, bar)
+    write_schemas(target)
+    atomic_write_text(target / "LICENSE.md", licence_text(config.licence, config.title, config.maintainer))
+    metas = [read_episode_meta(target / e["path"]) for e in entries]
+    extent = max((max(m["room_size"][0], m["room_size"][2]) for m in metas), default=10.0)
+    atomic_write_json(target / "foxglove" / "layout.json", layout(extent))
+    bags = 0
+    if "rosbag2" in config.formats:
+        (target / "rosbag2").mkdir()
+        for entry in tqdm(entries, desc="handoff: rosbag2", unit="bag", disable=not config.progress):
+            write_bag(target / entry["path"], target / "rosbag2" / Path(entry["path"]).stem, entry["tier"])
+            bags += 1
+        write_ros_package(target, _version("miracle-nav"), config.maintainer)
+    facts = card_facts(manifest, metas)
+    card = render_card(facts, config, BundleFacts(episode_bytes, bags, ROS_DISTRO))
+    atomic_write_text(target / "README.md", card)
+    atomic_write_json(target / "bundle.json", _bundle_record(config, manifest, bags))
+    files = len(write_checksums(target))
+    findings = check_checksums(target)
+    if findings:  # pragma: no cover - would mean the file system changed the bundle under us
+        raise BundleError(findings[0])
+    return HandoffResult(config.out, len(entries), bags, files, config.formats)
+
+
+def _replace(old: Path, new: Path, trash: Path) -> None:
+    if old.exists():
+        if not old.is_dir() or (any(old.iterdir()) and not (old / CHECKSUMS).is_file()):
+            msg = f"{old}: exists and is not a bundle (no {CHECKSUMS}); choose another --out or remove it"
+            raise HandoffInputError(msg)
+        old.rename(trash)
+    new.rename(old)
+    shutil.rmtree(trash, ignore_errors=True)
+
+
+def run(config: HandoffConfig) -> HandoffResult:
+    """Write the bundle of ``config.dataset`` to ``config.out`` (see the module docstring)."""
+    manifest = read_manifest(config.dataset)
+    out = config.out
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / CHECKSUMS).is_file())):
+        msg = f"{out}: exists and is not a bundle (no {CHECKSUMS}); choose another --out or remove it"
+        raise HandoffInputError(msg)
+    staging = out.parent / f".tmp-{out.name}-staging"
+    with output_lock(staging):
+        target, trash = staging / "bundle", staging / "previous"
+        for leftover in (target, trash):
+            shutil.rmtree(leftover, ignore_errors=True)
+        target.mkdir()
+        result = _build(config, manifest, target)
+        _replace(out, target, trash)
+    shutil.rmtree(staging, ignore_errors=True)
+    return result
