@@ -1,0 +1,78 @@
+"""The simulate stage's configuration: how many participants, which DeFINE build, which scenarios."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from stages.simulate.errors import SimulateConfigError
+
+__all__ = ["BUILDS", "SimulateConfig"]
+
+#: ``legacy``: the sample's older build (4 movement columns, ``n_practice_trials``, no score settings file);
+#: ``release``: DeFINE's release build (``Sound On``/``Lights On``, ``scoring_method``, score settings);
+#: ``mixed``: a deterministic mix of both, sessions alternating by participant.
+BUILDS = ("legacy", "release", "mixed")
+
+
+@dataclass(frozen=True)
+class SimulateConfig:
+    """What ``miracle simulate`` writes.
+
+    ``out`` receives ``<scenario>_<locomotion>/<ppid>/S001/`` session folders in DeFINE's format; the true
+    goal of every trial goes to ``truth_out`` only. ``random_goal_share`` is the share of participants whose
+    session uses goals and starts drawn at random inside the room (scenario ``random_scenario``) instead of
+    DeFINE's scenario1 with its two fixed goals.
+    """
+
+    out: Path
+    truth_out: Path
+    participants: int = 15
+    seed: int = 0
+    build: str = "release"
+    n_training: int = 15
+    n_testing: int = 15
+    random_goal_share: float = 0.6
+    random_scenario: str = "scenario4"
+    force: bool = False
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "out", Path(self.out))
+        object.__setattr__(self, "truth_out", Path(self.truth_out))
+        if not 1 <= self.participants <= 10_000:
+            msg = f"--participants {self.participants}: must be between 1 and 10000"
+            raise SimulateConfigError(msg)
+        if self.seed < 0:
+            msg = f"--seed {self.seed}: must be a non-negative integer"
+            raise SimulateConfigError(msg)
+        if self.build not in BUILDS:
+            msg = f"--build {self.build!r}: unknown DeFINE build; use one of {', '.join(BUILDS)}"
+            raise SimulateConfigError(msg)
+        if (
+            not (0 <= self.n_training <= 200 and 0 <= self.n_testing <= 200)
+            or self.n_training + self.n_testing == 0
+        ):
+            msg = (
+                f"trials per block ({self.n_training} training, {self.n_testing} test): each must be 0-200 "
+                "and at least one trial in all"
+            )
+            raise SimulateConfigError(msg)
+        if not 0.0 <= self.random_goal_share <= 1.0:
+            msg = f"--random-goal-share {self.random_goal_share}: must be between 0 and 1"
+            raise SimulateConfigError(msg)
+        if not self.random_scenario.isalnum():
+            msg = f"random scenario name {self.random_scenario!r}: use letters and digits only (no '_')"
+            raise SimulateConfigError(msg)
+        out, truth = self.out.resolve(), self.truth_out.resolve()
+        if truth.is_relative_to(out):
+            msg = (
+                f"--truth-out {self.truth_out} lies inside --out {self.out}; the ground truth must never sit "
+                "beside the raw logs: write it elsewhere"
+            )
+            raise SimulateConfigError(msg)
+
+    @property
+    def n_trials(self) -> int:
+        """Trials per session (training block first, then the test block)."""
+        return self.n_training + self.n_testing

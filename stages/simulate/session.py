@@ -1,0 +1,171 @@
+"""One DeFINE session: a participant's training and test blocks, their results and the session log.
+
+Timeline (``Time.time``, seconds since the application started): the session starts a few minutes to an
+hour after launch; in the legacy build a trial starts on the frame the previous one ended (as in the
+sample); the release build shows the scoreboard between trials (up to ``score_time``, skippable) and the
+block's form after the training block. Per trial: training -> start at random among ``start_N``, all goals
+shown, the participant picks one (the true goal), ``distance`` to the nearest goal; test -> walls removed,
+fly radius ``fly_test_radius``, one goal active at random, ``distance`` to it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from stages.simulate.motion import FrameClock, Locomotion
+from stages.simulate.participant import Point, Traits, TrialContext
+from stages.simulate.people import Operator
+from stages.simulate.scoring import final_distance, legacy_score, release_score
+from stages.simulate.settings import SessionSettings
+from stages.simulate.trial import TrialTrack, run_trial
+
+__all__ = ["SessionRecord", "SessionSpec", "TrialResult", "float_duration", "simulate_session"]
+
+_f32 = np.float32
+
+
+def float_duration(start: float, end: float) -> float:
+    """``Time.time - startTime`` with both in float, as DeFINE computes a trial's ``time``."""
+    return float(_f32(_f32(end) - _f32(start)))
+
+
+@dataclass(frozen=True)
+class SessionSpec:
+    """Who, where and with which build and settings."""
+
+    experiment: str
+    ppid: str
+    session_num: int
+    build: str
+    settings: SessionSettings
+    details: dict[str, Any]
+    notes: dict[str, Any]
+    operator: Operator
+    n_training: int
+    n_testing: int
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """One row of ``trial_results.csv`` plus the movement it summarises and the true goal."""
+
+    trial_num: int
+    block_num: int
+    trial_in_block: int
+    start_time: float
+    end_time: float
+    distance: float
+    score: float
+    track: TrialTrack
+    goal: Point
+
+    @property
+    def duration(self) -> float:
+        """DeFINE's ``time`` column."""
+        return float_duration(self.start_time, self.end_time)
+
+    @property
+    def path_length(self) -> float:
+        """DeFINE's ``pathlength``: float sum of the x-z steps between logged frames."""
+        x, z = self.track.x.astype(np.float32), self.track.z.astype(np.float32)
+        steps = np.hypot(np.diff(x), np.diff(z)).astype(np.float32)
+        return float(np.cumsum(steps, dtype=np.float32)[-1]) if steps.size else 0.0
+
+
+@dataclass(frozen=True)
+class SessionRecord:
+    """Everything a session folder holds."""
+
+    spec: SessionSpec
+    trials: tuple[TrialResult, ...]
+    log: tuple[tuple[float, str, str], ...]
+    sound_on: bool
+    scoring_method: str | None
+
+
+def _score(spec: SessionSpec, duration: float, distance: float) -> float:
+    if spec.settings.score is None:
+        return legacy_score(duration, distance, spec.settings.scenario)
+    return release_score(duration, distance, spec.settings.score)
+
+
+def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator) -> SessionRecord:
+    """Run every trial of ``spec`` for the participant ``traits``; deterministic for ``rng``."""
+    env, st = spec.settings.environment, spec.settings
+    clock = FrameClock.draw(rng)
+    loco = Locomotion(max_forward_speed=float(env.get("max_forward_speed", 2)))
+    trial_time = float(st.scenario["trial_time"])
+    release = spec.build == "release"
+    t = float(rng.uniform(150.0, 3000.0))
+    log: list[tuple[float, str, str]] = []
+    if rng.random() < 0.85:
+        log.append((0.0, "Warning", "VR Inputs not set! Are the VR devices connected?"))
+    log += [
+        (0.0, "Log", f"Loaded: {spec.operator.participant_list}"),
+        (t, "Log", f"Updating: {spec.operator.participant_list}"),
+    ]
+    if "max_forward_speed" not in env:
+        log.append(
+            (
+                t,
+                "Warning",
+                'Key "max_forward_speed" not found in settings file using default value (2) instead.',
+            )
+        )
+    trials: list[TrialResult] = []
+    previous_goal = int(rng.integers(len(st.goals)))
+    for i in range(spec.n_training + spec.n_testing):
+        training = i < spec.n_training
+        if training:
+            keep = rng.random() < 0.7
+            goal_index = previous_goal if keep else int(rng.integers(len(st.goals)))
+        else:
+            goal_index = int(rng.integers(len(st.goals)))
+        previous_goal = goal_index
+        ctx = TrialContext(
+            start=st.starts[int(rng.integers(len(st.starts)))],
+            goals=st.goals,
+            goal_index=goal_index,
+            trials_done=i,
+            fly_radius=float(env["fly_training_radius" if training else "fly_test_radius"]),
+            fly_speed=float(env["fly_speed"]),
+            start_time=t,
+            walls=training or not env["remove_walls_for_test"],
+            novelty=0.0 if training else 0.25 * math.exp(-(i - spec.n_training) / 3.0),
+        )
+        track = run_trial(
+            ctx, traits, rng, clock=clock, loco=loco, trial_time=trial_time, start_block=training
+        )
+        active = None if training else goal_index
+        deadzone = float((st.score or st.scenario).get("distance_deadzone", 0))
+        distance = final_distance(track.end_x, track.end_z, st.goals, active, deadzone)
+        trials.append(
+            TrialResult(
+                trial_num=i + 1,
+                block_num=1 if training else 2,
+                trial_in_block=i + 1 if training else i + 1 - spec.n_training,
+                start_time=t,
+                end_time=track.end_time,
+                distance=distance,
+                score=_score(spec, float_duration(t, track.end_time), distance),
+                track=track,
+                goal=st.goals[goal_index],
+            )
+        )
+        log.append((track.end_time, "Log", "Ending trial"))
+        t = track.end_time
+        if release:
+            t += float(rng.uniform(0.8, float(st.score["score_time"]))) if st.score else 0.0
+            if i + 1 == spec.n_training and spec.n_testing:
+                t += float(rng.uniform(25.0, 120.0))  # the block's questionnaire form
+    return SessionRecord(
+        spec=spec,
+        trials=tuple(trials),
+        log=tuple(log),
+        sound_on=bool(rng.random() < 0.8),
+        scoring_method=st.score["keyword"] if st.score else None,
+    )
