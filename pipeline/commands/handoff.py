@@ -1,0 +1,74 @@
+"""``miracle handoff DATASET --out BUNDLE``: a self-contained, verifiable bundle for another lab.
+
+No run record is written into the bundle (every file in it is listed in ``manifest-sha256.txt`` and must
+be safe to publish); the bundle's own ``bundle.json`` says how it was made, without paths.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from stages.handoff import FORMATS, HandoffConfig, run
+from stages.handoff.config import ORIGINS
+from stages.handoff.licence import LICENCES
+
+__all__ = ["register"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "handoff",
+        help="bundle a dataset for other labs (episodes, schemas, licence, dataset card, checksums)",
+        description=(
+            "Write BUNDLE: the dataset's episodes and manifest, the schemas, LICENSE.md, a dataset card "
+            "(README.md, datasheet form), a Foxglove layout and manifest-sha256.txt. Check a copy with "
+            "`miracle verify BUNDLE`."
+        ),
+    )
+    parser.add_argument("dataset", type=Path, help="dataset folder written by `miracle ingest`")
+    parser.add_argument("--out", type=Path, required=True, help="bundle folder (replaced if it is a bundle)")
+    parser.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="mcap",
+        help="mcap: the episodes as ingested; rosbag2: also one rosbag2 bag (MCAP storage) per episode",
+    )
+    parser.add_argument(
+        "--licence",
+        choices=sorted(LICENCES),
+        default="CC-BY-4.0",
+        help="the data licence, the study's choice (default: CC-BY-4.0)",
+    )
+    parser.add_argument("--title", default=HandoffConfig.title, help="dataset title for the card")
+    parser.add_argument("--maintainer", default=HandoffConfig.maintainer, help="who maintains the data")
+    parser.add_argument("--contact", default="", help="how to reach the maintainer (e-mail or web page)")
+    parser.add_argument("--ethics", default="", help="the study's ethical review, one line, for the card")
+    parser.add_argument(
+        "--origin",
+        choices=ORIGINS,
+        default="auto",
+        help="simulated or recorded data (auto: simulated when the manifest carries ground truth)",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    config = HandoffConfig(
+        dataset=args.dataset,
+        out=args.out,
+        formats=(args.format,),
+        licence=args.licence,
+        title=args.title,
+        maintainer=args.maintainer,
+        contact=args.contact,
+        origin=args.origin,
+        ethics=args.ethics,
+        progress=not args.no_progress,
+    )
+    result = run(config)
+    bags = f", {result.bags} rosbag2 bags" if result.bags else ""
+    print(f"handoff: {result.episodes} episodes{bags}, {result.files} files -> {result.bundle}")
+    print(f"handoff: check a copy with `miracle verify {result.bundle}`")
+    return 0

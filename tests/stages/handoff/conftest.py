@@ -1,0 +1,26 @@
+"""Fixtures of the handoff tests: the tiny dataset and bundles of it (built once per test session)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from stages.handoff import HandoffConfig, run
+from tests.stages.handoff.tiny_dataset import make_dataset
+
+TIERS = {"training": 1, "test": 2}
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tiny dataset with tiers (treat as read-only)."""
+    return make_dataset(tmp_path_factory.mktemp("tiny") / "dataset", TIERS)
+
+
+@pytest.fixture(scope="session")
+def rosbag_bundle(tiny_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A ``--format rosbag2`` bundle of the tiny dataset (treat as read-only; copy it to change it)."""
+    out = tmp_path_factory.mktemp("bundle") / "bundle"
+    run(HandoffConfig(tiny_dataset, out, formats=("rosbag2",), progress=False))
+    return out
