@@ -1,0 +1,75 @@
+"""Keyed pseudonyms and the key file.
+
+``pseudonym(key, ppid) = "p-" + hex(HMAC-SHA256(key, ppid as UTF-8))[:12]``: the same key gives the same
+pseudonyms on every run (a lab can add sessions later), and without the key a pseudonym cannot be linked
+back to DeFINE's ppid (which encodes the session's date and time) by guessing ids.
+
+The key file holds the secret bytes (surrounding whitespace stripped, at least 32 bytes). It must lie
+outside the output folder, is never printed or logged, and is created only when asked (``--new-key``),
+with mode 0600 via ``os.open`` and 64 hex digits from :mod:`secrets`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import os
+import secrets
+from pathlib import Path
+
+from stages.ingest.errors import KeyFileError
+
+__all__ = ["MIN_KEY_BYTES", "PSEUDONYM_HEX", "create_key", "load_key", "pseudonym"]
+
+PSEUDONYM_HEX = 12
+MIN_KEY_BYTES = 32
+
+
+def pseudonym(key: bytes, ppid: str) -> str:
+    """The participant's keyed pseudonym (see the module docstring)."""
+    digest = hmac.new(key, ppid.encode("utf-8", errors="surrogateescape"), hashlib.sha256).hexdigest()
+    return "p-" + digest[:PSEUDONYM_HEX]
+
+
+def create_key(path: Path) -> None:
+    """Write a new random key to ``path`` (owner-only); refuse to overwrite an existing file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError as err:
+        msg = (
+            f"--key {path}: already exists; drop --new-key to use it (a new key would change every pseudonym)"
+        )
+        raise KeyFileError(msg) from err
+    except OSError as err:
+        msg = f"--key {path}: cannot create the key file ({err.strerror}); choose a writable place"
+        raise KeyFileError(msg) from err
+    with os.fdopen(fd, "w") as handle:
+        handle.write(secrets.token_hex(32) + "\n")
+        handle.flush()
+        os.fsync(handle.fileno())
+
+
+def load_key(path: Path, *, new_key: bool, out: Path) -> bytes:
+    """The key bytes from ``path`` (created first if ``new_key`` and absent); refused inside ``out``."""
+    path = Path(path)
+    if path.resolve().is_relative_to(Path(out).resolve()):
+        msg = f"--key {path}: lies inside the output folder {out}; keep the key outside the dataset"
+        raise KeyFileError(msg)
+    if not path.exists():
+        if not new_key:
+            msg = (
+                f"--key {path}: no such key file; pass the key used for this study, or add --new-key to "
+                "create one (new pseudonyms)"
+            )
+            raise KeyFileError(msg)
+        create_key(path)
+    try:
+        key = path.read_bytes().strip()
+    except OSError as err:
+        msg = f"--key {path}: cannot read the key file ({err.strerror}); check its permissions"
+        raise KeyFileError(msg) from err
+    if len(key) < MIN_KEY_BYTES:
+        msg = f"--key {path}: key is shorter than {MIN_KEY_BYTES} bytes; use --new-key with a new path"
+        raise KeyFileError(msg)
+    return key

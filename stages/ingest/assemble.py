@@ -1,0 +1,172 @@
+"""One trial -> :class:`~stages.common.episode_io.EpisodeData`: coordinates, goal, fly, scene, metadata.
+
+Room frame (FORMAT.md): ``x = pos_x``, ``y = pos_z``; yaw ``psi = radians(90 - rot_y)``. Times are rebased
+to the first kept row: ``t = round(T - T_0, 6)`` (``fields.time`` is that value in plain decimals). The
+block comes from ``trial_results.csv`` when the session finished, else from the settings' trial counts
+(training first).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from stages.common.episode_io import FORMAT_VERSION, EpisodeData, episode_id
+from stages.ingest.goals import resolve_goal
+from stages.ingest.parse import Movement, RejectedFile
+from stages.ingest.scene import build_scene
+from stages.ingest.settings import SessionSettings
+from stages.ingest.stimulus import reconstruct_fly
+
+__all__ = ["TrialContext", "assemble_episode", "block_of"]
+
+_SCORING = re.compile(r"Method [0-9]{1,2}|speed|accuracy|none")
+
+
+@dataclass(frozen=True)
+class TrialContext:
+    """What one trial's episode needs besides its movement rows (no raw identifier in it)."""
+
+    participant: str
+    session: int
+    trial: int
+    scenario: str
+    locomotion: str
+    settings: SessionSettings
+    result: dict[str, str] | None
+    quasi_identifiers: dict[str, str | None]
+    true_goal: tuple[float, float] | None
+    goal_tolerance_m: float
+
+
+def _float(record: dict[str, str] | None, key: str, minimum: float | None = None) -> float | None:
+    if record is None or key not in record:
+        return None
+    try:
+        value = float(record[key])
+    except ValueError:
+        return None
+    if not math.isfinite(value) or (minimum is not None and value < minimum):
+        return None
+    return value
+
+
+def _int(record: dict[str, str], key: str) -> int | None:
+    value = record.get(key, "")
+    return int(value) if value.isdigit() and 0 < int(value) < 10_000 else None
+
+
+def block_of(ctx: TrialContext) -> tuple[int | None, int | None, str]:
+    """``(block, trial_in_block, block_name)`` of the trial; raise :class:`RejectedFile` if unknowable."""
+    n_training = ctx.settings.n_training
+    if ctx.result is not None:
+        block, in_block = _int(ctx.result, "block_num"), _int(ctx.result, "trial_num_in_block")
+        name = "training" if block == 1 and n_training != 0 else "test"
+        if block is None:
+            raise RejectedFile("trial_results.csv row has no valid block_num")
+        return block, in_block, name
+    if n_training < 0 or ctx.settings.n_testing < 0:
+        raise RejectedFile("session aborted (no trial_results.csv) and the settings lack trial counts")
+    if ctx.trial > n_training + ctx.settings.n_testing:
+        raise RejectedFile("session aborted and the trial number exceeds the settings' trial counts")
+    if ctx.trial <= n_training:
+        return 1, ctx.trial, "training"
+    return (2 if n_training > 0 else 1), ctx.trial - n_training, "test"
+
+
+def _scoring_method(result: dict[str, str] | None) -> str | None:
+    value = None if result is None else result.get("scoring_method")
+    if not value:
+        return None
+    return value if _SCORING.fullmatch(value) else "other"
+
+
+def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
+    """The episode of one trial (see the module docstring)."""
+    block, in_block, block_name = block_of(ctx)
+    settings = ctx.settings
+    t = np.round(movement.t_raw - movement.t_raw[0], 6)
+    if np.any(np.diff(t) <= 0):
+        raise RejectedFile("row times closer than a microsecond cannot be told apart")
+    xy = np.column_stack((movement.x, movement.z))
+    yaw = np.radians(90.0 - movement.rot_y)
+    distance = _float(ctx.result, "distance", 0.0)
+    resolution = resolve_goal(
+        settings.goals, (float(xy[-1, 0]), float(xy[-1, 1])), distance, ctx.goal_tolerance_m
+    )
+    active = resolution.goal(settings.goals)
+    radius = settings.fly_training_radius if block_name == "training" else settings.fly_test_radius
+    stimulus = reconstruct_fly(movement.t_raw, active, radius, settings.fly_speed)
+    stim_rows = int(np.all(np.isfinite(stimulus), axis=1).sum())
+    walls = not (block_name == "test" and settings.remove_walls_for_test)
+    columns = movement.columns
+    times = [f"{v:.6f}".rstrip("0").rstrip(".") for v in t.tolist()]
+    raw_fields = tuple(
+        {"time": times[i], **dict(zip(columns[1:], texts[1:], strict=True))}
+        for i, texts in enumerate(movement.texts)
+    )
+    steps = np.hypot(np.diff(xy[:, 0]), np.diff(xy[:, 1]))
+    meta: dict[str, Any] = {
+        "format_version": FORMAT_VERSION,
+        "episode_id": episode_id(ctx.participant, ctx.session, ctx.trial),
+        "participant": ctx.participant,
+        "session": ctx.session,
+        "trial": ctx.trial,
+        "trial_in_block": in_block,
+        "block": block,
+        "block_name": block_name,
+        "session_complete": ctx.result is not None,
+        "scenario": ctx.scenario,
+        "locomotion": ctx.locomotion,
+        "scoring_method": _scoring_method(ctx.result),
+        "score": _float(ctx.result, "score"),
+        "distance": distance,
+        "path_length": _float(ctx.result, "path_length", 0.0),
+        "path_length_computed": round(float(steps.sum()), 6),
+        "duration_s": float(t[-1]),
+        "trial_time_limit_s": settings.trial_time_s if (settings.trial_time_s or -1) >= 0 else None,
+        "room_size": list(settings.room_size),
+        "walls_present": walls,
+        "goals": [list(g) for g in settings.goals],
+        "start": [float(xy[0, 0]), float(xy[0, 1]), round(float(yaw[0]), 9)],
+        "active_goal": None if active is None else list(active),
+        "active_goal_index": resolution.index,
+        "goal_resolution": resolution.method,
+        "goal_resolution_error_m": resolution.error_m,
+        "true_goal": None if ctx.true_goal is None else list(ctx.true_goal),
+        "stimulus": {
+            "reconstructed": True,
+            "radius": radius,
+            "speed": settings.fly_speed,
+            "height": settings.fly_height,
+            "center": None if active is None else list(active),
+            "rows": stim_rows,
+        },
+        "rows": {
+            "source": movement.source_rows,
+            "kept": len(t),
+            "dropped": movement.dropped,
+            "repaired": movement.repaired_counts,
+        },
+        "source_format": movement.source_format,
+        "source_columns": list(columns),
+        "quasi_identifiers": dict(ctx.quasi_identifiers),
+        "tier": None,
+    }
+    scene = build_scene(settings.room_size, walls, settings.goals, resolution.index, (xy[0, 0], xy[0, 1]))
+    return EpisodeData(
+        meta=meta,
+        t=t,
+        xy=xy,
+        yaw=yaw,
+        stimulus_xy=stimulus,
+        stimulus_z=settings.fly_height if settings.fly_height is not None else 0.0,
+        raw_fields=raw_fields,
+        row_index=movement.row_index,
+        repaired=movement.repaired,
+        scene=scene,
+    )

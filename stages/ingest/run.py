@@ -1,0 +1,154 @@
+"""``run(IngestConfig) -> IngestResult``: raw DeFINE study folder -> anonymised MCAP dataset.
+
+1. Load (or, with ``--new-key``, create) the pseudonym key; discover the sessions; load the ground truth.
+2. Read every participant's details and make the quasi-identifiers k-anonymous.
+3. Process the sessions (a pure function each) on the chosen executor; identical results for any
+   number of workers. Quasi-identifiers are recomputed over the participants that kept an episode, and
+   the few sessions whose values change are processed again.
+4. Under the output lock, write episodes, report and manifest (``writer``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tqdm import tqdm
+
+from stages.common.executor import ExecutorSpec, map_ordered
+from stages.common.lock import output_lock
+from stages.ingest.anonymise import load_key, pseudonym
+from stages.ingest.config import IngestConfig
+from stages.ingest.discover import SessionRef, discover_sessions
+from stages.ingest.errors import NothingIngestedError
+from stages.ingest.kanon import Anonymity, QuasiIdentifiers, k_anonymise, normalise_details
+from stages.ingest.parse import parse_settings
+from stages.ingest.report import IngestResult, build_manifest, build_report
+from stages.ingest.session import SessionJob, SessionOutcome, run_session_job
+from stages.ingest.truth import TruthKey, load_truth
+from stages.ingest.writer import begin_dataset, finish_dataset, write_episodes
+
+__all__ = ["run"]
+
+
+def _details(refs: list[SessionRef], key: bytes) -> dict[str, QuasiIdentifiers]:
+    """Each participant's quasi-identifiers from the first of their sessions that has details."""
+    found: dict[str, QuasiIdentifiers] = {}
+    for ref in refs:
+        who = pseudonym(key, ref.ppid)
+        path = ref.folder / "participant_details.json"
+        if who in found or path.is_symlink() or not path.is_file():
+            continue
+        try:
+            found[who] = normalise_details(parse_settings(path.read_bytes()))
+        except OSError:
+            continue
+    return found
+
+
+def _jobs(
+    refs: list[SessionRef],
+    config: IngestConfig,
+    key: bytes,
+    anonymity: Anonymity,
+    truth: dict[TruthKey, tuple[float, float]],
+) -> list[SessionJob]:
+    empty: dict[str, str | None] = {"age_band": None, "gender": None, "degree": None}
+    jobs = []
+    for ref in refs:
+        who = pseudonym(key, ref.ppid)
+        own = {
+            t: g for (e, p, s, t), g in truth.items() if (e, p, s) == (ref.experiment, ref.ppid, ref.session)
+        }
+        jobs.append(
+            SessionJob(
+                ref=ref,
+                raw=config.raw,
+                key=key,
+                quasi_identifiers=anonymity.by_participant.get(who, empty),
+                truth=own,
+                goal_tolerance_m=config.goal_tolerance_m,
+            )
+        )
+    return jobs
+
+
+def _process(jobs: list[SessionJob], config: IngestConfig, total_files: int) -> list[SessionOutcome]:
+    spec = ExecutorSpec(kind=config.executor, workers=config.workers)
+    with tqdm(total=total_files, unit="file", desc="ingest", disable=not config.progress, leave=False) as bar:
+        done = iter(jobs)
+        return map_ordered(
+            run_session_job,
+            jobs,
+            spec,
+            progress=lambda _n: bar.update(len(next(done).ref.movement_files)),
+            describe=lambda job: f"session {jobs.index(job) + 1} of {len(jobs)}",
+        )
+
+
+def _drop_duplicates(outcomes: list[SessionOutcome]) -> list[SessionOutcome]:
+    """Keep the first episode of each id (two folders with the same ppid and session); reject the rest."""
+    seen: set[str] = set()
+    fixed = []
+    for outcome in outcomes:
+        keep, extra = [], []
+        for episode in outcome.episodes:
+            if episode.episode_id in seen:
+                meta = episode.meta
+                source = f"{meta['participant']} S{meta['session']:03d} T{meta['trial']:03d}"
+                extra.append(
+                    {"source": source, "reason": "same participant, session and trial as another folder"}
+                )
+            else:
+                seen.add(episode.episode_id)
+                keep.append(episode)
+        fixed.append(SessionOutcome(tuple(keep), outcome.rejected + tuple(extra), outcome.report))
+    return fixed
+
+
+def run(config: IngestConfig) -> IngestResult:
+    """Ingest ``config.raw`` into ``config.out`` (see the module docstring)."""
+    key = load_key(config.key, new_key=config.new_key, out=config.out)
+    refs = discover_sessions(config.raw)
+    truth = load_truth(config.truth)
+    details = _details(refs, key)
+    anonymity = k_anonymise(details, config.k, config.age_band_years)
+    jobs = _jobs(refs, config, key, anonymity, truth)
+    outcomes = _process(jobs, config, sum(len(r.movement_files) for r in refs))
+    kept = {e.meta["participant"] for o in outcomes for e in o.episodes}
+    final = k_anonymise({p: q for p, q in details.items() if p in kept}, config.k, config.age_band_years)
+    if final.by_participant != {p: v for p, v in anonymity.by_participant.items() if p in kept}:
+        redo = [i for i, o in enumerate(outcomes) if o.report["participant"] in kept]
+        again = _process([_jobs([refs[i]], config, key, final, truth)[0] for i in redo], config, 0)
+        for i, outcome in zip(redo, again, strict=True):
+            outcomes[i] = outcome
+    outcomes = _drop_duplicates(outcomes)
+    episodes = [e for o in outcomes for e in o.episodes]
+    if not episodes:
+        reasons = sorted({r["reason"] for o in outcomes for r in o.rejected})
+        why = "; ".join(reasons)[:300]
+        msg = f"RAW {config.raw}: no episode written, every movement file was rejected ({why})"
+        raise NothingIngestedError(msg)
+    report = build_report(outcomes)
+    manifest = build_manifest(
+        outcomes,
+        final,
+        k=config.k,
+        age_band_years=config.age_band_years,
+        ground_truth=any(e.meta["true_goal"] is not None for e in episodes),
+    )
+    with output_lock(config.out):
+        swept = begin_dataset(Path(config.out))
+        removed = write_episodes(Path(config.out), episodes)
+        finish_dataset(Path(config.out), report, manifest)
+    return IngestResult(
+        dataset=Path(config.out),
+        episodes=len(episodes),
+        rejected=manifest["counts"]["rejected"],
+        sessions=len(outcomes),
+        participants=manifest["counts"]["participants"],
+        source_rows=manifest["counts"]["source_rows"],
+        kept_rows=manifest["counts"]["kept_rows"],
+        rejected_by_reason=report["rejected_by_reason"],
+        goal_resolution=report["goal_resolution"],
+        stale_removed=swept + removed,
+    )

@@ -1,0 +1,179 @@
+"""One session -> its episodes' bytes, its rejections and its report entry: a pure function.
+
+:func:`process_session` depends only on the session's file contents, the key bytes, the participant's
+(already k-anonymised) quasi-identifiers and the ground truth, so it runs in any worker and reruns give
+the same bytes. No raw identifier leaves it: sources are described as ``<pseudonym> S<sss> T<ttt>``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from stages.common.episode_io import encode_episode
+from stages.common.hashing import sha256_bytes
+from stages.ingest.anonymise import pseudonym
+from stages.ingest.assemble import TrialContext, assemble_episode
+from stages.ingest.discover import SessionFiles, SessionRef, load_session
+from stages.ingest.parse import (
+    RejectedFile,
+    count_log_lines,
+    parse_movement,
+    parse_settings,
+    parse_trial_results,
+)
+from stages.ingest.settings import SessionSettings, normalise_settings
+
+__all__ = ["EpisodeOut", "SessionJob", "SessionOutcome", "process_session", "run_session_job"]
+
+_TRIAL = re.compile(r"player_movement_T(\d{1,3})\.csv")
+_SCENARIO = re.compile(r"scenario[0-9]{1,3}")
+LOCOMOTIONS = ("keyboard", "controller", "headbob", "teleport", "walking", "armswing")
+
+
+@dataclass(frozen=True)
+class SessionJob:
+    """A unit of work for a worker: where the session is, and everything else it needs."""
+
+    ref: SessionRef
+    raw: Path
+    key: bytes = field(repr=False)
+    quasi_identifiers: dict[str, str | None]
+    truth: dict[int, tuple[float, float]]
+    goal_tolerance_m: float
+
+
+@dataclass(frozen=True)
+class EpisodeOut:
+    """One encoded episode and its manifest entry."""
+
+    episode_id: str
+    blob: bytes
+    entry: dict[str, Any]
+    meta: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class SessionOutcome:
+    """What a session gave: episodes, rejections ``{source, reason}`` and the report entry."""
+
+    episodes: tuple[EpisodeOut, ...]
+    rejected: tuple[dict[str, str], ...]
+    report: dict[str, Any]
+
+
+def _scenario_and_locomotion(experiment: str, locomotion: dict[str, Any] | None) -> tuple[str, str]:
+    head, _, tail = experiment.rpartition("_")
+    scenario = head if _SCENARIO.fullmatch(head) else "other"
+    chosen = locomotion.get("locomotion") if locomotion else None
+    for candidate in (chosen, tail):
+        if isinstance(candidate, str) and candidate in LOCOMOTIONS:
+            return scenario, candidate
+    return scenario, "other"
+
+
+def _marked_bad(notes: dict[str, Any] | None) -> bool:
+    return bool(notes) and notes.get("session_marked_as_bad") is True  # type: ignore[union-attr]
+
+
+def _episode(files: SessionFiles, name: str, ctx: TrialContext) -> EpisodeOut:
+    data = assemble_episode(parse_movement(files.movement[name]), ctx)
+    blob = encode_episode(data)
+    meta = data.meta
+    stim_rows = meta["stimulus"]["rows"]
+    entry = {
+        "path": f"episodes/{meta['episode_id']}.mcap",
+        "sha256": sha256_bytes(blob),
+        "participant": meta["participant"],
+        "session": meta["session"],
+        "trial": meta["trial"],
+        "block": meta["block"],
+        "block_name": meta["block_name"],
+        "tier": None,
+        "rows": meta["rows"]["kept"],
+        "source_rows": meta["rows"]["source"],
+        "messages": 2 + 2 * meta["rows"]["kept"] + stim_rows,
+        "duration_s": meta["duration_s"],
+    }
+    return EpisodeOut(meta["episode_id"], blob, entry, meta)
+
+
+def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
+    """Parse, clean, anonymise and encode every trial of one session (see the module docstring)."""
+    ref = files.ref
+    who = pseudonym(job.key, ref.ppid)
+    session = ref.session or 0
+    prefix = f"{who} S{session:03d}" if ref.session is not None else who
+    notes = parse_settings(files.files["notes.json"])
+    results = parse_trial_results(files.files["trial_results.csv"])
+    scenario, locomotion = _scenario_and_locomotion(
+        ref.experiment, parse_settings(files.files["locomotionSettings.json"])
+    )
+    session_reason: str | None = None
+    settings: SessionSettings | None = None
+    if ref.session is None:
+        session_reason = "folder is not <experiment>/<ppid>/S<nnn>"
+    elif _marked_bad(notes):
+        session_reason = "session marked as bad in notes.json"
+    else:
+        try:
+            settings = normalise_settings(
+                parse_settings(files.files["scenarioSettings.json"]),
+                parse_settings(files.files["environmentSettings.json"]),
+            )
+        except RejectedFile as rejected:
+            session_reason = rejected.reason
+    episodes: list[EpisodeOut] = []
+    rejected: list[dict[str, str]] = []
+    for number, name in enumerate(ref.movement_files, 1):
+        match = _TRIAL.fullmatch(name)
+        source = f"{prefix} T{int(match.group(1)):03d}" if match else f"{prefix} file {number}"
+        if session_reason is not None or settings is None:
+            rejected.append({"source": source, "reason": session_reason or "settings unknown"})
+            continue
+        if name in files.unreadable:
+            rejected.append({"source": source, "reason": f"movement file {files.unreadable[name]}"})
+            continue
+        if match is None:
+            rejected.append({"source": source, "reason": "file name is not player_movement_T<ttt>.csv"})
+            continue
+        trial = int(match.group(1))
+        result = results.get(trial) if results is not None else None
+        if results is not None and result is None:
+            rejected.append({"source": source, "reason": "no usable row for this trial in trial_results.csv"})
+            continue
+        ctx = TrialContext(
+            participant=who,
+            session=session,
+            trial=trial,
+            scenario=scenario,
+            locomotion=locomotion,
+            settings=settings,
+            result=result,
+            quasi_identifiers=job.quasi_identifiers,
+            true_goal=job.truth.get(trial),
+            goal_tolerance_m=job.goal_tolerance_m,
+        )
+        try:
+            episodes.append(_episode(files, name, ctx))
+        except RejectedFile as err:
+            rejected.append({"source": source, "reason": err.reason})
+    report = {
+        "participant": who,
+        "session": session,
+        "complete": results is not None,
+        "marked_bad": _marked_bad(notes),
+        "settings_keys": list(settings.keys_used) if settings else [],
+        "movement_files": len(ref.movement_files),
+        "episodes": len(episodes),
+        "rejected": len(rejected),
+        "log_lines": count_log_lines(files.files["log.csv"]),
+    }
+    return SessionOutcome(tuple(episodes), tuple(rejected), report)
+
+
+def run_session_job(job: SessionJob) -> SessionOutcome:
+    """Worker entry point: read the session (read-only) and process it."""
+    return process_session(load_session(job.ref, job.raw), job)
