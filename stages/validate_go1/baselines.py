@@ -4,7 +4,8 @@
   it sees the light, then closes in on the estimate directly (the best a light-seeker can do in an empty
   room, and the yardstick the learned plan's detours are measured against).
 - ``random``: a random walk: every ``hold`` seconds a new command is drawn,
-  ``vx ~ U(0, cruise)``, ``yaw_rate ~ U(-max_turn, max_turn)``; near a wall it turns away in place.
+  ``vx ~ U(0, cruise)``, ``yaw_rate ~ U(-max_turn, max_turn)``; within ``wall_margin`` (0.8 m) of a wall it turns in place to face
+  the room's centre, then walks straight for one second before drawing again.
   It ignores the light: its successes are the chance level.
 """
 
@@ -35,7 +36,7 @@ class RandomWalk:
 
     room_size: tuple[float, float]
     rng: np.random.Generator
-    params: FollowParams = field(default_factory=FollowParams)
+    params: FollowParams = field(default_factory=lambda: FollowParams(wall_margin=0.8))
     hold: float = 2.0
     dt: float = 0.1
     mode: str = "random"
@@ -53,7 +54,8 @@ class RandomWalk:
             inward = math.atan2(-y, -x) - yaw
             inward = math.atan2(math.sin(inward), math.cos(inward))
             if abs(inward) > 0.5:
-                self._left = 0.0
+                self._left = 1.0
+                self._current = (p.cruise / 2, 0.0, 0.0)
                 return (0.0, 0.0, math.copysign(p.max_turn, inward))
         self._left -= self.dt
         if self._left <= 0.0:

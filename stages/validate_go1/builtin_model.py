@@ -102,9 +102,7 @@ _LEG = """      <body name="{leg}_hip" pos="{hx:g} {hy:g} 0">
       </body>
 """
 
-_REAR_HIP = (
-    '        <geom class="collision" size="0.046 0.02" quat="1 1 0 0" type="cylinder"/>\n'  # hip_*3 in Menagerie
-)
+_REAR_HIP = '        <geom class="collision" size="0.046 0.02" quat="1 1 0 0" type="cylinder"/>\n'  # hip_*3 in Menagerie
 
 _TAIL = """    </body>
   </worldbody>

@@ -50,8 +50,13 @@ class Trace:
     """What the recorder writes: poses at ``record_dt``, commands and readings at ``decide_dt``."""
 
     pose: list[tuple[float, float, float, float, float]] = field(default_factory=list)  # t, x, y, z, yaw
-    commands: list[tuple[float, float, float, float, str]] = field(default_factory=list)  # t, vx, vy, wz, mode
-    readings: list[tuple[float, bool, float, float]] = field(default_factory=list)  # t, visible, bearing, range
+    commands: list[tuple[float, float, float, float, str]] = field(
+        default_factory=list
+    )  # t, vx, vy, wz, mode
+    readings: list[tuple[float, bool, float, float]] = field(
+        default_factory=list
+    )  # t, visible, bearing, range
+    plan_times: list[float] = field(default_factory=list)  # when each of the controller's plans was made
 
 
 @dataclass(frozen=True)
@@ -85,7 +90,9 @@ def _measure(data: mujoco.MjData) -> tuple[Measurement, float]:
     pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
     v0, v1, _, _, _, wz = data.qvel[:6].tolist()
     c, s = math.cos(yaw), math.sin(yaw)
-    meas = Measurement(c * v0 + s * v1, -s * v0 + c * v1, wz, roll, pitch, float(data.qpos[2]), data.qpos[7:19].tolist())
+    meas = Measurement(
+        c * v0 + s * v1, -s * v0 + c * v1, wz, roll, pitch, float(data.qpos[2]), data.qpos[7:19].tolist()
+    )
     return meas, yaw
 
 
@@ -131,6 +138,8 @@ def run_episode(
         if tick % decide_every == 0:
             reading = sensor.read(data, x, y, yaw)
             command = controller.command(x, y, yaw, reading)
+            if len(controller.plans) > len(trace.plan_times):
+                trace.plan_times.append(t)
             trace.commands.append((t, *command, controller.mode))
             trace.readings.append((t, reading.visible, reading.bearing, reading.range))
         if tick % record_every == 0:

@@ -47,7 +47,9 @@ def _menagerie_xml(root: Path | None, cache_dir: Path | None) -> Path:
         robot = mm.get(MENAGERIE_NAME)
         cache = mm.Cache(dir=cache_dir, root=root)
         if cache.root is None and not cache.is_cached(robot):
-            msg = f"{MENAGERIE_NAME} is not in the Menagerie cache {cache.dir} and downloads are not attempted"
+            msg = (
+                f"{MENAGERIE_NAME} is not in the Menagerie cache {cache.dir} and downloads are not attempted"
+            )
             raise ModelError(msg)
         xml = robot.xml(robot.default_model, cache)
     except ImportError as err:

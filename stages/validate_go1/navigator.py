@@ -11,7 +11,9 @@ At every decision tick (10 Hz) the navigator
 4. follows the waypoints by pure pursuit (the target is the first waypoint beyond ``lookahead``);
 5. after the last waypoint, closes in on the estimated light with the same pursuit law, slowing down as
    ``v = min(cruise, k_v * distance)``. This last part is a local controller, not the policy: the time and
-   path spent in it are reported apart (``approach_fraction``).
+   path spent in it are reported apart (``approach_fraction``). While closing in from farther than
+   ``replan_far``, the policy is asked again every ``replan_every`` metres walked (a policy may exit early
+   from some cells and go on from others).
 
 :func:`pursue` is the steering law: heading error ``e``, ``yaw_rate = clip(k_w e)``,
 ``vx = cruise * max(0, cos e)^2`` (zero while ``|e| > turn_in_place``).
@@ -58,6 +60,8 @@ class FollowParams:
     speed_gain: float = 0.8  # 1/s, close-in slow-down
     alpha: float = 0.2  # estimate smoothing
     replan_distance: float = 0.5  # m
+    replan_far: float = 1.5  # m
+    replan_every: float = 1.0  # m
     wall_margin: float = 0.45  # m, waypoints and targets stay this far inside the walls
     search_turn: float = 0.6  # rad/s while nothing has been seen
 
@@ -95,6 +99,7 @@ class Navigator:
     def __post_init__(self) -> None:
         self._index = 0
         self._planned_for: tuple[float, float] | None = None
+        self._planned_at = (math.inf, math.inf)
         half = np.asarray(self.room_size, dtype=float) / 2 - self.params.wall_margin
         self._half = np.maximum(half, 0.0)
 
@@ -114,6 +119,7 @@ class Navigator:
     def _replan(self, x: float, y: float) -> None:
         assert self.estimate is not None
         self._planned_for = self.estimate
+        self._planned_at = (x, y)
         if self.planner is None:
             self.waypoints = np.zeros((0, 2))
         else:
@@ -130,7 +136,13 @@ class Navigator:
             self.mode = "search"
             return (0.0, 0.0, p.search_turn)
         moved = self._planned_for is None or math.dist(self.estimate, self._planned_for) > p.replan_distance
-        if self.waypoints is None or moved:
+        retry = (
+            self.planner is not None
+            and self.mode == "approach"
+            and math.dist((x, y), self.estimate) > p.replan_far
+            and math.dist((x, y), self._planned_at) > p.replan_every
+        )
+        if self.waypoints is None or moved or retry:
             self._replan(x, y)
         wps = self.waypoints
         assert wps is not None

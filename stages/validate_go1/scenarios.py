@@ -73,7 +73,9 @@ class Scenario:
                 raise ScenarioError(msg)
         lx, ly, lz = self.light
         if abs(lx) > hx or abs(ly) > hy or not 0.0 < lz < 5.0:
-            msg = f"scenario {self.name!r}: light ({lx:g}, {ly:g}, {lz:g}) must be inside the room, 0 < z < 5 m"
+            msg = (
+                f"scenario {self.name!r}: light ({lx:g}, {ly:g}, {lz:g}) must be inside the room, 0 < z < 5 m"
+            )
             raise ScenarioError(msg)
 
     def to_dict(self) -> dict[str, Any]:
@@ -116,13 +118,20 @@ def default_suite(seed: int = 0, n: int = 24) -> list[Scenario]:
     out: list[Scenario] = []
     k = 0
     while len(out) < n:
-        (goal, goal_novel), (start, start_novel) = goals[k % len(goals)], starts[(k * 7 + k // 10) % len(starts)]
+        (goal, goal_novel), (start, start_novel) = (
+            goals[k % len(goals)],
+            starts[(k * 7 + k // 10) % len(starts)],
+        )
         k += 1
         if math.dist(goal, start) < MIN_START_GOAL:
             continue
         i = len(out)
         angle = rng.uniform(-math.pi, math.pi)
-        light = (goal[0] + LIGHT_OFFSET * math.cos(angle), goal[1] + LIGHT_OFFSET * math.sin(angle), LIGHT_HEIGHT)
+        light = (
+            goal[0] + LIGHT_OFFSET * math.cos(angle),
+            goal[1] + LIGHT_OFFSET * math.sin(angle),
+            LIGHT_HEIGHT,
+        )
         push = None
         if i % 2 == 1:
             direction = rng.uniform(-math.pi, math.pi)

@@ -73,4 +73,6 @@ class LightSensor:
         bearing = math.atan2(math.sin(bearing), math.cos(bearing))
         rng_m = max(0.0, dist * (1.0 + self.range_sigma * noise_r))
         heading = yaw + bearing
-        return LightReading(True, bearing, rng_m, (x + rng_m * math.cos(heading), y + rng_m * math.sin(heading)))
+        return LightReading(
+            True, bearing, rng_m, (x + rng_m * math.cos(heading), y + rng_m * math.sin(heading))
+        )

@@ -1,0 +1,181 @@
+"""``run(config) -> Result``: every scenario under the policy and the baselines, then the report.
+
+Per scenario (a work item of ``stages.common.executor``: a process pool by default) the scene is compiled
+once and randomised by the scenario (friction, trunk mass); each controller runs one episode on it, with
+its own seeded generator ``default_rng([seed, scenario index, controller index])``. A finished scenario is
+written to ``REPORT/scenarios/<name>.json`` with a fingerprint of everything its results depend on (the
+policy's file hashes, the scenario, the controllers, seed, timeout, model source); a rerun keeps files
+whose fingerprint matches and runs the rest, so an interrupted validation continues where it stopped.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from tqdm import tqdm
+
+from stages.common.atomic import atomic_write_json, canonical_json, remove_stale_temporaries
+from stages.common.executor import ExecutorSpec, map_ordered
+from stages.common.hashing import sha256_bytes, sha256_file
+from stages.common.lock import output_lock
+from stages.common.policy import POLICY_FILE, Policy
+from stages.validate_go1.baselines import RandomWalk, straight_to_light
+from stages.validate_go1.config import Go1Config
+from stages.validate_go1.episode import Controller, run_episode
+from stages.validate_go1.gait import GaitController
+from stages.validate_go1.model import RobotModel, resolve_go1
+from stages.validate_go1.navigator import Navigator
+from stages.validate_go1.recorder import write_run
+from stages.validate_go1.report import write_report
+from stages.validate_go1.scenarios import Scenario, default_suite, load_scenarios
+from stages.validate_go1.scene import SceneSpec, build_scene
+from stages.validate_go1.sensing import LightSensor
+
+__all__ = ["CODE_VERSION", "Result", "run"]
+
+CODE_VERSION = "go1-validation/1"  # bump when results of the same inputs change
+
+
+@dataclass(frozen=True)
+class Result:
+    """What a validation run produced."""
+
+    out: Path
+    summary: dict[str, Any]
+    ran: int  # scenarios simulated in this call
+    kept: int  # scenarios kept from an earlier run
+
+
+@dataclass(frozen=True)
+class _Job:
+    index: int
+    scenario: Scenario
+    policy: Path
+    robot: RobotModel
+    controllers: tuple[str, ...]
+    seed: int
+    timeout_s: float
+    out: Path
+    record: bool
+    fingerprint: str
+
+
+def _controller(name: str, room: tuple[float, float], policy: Policy, rng: np.random.Generator) -> Controller:
+    if name == "policy":
+        return Navigator(room, policy)
+    if name == "straight":
+        return straight_to_light(room)
+    return RandomWalk(room, rng)
+
+
+def _run_job(job: _Job) -> dict[str, Any]:
+    """Simulate one scenario under every controller and write its record (runs in a worker)."""
+    s = job.scenario
+    policy = Policy.load(job.policy)
+    scene = build_scene(job.robot, SceneSpec(s.room_size, s.light, s.goal, s.goal_radius, s.obstacles))
+    scene.randomise(s.friction_scale, s.trunk_mass_delta)
+    data = mujoco.MjData(scene.model)
+    record: dict[str, Any] = {
+        "name": s.name,
+        "fingerprint": job.fingerprint,
+        "scenario": s.to_dict(),
+        "results": {},
+        "paths": {},
+        "plans": [],
+    }
+    for k, name in enumerate(job.controllers):
+        rng = np.random.default_rng([job.seed, job.index, k])
+        controller = _controller(name, s.room_size, policy, rng)
+        result, trace = run_episode(
+            scene,
+            data,
+            s,
+            controller,
+            name,
+            GaitController(),
+            LightSensor(scene, rng),
+            s.timeout_s or job.timeout_s,
+        )
+        if job.record:
+            write_run(job.out / "episodes" / f"{s.name}__{name}.mcap", s, result, trace, controller.plans)
+        record["results"][name] = asdict(result)
+        record["paths"][name] = [[round(x, 3), round(y, 3)] for _, x, y, _, _ in trace.pose[::4]]
+        if name == "policy":
+            record["plans"] = [np.round(p, 3).tolist() for p in controller.plans]
+    atomic_write_json(job.out / "scenarios" / f"{s.name}.json", record)
+    return record
+
+
+def _fingerprint(policy_digest: str, scenario: Scenario, config: Go1Config, robot: RobotModel) -> str:
+    return sha256_bytes(
+        canonical_json(
+            {
+                "code": CODE_VERSION,
+                "policy": policy_digest,
+                "scenario": scenario.to_dict(),
+                "controllers": list(config.controllers),
+                "seed": config.seed,
+                "timeout_s": config.timeout_s,
+                "model": robot.source,
+            }
+        ).encode()
+    )
+
+
+def _kept(path: Path, fingerprint: str) -> dict[str, Any] | None:
+    try:
+        record: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return record if record.get("fingerprint") == fingerprint else None
+
+
+def run(config: Go1Config) -> Result:
+    """Validate ``config.policy`` on the Go1 and write the report to ``config.out``."""
+    policy = Policy.load(config.policy)  # refuses a tampered or foreign artifact before any work
+    digest = sha256_file(config.policy / POLICY_FILE)
+    scenarios = (
+        load_scenarios(config.scenarios)
+        if config.scenarios
+        else default_suite(config.seed, config.suite_size)
+    )
+    robot = resolve_go1(config.model, config.menagerie_root, config.menagerie_cache)
+    with output_lock(config.out):
+        remove_stale_temporaries(config.out)
+        records: list[dict[str, Any] | None] = []
+        jobs: list[_Job] = []
+        for i, s in enumerate(scenarios):
+            fp = _fingerprint(digest, s, config, robot)
+            kept = _kept(config.out / "scenarios" / f"{s.name}.json", fp) if config.resume else None
+            records.append(kept)
+            if kept is None:
+                jobs.append(
+                    _Job(
+                        i,
+                        s,
+                        config.policy,
+                        robot,
+                        config.controllers,
+                        config.seed,
+                        config.timeout_s,
+                        config.out,
+                        config.record,
+                        fp,
+                    )
+                )
+        bar = tqdm(
+            total=len(jobs), desc="go1 scenarios", unit="scenario", disable=not config.progress or not jobs
+        )
+        spec = ExecutorSpec(config.executor, min(config.workers, max(1, len(jobs))), retries=0)
+        done = iter(
+            map_ordered(_run_job, jobs, spec, progress=bar.update, describe=lambda j: j.scenario.name)
+        )
+        bar.close()
+        full = [r if r is not None else next(done) for r in records]
+        summary = write_report(config.out, full, policy, robot, config)
+    return Result(config.out, summary, ran=len(jobs), kept=len(scenarios) - len(jobs))
