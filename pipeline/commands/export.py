@@ -1,0 +1,34 @@
+"""``miracle export RUN --out POLICY``: the versioned, numpy-loadable policy artifact."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pipeline.runrecord import record_run
+from stages.export import ExportConfig, run
+
+__all__ = ["register"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "export",
+        help="export a training run as a versioned policy artifact (policy.json + reward.npz)",
+        description=(
+            "Write POLICY/policy.json (format version, features, grid, actions, planner, training data "
+            "fingerprint, metrics, sha256 per file) and POLICY/reward.npz (no pickle). Load it with "
+            "stages.common.policy.Policy.load (numpy only)."
+        ),
+    )
+    parser.add_argument("run", type=Path, help="run folder written by `miracle train`")
+    parser.add_argument("--out", type=Path, required=True, help="policy folder")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    config = ExportConfig(run=args.run, out=args.out)
+    with record_run("export", config, config.out):
+        result = run(config)
+    print(f"export: {result.policy_json} ({', '.join(sorted(result.files))})")
+    return 0

@@ -1,0 +1,72 @@
+"""The run folder's files: ``run.json`` (what the export needs), ``model.npz`` (final weights), checkpoints.
+
+``RUN/run.json`` (``format: miracle.run``; read by ``stages.export``) holds the feature spec, the grid and
+MDP settings, the weights' file name and sha256, and the training data's fingerprint (the dataset
+manifest's sha256). Weights are
+plain arrays in a deterministic npz (``stages.common.policy.weights_bytes``); nothing is ever unpickled.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from stages.common.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.hashing import sha256_bytes
+from stages.common.mdp import ACTION_NAMES, FEATURE_SCALE_M, Grid, exit_feature_names, reward_feature_names
+from stages.common.policy import weights_bytes
+
+__all__ = ["RUN_FILE", "RUN_FORMAT_VERSION", "WEIGHTS_NAME", "run_spec", "write_run", "write_weights"]
+
+RUN_FILE = "run.json"
+RUN_FORMAT_VERSION = 1
+WEIGHTS_NAME = "model.npz"
+
+
+def write_weights(path: Path, arrays: dict[str, np.ndarray]) -> str:
+    """Write ``arrays`` atomically as a deterministic npz; return its sha256."""
+    data = weights_bytes(arrays)
+    atomic_write_bytes(path, data)
+    return sha256_bytes(data)
+
+
+def run_spec(
+    grid: Grid,
+    *,
+    kind: str,
+    hidden: tuple[int, ...],
+    horizon: int,
+    dt: float,
+    stay_probability: float,
+    weights_sha256: str,
+    training: dict[str, Any],
+) -> dict[str, Any]:
+    """The content of ``run.json``."""
+    return {
+        "format": "miracle.run",
+        "format_version": RUN_FORMAT_VERSION,
+        "features": {
+            "kind": kind,
+            "reward_inputs": reward_feature_names(kind),
+            "exit_inputs": exit_feature_names(kind),
+            "scale_m": FEATURE_SCALE_M,
+            "stimulus": "mean of the reconstructed stimulus track over the episode (the fly's circle centre)",
+        },
+        "grid": {**grid.spec(), "room_size_xy": list(grid.room_size_xy)},
+        "mdp": {
+            "actions": list(ACTION_NAMES),
+            "horizon": horizon,
+            "dt_s": dt,
+            "stay_probability": stay_probability,
+            "end_state": "exit action into an absorbing zero-reward state",
+            "hidden": list(hidden),
+        },
+        "weights": {"file": WEIGHTS_NAME, "sha256": weights_sha256},
+        "training": training,
+    }
+
+
+def write_run(out: Path, spec: dict[str, Any]) -> None:
+    atomic_write_json(Path(out) / RUN_FILE, spec)

@@ -1,0 +1,132 @@
+"""Maximum causal entropy IRL maths, batched over episodes in torch (each episode has its own reward map).
+
+For episodes ``b`` with state reward ``r_b(s)``, exit reward ``e_b(s)`` and a cost ``c_k`` per move type
+``k`` (straight, diagonal; shared), the finite-horizon soft Bellman recursion (``stages.common.policy``) is
+
+    V_t(s) = r(s) + logsumexp( [c_a + V_{t+1}(s + d_a)]_{a in moves}, e(s) ),   V_H = -inf,
+
+with walls blocking moves off the grid, and the policy ``pi_t(a|s) = exp(Q_t(s, a) - V_t(s))``.
+The logsumexp over the 8 neighbours is a 3 x 3 convolution in shifted exp space: with the episode's
+``m_t = max_s V_{t+1}(s)``, ``w = exp(V_{t+1} - m_t)`` and the kernel ``K[1+dy, 1+dx] = exp(c_a)`` (zero
+padding is the wall), ``V_t = r + m_t + log(conv(w, K) + exp(e - m_t))``. Values are kept as logs and the
+shift keeps every exponent <= 0 (states more than ~700 nats below an episode's best are floored, which
+changes nothing a forward pass can reach).
+
+Forward pass from ``s_0``: ``D_0 = 1[s = s_0]``; with ``u_t = D_t / Z_t`` (``Z_t`` the convolution sum
+above), ``D_{t+1} = w_{t+1} * convT(u_t, K)``, exits ``D_t(s) pi_t(exit|s) = u_t exp(e - m_t)``.
+
+A demonstration ``s_0 -a_0-> ... s_L`` then exit has exact negative log-likelihood (the per-step terms
+telescope) ``NLL = V_0(s_0) - [sum_{t<=L} r(s_t) + sum_{t<L} c_{a_t} + e(s_L)]``; its gradient is the
+visitation difference: ``dNLL/dr(s) = sum_t D_t(s) - #demo visits``, ``dNLL/de(s) = expected - demo exits
+at s``, ``dNLL/dc_k = expected - demo moves of type k``. ``surrogate_loss`` has exactly this gradient, so
+autograd carries it through the networks while the value iteration runs without autograd.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F  # noqa: N812
+
+from stages.common.mdp import MOVE_TYPE, MOVES
+
+__all__ = ["SoftVI", "Visitations", "demo_nll", "forward_visitations", "soft_values", "surrogate_loss"]
+
+_FLOOR = 1e-300
+
+
+def _kernel(type_cost: torch.Tensor) -> torch.Tensor:
+    """``(2, 1, 3, 3)``: per move type, ``exp(c_k)`` at each of its moves' offsets."""
+    k = torch.zeros(2, 1, 3, 3, dtype=type_cost.dtype)
+    rows = torch.tensor([1 + dy for _, dy in MOVES])
+    cols = torch.tensor([1 + dx for dx, _ in MOVES])
+    types = torch.as_tensor(MOVE_TYPE)
+    return k.index_put((types, torch.zeros_like(types), rows, cols), torch.exp(type_cost[types]))
+
+
+@dataclass(frozen=True)
+class SoftVI:
+    """Soft values ``v (H+1, B, ny, nx)`` and the per-step pieces the forward pass reuses."""
+
+    v: torch.Tensor
+    w: torch.Tensor  # (H, B, ny, nx): exp(V_{t+1} - m_t)
+    z: torch.Tensor  # (H, B, ny, nx): conv(w_t, K) + exp(e - m_t)
+    m: torch.Tensor  # (H, B, 1, 1)
+    kernel: torch.Tensor
+
+
+def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horizon: int) -> SoftVI:
+    """The recursion of the module doc for maps ``r, e (B, ny, nx)``; differentiable in all inputs."""
+    kernel = _kernel(type_cost)
+    k_all = kernel.sum(dim=0, keepdim=True)
+    v = torch.full_like(r, float("-inf"))
+    vs, ws, zs, ms = [v], [], [], []
+    for _ in range(horizon):
+        m = v.amax(dim=(1, 2), keepdim=True)
+        m = torch.where(torch.isfinite(m), m, torch.zeros_like(m))
+        w = torch.exp(v - m)
+        z = (F.conv2d(w[:, None], k_all, padding=1)[:, 0] + torch.exp(e - m)).clamp_min(_FLOOR)
+        v = r + m + torch.log(z)
+        vs.append(v)
+        ws.append(w)
+        zs.append(z)
+        ms.append(m)
+    return SoftVI(
+        torch.stack(vs[::-1]), torch.stack(ws[::-1]), torch.stack(zs[::-1]), torch.stack(ms[::-1]), kernel
+    )
+
+
+@dataclass(frozen=True)
+class Visitations:
+    """Counts per episode: state visits ``(B, ny, nx)``, exits ``(B, ny, nx)``, moves per type ``(B, 2)``."""
+
+    states: torch.Tensor
+    exits: torch.Tensor
+    moves: torch.Tensor
+
+
+def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Visitations:
+    """Expected visitations of the soft policy from flat start states ``start (B,)``; no autograd."""
+    with torch.no_grad():
+        b, ny, nx = e.shape
+        d = torch.zeros(b, ny * nx, dtype=e.dtype)
+        d[torch.arange(b), start] = 1.0
+        d = d.reshape(b, ny, nx)
+        states, exits = torch.zeros_like(d), torch.zeros_like(d)
+        moves = torch.zeros(b, 2, dtype=e.dtype)
+        for t in range(sv.w.shape[0]):
+            u = d / sv.z[t]
+            states += d
+            exits += u * torch.exp(e - sv.m[t])
+            if t + 1 == sv.w.shape[0]:
+                break
+            pushed = F.conv_transpose2d(u[:, None], sv.kernel.transpose(0, 1), padding=1) * sv.w[t][:, None]
+            moves += pushed.sum(dim=(2, 3))
+            d = pushed.sum(dim=1)
+    return Visitations(states, exits, moves)
+
+
+def surrogate_loss(
+    r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, expected: Visitations, demo: Visitations
+) -> torch.Tensor:
+    """Scalar whose gradient in ``r``, ``e``, ``type_cost`` is the summed NLL's (expected - demo counts)."""
+    return (
+        ((expected.states - demo.states) * r).sum()
+        + ((expected.exits - demo.exits) * e).sum()
+        + ((expected.moves - demo.moves).sum(dim=0) * type_cost).sum()
+    )
+
+
+def demo_nll(
+    r: torch.Tensor,
+    e: torch.Tensor,
+    type_cost: torch.Tensor,
+    sv: SoftVI,
+    *,
+    start: torch.Tensor,
+    demo: Visitations,
+) -> torch.Tensor:
+    """``(B,)`` exact NLL of each demonstration: ``V_0(s_0)`` minus the demonstration's return."""
+    ret = (demo.states * r).sum((1, 2)) + (demo.exits * e).sum((1, 2)) + (demo.moves * type_cost[None]).sum(1)
+    return sv.v[0].flatten(1)[torch.arange(r.shape[0]), start] - ret

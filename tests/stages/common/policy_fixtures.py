@@ -1,0 +1,70 @@
+"""Build a small, really trained policy artifact in seconds, for tests of the policy's consumers.
+
+    from tests.stages.common.policy_fixtures import make_policy
+    policy_dir = make_policy(tmp_path)            # POLICY folder (policy.json + reward.npz)
+    policy = Policy.load(policy_dir)
+
+Training: 40 synthetic goal-seeking walkers (``stages.train.synthetic``) in a 10 x 10 m room, the default
+features, ``epochs`` epochs of maximum causal entropy IRL; the run goes to ``tmp_path/run`` and is exported
+with ``stages.export.artifact.export_policy`` exactly as ``miracle export`` does. Greedy plans of the result
+reach the stimulus in most held-out cases after ~30 epochs (``tests/stages/common/test_policy.py``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from stages.common.atomic import atomic_write_json
+from stages.common.mdp import Grid
+from stages.export.artifact import export_policy
+from stages.train.data import encode, stay_probability
+from stages.train.fit import FitSettings, episode_nll, fit_stage
+from stages.train.model import RewardModel
+from stages.train.runfiles import WEIGHTS_NAME, run_spec, write_run, write_weights
+from stages.train.synthetic import synthetic_demos
+
+__all__ = ["make_policy", "make_run"]
+
+HORIZON = 48
+
+
+def make_run(tmp_path: Path, *, epochs: int = 30, seed: int = 0, n_episodes: int = 40) -> Path:
+    """A training run folder (run.json, model.npz, metrics.json) trained on synthetic walkers."""
+    torch.manual_seed(seed)  # only for the test process; the stage itself passes generators
+    grid = Grid((10.0, 10.0), 0.5)
+    demos = synthetic_demos(np.random.default_rng(seed), n_episodes, grid)
+    train, held = demos[: n_episodes * 3 // 4], demos[n_episodes * 3 // 4 :]
+    data, held_data = encode(train, grid, "default"), encode(held, grid, "default")
+    model = RewardModel(data.feats_r.shape[-1], data.feats_e.shape[-1], (128, 128), seed)
+    settings = FitSettings(epochs=epochs, horizon=HORIZON, seed=seed, batch_size=16)
+    losses = fit_stage(model, data, settings, stage=1, progress=False)
+    run = tmp_path / "run"
+    sha = write_weights(run / WEIGHTS_NAME, model.to_arrays())
+    training = {"dataset_manifest_sha256": None, "source": "synthetic walkers (tests)", "epochs": epochs}
+    write_run(
+        run,
+        run_spec(
+            grid,
+            kind="default",
+            hidden=(128, 128),
+            horizon=HORIZON,
+            dt=0.1,
+            stay_probability=stay_probability(train),
+            weights_sha256=sha,
+            training=training,
+        ),
+    )
+    nll = float(episode_nll(model, held_data, HORIZON).sum() / held_data.n_actions.sum())
+    metrics = {"heldout": {"nll_per_move": {"irl": nll, "uniform": float(np.log(9))}}, "train_loss": losses}
+    atomic_write_json(run / "metrics.json", metrics)
+    return run
+
+
+def make_policy(tmp_path: Path, *, epochs: int = 30, seed: int = 0) -> Path:
+    """A policy artifact folder ``tmp_path/policy`` exported from :func:`make_run`."""
+    run = make_run(tmp_path, epochs=epochs, seed=seed)
+    export_policy(run, tmp_path / "policy")
+    return tmp_path / "policy"
