@@ -4,8 +4,8 @@
   it sees the light, then closes in on the estimate directly (the best a light-seeker can do in an empty
   room, and the yardstick the learned plan's detours are measured against).
 - ``random``: a random walk: every ``hold`` seconds a new command is drawn,
-  ``vx ~ U(0, cruise)``, ``yaw_rate ~ U(-max_turn, max_turn)``; within ``wall_margin`` (0.8 m) of a wall it turns in place to face
-  the room's centre, then walks straight for one second before drawing again.
+  ``vx ~ U(0, cruise)``, ``yaw_rate ~ U(-max_turn, max_turn)``; within ``wall_margin`` (0.8 m) of a wall
+  it turns in place to face the room's centre, then walks straight for one second before drawing again.
   It ignores the light: its successes are the chance level.
 """
 

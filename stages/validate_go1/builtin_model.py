@@ -67,8 +67,10 @@ _HEAD = """<mujoco model="go1_builtin">
       <inertial {trunk}/>
       <freejoint/>
       <geom class="collision" size="0.125 0.04 0.057" type="box" rgba="0.8 0.8 0.8 1"/>
-      <geom class="collision" quat="1 0 1 0" pos="0 -0.04 0" size="0.058 0.125" type="cylinder" rgba="0.8 0.8 0.8 1"/>
-      <geom class="collision" quat="1 0 1 0" pos="0 +0.04 0" size="0.058 0.125" type="cylinder" rgba="0.8 0.8 0.8 1"/>
+      <geom class="collision" quat="1 0 1 0" pos="0 -0.04 0" size="0.058 0.125" type="cylinder"
+        rgba="0.8 0.8 0.8 1"/>
+      <geom class="collision" quat="1 0 1 0" pos="0 +0.04 0" size="0.058 0.125" type="cylinder"
+        rgba="0.8 0.8 0.8 1"/>
       <geom class="collision" pos="0.25 0 0" size="0.005 0.06 0.05" type="box"/>
       <geom class="collision" pos="0.25 0.06 -0.01" size="0.009 0.035"/>
       <geom class="collision" pos="0.25 -0.06 -0.01" size="0.009 0.035"/>
@@ -102,7 +104,8 @@ _LEG = """      <body name="{leg}_hip" pos="{hx:g} {hy:g} 0">
       </body>
 """
 
-_REAR_HIP = '        <geom class="collision" size="0.046 0.02" quat="1 1 0 0" type="cylinder"/>\n'  # hip_*3 in Menagerie
+# Menagerie's hip_left3 / hip_right3: a third hip cylinder, on the rear legs only.
+_REAR_HIP = '        <geom class="collision" size="0.046 0.02" quat="1 1 0 0" type="cylinder"/>\n'
 
 _TAIL = """    </body>
   </worldbody>

@@ -101,6 +101,7 @@ def run_episode(
     data: mujoco.MjData,
     scenario: Scenario,
     controller: Controller,
+    *,
     controller_name: str,
     gait: GaitController,
     sensor: LightSensor,

@@ -70,9 +70,11 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def pursue(x: float, y: float, yaw: float, tx: float, ty: float, p: FollowParams, *, final: bool) -> Twist:
-    """Velocity command steering the robot at ``(x, y, yaw)`` towards ``(tx, ty)`` (see module doc)."""
-    dx, dy = tx - x, ty - y
+def pursue(
+    x: float, y: float, yaw: float, target: tuple[float, float], p: FollowParams, *, final: bool
+) -> Twist:
+    """Velocity command steering the robot at ``(x, y, yaw)`` towards ``target`` (see module doc)."""
+    dx, dy = target[0] - x, target[1] - y
     dist = math.hypot(dx, dy)
     err = _wrap(math.atan2(dy, dx) - yaw)
     wz = max(-p.max_turn, min(p.max_turn, p.turn_gain * err))
@@ -151,7 +153,7 @@ class Navigator:
         if self._index < len(wps):
             self.mode = "follow"
             tx, ty = wps[self._index]
-            return pursue(x, y, yaw, float(tx), float(ty), p, final=False)
+            return pursue(x, y, yaw, (float(tx), float(ty)), p, final=False)
         self.mode = "approach"
         tx, ty = self._inside(np.asarray(self.estimate))
-        return pursue(x, y, yaw, float(tx), float(ty), p, final=True)
+        return pursue(x, y, yaw, (float(tx), float(ty)), p, final=True)

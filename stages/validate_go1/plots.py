@@ -11,10 +11,10 @@ from typing import Any
 import matplotlib as mpl
 
 mpl.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Circle, Rectangle  # noqa: E402
+import matplotlib.pyplot as plt
+from matplotlib.patches import Circle, Rectangle
 
-from stages.common.atomic import atomic_write_bytes  # noqa: E402
+from stages.common.atomic import atomic_write_bytes
 
 __all__ = ["COLOURS", "plot_paths"]
 

@@ -2,14 +2,14 @@
 
 Channels (``json`` messages, ``jsonschema`` schemas from ``schemas/json``), frame ``room``:
 
-| topic | schema | when | content |
-| --- | --- | --- | --- |
-| ``/tf`` | ``foxglove.FrameTransform`` | t=0 | ``world`` -> ``room``, identity |
-| ``/scene`` | ``foxglove.SceneUpdate`` | t=0 | ``walls`` (cubes), ``obstacles``, ``goals`` (the goal circle), ``light`` (sphere), ``start`` (arrow) |
-| ``/robot/pose`` | ``foxglove.PoseInFrame`` | 20 Hz | the trunk: ``(x, y, z)``, orientation from yaw |
-| ``/robot/command`` | ``miracle.VelocityCommand`` | 10 Hz | the navigator's command, its mode and whether the light was seen |
-| ``/robot/plan`` | ``foxglove.SceneUpdate`` | per plan | the policy's waypoints as a line strip |
-| ``/stimulus/pose`` | ``foxglove.PoseInFrame`` | t=0 | the light's true position |
+- ``/tf`` (``foxglove.FrameTransform``, t=0): ``world`` -> ``room``, identity;
+- ``/scene`` (``foxglove.SceneUpdate``, t=0): ``walls`` (cubes), ``obstacles``, ``goals`` (the goal
+  circle), ``light`` (a sphere), ``start`` (an arrow);
+- ``/robot/pose`` (``foxglove.PoseInFrame``, 20 Hz): the trunk, ``(x, y, z)``, orientation from yaw;
+- ``/robot/command`` (``miracle.VelocityCommand``, 10 Hz): the navigator's command, its mode, and
+  whether the light was seen;
+- ``/robot/plan`` (``foxglove.SceneUpdate``, per plan): the policy's waypoints as a line strip;
+- ``/stimulus/pose`` (``foxglove.PoseInFrame``, t=0): the light's true position.
 
 Metadata record ``go1_episode``: ``scenario`` and ``result``, each a JSON-encoded string. Nothing depends
 on the clock: the same episode gives the same bytes.
@@ -142,13 +142,13 @@ def _plan_update(ns: int, waypoints: np.ndarray) -> dict[str, Any]:
     return {"deletions": [], "entities": [_entity(ns, "plan", lines=[line])]}
 
 
-def _command(ns: int, vx: float, vy: float, wz: float, mode: str, visible: bool) -> bytes:
+def _command(ns: int, twist: tuple[float, float, float], mode: str, visible: bool) -> bytes:
     return encode_json(
         {
             "timestamp": ns_to_stamp(ns),
             "frame_id": "base_yaw",
-            "linear": {"x": float(vx), "y": float(vy)},
-            "yaw_rate": float(wz),
+            "linear": {"x": float(twist[0]), "y": float(twist[1])},
+            "yaw_rate": float(twist[2]),
             "mode": mode,
             "light_visible": bool(visible),
         }
@@ -189,7 +189,7 @@ def encode_run(scenario: Scenario, result: EpisodeResult, trace: Trace, plans: l
         last = ns
         add("/robot/pose", ns, encode_pose(ns, ROOM_FRAME, (x, y, z), yaw))
     for (t, vx, vy, wz, mode), (_, visible, _, _) in zip(trace.commands, trace.readings, strict=True):
-        add("/robot/command", seconds_to_ns(t), _command(seconds_to_ns(t), vx, vy, wz, mode, visible))
+        add("/robot/command", seconds_to_ns(t), _command(seconds_to_ns(t), (vx, vy, wz), mode, visible))
     writer.add_metadata(
         "go1_episode",
         {

@@ -117,12 +117,14 @@ def _html(summary: dict[str, Any], recorded: bool) -> str:
     model = html.escape(summary["model"]["note"])
     return f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>MIRACLE Go1 validation</title>
-<style>body{{font-family:sans-serif;margin:2em;max-width:1400px}}table{{border-collapse:collapse;margin:1em 0}}
+<style>body{{font-family:sans-serif;margin:2em;max-width:1400px}}
+table{{border-collapse:collapse;margin:1em 0}}
 td,th{{border:1px solid #ccc;padding:4px 8px;font-size:13px;text-align:left}}img{{max-width:100%}}</style>
 </head><body>
 <h1>MIRACLE: Unitree Go1 validation</h1>
 <p>Policy <code>{summary["policy"]["sha256"][:16]}</code>; robot: {model}.
-Success = trunk within the goal circle; SPL = success &times; straight-line distance to the circle / path length.</p>
+Success = trunk within the goal circle;
+SPL = success &times; straight-line distance to the circle / path length.</p>
 <h2>Overall</h2><table><tr>{head}</tr>{overall}</table>
 <h2>Policy by scenario group</h2><table><tr>{head}</tr>{groups}</table>
 <h2>Paths</h2><img src="paths.png" alt="trunk paths per scenario">

@@ -96,10 +96,10 @@ def _run_job(job: _Job) -> dict[str, Any]:
             data,
             s,
             controller,
-            name,
-            GaitController(),
-            LightSensor(scene, rng),
-            s.timeout_s or job.timeout_s,
+            controller_name=name,
+            gait=GaitController(),
+            sensor=LightSensor(scene, rng),
+            timeout_s=s.timeout_s or job.timeout_s,
         )
         if job.record:
             write_run(job.out / "episodes" / f"{s.name}__{name}.mcap", s, result, trace, controller.plans)

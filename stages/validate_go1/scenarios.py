@@ -66,9 +66,10 @@ class Scenario:
         hx, hy = self.room_size[0] / 2, self.room_size[1] / 2
         for what, (x, y), margin in (("start", self.start[:2], 0.35), ("goal", self.goal, 0.0)):
             if abs(x) > hx - margin or abs(y) > hy - margin:
+                size = f"{self.room_size[0]:g} x {self.room_size[1]:g} m"
                 msg = (
-                    f"scenario {self.name!r}: {what} ({x:g}, {y:g}) is not inside the {self.room_size[0]:g} x "
-                    f"{self.room_size[1]:g} m room (at least {margin:g} m from the walls); move it"
+                    f"scenario {self.name!r}: {what} ({x:g}, {y:g}) is not inside the {size} room "
+                    f"(at least {margin:g} m from the walls); move it"
                 )
                 raise ScenarioError(msg)
         lx, ly, lz = self.light
