@@ -3,7 +3,7 @@
 :func:`read_mcap` returns the raw records (for ``miracle verify`` and the handoff, which also scan them);
 :func:`decode_messages` checks them against this version's contract (FORMAT.md): schema records equal to
 ``schemas/json`` byte for byte, only the known channels, every message valid JSON matching its schema,
-log times non-negative, exactly one ``episode`` metadata record valid against ``miracle.episode``.
+message timestamps equal to their log time, exactly one ``episode`` metadata record valid against ``miracle.episode``.
 """
 
 from __future__ import annotations
@@ -198,5 +198,9 @@ def decode_messages(contents: McapContents, path: Path) -> DecodedEpisode:
         if not (fast is not None and fast(obj)) and not validators[topic].is_valid(obj):
             schemas.validate(_EXPECTED[topic], obj, f"{path} {topic} at {message.log_time} ns")
             raise SchemaError(f"{path} {topic}: message does not match its schema")  # pragma: no cover
+        stamp = obj.get("timestamp") if type(obj) is dict else None
+        if stamp is not None and stamp["sec"] * 1_000_000_000 + stamp["nsec"] != message.log_time:
+            msg = f"{path}: a {topic} message's timestamp differs from its log_time; the file is damaged"
+            raise ArtifactError(msg)
         by_topic[topic].append((message.log_time, obj))
     return DecodedEpisode(by_topic, _decode_meta(contents, path))

@@ -46,6 +46,7 @@ __all__ = [
     "EpisodeData",
     "McapContents",
     "encode_episode",
+    "episode_from_contents",
     "episode_id",
     "read_episode",
     "read_manifest",
@@ -202,7 +203,11 @@ class Episode:
 def read_episode(path: Path) -> Episode:
     """Read and fully check the episode at ``path`` (see the module docstring)."""
     path = Path(path)
-    contents = read_mcap(path)
+    return episode_from_contents(path, read_mcap(path))
+
+
+def episode_from_contents(path: Path, contents: McapContents) -> Episode:
+    """Check the records of an episode read by :func:`read_mcap` and build its :class:`Episode`."""
     decoded = decode_messages(contents, path)
     poses = decoded.by_topic.get(TOPIC_POSE, [])
     n = len(poses)

@@ -1,0 +1,49 @@
+"""``miracle verify DATASET``: re-hash, re-validate and scan a dataset for personal data."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from stages.verify import VerifyConfig, run
+
+__all__ = ["register"]
+
+_EPILOG = """\
+Checks, each finding printed as one line '<file>: <problem>':
+  - manifest.json parses and matches schemas/json/miracle.manifest.json
+  - every listed episode and report exists and has the manifest's SHA-256; nothing unlisted in episodes/
+  - every MCAP record is CRC-checked, every message and the 'episode' metadata match their schemas,
+    and each episode agrees with its manifest entry
+  - file names, the manifest, the report and all decoded MCAP text (messages, metadata, attachments)
+    hold no date, absolute time, posix/windows path, e-mail address or DeFINE participant id
+
+Exit 0 when nothing was found, 1 when there are findings, 2 when the folder cannot be verified.
+"""
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "verify",
+        help="re-hash and re-validate a dataset; scan it for personal data",
+        description="Verify a dataset written by `miracle ingest`.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("dataset", type=Path, metavar="DATASET", help="dataset folder (has manifest.json)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    result = run(VerifyConfig(args.dataset, progress=not args.no_progress and sys.stderr.isatty()))
+    for finding in result.findings:
+        print(finding)
+    status = "ok" if result.ok else f"{len(result.findings)} finding(s)"
+    print(
+        f"verify: {status}: {result.episodes_checked} episodes, {result.messages_checked} messages, "
+        f"{result.files_checked} files checked in {result.folder}",
+        file=sys.stderr if not result.ok else sys.stdout,
+    )
+    return 0 if result.ok else 1

@@ -1,0 +1,153 @@
+"""Verify a dataset folder: hashes, schemas, consistency with the manifest, and no personal data.
+
+Every finding is one line ``<file>: <problem>``. Checks: the manifest parses and validates; every listed
+episode and report exists and has its SHA-256; every episode decodes with all messages and its
+``episode`` metadata valid (``stages.common.episode_io``) and agrees with its manifest entry; no file under
+``episodes/`` is unlisted; every file name, the manifest, the report, every other JSON/text file and all
+decoded MCAP text hold no date, absolute time, path, e-mail or DeFINE id (:mod:`stages.verify.scan`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+import schemas
+from schemas.errors import MiracleError
+from stages.common.episode_io import MANIFEST_NAME, episode_from_contents, read_manifest, read_mcap
+from stages.common.hashing import sha256_file
+from stages.common.lock import LOCK_NAME
+from stages.verify.scan import scan_text_for_personal_data
+from stages.verify.texts import mcap_texts
+
+__all__ = ["VerifyResult", "scan_file_names", "verify_dataset"]
+
+_TEXT_SUFFIXES = {".json", ".txt", ".csv", ".md", ".html", ".yaml", ".yml"}
+_MAX_TEXT_BYTES = 64 * 2**20
+
+
+@dataclass(frozen=True)
+class VerifyResult:
+    """What was checked and what was found (``ok`` when nothing)."""
+
+    folder: Path
+    files_checked: int
+    episodes_checked: int
+    messages_checked: int
+    findings: tuple[str, ...]
+
+    @property
+    def ok(self) -> bool:
+        """True when there is no finding."""
+        return not self.findings
+
+
+def _scan(where: str, text: str) -> list[str]:
+    return [f"{where}: possible personal data: {f}" for f in scan_text_for_personal_data(text)]
+
+
+def scan_file_names(folder: Path) -> list[str]:
+    """Findings in the relative path of every file and folder below ``folder``."""
+    findings = []
+    for path in sorted(Path(folder).rglob("*")):
+        rel = path.relative_to(folder).as_posix()
+        findings.extend(_scan(f"file name {rel!r}", rel))
+    return findings
+
+
+def _check_entry(rel: str, meta: dict[str, Any], entry: dict[str, Any], messages: int) -> list[str]:
+    expected = {
+        "participant": meta["participant"],
+        "session": meta["session"],
+        "trial": meta["trial"],
+        "block": meta["block"],
+        "block_name": meta["block_name"],
+        "rows": meta["rows"]["kept"],
+        "source_rows": meta["rows"]["source"],
+        "duration_s": meta["duration_s"],
+        "messages": messages,
+    }
+    found = [
+        f"{rel}: manifest says {k}={entry[k]!r}, the episode has {v!r}"
+        for k, v in expected.items()
+        if entry[k] != v
+    ]
+    if Path(rel).stem != meta["episode_id"]:
+        found.append(f"{rel}: file name differs from its episode_id")
+    return found
+
+
+def _check_episode(folder: Path, entry: dict[str, Any]) -> tuple[list[str], int]:
+    rel = entry["path"]
+    path = folder / rel
+    if not path.is_file():
+        return [f"{rel}: listed in the manifest but missing"], 0
+    findings = []
+    if sha256_file(path) != entry["sha256"]:
+        findings.append(f"{rel}: SHA-256 differs from the manifest (file changed or damaged)")
+    try:
+        contents = read_mcap(path)
+        episode = episode_from_contents(path, contents)
+    except MiracleError as err:
+        return [*findings, f"{rel}: {err}"], 0
+    findings.extend(_check_entry(rel, episode.meta, entry, len(contents.messages)))
+    for where, text in mcap_texts(contents):
+        findings.extend(_scan(f"{rel} {where}", text))
+    return findings, len(contents.messages)
+
+
+def _other_files(folder: Path, listed: set[str]) -> Iterator[Path]:
+    for path in sorted(folder.rglob("*")):
+        rel = path.relative_to(folder).as_posix()
+        if path.is_file() and rel not in listed and rel not in {MANIFEST_NAME, LOCK_NAME}:
+            yield path
+
+
+def verify_dataset(folder: Path, *, progress: bool = False) -> VerifyResult:
+    """Run every check on the dataset ``folder`` (see the module docstring)."""
+    folder = Path(folder)
+    findings = scan_file_names(folder)
+    try:
+        manifest = read_manifest(folder)
+    except MiracleError as err:
+        return VerifyResult(folder, 0, 0, 0, (*findings, str(err)))
+    findings.extend(_scan(MANIFEST_NAME, (folder / MANIFEST_NAME).read_text("utf-8", errors="replace")))
+    listed = {e["path"] for e in manifest["episodes"]} | {r["path"] for r in manifest["reports"]}
+    messages = 0
+    for entry in tqdm(manifest["episodes"], desc="verify", unit="episode", disable=not progress, leave=False):
+        found, n = _check_episode(folder, entry)
+        findings.extend(found)
+        messages += n
+    for report in manifest["reports"]:
+        path = folder / report["path"]
+        if not path.is_file():
+            findings.append(f"{report['path']}: listed in the manifest but missing")
+        elif sha256_file(path) != report["sha256"]:
+            findings.append(f"{report['path']}: SHA-256 differs from the manifest")
+    findings.extend(_check_report(folder))
+    others = list(_other_files(folder, listed))
+    for path in others:
+        rel = path.relative_to(folder).as_posix()
+        if rel.startswith("episodes/"):
+            findings.append(f"{rel}: in episodes/ but not listed in the manifest")
+        elif path.suffix.lower() in _TEXT_SUFFIXES and path.stat().st_size <= _MAX_TEXT_BYTES:
+            findings.extend(_scan(rel, path.read_text("utf-8", errors="replace")))
+    files = len(manifest["episodes"]) + len(manifest["reports"]) + len(others) + 1
+    return VerifyResult(folder, files, len(manifest["episodes"]), messages, tuple(findings))
+
+
+def _check_report(folder: Path) -> list[str]:
+    path = folder / "reports" / "ingest_report.json"
+    if not path.is_file():
+        return []
+    text = path.read_text("utf-8", errors="replace")
+    try:
+        schemas.validate("miracle.ingest_report", json.loads(text), "reports/ingest_report.json")
+    except (ValueError, MiracleError) as err:
+        return [f"reports/ingest_report.json: {err}"]
+    return _scan("reports/ingest_report.json", text)
