@@ -1,8 +1,8 @@
 """The study design: which participant gets which build, scenario, settings and identity.
 
-``SeedSequence(seed)`` is split once: child 0 draws the study (ids, operators, who gets random goals),
-child ``i + 1`` everything about participant ``i``, so a participant's data do not depend on how many
-others are simulated after them.
+``SeedSequence(seed)`` is split once: child 0 draws the study (its own streams for the ids, the operators
+and who gets random goals), child ``i + 1`` everything about participant ``i``, so with the same share of
+random-goal sessions a participant's data do not depend on how many others are simulated after them.
 """
 
 from __future__ import annotations
@@ -38,11 +38,11 @@ def _build_of(config: SimulateConfig, index: int) -> str:
 def design_study(config: SimulateConfig) -> list[tuple[SessionSpec, Traits, np.random.Generator]]:
     """One (spec, traits, rng) per participant, in participant order."""
     children = np.random.SeedSequence(config.seed).spawn(config.participants + 1)
-    study = np.random.default_rng(children[0])
-    ppids = study_ppids(config.participants, study)
-    operators = draw_operators(study)
+    ids_rng, operator_rng, share_rng = (np.random.default_rng(s) for s in children[0].spawn(3))
+    ppids = study_ppids(config.participants, ids_rng)
+    operators = draw_operators(operator_rng)
     n_random = round(config.random_goal_share * config.participants)
-    randomised = set(study.permutation(config.participants)[:n_random].tolist())
+    randomised = set(share_rng.permutation(config.participants)[:n_random].tolist())
     out = []
     for i, child in enumerate(children[1:]):
         rng = np.random.default_rng(child)

@@ -1,0 +1,79 @@
+"""Simulated participants look human and improve: later tiers (thirds of the trials) are measurably better."""
+
+from __future__ import annotations
+
+import statistics
+
+import numpy as np
+import pytest
+
+from stages.simulate import SimulateResult
+from tests.stages.simulate.helpers import movement, results, sessions
+
+
+@pytest.fixture(scope="module")
+def trials(default_study: SimulateResult) -> list[dict[str, float]]:
+    out = []
+    for session in sessions(default_study.out):
+        for res in results(session):
+            rows = movement(session, int(res["trial_num"]))
+            x = np.array([float(r["pos_x"]) for r in rows])
+            z = np.array([float(r["pos_z"]) for r in rows])
+            t = np.array([float(r["time"]) for r in rows])
+            speed = np.hypot(np.diff(x), np.diff(z)) / np.diff(t)
+            out.append(
+                {
+                    "trial": int(res["trial_num"]),
+                    "block": int(res["block_num"]),
+                    "time": float(res["time"]),
+                    "distance": float(res["distance"]),
+                    "score": float(res["score"]),
+                    "path": float(res["path_length"]),
+                    "still": float(np.mean(speed < 0.05)),
+                    "max_abs": float(max(np.abs(x).max(), np.abs(z).max())),
+                    "top_speed": float(np.percentile(speed, 99)),
+                }
+            )
+    return out
+
+
+def _tier_means(trials: list[dict[str, float]], key: str) -> list[float]:
+    return [statistics.fmean(t[key] for t in trials if (t["trial"] - 1) // 10 == tier) for tier in range(3)]
+
+
+def test_default_study_size(default_study: SimulateResult) -> None:
+    assert default_study.sessions == 15 and default_study.trials == 15 * 30
+
+
+@pytest.mark.parametrize("key", ["path", "distance", "time", "still"])
+def test_later_tiers_are_better(trials: list[dict[str, float]], key: str) -> None:
+    first, second, third = _tier_means(trials, key)
+    assert first > second > third, (key, first, second, third)
+    assert third < 0.85 * first, (key, first, third)
+
+
+def test_scores_rise(trials: list[dict[str, float]]) -> None:
+    first, second, third = _tier_means(trials, "score")
+    assert first < second < third
+
+
+def test_durations_like_defines(trials: list[dict[str, float]]) -> None:
+    times = sorted(t["time"] for t in trials)
+    median = times[len(times) // 2]
+    assert 4.0 < median < 10.0
+    assert sum(3.0 <= t <= 20.0 for t in times) / len(times) > 0.85
+    assert all(t < 120.5 for t in times)
+    early = statistics.fmean(t["time"] for t in trials if t["trial"] <= 3)
+    assert early > 1.5 * statistics.fmean(t["time"] for t in trials if t["trial"] > 27)
+
+
+def test_locomotion_limits_and_walls(trials: list[dict[str, float]]) -> None:
+    assert max(t["top_speed"] for t in trials) < 2.6  # 2 m/s, plus frame-time rounding of 1 ms
+    assert statistics.fmean(t["top_speed"] for t in trials) > 1.7
+    assert max(t["max_abs"] for t in trials if t["block"] == 1) <= 4.7 + 1e-4  # walls (body radius 0.3)
+    assert max(t["max_abs"] for t in trials if t["block"] == 2) < 6.5
+
+
+def test_individual_differences(trials: list[dict[str, float]], default_study: SimulateResult) -> None:
+    per = [statistics.fmean(t["distance"] for t in trials[i * 30 : (i + 1) * 30]) for i in range(15)]
+    assert max(per) > 1.5 * min(per)
