@@ -19,6 +19,10 @@ Checks, each finding printed as one line '<file>: <problem>':
   - file names, the manifest, the report and all decoded MCAP text (messages, metadata, attachments)
     hold no date, absolute time, posix/windows path, e-mail address or DeFINE participant id
 
+A bundle (`miracle handoff`, has manifest-sha256.txt) is checked with the bundle alone: every file
+against manifest-sha256.txt (missing, extra, changed), the dataset checks above, its schemas, its rosbag2
+bags (opened with rosbags) and the personal-data scan of every text file it adds.
+
 Exit 0 when nothing was found, 1 when there are findings, 2 when the folder cannot be verified.
 """
 
@@ -27,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "verify",
         help="re-hash and re-validate a dataset; scan it for personal data",
-        description="Verify a dataset written by `miracle ingest`.",
+        description="Verify a dataset written by `miracle ingest` or a bundle written by `miracle handoff`.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -18,13 +18,15 @@ __all__ = ["MSG_PACKAGE", "ROS_DISTRO", "ament_package_files", "msg_definitions"
 
 MSG_PACKAGE = "miracle_msgs"
 ROS_DISTRO = "jazzy"
+#: package.xml needs a maintainer e-mail; this one reaches nobody (``miracle verify`` knows it).
+PLACEHOLDER_EMAIL = "nobody@example.invalid"
 
 _PACKAGE_XML = """<?xml version="1.0"?>
 <package format="3">
   <name>{package}</name>
   <version>{version}</version>
   <description>Messages of the MIRACLE navigation dataset (its rosbag2 form).</description>
-  <maintainer email="unknown@example.invalid">{maintainer}</maintainer>
+  <maintainer email="{email}">{maintainer}</maintainer>
   <license>MIT</license>
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
@@ -74,7 +76,9 @@ def ament_package_files(version: str, maintainer: str) -> dict[str, str]:
     """``{relative path: text}`` of a buildable ament package holding the project's messages."""
     names = list(msg_definitions())
     files = {
-        "package.xml": _PACKAGE_XML.format(package=MSG_PACKAGE, version=version, maintainer=maintainer),
+        "package.xml": _PACKAGE_XML.format(
+            package=MSG_PACKAGE, version=version, maintainer=maintainer, email=PLACEHOLDER_EMAIL
+        ),
         "CMakeLists.txt": _CMAKELISTS.format(
             package=MSG_PACKAGE, files="\n".join(f'  "msg/{n}.msg"' for n in names)
         ),

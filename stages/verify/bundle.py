@@ -7,23 +7,68 @@ optional rosbag2 bags and ``manifest-sha256.txt``. :func:`check_bundle` returns 
   (:func:`stages.common.bagit.check_checksums`);
 - schemas: ``schemas/json`` of the bundle equal to this version's (the episodes are validated against them);
 - rosbag2: one bag per manifest episode, each opened with ``rosbags`` and holding one pose per kept row;
-- text: every text file of the bundle (card, licence, layout, bag metadata, ...) passed to ``scan_text``,
-  the dataset verifier's personal-data scan, which returns its findings for one text.
+- text: every text file the bundle adds (card, licence, layout, bag metadata, ROS package) passed to
+  ``scan_text`` (the dataset verifier's personal-data scan) with the bundle's own topic names
+  (:data:`KNOWN_TOPICS`, which look like paths) masked first.
 
-The episodes and ``manifest.json`` themselves are checked by the dataset verifier, as for any dataset.
+:func:`verify_bundle` runs these and :func:`stages.verify.dataset.verify_dataset` on the bundle (the
+episodes, ``manifest.json`` and reports are checked as in any dataset); the dataset verifier's text
+findings in the files the bundle adds are replaced by the masked scan here.
 """
 
 from __future__ import annotations
 
+import json
+import re
 from collections.abc import Callable
 from pathlib import Path
 
 import schemas
 from schemas.errors import ArtifactError
 from stages.common.bagit import CHECKSUMS, check_checksums, listed_files
-from stages.common.episode_io import read_manifest
+from stages.common.episode_io import CHANNELS, read_manifest
+from stages.verify.dataset import VerifyResult, verify_dataset
+from stages.verify.scan import scan_text_for_personal_data
 
-__all__ = ["check_bundle", "is_bundle"]
+__all__ = [
+    "ADDED_BY_BUNDLE",
+    "KNOWN_TOPICS",
+    "PLACEHOLDER_EMAIL",
+    "check_bundle",
+    "is_bundle",
+    "verify_bundle",
+]
+
+#: Topic names a bundle's own files mention: the episode channels, the rosbag2 form's extra topics and
+#: the Foxglove layout's script outputs. Only these exact names are masked before the text scan.
+KNOWN_TOPICS = tuple(
+    sorted(
+        {topic for topic, _, _ in CHANNELS}
+        | {
+            "/tf_static",
+            "/episode",
+            "/participant/path",
+            "/miracle/participant_path",
+            "/miracle/stimulus_path",
+        },
+        key=len,
+        reverse=True,
+    )
+)
+#: Files and folders a bundle adds to the dataset it was made from.
+ADDED_BY_BUNDLE = (
+    "README.md",
+    "LICENSE.md",
+    "bundle.json",
+    CHECKSUMS,
+    "foxglove/",
+    "rosbag2/",
+    "ros2/",
+    "schemas/",
+)
+#: The maintainer e-mail of the shipped ROS 2 package.xml (the format needs one; it reaches nobody).
+PLACEHOLDER_EMAIL = "nobody@example.invalid"
+_TOPIC_RE = re.compile("|".join(re.escape(t) + r"(?![\w/])" for t in KNOWN_TOPICS))
 
 _TEXT_SUFFIXES = (".md", ".json", ".txt", ".yaml", ".msg", ".xml")
 _POSE_TOPIC = "/participant/pose"
@@ -70,19 +115,55 @@ def _bag_findings(folder: Path) -> list[str]:
     return findings
 
 
-def check_bundle(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
-    """Findings (one line each) of the bundle-only checks above; empty when the bundle is intact."""
-    folder = Path(folder)
+def _published(folder: Path) -> list[str]:
+    """Strings the bundle publishes on purpose (``bundle.json`` card contact and maintainer)."""
+    try:
+        card = json.loads((folder / "bundle.json").read_text(encoding="utf-8")).get("card") or {}
+    except (OSError, ValueError, AttributeError):
+        return [PLACEHOLDER_EMAIL]
+    return [PLACEHOLDER_EMAIL, *(str(card.get(k)) for k in ("contact", "maintainer") if card.get(k))]
+
+
+def _require_bundle(folder: Path) -> None:
     if not is_bundle(folder):
         msg = f"{folder}: no {CHECKSUMS}; not a bundle (verify it as a dataset or rebuild it)"
         raise ArtifactError(msg)
+
+
+def check_bundle(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
+    """Findings (one line each) of the bundle-only checks above; empty when the bundle is intact."""
+    folder = Path(folder)
+    _require_bundle(folder)
     findings = check_checksums(folder)
     if findings:  # a changed or missing file makes every later check noise
         return findings
     findings += _schema_findings(folder)
+    published = _published(folder)
     for rel in listed_files(folder):
         if rel.endswith(_TEXT_SUFFIXES) and not rel.startswith(("schemas/json/", "manifest.json")):
-            text = (folder / rel).read_text(encoding="utf-8", errors="replace")
+            text = _TOPIC_RE.sub("<topic>", (folder / rel).read_text(encoding="utf-8", errors="replace"))
+            for value in published:
+                text = text.replace(value, "<published>")
             findings += [f"{folder / rel}: {finding}" for finding in scan_text(text)]
     findings += _bag_findings(folder)
     return findings
+
+
+def _added(finding: str) -> bool:
+    where = finding.split(":", 1)[0]
+    return any(where == a or (a.endswith("/") and where.startswith(a)) for a in ADDED_BY_BUNDLE)
+
+
+def verify_bundle(folder: Path, *, progress: bool = False) -> VerifyResult:
+    """Every check of a bundle, with the bundle alone: :func:`check_bundle` and the dataset checks."""
+    folder = Path(folder)
+    fixity = (
+        check_checksums(folder) if is_bundle(folder) else check_bundle(folder, scan_text_for_personal_data)
+    )
+    files = len(listed_files(folder)) + 1
+    if fixity:
+        return VerifyResult(folder, files, 0, 0, tuple(fixity))
+    dataset = verify_dataset(folder, progress=progress)
+    own = check_bundle(folder, scan_text_for_personal_data)
+    kept = [f for f in dataset.findings if not _added(f)]
+    return VerifyResult(folder, files, dataset.episodes_checked, dataset.messages_checked, (*kept, *own))

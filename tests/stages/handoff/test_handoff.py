@@ -10,12 +10,16 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from stages.common.bagit import CHECKSUMS, check_checksums
+from stages.common.bagit import CHECKSUMS, check_checksums, write_checksums
 from stages.common.dataset import open_dataset
 from stages.common.episode_io import read_episode, read_manifest
 from stages.handoff import HandoffConfig, run
 from stages.handoff.errors import HandoffConfigError, HandoffInputError
-from stages.verify.bundle import check_bundle
+from stages.handoff.foxglove_layout import PATH_SCRIPTS
+from stages.handoff.rosbag2 import EPISODE_TOPIC, PATH_TOPIC, TOPICS
+from stages.handoff.rosmsgs import PLACEHOLDER_EMAIL
+from stages.verify import bundle as verify
+from stages.verify.bundle import check_bundle, verify_bundle
 from tests.stages.handoff.tiny_dataset import ROWS
 
 
@@ -30,7 +34,8 @@ def copied(rosbag_bundle: Path, tmp_path: Path) -> Path:
 
 
 def test_copied_bundle_verifies_loads_and_reads_with_rosbags(copied: Path, tiny_dataset: Path) -> None:
-    assert check_bundle(copied, _no_personal_data) == []
+    result = verify_bundle(copied)
+    assert result.findings == () and result.episodes_checked == 4 and result.files_checked > 30
     ds = open_dataset(copied)
     assert ds.is_bundle and len(ds) == 4 and ds.tiers == [1, 2]
     for info in ds.episodes():
@@ -131,3 +136,26 @@ def test_config_refuses_bad_options(tiny_dataset: Path, tmp_path: Path) -> None:
     with pytest.raises(HandoffConfigError, match="overlaps the dataset"):
         HandoffConfig(tiny_dataset, tiny_dataset / "bundle")
     assert HandoffConfig(tiny_dataset, tmp_path / "b", formats=("rosbag2",)).formats == ("mcap", "rosbag2")
+
+
+def test_verify_bundle_fails_on_a_flipped_byte_and_on_planted_personal_data(copied: Path) -> None:
+    bag = next((copied / "rosbag2").rglob("*.mcap"))
+    data = bytearray(bag.read_bytes())
+    data[-40] ^= 0x20
+    bag.write_bytes(bytes(data))
+    assert [f.split(": ")[0] for f in verify_bundle(copied).findings] == [str(bag)]
+    bag.write_bytes(bytes(data[:-40]) + bytes([data[-40] ^ 0x20]) + bytes(data[-39:]))
+    assert verify_bundle(copied).ok
+    readme = copied / "README.md"
+    readme.write_text(readme.read_text() + "\nRecorded by alice@uni.example in /home/alice/study\n")
+    write_checksums(copied)  # a re-hashed bundle still may not carry personal data
+    found = verify_bundle(copied).findings
+    assert any("README.md: e-mail address" in f for f in found) and any(
+        "README.md: posix path" in f for f in found
+    )
+
+
+def test_verify_knows_every_topic_and_placeholder_the_handoff_writes() -> None:
+    written = {t.name for t in TOPICS.values()} | {EPISODE_TOPIC.name, PATH_TOPIC.name} | set(PATH_SCRIPTS)
+    assert written <= set(verify.KNOWN_TOPICS)
+    assert verify.PLACEHOLDER_EMAIL == PLACEHOLDER_EMAIL
