@@ -1,0 +1,58 @@
+"""Fixtures of the Go1 validation tests: the built-in robot, a scene factory, a small trained policy."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from stages.validate_go1.model import RobotModel, resolve_go1
+from stages.validate_go1.scenarios import Scenario
+from stages.validate_go1.scene import Scene, SceneSpec, build_scene
+
+
+@pytest.fixture(scope="session")
+def builtin_robot() -> RobotModel:
+    return resolve_go1("builtin")
+
+
+@pytest.fixture
+def make_scene(builtin_robot: RobotModel) -> Callable[[Scenario], tuple[Scene, mujoco.MjData]]:
+    def make(s: Scenario) -> tuple[Scene, mujoco.MjData]:
+        scene = build_scene(
+            builtin_robot, SceneSpec(s.room_size, s.light, s.goal, s.goal_radius, s.obstacles)
+        )
+        scene.randomise(s.friction_scale, s.trunk_mass_delta)
+        return scene, mujoco.MjData(scene.model)
+
+    return make
+
+
+def scenario(name: str = "t", start=(0.0, 0.0, 0.0), goal=(2.5, 0.0), **kw) -> Scenario:
+    """A small test scenario: the light 0.15 m beside the goal, 0.6 m up."""
+    light = kw.pop("light", (goal[0], goal[1] + 0.15, 0.6))
+    return Scenario(name, kw.pop("room_size", (10.0, 10.0)), tuple(start), light, tuple(goal), **kw)
+
+
+class LinePlanner:
+    """Stand-in for the policy: cells on the straight line from the start to the stimulus, every 0.5 m."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def plan(self, room_size_xy, start_xy, stimulus_xy, *, temperature=0.0, rng=None, max_steps=None):
+        self.calls += 1
+        start, goal = np.asarray(start_xy, float), np.asarray(stimulus_xy, float)
+        n = max(1, int(np.linalg.norm(goal - start) / 0.5))
+        return start + (goal - start) * (np.arange(n + 1)[:, None] / n)
+
+
+@pytest.fixture(scope="module")
+def small_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A really trained (briefly) policy artifact from the training engineer's fixture."""
+    from tests.stages.common.policy_fixtures import make_policy  # noqa: PLC0415 - builds with torch
+
+    return make_policy(tmp_path_factory.mktemp("go1_policy"), epochs=30)
