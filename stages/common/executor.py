@@ -6,14 +6,17 @@ unaware of the engine: they hand over a module-level function and picklable item
 
 - ``serial``: in this process (``workers=1`` of ``local`` is the same).
 - ``local``: a ``ProcessPoolExecutor`` with ``workers`` processes (``spawn`` context: no inherited state).
-- ``ray``: Ray tasks (``pip install .[ray]``), connecting to ``RAY_ADDRESS`` when set, else starting a
-  local Ray instance; a failed task is retried ``retries`` times by Ray, then reported with its item.
+- ``ray``: Ray tasks (``pip install .[ray]``), at most ``workers`` in flight, connecting to ``address`` or
+  ``RAY_ADDRESS`` when set, else starting a local Ray instance; a failed task is retried ``retries`` times
+  by Ray, then reported with its item (``stages.common.executor_ray``).
+
+On every backend a :class:`~schemas.errors.MiracleError` (a user-facing, deterministic error) is raised at
+once without retry; any other exception is retried, then reported as a :class:`TaskError` naming the item.
 """
 
 from __future__ import annotations
 
 import multiprocessing
-import os
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -116,27 +119,6 @@ def _map_local(fn, work, spec, progress, describe):  # type: ignore[no-untyped-d
 
 
 def _map_ray(fn, work, spec, progress, describe):  # type: ignore[no-untyped-def]
-    try:
-        import ray  # noqa: PLC0415 - optional extra
-    except ImportError as err:
-        msg = "executor 'ray' needs the ray extra: pip install '.[ray]' (or use --executor local)"
-        raise ConfigError(msg) from err
-    if not ray.is_initialized():
-        address = spec.address or os.environ.get("RAY_ADDRESS")
-        if address:
-            ray.init(address=address, log_to_driver=False)
-        else:
-            ray.init(num_cpus=spec.workers, include_dashboard=False, log_to_driver=False)
-    remote = ray.remote(max_retries=spec.retries, retry_exceptions=True)(fn)
-    refs = [remote.remote(item) for item in work]
-    results: list[Any] = []
-    for item, ref in zip(work, refs, strict=True):
-        try:
-            results.append(ray.get(ref))
-        except ray.exceptions.RayTaskError as err:
-            cause = err.cause if isinstance(err.cause, BaseException) else err
-            if isinstance(cause, MiracleError):
-                raise cause from err
-            raise _failed(describe(item), spec.retries + 1, cause) from err
-        _tick(progress)
-    return results
+    from stages.common.executor_ray import map_ray  # noqa: PLC0415 - the optional extra loads on demand
+
+    return map_ray(fn, work, spec, progress, describe)
