@@ -60,4 +60,10 @@ def _run(args: argparse.Namespace) -> int:
         f"simulate: {result.sessions} sessions, {result.trials} trials, {result.rows} movement rows in "
         f"{', '.join(result.experiments)} under {result.out}; ground truth in {result.truth_out}"
     )
+    print("trials    n  path_length_m  distance_m   score  duration_s")
+    for third in result.thirds:
+        print(
+            f"{third.first_trial:>2}-{third.last_trial:<3} {third.trials:>4} {third.path_length_m:>14.2f} "
+            f"{third.distance_m:>11.2f} {third.score:>7.1f} {third.duration_s:>11.2f}"
+        )
     return 0

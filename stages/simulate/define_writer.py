@@ -107,7 +107,7 @@ def movement_csv(trial: TrialResult, build: str, sound_on: bool) -> str:
         [format_single(v) for v in tr.t.tolist()],
         [format_pos(v) for v in tr.x.tolist()],
         [format_pos(v) for v in tr.z.tolist()],
-        [format_pos(v) for v in np.float32(tr.yaw).tolist()],
+        [format_pos(v) for v in tr.yaw.astype(np.float32).tolist()],
     ]
     if build == "release":
         flags = f",{sound_on},True"

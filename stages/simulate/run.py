@@ -7,11 +7,13 @@ gives byte-identical files. The marker ``.miracle-simulate.json`` lists what was
 
 from __future__ import annotations
 
+import itertools
 import json
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from stages.common.atomic import atomic_write_json, remove_stale_temporaries
@@ -22,7 +24,7 @@ from stages.simulate.errors import OutputNotEmptyError
 from stages.simulate.session import simulate_session
 from stages.simulate.study import design_study
 
-__all__ = ["MARKER", "TRUTH_FORMAT", "SimulateResult", "run"]
+__all__ = ["MARKER", "TRUTH_FORMAT", "SimulateResult", "ThirdSummary", "run"]
 
 MARKER = ".miracle-simulate.json"
 TRUTH_FORMAT = "miracle.ground_truth/1"
@@ -30,8 +32,21 @@ _IGNORED = {LOCK_NAME, MARKER, ".simulated"}
 
 
 @dataclass(frozen=True)
+class ThirdSummary:
+    """Means over the trials in one third of the trial indices (1-10, 11-20, 21-30 by default)."""
+
+    first_trial: int
+    last_trial: int
+    trials: int
+    path_length_m: float
+    distance_m: float
+    score: float
+    duration_s: float
+
+
+@dataclass(frozen=True)
 class SimulateResult:
-    """What was written."""
+    """What was written, and how trial quality changes over the thirds of the trials."""
 
     out: Path
     truth_out: Path
@@ -39,6 +54,21 @@ class SimulateResult:
     trials: int
     rows: int
     experiments: tuple[str, ...]
+    thirds: tuple[ThirdSummary, ...]
+
+
+def _thirds(
+    per_trial: list[tuple[int, float, float, float, float]], n_trials: int
+) -> tuple[ThirdSummary, ...]:
+    """``per_trial`` rows ``(trial_num, path_length, distance, score, duration)``; thirds by trial number."""
+    edges = [round(n_trials * k / 3) for k in range(4)]
+    out = []
+    for lo, hi in itertools.pairwise(edges):
+        rows = np.array([r[1:] for r in per_trial if lo < r[0] <= hi]).reshape(-1, 4)
+        if len(rows):
+            means = rows.mean(axis=0)
+            out.append(ThirdSummary(lo + 1, hi, len(rows), *(round(float(m), 3) for m in means)))
+    return tuple(out)
 
 
 def _prepare(out: Path, force: bool) -> None:
@@ -73,6 +103,7 @@ def run(config: SimulateConfig) -> SimulateResult:
         truth: list[dict[str, object]] = []
         experiments: set[str] = set()
         trials = rows = 0
+        per_trial: list[tuple[int, float, float, float, float]] = []
         design = design_study(config)
         for spec, traits, rng in tqdm(
             design, desc="simulate", unit="participant", disable=not config.progress
@@ -92,7 +123,8 @@ def run(config: SimulateConfig) -> SimulateResult:
                 )
                 trials += 1
                 rows += len(tr.track.t)
-        truth.sort(key=lambda r: (r["experiment"], r["ppid"], r["session"], r["trial"]))  # type: ignore[return-value]
+                per_trial.append((tr.trial_num, tr.path_length, tr.distance, tr.score, tr.duration))
+        truth.sort(key=lambda r: (r["experiment"], r["ppid"], r["session"], r["trial"]))
         atomic_write_json(config.truth_out, {"format": TRUTH_FORMAT, "trials": truth})
         marker = {
             "format": "miracle.simulate_marker/1",
@@ -102,4 +134,7 @@ def run(config: SimulateConfig) -> SimulateResult:
             "build": config.build,
         }
         atomic_write_json(out / MARKER, marker)
-    return SimulateResult(out, config.truth_out, len(design), trials, rows, tuple(sorted(experiments)))
+    thirds = _thirds(per_trial, config.n_trials)
+    return SimulateResult(
+        out, config.truth_out, len(design), trials, rows, tuple(sorted(experiments)), thirds
+    )

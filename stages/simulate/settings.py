@@ -142,14 +142,14 @@ def random_layout(
 ) -> tuple[tuple[tuple[float, float, float], ...], tuple[tuple[float, float], ...]]:
     """Starts and goals an experimenter might type into a custom scenario file.
 
-    One or two goals anywhere inside the room (at least 1 m from the walls, 3 m apart, 0.1 m grid), one or
+    One or two goals anywhere inside the room (at least 1 m from the walls, 4 m apart, 0.1 m grid), one or
     two starts near a wall facing roughly into the room (heading on a 5 degree grid), each start at least
     3.5 m from every goal.
     """
     while True:
         n_goals = int(rng.choice([1, 2], p=[0.35, 0.65]))
         goals = [tuple(np.round(rng.uniform(-half + 1.0, half - 1.0, 2), 1)) for _ in range(n_goals)]
-        if n_goals == 2 and np.hypot(*(np.subtract(goals[0], goals[1]))) < 3.0:
+        if n_goals == 2 and np.hypot(*(np.subtract(goals[0], goals[1]))) < 4.0:
             continue
         starts = []
         for _ in range(int(rng.choice([1, 2], p=[0.6, 0.4]))):

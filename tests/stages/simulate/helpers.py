@@ -26,7 +26,7 @@ def movement(session: Path, trial: int) -> list[dict[str, str]]:
 
 def goals(session: Path) -> list[tuple[float, float]]:
     scenario: dict[str, Any] = json.loads((session / "scenarioSettings.json").read_text())
-    return [tuple(v) for k, v in scenario.items() if k.startswith("end_")]  # type: ignore[misc]
+    return [tuple(v) for k, v in scenario.items() if k.startswith("end_")]
 
 
 def truth(path: Path) -> dict[tuple[str, str, int, int], tuple[float, float]]:

@@ -77,3 +77,19 @@ def test_locomotion_limits_and_walls(trials: list[dict[str, float]]) -> None:
 def test_individual_differences(trials: list[dict[str, float]], default_study: SimulateResult) -> None:
     per = [statistics.fmean(t["distance"] for t in trials[i * 30 : (i + 1) * 30]) for i in range(15)]
     assert max(per) > 1.5 * min(per)
+
+
+def test_result_summary_matches_the_files(
+    trials: list[dict[str, float]], default_study: SimulateResult
+) -> None:
+    thirds = default_study.thirds
+    assert [(t.first_trial, t.last_trial, t.trials) for t in thirds] == [
+        (1, 10, 150),
+        (11, 20, 150),
+        (21, 30, 150),
+    ]
+    for third, path, distance in zip(
+        thirds, _tier_means(trials, "path"), _tier_means(trials, "distance"), strict=True
+    ):
+        assert third.path_length_m == pytest.approx(path, abs=1e-3)
+        assert third.distance_m == pytest.approx(distance, abs=1e-3)
