@@ -8,7 +8,8 @@ At every decision tick (10 Hz) the navigator
 3. plans with the policy when it has no plan, or the estimate moved more than ``replan_distance`` since the
    last plan: ``policy.plan(room, here, s)`` returns the cells the learned (soft value iteration) policy
    visits until it exits, and those cell centres become waypoints (kept ``wall_margin`` from the walls);
-4. follows the waypoints by pure pursuit (the target is the first waypoint beyond ``lookahead``);
+4. follows the waypoints by pure pursuit: the target is the first waypoint beyond ``lookahead`` from the
+   robot, counting from the nearest remaining one;
 5. after the last waypoint, closes in on the estimated light with the same pursuit law, slowing down as
    ``v = min(cruise, k_v * distance)``. This last part is a local controller, not the policy: the time and
    path spent in it are reported apart (``approach_fraction``). While closing in from farther than
@@ -148,6 +149,9 @@ class Navigator:
             self._replan(x, y)
         wps = self.waypoints
         assert wps is not None
+        if self._index < len(wps):  # skip to the nearest remaining waypoint (after a push or a shortcut)
+            rest = wps[self._index :]
+            self._index += int(np.argmin((rest[:, 0] - x) ** 2 + (rest[:, 1] - y) ** 2))
         while self._index < len(wps) and math.dist((x, y), wps[self._index]) < p.lookahead:
             self._index += 1
         if self._index < len(wps):

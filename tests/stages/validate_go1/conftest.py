@@ -52,7 +52,7 @@ class LinePlanner:
 
 @pytest.fixture(scope="module")
 def small_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A really trained (briefly) policy artifact from the training engineer's fixture."""
+    """A really (if briefly: 5 epochs) trained policy artifact from the training engineer's fixture."""
     from tests.stages.common.policy_fixtures import make_policy  # noqa: PLC0415 - builds with torch
 
-    return make_policy(tmp_path_factory.mktemp("go1_policy"), epochs=30)
+    return make_policy(tmp_path_factory.mktemp("go1_policy"), epochs=5)

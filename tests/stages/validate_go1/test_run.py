@@ -1,0 +1,104 @@
+"""The whole stage on a small trained policy: headless, resumable, recorded, refusing tampered artifacts."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+import schemas
+from pipeline.cli import main
+from schemas.errors import ArtifactError
+from stages.validate_go1 import Go1Config, run
+from stages.validate_go1.recorder import CHANNELS
+
+
+def _scenarios_file(tmp_path: Path) -> Path:
+    scenarios = [
+        {"name": "near", "room_size": [10, 10], "start": [-1.5, -1.0, 0.3], "light": [1.0, 1.15, 0.6],
+         "goal": [1.0, 1.0], "push": {"time_s": 2.0, "force": [0.0, 40.0], "duration_s": 0.1}},
+        {"name": "small-room", "room_size": [6, 5], "start": [2.0, -1.5, 3.0], "light": [-1.0, 1.0],
+         "goal": [-1.1, 1.0], "friction_scale": 0.8, "trunk_mass_delta": 1.0, "novel": True},
+    ]  # fmt: skip
+    path = tmp_path / "scenarios.json"
+    path.write_text(json.dumps({"format_version": 1, "scenarios": scenarios}))
+    return path
+
+
+def _config(small_policy: Path, out: Path, scenarios: Path, **kw) -> Go1Config:
+    return Go1Config(
+        policy=small_policy, out=out, scenarios=scenarios, model="builtin", executor="serial",
+        timeout_s=30.0, progress=False, **kw,
+    )  # fmt: skip
+
+
+def test_validation_runs_headless_and_resumes(
+    small_policy: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.setenv("MUJOCO_GL", "disable")
+    out = tmp_path / "report"
+    result = run(_config(small_policy, out, _scenarios_file(tmp_path)))
+    s = result.summary
+    assert result.ran == 2 and result.kept == 0
+    schemas.validate("miracle.go1_summary", json.loads((out / "summary.json").read_text()), "summary")
+    assert s["episodes"] == 2 and s["falls"] == 0
+    assert set(s["baselines"]) == {"straight", "random"}
+    assert s["baselines"]["straight"]["success_rate"] == 1.0
+    assert s["real_time_factor"] > 1.0 and s["model"]["source"] == "builtin"
+    assert [x["name"] for x in s["scenarios"]] == ["near", "small-room"]
+    assert (out / "paths.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "paths.png" in (out / "index.html").read_text()
+    mcap = out / "episodes" / "near__policy.mcap"
+    with mcap.open("rb") as f:
+        reader = make_reader(f)
+        topics = {c.topic: c for c in reader.get_summary().channels.values()}
+        assert set(topics) == {t for t, _ in CHANNELS}
+        f.seek(0)
+        n_pose = 0
+        for schema, channel, message in make_reader(f).iter_messages():
+            schemas.validate(schema.name, json.loads(message.data), channel.topic)
+            n_pose += channel.topic == "/robot/pose"
+        assert n_pose > 20
+    again = run(_config(small_policy, out, _scenarios_file(tmp_path)))
+    assert again.ran == 0 and again.kept == 2
+    assert again.summary["scenarios"] == s["scenarios"]
+
+
+def test_changed_settings_rerun_only_what_changed(small_policy: Path, tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    path = _scenarios_file(tmp_path)
+    run(_config(small_policy, out, path, baselines=()))
+    doc = json.loads(path.read_text())
+    doc["scenarios"][1]["goal"] = [-1.0, 1.1]
+    path.write_text(json.dumps(doc))
+    result = run(_config(small_policy, out, path, baselines=()))
+    assert result.ran == 1 and result.kept == 1 and result.summary["baselines"] == {}
+
+
+def test_tampered_artifact_is_refused(small_policy: Path, tmp_path: Path) -> None:
+    policy = tmp_path / "policy"
+    shutil.copytree(small_policy, policy)
+    weights = policy / "reward.npz"
+    blob = bytearray(weights.read_bytes())
+    blob[len(blob) // 2] ^= 0xFF
+    weights.write_bytes(bytes(blob))
+    with pytest.raises(ArtifactError, match="sha256"):
+        run(_config(policy, tmp_path / "report", _scenarios_file(tmp_path)))
+    assert not (tmp_path / "report").exists()
+
+
+def test_cli_reports_and_refuses(small_policy: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "cli"
+    scen = _scenarios_file(tmp_path)
+    argv = ["validate-go1", str(small_policy), "--out", str(out), "--scenarios", str(scen),
+            "--model", "builtin", "--executor", "serial", "--baselines", "straight", "--timeout", "30",
+            "--no-progress"]  # fmt: skip
+    assert main(argv) == 0
+    assert "validate-go1: success" in capsys.readouterr().out
+    assert (out / "run_record.json").is_file()
+    assert main(["validate-go1", str(tmp_path / "nothing"), "--out", str(out)]) == 2
+    assert "not a policy artifact" in capsys.readouterr().err

@@ -1,0 +1,45 @@
+"""Light readings: noisy bearing and range, blocked by walls and obstacles."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from stages.validate_go1.sensing import LightSensor
+from tests.stages.validate_go1.conftest import scenario
+
+
+def test_reading_is_noisy_but_unbiased(make_scene, rng: np.random.Generator) -> None:
+    s = scenario(start=(0.0, 0.0, 0.5), goal=(3.0, 0.0), light=(3.0, 1.0, 0.6))
+    scene, data = make_scene(s)
+    scene.reset(data, s.start)
+    sensor = LightSensor(scene, rng)
+    readings = [sensor.read(data, 0.0, 0.0, 0.5) for _ in range(400)]
+    assert all(r.visible for r in readings)
+    bearings = np.array([r.bearing for r in readings])
+    true_bearing = math.atan2(1.0, 3.0) - 0.5
+    assert abs(bearings.mean() - true_bearing) < 0.01
+    assert 0.02 < bearings.std() < 0.04  # sigma 0.03 rad
+    estimates = np.array([r.estimate for r in readings])
+    np.testing.assert_allclose(estimates.mean(axis=0), [3.0, 1.0], atol=0.05)
+
+
+def test_obstacle_between_robot_and_light_occludes(make_scene, rng: np.random.Generator) -> None:
+    blocked = scenario(start=(0.0, 0.0, 0.0), goal=(4.0, 0.0), obstacles=((2.0, 0.15, 0.1, 0.5),))
+    scene, data = make_scene(blocked)
+    scene.reset(data, blocked.start)
+    sensor = LightSensor(scene, rng)
+    assert not sensor.line_of_sight(data)
+    assert not sensor.read(data, 0.0, 0.0, 0.0).visible
+    beside = scenario(start=(0.0, 0.0, 0.0), goal=(4.0, 0.0), obstacles=((2.0, 2.0, 0.1, 0.5),))
+    scene, data = make_scene(beside)
+    scene.reset(data, beside.start)
+    assert LightSensor(scene, rng).read(data, 0.0, 0.0, 0.0).visible
+
+
+def test_out_of_range_is_not_seen(make_scene, rng: np.random.Generator) -> None:
+    s = scenario(start=(-4.0, 0.0, 0.0), goal=(4.0, 0.0))
+    scene, data = make_scene(s)
+    scene.reset(data, s.start)
+    assert not LightSensor(scene, rng, max_range=5.0).read(data, -4.0, 0.0, 0.0).visible
