@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -108,8 +109,10 @@ def run_episode(
     timeout_s: float,
     record_dt: float = 0.05,
     decide_dt: float = 0.1,
+    step: Callable[..., None] = mujoco.mj_step,
 ) -> tuple[EpisodeResult, Trace]:
-    """Run one episode from the scenario's start (the caller randomised the model)."""
+    """Run one episode from the scenario's start (the caller randomised the model). ``step`` advances
+    the physics, ``step(model, data, nstep=k)``: the benchmark passes a timed ``mujoco.mj_step``."""
     model = scene.model
     scene.reset(data, scenario.start, gait.params.height)
     gait.reset()
@@ -120,8 +123,7 @@ def run_episode(
     gx, gy = scenario.goal
     r2 = scenario.goal_radius**2
     hx, hy = scenario.room_size[0] / 2 - 0.6, scenario.room_size[1] / 2 - 0.6
-    walls = np.array(sorted(scene.walls))
-    robot = np.array(sorted(scene.robot_geoms))
+    walls, robot = scene.walls, scene.robot_geoms
     push = scenario.push
     trace = Trace()
     x0, y0 = scenario.start[0], scenario.start[1]
@@ -149,7 +151,7 @@ def run_episode(
             active = push.time_s <= t < push.time_s + push.duration_s
             data.xfrc_applied[scene.trunk, :2] = push.force if active else (0.0, 0.0)
         data.ctrl[:12] = gait.step(command, meas)
-        mujoco.mj_step(model, data, nstep=nstep)
+        step(model, data, nstep=nstep)
         qx, qy = float(data.qpos[0]), float(data.qpos[1])
         step_len = math.hypot(qx - px, qy - py)
         path += step_len
@@ -192,11 +194,11 @@ def run_episode(
     return result, trace
 
 
-def _touching(data: mujoco.MjData, walls: np.ndarray, robot: np.ndarray) -> bool:
+def _touching(data: mujoco.MjData, walls: frozenset[int], robot: frozenset[int]) -> bool:
     n = data.ncon
     if n == 0:
         return False
-    pairs = data.contact.geom[:n]
-    a, b = np.isin(pairs[:, 0], walls), np.isin(pairs[:, 1], walls)
-    ra, rb = np.isin(pairs[:, 0], robot), np.isin(pairs[:, 1], robot)
-    return bool(np.any((a & rb) | (b & ra)))
+    return any(
+        (g1 in walls and g2 in robot) or (g2 in walls and g1 in robot)
+        for g1, g2 in data.contact.geom[:n].tolist()
+    )
