@@ -50,9 +50,9 @@ class Traits:
         return cls(
             skill=skill,
             learn_tau=float(np.exp(rng.normal(math.log(8.0), 0.3)) * (1.3 - 0.6 * skill)),
-            heading_noise_deg=float(rng.uniform(3.0, 9.0)),
-            turn_in_place_deg=float(rng.uniform(25.0, 60.0)),
-            walk_turn_deg=float(rng.uniform(4.0, 10.0)),
+            heading_noise_deg=float(rng.uniform(2.0, 6.0)),
+            turn_in_place_deg=float(rng.uniform(35.0, 80.0)),
+            walk_turn_deg=float(rng.uniform(8.0, 18.0)),
             turn_anticipation=float(rng.uniform(0.2, 1.0)),
             pause_rate=float(rng.uniform(0.1, 0.4)),
             caution=float(rng.uniform(0.0, 1.0)),
@@ -165,19 +165,22 @@ def plan_trial(ctx: TrialContext, traits: Traits, rng: np.random.Generator) -> T
             belief_near[1] - (belief_near[1] - sz) / d * short,
         )
         belief_far = belief_near = _inside(belief_near, ctx.half, margin)
+    scan_s = 0.0
+    if rng.random() < 0.7 * q + 0.05:  # looks around for the fly before setting off
+        scan_s = float(rng.uniform(0.3, 1.0) + 1.5 * q * rng.random())
     return TrialPlan(
         waypoints=tuple(waypoints),
         belief_far=belief_far,
         belief_near=belief_near,
         reaction_s=traits.reaction_s * (1.0 + 2.0 * q) * float(rng.uniform(0.7, 1.3)),
         eager=rng.random() < 0.5 * p * traits.end_while_moving,
-        scan_s=float(rng.uniform(0.4, 1.2) + 3.0 * q * rng.random()) if rng.random() < 0.9 * q + 0.1 else 0.0,
+        scan_s=scan_s,
         scan_dir=int(rng.choice([-1, 1])),
         pause_hazard=traits.pause_rate * q**1.2 + 0.01,
         long_pause_share=1.0 - traits.caution,
         release_m=traits.coast_anticipation_m * p + 0.05,
         tolerance_m=traits.tolerance_m * (1.6 - 0.6 * p),
-        hesitation_s=float(rng.uniform(0.05, 0.4) + 1.4 * q * rng.random()),
+        hesitation_s=float(rng.uniform(0.05, 0.3) + 1.0 * q * rng.random()),
         end_while_moving=rng.random() < traits.end_while_moving * (0.3 + 0.7 * p),
         heading_noise_deg=traits.heading_noise_deg * (0.5 + q),
         max_corrections=int(rng.integers(1, 4)),

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
 import pytest
 
-from pipeline import cli
+from pipeline.commands import simulate as simulate_command
 from stages.simulate import MARKER, SimulateConfig, SimulateResult
 from stages.simulate.errors import OutputNotEmptyError, SimulateConfigError
 from stages.simulate.settings import SCENARIO1_GOALS
@@ -103,11 +104,16 @@ def test_mixed_build_has_both_formats(tmp_path: Path) -> None:
         assert (s / "scoreSettings.json").exists() != legacy
 
 
-def test_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    parser = argparse.ArgumentParser()
+    simulate_command.register(parser.add_subparsers())
     argv = ["simulate", "--out", str(tmp_path / "raw"), "--truth-out", str(tmp_path / "t.json")]
     tiny = ["--participants", "1", "--training-trials", "1", "--test-trials", "1", "--no-progress"]
-    assert cli.main([*argv, *tiny, "--build", "legacy", "--seed", "4"]) == 0
-    assert "1 sessions, 2 trials" in capsys.readouterr().out
+    args = parser.parse_args([*argv, *tiny, "--build", "legacy", "--seed", "4"])
+    assert args.func(args) == 0
+    out = capsys.readouterr().out
+    assert "1 sessions, 2 trials" in out and "path_length_m" in out
     (tmp_path / "raw" / "notes.txt").write_text("x")
-    assert cli.main([*argv, *tiny]) == 2
-    assert "pass --force" in capsys.readouterr().err
+    args = parser.parse_args([*argv, *tiny])
+    with pytest.raises(OutputNotEmptyError, match="pass --force"):
+        args.func(args)
