@@ -3,7 +3,8 @@
 :func:`read_mcap` returns the raw records (for ``miracle verify`` and the handoff, which also scan them);
 :func:`decode_messages` checks them against this version's contract (FORMAT.md): schema records equal to
 ``schemas/json`` byte for byte, only the known channels, every message valid JSON matching its schema,
-message timestamps equal to their log time, exactly one ``episode`` metadata record valid against ``miracle.episode``.
+message timestamps equal to their log time, exactly one ``episode`` metadata record valid against
+``miracle.episode``.
 """
 
 from __future__ import annotations

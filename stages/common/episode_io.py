@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import lru_cache
 from io import BytesIO
 from pathlib import Path
 from typing import Any
@@ -29,10 +30,9 @@ from stages.common.episode_messages import (
     ROOM_FRAME,
     WORLD_FRAME,
     encode_json,
-    encode_raw_row,
+    encode_raw_rows,
     encode_transform,
     pose_template,
-    seconds_to_ns,
     yaw_from_quaternion,
 )
 from stages.common.hashing import sha256_bytes
@@ -83,8 +83,9 @@ class EpisodeData:
 
     ``t`` (N,) seconds since the first kept row (``t[0] == 0``, strictly increasing); ``xy`` (N, 2) and
     ``yaw`` (N,) the participant's room-frame pose; ``stimulus_xy`` (N, 2) the reconstructed fly (NaN rows
-    are not written); ``raw_fields`` the rows' columns as text with ``time`` rebased; ``row_index`` the
-    source line of each row; ``repaired`` the repair reasons per row; ``scene`` a ``foxglove.SceneUpdate``.
+    are not written); ``raw_columns`` the source header and ``raw_texts`` each row's fields as text in that
+    order (``time`` rebased); ``row_index`` the source line of each row; ``repaired`` the repair reasons
+    per row; ``scene`` a ``foxglove.SceneUpdate``.
     """
 
     meta: dict[str, Any]
@@ -93,7 +94,8 @@ class EpisodeData:
     yaw: np.ndarray
     stimulus_xy: np.ndarray
     stimulus_z: float
-    raw_fields: tuple[dict[str, str], ...]
+    raw_columns: tuple[str, ...]
+    raw_texts: tuple[tuple[str, ...], ...]
     row_index: np.ndarray
     repaired: tuple[tuple[str, ...], ...]
     scene: dict[str, Any]
@@ -105,7 +107,7 @@ class EpisodeData:
             "yaw": (self.yaw.shape, (n,)),
             "stimulus_xy": (self.stimulus_xy.shape, (n, 2)),
             "row_index": (self.row_index.shape, (n,)),
-            "raw_fields": ((len(self.raw_fields),), (n,)),
+            "raw_texts": ((len(self.raw_texts),), (n,)),
             "repaired": ((len(self.repaired),), (n,)),
         }
         for name, (got, want) in shapes.items():
@@ -128,12 +130,21 @@ def _metadata_record(meta: dict[str, Any], where: str) -> dict[str, str]:
     return {k: dumps(meta[k], sort_keys=True, separators=(",", ":"), allow_nan=False) for k in sorted(meta)}
 
 
+@lru_cache(maxsize=512)
+def _scene_ok(encoded: bytes) -> bool:
+    """Whether an encoded scene is a valid ``foxglove.SceneUpdate`` (memoised on the exact bytes: the
+    scenes of one session repeat, and validating one costs milliseconds)."""
+    return bool(schemas.validator("foxglove.SceneUpdate").is_valid(json.loads(encoded)))
+
+
 def encode_episode(data: EpisodeData) -> bytes:
     """The MCAP bytes of ``data`` (deterministic). The metadata, the scene and the first message of each
     per-row channel are schema-validated here; the per-row encoders are fixed templates."""
     where = f"episode {data.meta.get('episode_id', '?')}"
     record = _metadata_record(data.meta, where)
-    schemas.validate("foxglove.SceneUpdate", data.scene, f"{where} /scene")
+    scene = encode_json(data.scene)
+    if not _scene_ok(scene):
+        schemas.validate("foxglove.SceneUpdate", data.scene, f"{where} /scene")
     buf = BytesIO()
     writer = Writer(buf, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD, enable_data_crcs=True)
     writer.start(profile="", library=LIBRARY)
@@ -144,35 +155,33 @@ def encode_episode(data: EpisodeData) -> bytes:
             schema_ids[name] = writer.register_schema(name, "jsonschema", schemas.schema_bytes(name))
         channel_ids[topic] = writer.register_channel(topic, "json", schema_ids[name], dict(channel_meta))
     writer.add_message(channel_ids[TOPIC_TF], 0, encode_transform(0, WORLD_FRAME, ROOM_FRAME), 0, 0)
-    writer.add_message(channel_ids[TOPIC_SCENE], 0, encode_json(data.scene), 0, 0)
+    writer.add_message(channel_ids[TOPIC_SCENE], 0, scene, 0, 0)
     pose_id, raw_id, stim_id = channel_ids[TOPIC_POSE], channel_ids[TOPIC_RAW], channel_ids[TOPIC_STIMULUS]
     template = pose_template(ROOM_FRAME)
-    stim_ok = np.all(np.isfinite(data.stimulus_xy), axis=1).tolist()
-    xs, ys = data.xy[:, 0].tolist(), data.xy[:, 1].tolist()
+    ns = (np.round(data.t * 1e6).astype(np.int64) * 1000).tolist()
+    secs = [n // 1_000_000_000 for n in ns]
+    nsecs = [n % 1_000_000_000 for n in ns]
     qzs, qws = np.sin(data.yaw / 2.0).tolist(), np.cos(data.yaw / 2.0).tolist()
-    sxs, sys_ = data.stimulus_xy[:, 0].tolist(), data.stimulus_xy[:, 1].tolist()
+    poses = [
+        (template % (s, n, x, y, 0.0, qz, qw)).encode()
+        for s, n, (x, y), qz, qw in zip(secs, nsecs, data.xy.tolist(), qzs, qws, strict=True)
+    ]
+    raws = encode_raw_rows(ns, data.row_index.tolist(), data.raw_columns, data.raw_texts, data.repaired)
     stim_z = float(data.stimulus_z)
-    rows, fields, repaired = data.row_index.tolist(), data.raw_fields, data.repaired
+    known = np.all(np.isfinite(data.stimulus_xy), axis=1).tolist()
+    stims = [
+        (template % (s, n, x, y, stim_z, 0.0, 1.0)).encode() if ok else None
+        for s, n, (x, y), ok in zip(secs, nsecs, data.stimulus_xy.tolist(), known, strict=True)
+    ]
+    schemas.validate("foxglove.PoseInFrame", json.loads(poses[0]), f"{where} {TOPIC_POSE}")
+    schemas.validate("miracle.RawRow", json.loads(raws[0]), f"{where} {TOPIC_RAW}")
     add = writer.add_message
     stim_seq = 0
-    for i, t in enumerate(data.t.tolist()):
-        ns = seconds_to_ns(t)
-        sec, nsec = divmod(ns, 1_000_000_000)
-        pose = (template % (sec, nsec, xs[i], ys[i], 0.0, qzs[i], qws[i])).encode()
-        raw = encode_raw_row(ns, rows[i], fields[i], repaired[i])
-        if i == 0:
-            schemas.validate("foxglove.PoseInFrame", json.loads(pose), f"{where} {TOPIC_POSE}")
-            schemas.validate("miracle.RawRow", json.loads(raw), f"{where} {TOPIC_RAW}")
-        add(pose_id, ns, pose, ns, i)
-        add(raw_id, ns, raw, ns, i)
-        if stim_ok[i]:
-            add(
-                stim_id,
-                ns,
-                (template % (sec, nsec, sxs[i], sys_[i], stim_z, 0.0, 1.0)).encode(),
-                ns,
-                stim_seq,
-            )
+    for i, (n, pose, raw, stim) in enumerate(zip(ns, poses, raws, stims, strict=True)):
+        add(pose_id, n, pose, n, i)
+        add(raw_id, n, raw, n, i)
+        if stim is not None:
+            add(stim_id, n, stim, n, stim_seq)
             stim_seq += 1
     writer.add_metadata(METADATA_NAME, record)
     writer.finish()

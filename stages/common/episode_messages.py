@@ -11,9 +11,11 @@ and decoded as ``psi = 2 atan2(q_z, q_w)``.
 
 from __future__ import annotations
 
+import itertools
 import json
 import json.encoder
 import math
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -23,6 +25,7 @@ __all__ = [
     "encode_json",
     "encode_pose",
     "encode_raw_row",
+    "encode_raw_rows",
     "encode_transform",
     "ns_to_stamp",
     "pose_template",
@@ -36,6 +39,8 @@ WORLD_FRAME = "world"
 _NS = 1_000_000_000
 #: ``json.dumps`` of one string with ``ensure_ascii=False`` (the C encoder when available).
 _encode_string = json.encoder.encode_basestring
+#: Text that needs no JSON escaping (and holds no ``%``), so it can go into a template as it is.
+_SAFE_TEXT = re.compile(r"[A-Za-z0-9_.+\- ]*")
 
 
 def seconds_to_ns(seconds: float) -> int:
@@ -91,6 +96,35 @@ def encode_raw_row(ns: int, row_index: int, fields: Mapping[str, str], repaired:
         f'{{"timestamp":{{"sec":{ns // _NS},"nsec":{ns % _NS}}},"row_index":{row_index},'
         f'"fields":{{{body}}},"repaired":[{fixes}]}}'
     ).encode()
+
+
+def encode_raw_rows(
+    ns: Sequence[int],
+    row_index: Sequence[int],
+    columns: Sequence[str],
+    texts: Sequence[Sequence[str]],
+    repaired: Sequence[Sequence[str]],
+) -> list[bytes]:
+    """:func:`encode_raw_row` for every row; a ``%`` template when no text needs JSON escaping."""
+    if not _SAFE_TEXT.fullmatch("".join(itertools.chain.from_iterable(texts))):
+        return [
+            encode_raw_row(n, r, dict(zip(columns, row, strict=True)), fix)
+            for n, r, row, fix in zip(ns, row_index, texts, repaired, strict=True)
+        ]
+    names = [_encode_string(c).replace("%", "%%") for c in columns]
+    template = (
+        '{"timestamp":{"sec":%d,"nsec":%d},"row_index":%d,"fields":{'
+        + ",".join(f'{name}:"%s"' for name in names)
+        + '},"repaired":[%s]}'
+    )
+    fix_text: dict[tuple[str, ...], str] = {}
+    out = []
+    for n, r, row, fix in zip(ns, row_index, texts, repaired, strict=True):
+        key = tuple(fix)
+        if key not in fix_text:
+            fix_text[key] = ",".join(_encode_string(f) for f in sorted(key))
+        out.append((template % (n // _NS, n % _NS, r, *row, fix_text[key])).encode())
+    return out
 
 
 def encode_transform(ns: int, parent: str, child: str) -> bytes:

@@ -17,7 +17,8 @@ import numpy as np
 
 from stages.common.episode_io import FORMAT_VERSION, EpisodeData, episode_id
 from stages.ingest.goals import resolve_goal
-from stages.ingest.parse import Movement, RejectedFile
+from stages.ingest.movement import Movement
+from stages.ingest.parse import RejectedFile
 from stages.ingest.scene import build_scene
 from stages.ingest.settings import SessionSettings
 from stages.ingest.stimulus import reconstruct_fly
@@ -78,6 +79,14 @@ def block_of(ctx: TrialContext) -> tuple[int | None, int | None, str]:
     return (2 if n_training > 0 else 1), ctx.trial - n_training, "test"
 
 
+def _start_xy(settings: SessionSettings, first: np.ndarray) -> tuple[float, float]:
+    """The settings' start nearest the first kept position (within 1 m), else that position."""
+    x, y = float(first[0]), float(first[1])
+    near = [(math.hypot(sx - x, sy - y), (sx, sy)) for sx, sy, _ in settings.starts]
+    best = min(near, default=(math.inf, (x, y)))
+    return best[1] if best[0] <= 1.0 else (x, y)
+
+
 def _scoring_method(result: dict[str, str] | None) -> str | None:
     value = None if result is None else result.get("scoring_method")
     if not value:
@@ -105,10 +114,7 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
     walls = not (block_name == "test" and settings.remove_walls_for_test)
     columns = movement.columns
     times = [f"{v:.6f}".rstrip("0").rstrip(".") for v in t.tolist()]
-    raw_fields = tuple(
-        {"time": times[i], **dict(zip(columns[1:], texts[1:], strict=True))}
-        for i, texts in enumerate(movement.texts)
-    )
+    raw_texts = tuple((time, *texts[1:]) for time, texts in zip(times, movement.texts, strict=True))
     steps = np.hypot(np.diff(xy[:, 0]), np.diff(xy[:, 1]))
     meta: dict[str, Any] = {
         "format_version": FORMAT_VERSION,
@@ -157,7 +163,9 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
         "quasi_identifiers": dict(ctx.quasi_identifiers),
         "tier": None,
     }
-    scene = build_scene(settings.room_size, walls, settings.goals, resolution.index, (xy[0, 0], xy[0, 1]))
+    scene = build_scene(
+        settings.room_size, walls, settings.goals, resolution.index, _start_xy(settings, xy[0])
+    )
     return EpisodeData(
         meta=meta,
         t=t,
@@ -165,7 +173,8 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
         yaw=yaw,
         stimulus_xy=stimulus,
         stimulus_z=settings.fly_height if settings.fly_height is not None else 0.0,
-        raw_fields=raw_fields,
+        raw_columns=columns,
+        raw_texts=raw_texts,
         row_index=movement.row_index,
         repaired=movement.repaired,
         scene=scene,

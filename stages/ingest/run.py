@@ -5,7 +5,10 @@
 3. Process the sessions (a pure function each) on the chosen executor; identical results for any
    number of workers. Quasi-identifiers are recomputed over the participants that kept an episode, and
    the few sessions whose values change are processed again.
-4. Under the output lock, write episodes, report and manifest (``writer``).
+   Workers write their episodes (atomically); sessions repeating another folder's (participant, session)
+   are rejected whole.
+4. Remove earlier runs' leftover episodes, write the report, then the manifest (``writer``). The output
+   lock is held from the first write to the last.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from stages.ingest.parse import parse_settings
 from stages.ingest.report import IngestResult, build_manifest, build_report
 from stages.ingest.session import SessionJob, SessionOutcome, run_session_job
 from stages.ingest.truth import TruthKey, load_truth
-from stages.ingest.writer import begin_dataset, finish_dataset, write_episodes
+from stages.ingest.writer import begin_dataset, finish_dataset, remove_stale_episodes
 
 __all__ = ["run"]
 
@@ -67,6 +70,7 @@ def _jobs(
                 quasi_identifiers=anonymity.by_participant.get(who, empty),
                 truth=own,
                 goal_tolerance_m=config.goal_tolerance_m,
+                out=config.out,
             )
         )
     return jobs
@@ -85,30 +89,40 @@ def _process(jobs: list[SessionJob], config: IngestConfig, total_files: int) -> 
         )
 
 
-def _drop_duplicates(outcomes: list[SessionOutcome]) -> list[SessionOutcome]:
-    """Keep the first episode of each id (two folders with the same ppid and session); reject the rest."""
-    seen: set[str] = set()
-    fixed = []
-    for outcome in outcomes:
-        keep, extra = [], []
-        for episode in outcome.episodes:
-            if episode.episode_id in seen:
-                meta = episode.meta
-                source = f"{meta['participant']} S{meta['session']:03d} T{meta['trial']:03d}"
-                extra.append(
-                    {"source": source, "reason": "same participant, session and trial as another folder"}
-                )
-            else:
-                seen.add(episode.episode_id)
-                keep.append(episode)
-        fixed.append(SessionOutcome(tuple(keep), outcome.rejected + tuple(extra), outcome.report))
-    return fixed
+def _split_duplicates(refs: list[SessionRef], key: bytes) -> tuple[list[SessionRef], list[SessionOutcome]]:
+    """Sessions whose (participant, session) another folder already has are rejected whole."""
+    seen: set[tuple[str, int | None]] = set()
+    unique, duplicates = [], []
+    for ref in refs:
+        who = pseudonym(key, ref.ppid)
+        if ref.session is None or (who, ref.session) not in seen:
+            seen.add((who, ref.session))
+            unique.append(ref)
+            continue
+        reason = "same participant and session as another folder (kept the first)"
+        rejected = tuple(
+            {"source": f"{who} S{ref.session:03d} file {n}", "reason": reason}
+            for n in range(1, len(ref.movement_files) + 1)
+        )
+        report = {
+            "participant": who,
+            "session": ref.session,
+            "complete": False,
+            "marked_bad": False,
+            "settings_keys": [],
+            "movement_files": len(ref.movement_files),
+            "episodes": 0,
+            "rejected": len(rejected),
+            "log_lines": {},
+        }
+        duplicates.append(SessionOutcome((), rejected, report))
+    return unique, duplicates
 
 
-def run(config: IngestConfig) -> IngestResult:
-    """Ingest ``config.raw`` into ``config.out`` (see the module docstring)."""
-    key = load_key(config.key, new_key=config.new_key, out=config.out)
-    refs = discover_sessions(config.raw)
+def _ingest(
+    config: IngestConfig, key: bytes, refs: list[SessionRef]
+) -> tuple[list[SessionOutcome], Anonymity]:
+    """Process (and write) every session; redo the few whose quasi-identifiers change (module docstring)."""
     truth = load_truth(config.truth)
     details = _details(refs, key)
     anonymity = k_anonymise(details, config.k, config.age_band_years)
@@ -118,30 +132,39 @@ def run(config: IngestConfig) -> IngestResult:
     final = k_anonymise({p: q for p, q in details.items() if p in kept}, config.k, config.age_band_years)
     if final.by_participant != {p: v for p, v in anonymity.by_participant.items() if p in kept}:
         redo = [i for i, o in enumerate(outcomes) if o.report["participant"] in kept]
-        again = _process([_jobs([refs[i]], config, key, final, truth)[0] for i in redo], config, 0)
+        again = _process(_jobs([refs[i] for i in redo], config, key, final, truth), config, 0)
         for i, outcome in zip(redo, again, strict=True):
             outcomes[i] = outcome
-    outcomes = _drop_duplicates(outcomes)
-    episodes = [e for o in outcomes for e in o.episodes]
-    if not episodes:
-        reasons = sorted({r["reason"] for o in outcomes for r in o.rejected})
-        why = "; ".join(reasons)[:300]
-        msg = f"RAW {config.raw}: no episode written, every movement file was rejected ({why})"
-        raise NothingIngestedError(msg)
-    report = build_report(outcomes)
-    manifest = build_manifest(
-        outcomes,
-        final,
-        k=config.k,
-        age_band_years=config.age_band_years,
-        ground_truth=any(e.meta["true_goal"] is not None for e in episodes),
-    )
-    with output_lock(config.out):
-        swept = begin_dataset(Path(config.out))
-        removed = write_episodes(Path(config.out), episodes)
-        finish_dataset(Path(config.out), report, manifest)
+    return outcomes, final
+
+
+def run(config: IngestConfig) -> IngestResult:
+    """Ingest ``config.raw`` into ``config.out`` (see the module docstring)."""
+    key = load_key(config.key, new_key=config.new_key, out=config.out)
+    refs, duplicates = _split_duplicates(discover_sessions(config.raw), key)
+    out = Path(config.out)
+    with output_lock(out):
+        swept = begin_dataset(out)
+        outcomes, anonymity = _ingest(config, key, refs)
+        outcomes += duplicates
+        episodes = [e for o in outcomes for e in o.episodes]
+        if not episodes:
+            reasons = sorted({r["reason"] for o in outcomes for r in o.rejected})
+            why = "; ".join(reasons)[:300]
+            msg = f"RAW {config.raw}: no episode written, every movement file was rejected ({why})"
+            raise NothingIngestedError(msg)
+        removed = remove_stale_episodes(out, episodes)
+        report = build_report(outcomes)
+        manifest = build_manifest(
+            outcomes,
+            anonymity,
+            k=config.k,
+            age_band_years=config.age_band_years,
+            ground_truth=any(e.meta["true_goal"] is not None for e in episodes),
+        )
+        finish_dataset(out, report, manifest)
     return IngestResult(
-        dataset=Path(config.out),
+        dataset=out,
         episodes=len(episodes),
         rejected=manifest["counts"]["rejected"],
         sessions=len(outcomes),

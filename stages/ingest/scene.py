@@ -2,7 +2,8 @@
 
 Frame ``room`` (x = DeFINE x, y = DeFINE z, z up). Walls are four 0.1 m cubes on the room's edges,
 ``room_size`` = DeFINE's ``[width, height, depth]``; goals are 0.5 m-radius discs with an ``end_N`` label,
-the active one green; the start is a sphere at the first kept position.
+the active one green; the start is a sphere at the settings' ``start_N`` nearest the first kept position
+(within 1 m; else at that position).
 """
 
 from __future__ import annotations

@@ -8,22 +8,18 @@ the same bytes. No raw identifier leaves it: sources are described as ``<pseudon
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from stages.common.atomic import atomic_write_bytes
 from stages.common.episode_io import encode_episode
-from stages.common.hashing import sha256_bytes
+from stages.common.hashing import sha256_bytes, sha256_file
 from stages.ingest.anonymise import pseudonym
 from stages.ingest.assemble import TrialContext, assemble_episode
 from stages.ingest.discover import SessionFiles, SessionRef, load_session
-from stages.ingest.parse import (
-    RejectedFile,
-    count_log_lines,
-    parse_movement,
-    parse_settings,
-    parse_trial_results,
-)
+from stages.ingest.movement import parse_movement
+from stages.ingest.parse import RejectedFile, count_log_lines, parse_settings, parse_trial_results
 from stages.ingest.settings import SessionSettings, normalise_settings
 
 __all__ = ["EpisodeOut", "SessionJob", "SessionOutcome", "process_session", "run_session_job"]
@@ -35,7 +31,8 @@ LOCOMOTIONS = ("keyboard", "controller", "headbob", "teleport", "walking", "arms
 
 @dataclass(frozen=True)
 class SessionJob:
-    """A unit of work for a worker: where the session is, and everything else it needs."""
+    """A unit of work for a worker: where the session is, and everything else it needs. With ``out``
+    the worker writes the episodes into ``out/episodes`` itself and returns them without their bytes."""
 
     ref: SessionRef
     raw: Path
@@ -43,6 +40,7 @@ class SessionJob:
     quasi_identifiers: dict[str, str | None]
     truth: dict[int, tuple[float, float]]
     goal_tolerance_m: float
+    out: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -175,5 +173,19 @@ def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
 
 
 def run_session_job(job: SessionJob) -> SessionOutcome:
-    """Worker entry point: read the session (read-only) and process it."""
-    return process_session(load_session(job.ref, job.raw), job)
+    """Worker entry point: read the session (read-only), process it, and write its episodes if asked."""
+    outcome = process_session(load_session(job.ref, job.raw), job)
+    if job.out is None:
+        return outcome
+    for episode in outcome.episodes:
+        write_episode_file(job.out, episode.episode_id, episode.blob, episode.entry["sha256"])
+    stripped = tuple(replace(e, blob=b"") for e in outcome.episodes)
+    return replace(outcome, episodes=stripped)
+
+
+def write_episode_file(out: Path, episode_id: str, blob: bytes, sha256: str) -> None:
+    """Write ``out/episodes/<episode_id>.mcap`` atomically, unless it already holds exactly these bytes."""
+    path = Path(out) / "episodes" / f"{episode_id}.mcap"
+    if path.is_file() and path.stat().st_size == len(blob) and sha256_file(path) == sha256:
+        return
+    atomic_write_bytes(path, blob)

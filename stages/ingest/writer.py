@@ -1,8 +1,9 @@
 """Writing the dataset folder: episodes, report, manifest, each atomically, under the output lock.
 
-Order makes an interrupted run obvious and harmless: the old ``manifest.json`` is removed first, stale
-temporaries are swept, episodes and the report are written (atomically, one by one), episodes of earlier
-runs that this run did not produce are removed, and the manifest is written last.
+Order makes an interrupted run obvious and harmless: the old ``manifest.json`` is removed first and stale
+temporaries are swept; the workers write the episodes (atomically, one by one, skipping files that already
+hold the same bytes); then episodes of earlier runs that this run did not produce are removed, the report
+is written, and the manifest last.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from stages.common.hashing import sha256_bytes
 from stages.ingest.report import REPORT_PATH
 from stages.ingest.session import EpisodeOut
 
-__all__ = ["begin_dataset", "finish_dataset", "write_episodes"]
+__all__ = ["begin_dataset", "finish_dataset", "remove_stale_episodes"]
 
 _EPISODE_FILE = re.compile(r"p-[0-9a-f]{12}_S[0-9]{3}_T[0-9]{3}\.mcap")
 
@@ -30,14 +31,11 @@ def begin_dataset(out: Path) -> int:
     return remove_stale_temporaries(out)
 
 
-def write_episodes(out: Path, episodes: Sequence[EpisodeOut]) -> int:
-    """Write the episodes; remove earlier runs' episode files not among them; return how many removed."""
-    folder = out / "episodes"
+def remove_stale_episodes(out: Path, episodes: Sequence[EpisodeOut]) -> int:
+    """Remove episode files of earlier runs that this run did not produce; return how many."""
     wanted = {f"{e.episode_id}.mcap" for e in episodes}
-    for episode in episodes:
-        atomic_write_bytes(folder / f"{episode.episode_id}.mcap", episode.blob)
     removed = 0
-    for path in sorted(folder.iterdir()):
+    for path in sorted((out / "episodes").iterdir()):
         if _EPISODE_FILE.fullmatch(path.name) and path.name not in wanted:
             path.unlink()
             removed += 1
