@@ -1,0 +1,1 @@
+"""Robustness and security suite (issue 6): faults, hostile input, untrusted artifacts, personal data."""
