@@ -6,7 +6,7 @@ back to DeFINE's ppid (which encodes the session's date and time) by guessing id
 
 The key file holds the secret bytes (surrounding whitespace stripped, at least 32 bytes). It must lie
 outside the output folder, is never printed or logged, and is created only when asked (``--new-key``),
-with mode 0600 via ``os.open`` and 64 hex digits from :mod:`secrets`.
+with mode 0600 (written beside it, then linked into place) and 64 hex digits from :mod:`secrets`.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import hashlib
 import hmac
 import os
 import secrets
+import tempfile
 from pathlib import Path
 
 from stages.ingest.errors import KeyFileError
@@ -32,10 +33,28 @@ def pseudonym(key: bytes, ppid: str) -> str:
 
 
 def create_key(path: Path) -> None:
-    """Write a new random key to ``path`` (owner-only); refuse to overwrite an existing file."""
+    """Write a new random key to ``path`` (owner-only); refuse to overwrite an existing file.
+
+    The key is written to an owner-only temporary file beside ``path``, fsynced, then hard-linked to
+    ``path`` (which fails if it exists): a crash leaves no key or the whole key, never an empty or half
+    file that would block or weaken every later run. Temporaries of an earlier crash are removed first.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
+    prefix = f".tmp-{path.name}-"
+    for stale in path.parent.glob(f"{prefix}*"):
+        stale.unlink(missing_ok=True)
     try:
-        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        fd, tmp_name = tempfile.mkstemp(prefix=prefix, dir=path.parent)  # mode 0600
+    except OSError as err:
+        msg = f"--key {path}: cannot create the key file ({err.strerror}); choose a writable place"
+        raise KeyFileError(msg) from err
+    tmp = Path(tmp_name)
+    try:
+        with os.fdopen(fd, "w") as handle:
+            handle.write(secrets.token_hex(32) + "\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.link(tmp, path)
     except FileExistsError as err:
         msg = (
             f"--key {path}: already exists; drop --new-key to use it (a new key would change every pseudonym)"
@@ -44,10 +63,8 @@ def create_key(path: Path) -> None:
     except OSError as err:
         msg = f"--key {path}: cannot create the key file ({err.strerror}); choose a writable place"
         raise KeyFileError(msg) from err
-    with os.fdopen(fd, "w") as handle:
-        handle.write(secrets.token_hex(32) + "\n")
-        handle.flush()
-        os.fsync(handle.fileno())
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def load_key(path: Path, *, new_key: bool, out: Path) -> bytes:
