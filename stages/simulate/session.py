@@ -146,7 +146,7 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
         trials.append(
             TrialResult(
                 trial_num=i + 1,
-                block_num=1 if training else 2,
+                block_num=1 if training or not spec.n_training else 2,  # no practice block: one block
                 trial_in_block=i + 1 if training else i + 1 - spec.n_training,
                 start_time=t,
                 end_time=track.end_time,

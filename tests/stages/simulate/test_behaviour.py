@@ -29,6 +29,8 @@ def trials(default_study: SimulateResult) -> list[dict[str, float]]:
                     "distance": float(res["distance"]),
                     "score": float(res["score"]),
                     "path": float(res["path_length"]),
+                    "detour": float(res["path_length"])
+                    / max(0.5, float(np.hypot(x[-1] - x[0], z[-1] - z[0]))),
                     "still": float(np.mean(speed < 0.05)),
                     "max_abs": float(max(np.abs(x).max(), np.abs(z).max())),
                     "top_speed": float(np.percentile(speed, 99)),
@@ -45,7 +47,7 @@ def test_default_study_size(default_study: SimulateResult) -> None:
     assert default_study.sessions == 15 and default_study.trials == 15 * 30
 
 
-@pytest.mark.parametrize("key", ["path", "distance", "time", "still"])
+@pytest.mark.parametrize("key", ["path", "detour", "distance", "time", "still"])
 def test_later_tiers_are_better(trials: list[dict[str, float]], key: str) -> None:
     first, second, third = _tier_means(trials, key)
     assert first > second > third, (key, first, second, third)
