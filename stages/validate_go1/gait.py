@@ -173,7 +173,8 @@ class GaitController:
             z += p.tilt_gain * (-m.pitch * hip[0] + m.roll * hip[1]) - self._height_offset
         q = joint_angles(foot[0] - hip[0], foot[1] - hip[1], z, side)
         if in_stance:
-            jz = vertical_jacobian(*m.joints[3 * i : 3 * i + 3], side)
+            q1, q2, q3 = m.joints[3 * i : 3 * i + 3]
+            jz = vertical_jacobian(q1, q2, q3, side)
             load = self._weight / n_stance / ACTUATOR_KP
             q = (q[0] - jz[0] * load, q[1] - jz[1] * load, q[2] - jz[2] * load)
         return tuple(min(_HIGH[k], max(_LOW[k], q[k])) for k in range(3))

@@ -82,14 +82,14 @@ def _jacobian(q1: float, q2: float, q3: float, side: float) -> list[list[float]]
 
 def legs_fk(q: np.ndarray) -> np.ndarray:
     """Foot positions (4, 3) in each hip frame for joint angles ``q`` (4, 3), legs FR, FL, RR, RL."""
-    return np.array([foot_position(*q[i], LEG_SIDE[i]) for i in range(4)])
+    return np.array([foot_position(q[i, 0], q[i, 1], q[i, 2], LEG_SIDE[i]) for i in range(4)])
 
 
 def legs_ik(p: np.ndarray) -> np.ndarray:
     """Joint angles (4, 3) for foot positions ``p`` (4, 3) in each hip frame."""
-    return np.array([joint_angles(*p[i], LEG_SIDE[i]) for i in range(4)])
+    return np.array([joint_angles(p[i, 0], p[i, 1], p[i, 2], LEG_SIDE[i]) for i in range(4)])
 
 
 def legs_jacobian(q: np.ndarray) -> np.ndarray:
     """Foot Jacobians (4, 3, 3): row = x, y, z of the foot; column = q1, q2, q3."""
-    return np.array([_jacobian(*q[i], LEG_SIDE[i]) for i in range(4)])
+    return np.array([_jacobian(q[i, 0], q[i, 1], q[i, 2], LEG_SIDE[i]) for i in range(4)])

@@ -105,7 +105,9 @@ class Scenario:
             timeout_s=d.get("timeout_s"),
             friction_scale=float(d.get("friction_scale", 1.0)),
             trunk_mass_delta=float(d.get("trunk_mass_delta", 0.0)),
-            push=None if push is None else Push(push["time_s"], tuple(push["force"]), push["duration_s"]),  # type: ignore[arg-type]
+            push=None
+            if push is None
+            else Push(push["time_s"], (push["force"][0], push["force"][1]), push["duration_s"]),
             obstacles=tuple((*o["center"], *o["half_size"]) for o in d.get("obstacles", [])),
             novel=bool(d.get("novel", False)),
         )
