@@ -174,7 +174,7 @@ def write_session(root: Path, record: SessionRecord) -> Path:
     for name, obj in jsons.items():
         atomic_write_text(folder / f"{name}.json", minijson(obj))
     for trial in record.trials:
-        text = movement_csv(trial, spec.build, record.sound_on)
+        text = movement_csv(trial, spec.build, record.sound_on[trial.trial_num - 1])
         atomic_write_text(folder / f"player_movement_T{trial.trial_num:03d}.csv", text)
     atomic_write_text(folder / "log.csv", log_csv(record))
     atomic_write_text(folder / "trial_results.csv", trial_results_csv(record))

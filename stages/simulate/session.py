@@ -83,8 +83,15 @@ class SessionRecord:
     spec: SessionSpec
     trials: tuple[TrialResult, ...]
     log: tuple[tuple[float, str, str], ...]
-    sound_on: bool
+    sound_on: tuple[bool, ...]
     scoring_method: str | None
+
+
+def _sound(n: int, rng: np.random.Generator) -> tuple[bool, ...]:
+    """The operator's sound button per trial: mostly on; now and then switched once during the session."""
+    on = bool(rng.random() < 0.8)
+    switch = int(rng.integers(1, n)) if n > 1 and rng.random() < 0.15 else n
+    return tuple(on if i < switch else not on for i in range(n))
 
 
 def _score(spec: SessionSpec, duration: float, distance: float) -> float:
@@ -166,6 +173,6 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
         spec=spec,
         trials=tuple(trials),
         log=tuple(log),
-        sound_on=bool(rng.random() < 0.8),
+        sound_on=_sound(len(trials), rng),
         scoring_method=st.score["keyword"] if st.score else None,
     )
