@@ -7,6 +7,7 @@ VENV       ?= .venv
 PY         := $(VENV)/bin/python
 MIRACLE    := $(VENV)/bin/miracle
 STAMP      := $(VENV)/.setup-stamp
+RAY_STAMP  := $(VENV)/.ray-stamp
 TORCH_SPEC ?= torch==2.13.0
 
 OUT          ?= out
@@ -18,6 +19,7 @@ RUN          ?= $(OUT)/run
 POLICY       ?= $(OUT)/policy
 GO1          ?= $(OUT)/go1
 BUNDLE       ?= $(OUT)/bundle
+SWEEP        ?= $(OUT)/sweep
 KEY          ?= $(OUT)/secrets/pseudonym.key
 PARTICIPANTS ?= 15
 SEED         ?= 0
@@ -25,6 +27,8 @@ EXECUTOR     ?= local
 WORKERS      ?= 2
 FORMAT       ?= mcap
 SCENARIOS    ?=
+# The training sweep's grid (`miracle sweep --help`): tiers x seeds x curriculum orders x feature sets.
+GRID         ?= tiers=3;seeds=0,1;curricula=best-first,worst-first,none;features=default,position;epochs=30;bc_epochs=30;ablation=false
 MENAGERIE_ROOT ?=
 export MENAGERIE_ROOT
 
@@ -33,7 +37,7 @@ TRUTH_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),--truth $(TRUTH))
 # A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
 KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
 
-.PHONY: help setup demo simulate ingest verify tiers train export validate-go1 handoff test lint format bench soak clean
+.PHONY: help setup demo simulate ingest verify tiers train export validate-go1 handoff sweep test lint format bench soak clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -47,6 +51,13 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)  ## create .venv and install the project with its test extras
 
+# The optional Ray extra (pyarrow-free: plain `ray`, no ray[data]/[tune]); needed by EXECUTOR=ray and the Ray tests.
+$(RAY_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e ".[ray]"
+	touch $(RAY_STAMP)
+
+RAY_IF_NEEDED = $(if $(filter ray,$(EXECUTOR)),$(RAY_STAMP))
+
 demo: $(STAMP)  ## the whole pipeline on the embedded default data
 	$(MAKE) --no-print-directory ingest tiers train export validate-go1 handoff
 
@@ -56,7 +67,7 @@ $(DEFAULT_RAW)/.simulated: $(STAMP)
 
 simulate: $(DEFAULT_RAW)/.simulated  ## write the simulated default study in DeFINE's format (out/raw)
 
-ingest: $(STAMP) $(if $(filter $(DEFAULT_RAW),$(RAW)),$(DEFAULT_RAW)/.simulated)  ## raw DeFINE logs -> anonymised MCAP episodes
+ingest: $(STAMP) $(RAY_IF_NEEDED) $(if $(filter $(DEFAULT_RAW),$(RAW)),$(DEFAULT_RAW)/.simulated)  ## raw DeFINE logs -> anonymised MCAP episodes
 	$(MIRACLE) ingest $(RAW) --out $(DATASET) $(KEY_ARG) $(TRUTH_ARG) --executor $(EXECUTOR) --workers $(WORKERS)
 
 verify: $(STAMP)  ## re-hash and re-validate a dataset or bundle
@@ -80,7 +91,11 @@ validate-go1: $(STAMP)  ## MuJoCo Unitree Go1 validation of the policy artifact
 handoff: $(STAMP)  ## bundle the dataset for other labs
 	$(MIRACLE) handoff $(DATASET) --out $(BUNDLE) --format $(FORMAT)
 
-test: $(STAMP)  ## lint and all tests
+sweep: $(STAMP) $(RAY_IF_NEEDED)  ## grid of training runs on EXECUTOR (local|ray) -> SWEEP/table.{csv,md}, comparison.png
+	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
+	$(MIRACLE) sweep $(DATASET) --out $(SWEEP) --grid '$(GRID)' --executor $(EXECUTOR) --workers $(WORKERS)
+
+test: $(STAMP) $(RAY_STAMP)  ## lint and all tests (the Ray ones too)
 	$(MAKE) --no-print-directory lint
 	$(PY) -m pytest -n 2 -q
 
@@ -93,7 +108,7 @@ format: $(STAMP)  ## apply ruff's formatting and fixes
 	$(VENV)/bin/ruff format .
 	$(VENV)/bin/ruff check --fix .
 
-bench: $(STAMP)  ## benchmarks side by side with their peers (ratios)
+bench: $(STAMP) $(RAY_STAMP)  ## benchmarks side by side with their peers (ratios)
 	$(PY) -m bench
 
 soak: $(STAMP)  ## long fault-injection soak (not part of make test)

@@ -1,4 +1,4 @@
-"""One local Ray instance per test session (Ray takes ~10 s to start), and a tiny simulated study.
+"""One local Ray instance per test session (Ray takes ~10 s to start); a tiny simulated study and dataset.
 
 Import the fixtures into a test module (``from tests.stages.common.ray_fixtures import ray_instance``);
 the instance is started once per process and reused by every module that imports it, and the modules are
@@ -13,6 +13,8 @@ from typing import Any
 
 import pytest
 
+from stages.ingest import IngestConfig
+from stages.ingest import run as ingest
 from stages.simulate import SimulateConfig
 from stages.simulate import run as simulate
 
@@ -45,3 +47,21 @@ def tiny_raw(tmp_path_factory: pytest.TempPathFactory) -> Path:
     )
     simulate(config)
     return base
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(tiny_raw: Path) -> Path:
+    """``tiny_raw`` ingested (serially) into a dataset, tiers not yet cut."""
+    (tiny_raw / "key").write_text("k" * 64)
+    out = tiny_raw / "dataset"
+    ingest(
+        IngestConfig(
+            raw=tiny_raw / "raw",
+            out=out,
+            key=tiny_raw / "key",
+            truth=tiny_raw / "truth.json",
+            executor="serial",
+            progress=False,
+        )
+    )
+    return out

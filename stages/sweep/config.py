@@ -1,0 +1,125 @@
+"""The sweep stage's configuration: the grid of training configurations and where it runs.
+
+A grid is the product of four axes, each a tuple of values:
+
+- ``tiers``: how the dataset's episodes are cut into curriculum tiers, ``None`` (as the dataset already
+  has them), an ``int`` (that many equal-width bins by trial number) or a tuple of ints (bin edges, see
+  ``miracle tiers --edges``);
+- ``seeds``: training seeds (they also draw the held-out participants);
+- ``curricula``: curriculum orders (the names of the ``miracle.metrics`` schema);
+- ``features``: reward feature sets (``stages.common.mdp.FEATURE_KINDS``).
+
+``train`` holds the training settings every point shares (``epochs``, ``bc_epochs``, ...), as
+``(name, value)`` pairs; the training stage validates them. ``threads`` is the number of torch threads of
+every run, fixed so that a point gives identical metrics whatever the executor and its width.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from schemas import load_schema
+from stages.common.executor import EXECUTORS
+from stages.common.mdp import FEATURE_KINDS
+from stages.sweep.errors import GridError, SweepConfigError
+
+__all__ = ["AXES", "CURRICULA", "RESERVED", "SweepConfig", "SweepGrid", "TierSpec"]
+
+TierSpec = int | tuple[int, ...] | None
+AXES = ("tiers", "seeds", "curricula", "features")
+#: Curriculum orders as the metrics contract names them.
+CURRICULA: tuple[str, ...] = tuple(
+    load_schema("miracle.metrics")["properties"]["curriculum"]["items"]["properties"]["order"]["enum"]
+)
+#: Training settings the sweep sets itself (per point or per run folder).
+RESERVED = ("dataset", "out", "seed", "curriculum", "features", "progress")
+
+
+def _check_tiers(spec: TierSpec) -> None:
+    if spec is None:
+        return
+    if isinstance(spec, bool) or not isinstance(spec, int | tuple):
+        raise GridError(
+            f"grid tiers {spec!r}: give null, a tier count (3) or ascending trial edges ([10, 20])"
+        )
+    if isinstance(spec, int) and not 1 <= spec <= 100:
+        raise GridError(f"grid tiers {spec}: a tier count must be 1-100")
+    if isinstance(spec, tuple) and (
+        not spec
+        or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 1 for e in spec)
+        or list(spec) != sorted(set(spec))
+    ):
+        raise GridError(f"grid tiers {list(spec)}: edges must be ascending trial numbers >= 1")
+
+
+@dataclass(frozen=True)
+class SweepGrid:
+    """The axes of a sweep (see the module docstring) and the shared training settings."""
+
+    tiers: tuple[TierSpec, ...] = (None,)
+    seeds: tuple[int, ...] = (0,)
+    curricula: tuple[str, ...] = ("best-first",)
+    features: tuple[str, ...] = ("default",)
+    train: tuple[tuple[str, Any], ...] = ()
+
+    def __post_init__(self) -> None:
+        for axis in AXES:
+            values = getattr(self, axis)
+            if not values:
+                raise GridError(f"grid axis {axis!r} is empty; give at least one value")
+            if len(set(values)) != len(values):
+                raise GridError(f"grid axis {axis!r} repeats a value: {list(values)}")
+        for spec in self.tiers:
+            _check_tiers(spec)
+        if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in self.seeds):
+            raise GridError(f"grid seeds {list(self.seeds)}: seeds must be non-negative integers")
+        for name, known in (("curricula", CURRICULA), ("features", FEATURE_KINDS)):
+            bad = [v for v in getattr(self, name) if v not in known]
+            if bad:
+                raise GridError(f"grid {name} {bad}: use some of {', '.join(known)}")
+        names = [k for k, _ in self.train]
+        reserved = sorted(set(names) & set(RESERVED))
+        if reserved:
+            raise GridError(
+                f"grid train settings {reserved} are set by the sweep; use the axes seeds/curricula/features"
+            )
+        if len(set(names)) != len(names) or names != sorted(names):
+            raise GridError(f"grid train settings {names}: each name once, sorted")
+
+    @property
+    def size(self) -> int:
+        """Number of training runs: the product of the axes' lengths."""
+        return len(self.tiers) * len(self.seeds) * len(self.curricula) * len(self.features)
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """What ``miracle sweep DATASET --out SWEEP --grid GRID`` does."""
+
+    dataset: Path
+    out: Path
+    grid: SweepGrid = field(default_factory=SweepGrid)
+    executor: str = "local"
+    workers: int = 1
+    retries: int = 1
+    threads: int = 1
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "dataset", Path(self.dataset))
+        object.__setattr__(self, "out", Path(self.out))
+        if self.executor not in EXECUTORS:
+            raise SweepConfigError(f"--executor {self.executor!r}: use one of {', '.join(EXECUTORS)}")
+        if not 1 <= self.workers <= 1024:
+            raise SweepConfigError(f"--workers {self.workers}: must be between 1 and 1024")
+        if not 0 <= self.retries <= 10:
+            raise SweepConfigError(f"--retries {self.retries}: must be between 0 and 10")
+        if not 1 <= self.threads <= 64:
+            raise SweepConfigError(f"--threads {self.threads}: torch threads per run must be 1-64")
+        data, out = self.dataset.resolve(), self.out.resolve()
+        if out == data or out.is_relative_to(data) or data.is_relative_to(out):
+            raise SweepConfigError(
+                f"--out {self.out} and DATASET {self.dataset} overlap; put the sweep in a folder of its own"
+            )
