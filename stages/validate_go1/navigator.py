@@ -4,7 +4,9 @@ At every decision tick (10 Hz) the navigator
 
 1. folds a visible reading into its estimate of the stimulus (the light) position, an exponential mean
    ``s <- s + alpha (z - s)`` (the first reading initialises it);
-2. with no estimate yet, turns in place to search;
+2. with no estimate yet, searches: a full turn in place, then walks to the next viewpoint (the room's
+   centre, then its four quadrant centres) and turns there, so a light hidden behind an obstacle from the
+   start is still found;
 3. plans with the policy when it has no plan, or the estimate moved more than ``replan_distance`` since the
    last plan: ``policy.plan(room, here, s)`` returns the cells the learned (soft value iteration) policy
    visits until it exits, and those cell centres become waypoints (kept ``wall_margin`` from the walls);
@@ -65,6 +67,7 @@ class FollowParams:
     replan_every: float = 1.0  # m
     wall_margin: float = 0.45  # m, waypoints and targets stay this far inside the walls
     search_turn: float = 0.6  # rad/s while nothing has been seen
+    decide_dt: float = 0.1  # s between calls of Navigator.command
 
 
 def _wrap(angle: float) -> float:
@@ -103,6 +106,9 @@ class Navigator:
         self._index = 0
         self._planned_for: tuple[float, float] | None = None
         self._planned_at = (math.inf, math.inf)
+        w, h = self.room_size
+        self._viewpoints = [(0.0, 0.0), (w / 4, h / 4), (-w / 4, h / 4), (-w / 4, -h / 4), (w / 4, -h / 4)]
+        self._turned = 0.0  # rad turned in place at the current search spot
         half = np.asarray(self.room_size, dtype=float) / 2 - self.params.wall_margin
         self._half = np.maximum(half, 0.0)
 
@@ -137,7 +143,7 @@ class Navigator:
         self._observe(reading)
         if self.estimate is None:
             self.mode = "search"
-            return (0.0, 0.0, p.search_turn)
+            return self._search(x, y, yaw)
         moved = self._planned_for is None or math.dist(self.estimate, self._planned_for) > p.replan_distance
         retry = (
             self.planner is not None
@@ -161,3 +167,16 @@ class Navigator:
         self.mode = "approach"
         tx, ty = self._inside(np.asarray(self.estimate))
         return pursue(x, y, yaw, (float(tx), float(ty)), p, final=True)
+
+    def _search(self, x: float, y: float, yaw: float) -> Twist:
+        """Turn a full circle here, then walk to the next viewpoint and turn again (cycling)."""
+        p = self.params
+        if self._turned < 2.0 * math.pi:
+            self._turned += p.search_turn * p.decide_dt
+            return (0.0, 0.0, p.search_turn)
+        target = self._viewpoints[0]
+        if math.dist((x, y), target) < 0.3:
+            self._viewpoints.append(self._viewpoints.pop(0))
+            self._turned = 0.0
+            return (0.0, 0.0, p.search_turn)
+        return pursue(x, y, yaw, target, p, final=True)

@@ -26,8 +26,13 @@ def test_pursue_turns_in_place_then_drives() -> None:
 
 def test_searches_until_the_light_is_seen() -> None:
     nav = Navigator((10.0, 10.0), LinePlanner())
-    assert nav.command(0.0, 0.0, 0.0, UNSEEN) == (0.0, 0.0, FollowParams().search_turn)
+    turn = (0.0, 0.0, FollowParams().search_turn)
+    assert nav.command(1.0, 1.0, 0.0, UNSEEN) == turn
     assert nav.mode == "search"
+    for _ in range(200):  # a full turn in place, then off to the first viewpoint (the centre)
+        twist = nav.command(1.0, 1.0, 0.0, UNSEEN)
+    assert twist == (0.0, 0.0, -FollowParams().max_turn)  # (0, 0) lies behind, to the right: turn right
+    assert nav.command(0.1, 0.1, 0.0, UNSEEN) == turn  # at the viewpoint: turn again
     nav.command(0.0, 0.0, 0.0, SEEN)
     assert nav.mode == "follow" and len(nav.plans) == 1
 
