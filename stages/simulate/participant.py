@@ -133,11 +133,14 @@ def _detours(
     return [_inside(p, ctx.half, 0.8) for _, p in sorted(points)]
 
 
-def plan_trial(ctx: TrialContext, traits: Traits, rng: np.random.Generator) -> TrialPlan:
-    """Draw the intentions for one trial; ``q = 1 - p`` is how much is still to learn."""
-    p = progress(ctx.trials_done, traits.learn_tau)
-    q = min(1.0, 1.0 - p + ctx.novelty)
-    p = 1.0 - q
+def _beliefs(ctx: TrialContext, traits: Traits, q: float, rng: np.random.Generator) -> tuple[Point, Point]:
+    """Where the participant believes the goal is, seen from afar and from within 2 m.
+
+    ``belief = goal + b_g * (q + 0.2) + N(0, sigma^2)`` with ``sigma = (0.08 + 0.55 q)(1.3 - skill)
+    sqrt(r / 0.75)`` (a wider fly circle is harder to read); with probability ``0.35 q`` it is pulled
+    toward where the fly is at the start (``x = cos(t * fly_speed) * r``, ``z = sin(t * fly_speed) * r``
+    around the goal). From afar the error is up to 1.6 times larger.
+    """
     gx, gz = ctx.goals[ctx.goal_index]
     scale = (1.3 - traits.skill) * math.sqrt(ctx.fly_radius / 0.75)
     bx, bz = traits.goal_bias[ctx.goal_index]
@@ -148,23 +151,49 @@ def plan_trial(ctx: TrialContext, traits: Traits, rng: np.random.Generator) -> T
         lam = float(rng.uniform(0.5, 1.0))
         fx, fz = math.cos(t * ctx.fly_speed) * ctx.fly_radius, math.sin(t * ctx.fly_speed) * ctx.fly_radius
         err = (err[0] + lam * fx, err[1] + lam * fz)
-    margin = 0.4 if ctx.walls else -1.0  # with walls, nobody believes the goal lies beyond them
-    belief_near = _inside((gx + err[0], gz + err[1]), ctx.half, margin)
+    margin = _margin(ctx)
+    near = _inside((gx + err[0], gz + err[1]), ctx.half, margin)
     refine = float(rng.uniform(1.0, 1.6))
-    belief_far = _inside((gx + err[0] * refine, gz + err[1] * refine), ctx.half, margin)
-    waypoints = _detours(ctx, belief_far, q, traits, rng)
-    if len(ctx.goals) > 1 and rng.random() < 0.25 * q + 0.02:  # heads for the other goal first
+    return near, _inside((gx + err[0] * refine, gz + err[1] * refine), ctx.half, margin)
+
+
+def _margin(ctx: TrialContext) -> float:
+    """With walls nobody believes the goal lies beyond them; without, beliefs may leave the room a little."""
+    return 0.4 if ctx.walls else -1.0
+
+
+def _mistakes(
+    ctx: TrialContext,
+    q: float,
+    waypoints: list[Point],
+    beliefs: tuple[Point, Point],
+    rng: np.random.Generator,
+) -> tuple[list[Point], Point, Point]:
+    """Heading for the other goal first (``0.25 q + 0.02``), stopping short (``0.1 q + 0.015``).
+
+    ``beliefs`` is ``(near, far)``; stopping short means believing the goal 1-2.5 m nearer to the start.
+    """
+    near, far = beliefs
+    if len(ctx.goals) > 1 and rng.random() < 0.25 * q + 0.02:
         other = ctx.goals[1 - ctx.goal_index] if len(ctx.goals) == 2 else ctx.goals[0]
         waypoints = [(other[0] + rng.normal(0, 0.4), other[1] + rng.normal(0, 0.4)), *waypoints[-1:]]
-    if rng.random() < 0.1 * q + 0.015:  # believes the goal is reached at the near edge of the circle
+    if rng.random() < 0.1 * q + 0.015:
         sx, sz = ctx.start[0], ctx.start[1]
-        d = math.hypot(belief_near[0] - sx, belief_near[1] - sz) or 1.0
+        d = math.hypot(near[0] - sx, near[1] - sz) or 1.0
         short = float(rng.uniform(1.0, 2.5))
-        belief_near = (
-            belief_near[0] - (belief_near[0] - sx) / d * short,
-            belief_near[1] - (belief_near[1] - sz) / d * short,
-        )
-        belief_far = belief_near = _inside(belief_near, ctx.half, margin)
+        near = (near[0] - (near[0] - sx) / d * short, near[1] - (near[1] - sz) / d * short)
+        far = near = _inside(near, ctx.half, _margin(ctx))
+    return waypoints, near, far
+
+
+def plan_trial(ctx: TrialContext, traits: Traits, rng: np.random.Generator) -> TrialPlan:
+    """Draw the intentions for one trial; ``q = 1 - p`` (plus the test block's novelty) is left to learn."""
+    p = progress(ctx.trials_done, traits.learn_tau)
+    q = min(1.0, 1.0 - p + ctx.novelty)
+    p = 1.0 - q
+    belief_near, belief_far = _beliefs(ctx, traits, q, rng)
+    waypoints = _detours(ctx, belief_far, q, traits, rng)
+    waypoints, belief_near, belief_far = _mistakes(ctx, q, waypoints, (belief_near, belief_far), rng)
     scan_s = 0.0
     if rng.random() < 0.7 * q + 0.05:  # looks around for the fly before setting off
         scan_s = float(rng.uniform(0.3, 1.0) + 1.5 * q * rng.random())
