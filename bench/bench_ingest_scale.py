@@ -83,9 +83,7 @@ def run() -> list[Row]:
             result = ingest(config)
             seconds[executor, workers] = time.perf_counter() - t0
             outputs[executor, workers] = _files(out)
-            print(
-                f"ingest {executor} x{workers}: {seconds[executor, workers]:.1f} s, {result.episodes} episodes"
-            )
+            print(f"ingest {executor} x{workers}: {seconds[executor, workers]:.1f} s, {result.episodes} ep")
     reference = outputs["local", 1]
     differ = [f"{e} x{w}" for (e, w), files in outputs.items() if files != reference]
     if differ:
