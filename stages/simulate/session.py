@@ -94,6 +94,29 @@ def _sound(n: int, rng: np.random.Generator) -> tuple[bool, ...]:
     return tuple(on if i < switch else not on for i in range(n))
 
 
+def _opening_log(spec: SessionSpec, t: float, rng: np.random.Generator) -> list[tuple[float, str, str]]:
+    """The log lines before the first trial (commas are stripped from messages when written)."""
+    log: list[tuple[float, str, str]] = []
+    if rng.random() < 0.85:  # keyboard sessions usually run without the headset connected
+        log.append((0.0, "Warning", "VR Inputs not set! Are the VR devices connected?"))
+    log += [
+        (0.0, "Log", f"Loaded: {spec.operator.participant_list}"),
+        (t, "Log", f"Updating: {spec.operator.participant_list}"),
+    ]
+    if "max_forward_speed" not in spec.settings.environment:
+        message = 'Key "max_forward_speed" not found in settings file, using default value (2) instead.'
+        log.append((t, "Warning", message))
+    return log
+
+
+def _goal_for(training: bool, previous: int, n_goals: int, rng: np.random.Generator) -> int:
+    """Training: the participant mostly heads for last trial's goal (70 %); test: DeFINE's random pick."""
+    if training:
+        keep = rng.random() < 0.7
+        return previous if keep else int(rng.integers(n_goals))
+    return int(rng.integers(n_goals))
+
+
 def _score(spec: SessionSpec, duration: float, distance: float) -> float:
     if spec.settings.score is None:
         return legacy_score(duration, distance, spec.settings.scenario)
@@ -108,31 +131,12 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
     trial_time = float(st.scenario["trial_time"])
     release = spec.build == "release"
     t = float(rng.uniform(150.0, 3000.0))
-    log: list[tuple[float, str, str]] = []
-    if rng.random() < 0.85:
-        log.append((0.0, "Warning", "VR Inputs not set! Are the VR devices connected?"))
-    log += [
-        (0.0, "Log", f"Loaded: {spec.operator.participant_list}"),
-        (t, "Log", f"Updating: {spec.operator.participant_list}"),
-    ]
-    if "max_forward_speed" not in env:
-        log.append(
-            (
-                t,
-                "Warning",
-                'Key "max_forward_speed" not found in settings file using default value (2) instead.',
-            )
-        )
+    log = _opening_log(spec, t, rng)
     trials: list[TrialResult] = []
     previous_goal = int(rng.integers(len(st.goals)))
     for i in range(spec.n_training + spec.n_testing):
         training = i < spec.n_training
-        if training:
-            keep = rng.random() < 0.7
-            goal_index = previous_goal if keep else int(rng.integers(len(st.goals)))
-        else:
-            goal_index = int(rng.integers(len(st.goals)))
-        previous_goal = goal_index
+        goal_index = previous_goal = _goal_for(training, previous_goal, len(st.goals), rng)
         ctx = TrialContext(
             start=st.starts[int(rng.integers(len(st.starts)))],
             goals=st.goals,
