@@ -27,6 +27,14 @@ SECTIONS = (
 )
 
 
+_RESOLUTION = {
+    "distance_match": "matched by distance",
+    "single_goal": "the only goal",
+    "ambiguous": "ambiguous",
+    "unresolved": "unresolved",
+}
+
+
 @dataclass(frozen=True)
 class BundleFacts:
     """What the bundle holds besides the dataset: its formats' file counts and sizes."""
@@ -66,7 +74,7 @@ def _motivation(f: CardFacts, config: HandoffConfig) -> list[str]:
         "learns a reward from these search paths with deep maximum-entropy inverse reinforcement learning, "
         "trains per curriculum tier and validates the policy on a simulated Unitree Go1. The data is shared "
         "so that other labs can reproduce that and study the paths themselves. " + origin,
-        f"**Who created it?** {config.maintainer}, with the MIRACLE pipeline (tool version "
+        f"**Who created it?** Made by {config.maintainer} with the MIRACLE pipeline (version "
         f"{f.tool_version}).",
         "**Funding.** Not recorded in the data; see the study's publications.",
     ]
@@ -96,7 +104,7 @@ def _composition(f: CardFacts, config: HandoffConfig) -> list[str]:
         "(walls, goals, start) and a metadata record.",
         "| | |\n| --- | --- |\n"
         f"| episodes | {f.episodes:,} |\n"
-        f"| participants | {f.participants:,} ({lo}-{hi} episodes each) |\n"
+        f"| participants | {f.participants:,} ({lo if lo == hi else f'{lo}-{hi}'} episodes each) |\n"
         f"| sessions | {f.sessions:,} |\n"
         f"| blocks | {_listing(f.by_block)} |\n"
         f"| curriculum tiers | {tiers} |\n"
@@ -106,7 +114,7 @@ def _composition(f: CardFacts, config: HandoffConfig) -> list[str]:
         f"| duration | {_minutes(f.duration_total_s)} in total; median {f.duration_median_s:.1f} s, "
         f"range {f.duration_range_s[0]:.1f}-{f.duration_range_s[1]:.1f} s per episode |",
         f"**Labels.** The active goal of each trial, resolved from the logged final distance: "
-        f"{_listing(f.goal_resolution)}. "
+        f"{_listing({_RESOLUTION.get(k, k): v for k, v in f.goal_resolution.items()})}. "
         + (
             "Simulator ground truth (`true_goal`) is present."
             if f.ground_truth
@@ -140,25 +148,34 @@ def _collection(f: CardFacts, config: HandoffConfig) -> list[str]:
     ]
 
 
+def _cleaning(f: CardFacts) -> str:
+    if f.dropped or f.repaired:
+        text = f"Rows dropped, by reason: {_listing(f.dropped)}; rows repaired: {_listing(f.repaired)}."
+    else:
+        text = "No logged row needed dropping or repair."
+    where = "; `reports/` holds the ingest report." if f.reports else "."
+    return f"**Cleaning.** {text} Each episode's metadata holds its own counts{where}"
+
+
 def _anonymisation(f: CardFacts) -> list[str]:
     a = f.anonymisation
-    steps = "".join(f"\n  - {s}" for s in a.get("steps", [])) or " none"
+    qis = ", ".join(a["quasi_identifiers"])
+    if a["age_band_years_used"] is None:
+        ages = f"Ages were withheld for every participant: no age band kept groups of at least k={a['k']}."
+    else:
+        ages = f"Ages became {a['age_band_years_used']}-year bands."
+    steps = "".join(f"\n  - {step}" for step in a.get("steps", [])) or " none were needed."
     return [
-        f"**Cleaning.** Rows dropped by reason: {_listing(f.dropped)}; repaired: {_listing(f.repaired)}. "
-        "Each episode's metadata holds its own counts"
-        + ("; `reports/` holds the ingest report." if f.reports else "."),
+        _cleaning(f),
         "**Derived values.** Coordinates are DeFINE's `pos_x`, `pos_z` as `x`, `y` in a right-handed, z-up "
-        "room frame; heading is `radians(90 - rot_y)`. The stimulus is *reconstructed* from the settings "
-        "(DeFINE "
-        f"does not log it): {f.stimulus_rows:,} stimulus poses, marked `reconstructed=true`.",
+        "room frame; heading is `radians(90 - rot_y)`; times are seconds from the episode's first row. The "
+        "stimulus is *reconstructed* from the settings, since DeFINE does not log it: "
+        f"{f.stimulus_rows:,} stimulus poses, marked `reconstructed=true`.",
         f"**Anonymisation.** Participant ids became {a['method']} pseudonyms (`p-` and "
-        f"{a['pseudonym_hex_chars']} hex digits) under a secret key that is not part of this bundle. Ages "
-        "became "
-        f"{a['age_band_years_used'] or a['age_band_years']}-year bands; quasi-identifiers "
-        f"({', '.join(a['quasi_identifiers'])}) were generalised to {a['k']}-anonymity, "
-        f"{_n(a['suppressed_participants'], 'participant')} suppressed. Free text was {a['free_text']}; no "
-        "path, "
-        f"user name, date or absolute time survives. Steps:{steps}",
+        f"{a['pseudonym_hex_chars']} hex digits) under a secret key that is not part of this bundle. {ages} "
+        f"The quasi-identifiers ({qis}) were generalised to {a['k']}-anonymity; "
+        f"{_n(a['suppressed_participants'], 'participant')} had them withheld. Free text was "
+        f"{a['free_text']}; no path, user name, date or absolute time survives. Steps taken:{steps}",
         "**Is the raw data available?** No: raw logs hold personal data and stay with the study.",
     ]
 
@@ -188,7 +205,8 @@ def _uses(f: CardFacts, config: HandoffConfig) -> list[str]:
 def _distribution(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[str]:
     lic = LICENCES[config.licence]
     bags = (
-        f" and {_n(b.bags, 'rosbag2 bag')} (`rosbag2/`, MCAP storage, ROS 2 {b.ros_distro}; message "
+        f" and {_n(b.bags, 'rosbag2 bag')} (`rosbag2/`, MCAP storage, ROS 2 {b.ros_distro.capitalize()}; "
+        "message "
         "definitions in `ros2/miracle_msgs`)"
         if b.bags
         else ""

@@ -51,8 +51,8 @@ class CardFacts:
     tool_version: str
 
 
-def _counts(values: list[Any]) -> dict[str, int]:
-    return dict(sorted(Counter("unknown" if v is None else str(v) for v in values).items()))
+def _counts(values: list[Any], missing: str = "unknown") -> dict[str, int]:
+    return dict(sorted(Counter(missing if v is None else str(v) for v in values).items()))
 
 
 def _sum_reasons(dicts: list[dict[str, int]]) -> dict[str, int]:
@@ -102,9 +102,9 @@ def card_facts(manifest: dict[str, Any], metas: list[dict[str, Any]]) -> CardFac
         ground_truth=bool(manifest["ground_truth"]),
         rejected=_counts([r["reason"] for r in manifest["rejected"]]),
         reports=len(manifest.get("reports", [])),
-        age_bands=_counts([q["age_band"] for q in qis]),
-        genders=_counts([q["gender"] for q in qis]),
-        degrees=_counts([q["degree"] for q in qis]),
+        age_bands=_counts([q["age_band"] for q in qis], "withheld"),
+        genders=_counts([q["gender"] for q in qis], "withheld"),
+        degrees=_counts([q["degree"] for q in qis], "withheld"),
         anonymisation=dict(manifest["anonymisation"]),
         tiers=manifest.get("tiers"),
         format_version=int(manifest["format_version"]),

@@ -12,7 +12,8 @@ Topics of a bag (every stamp is time since the episode start, as in the MCAP epi
 | ``/participant/path`` | ``nav_msgs/msg/Path`` | every participant pose, once, at the last one |
 | ``/episode`` | ``miracle_msgs/msg/Episode`` (latched) | the ``episode`` metadata record and the tier |
 
-The bag's ``metadata.yaml`` also carries the episode record as ``custom_data["miracle.episode"]`` (JSON).
+Chunks are zstd-compressed inside the MCAP file (rosbag2 ``storage`` compression). The bag's
+``metadata.yaml`` also carries the episode record as ``custom_data["miracle.episode"]`` (JSON).
 A channel without a mapping raises :class:`BundleError` rather than being dropped.
 """
 
@@ -26,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.rosbag2.errors import WriterError
 
 from stages.common.episode_contents import DecodedEpisode, decode_messages, read_mcap
@@ -126,6 +127,7 @@ def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummar
     except WriterError as err:
         msg = f"{bag_dir}: cannot start a rosbag2 bag ({err}); remove the folder or choose another --out"
         raise BundleError(msg) from err
+    writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)  # zstd MCAP chunks
     meta = decoded.meta
     writer.set_custom_data("miracle.episode", json.dumps(meta, sort_keys=True, ensure_ascii=False))
     with writer:

@@ -95,7 +95,7 @@ def _bag_findings(folder: Path) -> list[str]:
     root = folder / "rosbag2"
     if not root.is_dir():
         return []
-    from rosbags.highlevel import AnyReader  # noqa: PLC0415 (only bundles with bags need rosbags)
+    from rosbags.rosbag2 import Reader  # noqa: PLC0415 (only bundles with bags need rosbags)
 
     expected = {Path(e["path"]).stem: int(e["rows"]) for e in read_manifest(folder)["episodes"]}
     bags = {p.name for p in root.iterdir() if p.is_dir()}
@@ -103,7 +103,7 @@ def _bag_findings(folder: Path) -> list[str]:
     findings += [f"{root / n}: bag of no manifest episode; remove it" for n in sorted(bags - set(expected))]
     for name in sorted(bags & set(expected)):
         try:
-            with AnyReader([root / name]) as reader:
+            with Reader(root / name) as reader:
                 poses = sum(c.msgcount for c in reader.connections if c.topic == _POSE_TOPIC)
         except Exception as err:  # rosbags raises several types on damaged bags
             findings.append(f"{root / name}: rosbags cannot open the bag ({type(err).__name__}: {err})")

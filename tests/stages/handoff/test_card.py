@@ -42,10 +42,13 @@ def test_card_numbers_come_from_the_manifest_and_metadata(rosbag_bundle: Path) -
     assert f"| kept frames | {rows:,} of {source:,} logged rows |" in card
     assert "| curriculum tiers | 1 (2), 2 (2) |" in card
     assert "| blocks | test (2), training (2) |" in card
-    assert "Rows dropped by reason: non_finite (4)" in card
+    assert "Rows dropped, by reason: non_finite (4); rows repaired: none." in card
     assert "1 raw file could not be used: empty movement file (1)" in card
     assert "(`p-` and 12 hex digits)" in card and "2-anonymity" in card
-    assert "4 rosbag2 bags" in card
+    assert "4 rosbag2 bags" in card and "ROS 2 Jazzy" in card
+    assert "| participants | 2 (2 episodes each) |" in card
+    assert "matched by distance (2), the only goal (2)" in card
+    assert "Ages became 10-year bands." in card
     assert "Creative Commons Attribution 4.0 International (`CC-BY-4.0`)" in card
 
 
@@ -81,3 +84,20 @@ def test_simulated_card_warns_it_is_not_evidence_about_people(
     card = _card(tiny_dataset, tmp_path, origin=origin)
     assert "it is not evidence about how people navigate" in card
     assert "Not applicable: no people took part." in card
+
+
+def test_withheld_quasi_identifiers_read_as_withheld(tiny_dataset: Path, tmp_path: Path) -> None:
+    manifest = read_manifest(tiny_dataset)
+    manifest["anonymisation"] = {
+        **manifest["anonymisation"],
+        "age_band_years_used": None,
+        "suppressed_participants": 2,
+    }
+    metas = [read_episode_meta(tiny_dataset / e["path"]) for e in manifest["episodes"]]
+    for meta in metas:
+        meta["quasi_identifiers"] = {"age_band": None, "gender": None, "degree": None}
+    config = HandoffConfig(tiny_dataset, tmp_path / "bundle")
+    card = render_card(card_facts(manifest, metas), config, BundleFacts(1, 0, "jazzy"))
+    assert "Ages were withheld for every participant: no age band kept groups of at least k=2." in card
+    assert "2 participants had them withheld" in card
+    assert "by age band: withheld (2); by gender: withheld (2); by degree: withheld (2)" in card
