@@ -9,15 +9,16 @@ message timestamps equal to their log time, exactly one ``episode`` metadata rec
 
 from __future__ import annotations
 
+import io
 import json
 import struct
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Message, Metadata, Schema
-from mcap.stream_reader import CRCValidationError, StreamReader
+from mcap.stream_reader import StreamReader
 
 import schemas
 from schemas.errors import ArtifactError, SchemaError
@@ -33,6 +34,9 @@ _EXPECTED = {
     "/stimulus/pose": "foxglove.PoseInFrame",
 }
 _RECORD_LIMIT = 256 * 2**20
+_FILE_LIMIT = 2 * 2**30
+#: Footer record (opcode 1 + length 8 + 8 + 8 + crc 4 bytes) and the closing magic (8 bytes).
+_FOOTER_AND_MAGIC = 29 + 8
 
 
 @dataclass
@@ -54,29 +58,54 @@ class DecodedEpisode:
     meta: dict[str, Any]
 
 
-def read_mcap(path: Path) -> McapContents:
-    """Every record of the MCAP at ``path``, with chunk and data-section CRCs checked."""
+def _check_summary_crc(data: bytes) -> None:
+    """The footer's CRC over the summary section (the stream reader checks only the data section).
+
+    Episodes always have a summary; its CRC covers ``data[summary_start : footer + 25]``, i.e. up to and
+    including the footer's ``summary_offset_start`` field (MCAP spec, "Footer").
+    """
+    if len(data) < _FOOTER_AND_MAGIC:
+        raise ValueError("file too short for an MCAP footer")
+    footer = len(data) - _FOOTER_AND_MAGIC
+    summary_start, _offsets, crc = struct.unpack_from("<QQI", data, footer + 9)
+    if not 0 < summary_start <= footer or crc == 0:
+        raise ValueError("footer has no summary or no summary CRC")
+    actual = zlib.crc32(data[summary_start : footer + 25])
+    if actual != crc:
+        raise ValueError(f"summary CRC mismatch (expected {crc}, computed {actual})")
+
+
+def _collect(data: bytes) -> McapContents:
     contents = McapContents()
+    reader = StreamReader(io.BytesIO(data), validate_crcs=True, record_size_limit=_RECORD_LIMIT)
+    for record in reader.records:
+        if isinstance(record, Schema):
+            contents.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            contents.channels[record.id] = record
+        elif isinstance(record, Message):
+            contents.messages.append(record)
+        elif isinstance(record, Metadata):
+            contents.metadata.append(record)
+        elif isinstance(record, Attachment):
+            contents.attachments.append(record)
+    return contents
+
+
+def read_mcap(path: Path) -> McapContents:
+    """Every record of the MCAP at ``path``, with chunk, data-section and summary CRCs checked."""
     try:
-        with Path(path).open("rb") as handle:
-            for record in StreamReader(handle, validate_crcs=True, record_size_limit=_RECORD_LIMIT).records:
-                if isinstance(record, Schema):
-                    contents.schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    contents.channels[record.id] = record
-                elif isinstance(record, Message):
-                    contents.messages.append(record)
-                elif isinstance(record, Metadata):
-                    contents.metadata.append(record)
-                elif isinstance(record, Attachment):
-                    contents.attachments.append(record)
+        if Path(path).stat().st_size > _FILE_LIMIT:
+            raise ValueError(f"larger than {_FILE_LIMIT // 2**20} MiB")
+        data = Path(path).read_bytes()
+        _check_summary_crc(data)
+        return _collect(data)
     except FileNotFoundError as err:
         msg = f"{path}: episode file is missing; re-run `miracle ingest`"
         raise ArtifactError(msg) from err
-    except (McapError, CRCValidationError, struct.error, ValueError, EOFError, OSError, MemoryError) as err:
+    except Exception as err:  # untrusted bytes: zstd, struct, mcap, CRC, memory... all mean "damaged"
         msg = f"{path}: not a readable MCAP episode ({type(err).__name__}: {str(err)[:200]}); re-run ingest"
         raise ArtifactError(msg) from err
-    return contents
 
 
 def _check_schemas(contents: McapContents, path: Path) -> dict[int, str]:

@@ -33,7 +33,10 @@ def json_strings(value: Any) -> Iterator[str]:
 
 
 def _decoded(data: bytes) -> str:
+    """The JSON text, plus its decoded strings when escapes (``\\``) could hide something."""
     text = data.decode("utf-8", errors="replace")
+    if "\\" not in text:
+        return text
     try:
         return text + "\n" + "\n".join(json_strings(json.loads(text)))
     except (ValueError, RecursionError):

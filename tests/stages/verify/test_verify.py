@@ -1,0 +1,121 @@
+"""``miracle verify``: hashes, schemas, manifest consistency and the personal-data scan."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from pipeline.cli import main
+from stages.ingest import IngestConfig
+from stages.ingest import run as ingest
+from stages.verify import VerifyConfig, run, scan_text_for_personal_data
+from stages.verify.errors import VerifyConfigError
+from tests.stages.ingest.define_files import SessionSpec, write_session
+
+
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("verify")
+    write_session(SessionSpec(root / "raw", trials=((1, 0), (2, 1), (2, 0))))
+    (root / "key").write_text("f" * 64)
+    ingest(IngestConfig(raw=root / "raw", out=root / "ds", key=root / "key", progress=False))
+    return root / "ds"
+
+
+@pytest.fixture
+def dataset(clean: Path, tmp_path: Path) -> Path:
+    shutil.copytree(clean, tmp_path / "ds")
+    return tmp_path / "ds"
+
+
+def _findings(folder: Path) -> tuple[str, ...]:
+    return run(VerifyConfig(folder, progress=False)).findings
+
+
+def test_a_clean_dataset_has_no_findings(dataset: Path) -> None:
+    result = run(VerifyConfig(dataset, progress=False))
+    assert result.ok and result.episodes_checked == 3 and result.messages_checked > 200
+
+
+def test_a_flipped_byte_is_caught(dataset: Path) -> None:
+    episode = sorted((dataset / "episodes").glob("*.mcap"))[1]
+    data = bytearray(episode.read_bytes())
+    data[len(data) // 2] ^= 0x40
+    episode.write_bytes(bytes(data))
+    findings = _findings(dataset)
+    assert any(f.startswith(f"episodes/{episode.name}: SHA-256 differs") for f in findings)
+    assert any("not a readable MCAP" in f or "does not match schema" in f for f in findings)
+
+
+def test_manifest_tampering_missing_and_unlisted_files_are_caught(dataset: Path) -> None:
+    manifest = json.loads((dataset / "manifest.json").read_text())
+    manifest["episodes"][0]["rows"] += 1
+    (dataset / "manifest.json").write_text(json.dumps(manifest))
+    gone = dataset / manifest["episodes"][2]["path"]
+    gone.rename(dataset / "episodes" / "p-0123456789ab_S001_T009.mcap")
+    findings = _findings(dataset)
+    assert any("manifest says rows=" in f for f in findings)
+    assert any(f.endswith("listed in the manifest but missing") for f in findings)
+    assert any("p-0123456789ab_S001_T009.mcap: in episodes/ but not listed" in f for f in findings)
+
+
+def test_personal_data_in_names_and_extra_files_is_caught(dataset: Path) -> None:
+    (dataset / "notes_P_190607133219.txt").write_text(
+        "operator onur@example.org, C:\\Users\\Onur, 07/06/2019"
+    )
+    findings = _findings(dataset)
+    kinds = " ".join(findings)
+    for kind in ("DeFINE participant id", "e-mail address", "windows path", "date (d-m-y)"):
+        assert kind in kinds, kind
+    assert not any("onur" in f.lower() for f in findings)  # findings never echo what they found
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "2019-06-07",
+        "07.06.2019",
+        "190607133219",
+        "20190607",
+        "13:32:19",
+        "/home/onur/data",
+        "~/secret",
+        "C:\\Users\\Onur",
+        "\\\\labserver\\share",
+        "onur@example.org",
+        "ppid P_190607",
+    ],
+)
+def test_scanner_finds_each_kind(text: str) -> None:
+    assert scan_text_for_personal_data(f"x {text} y")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '{"sec":12,"nsec":500000000}',
+        "episodes/p-0123456789ab_S001_T001.mcap",
+        "-4.4148,5.8724,349.8018",
+        "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855",
+        "https://json-schema.org/draft/2020-12",
+        "reports/ingest_report.json",
+        "folder is not <experiment>/<ppid>/S<nnn>",
+        "p-190607abcdef",
+    ],
+)
+def test_scanner_passes_the_datasets_own_content(text: str) -> None:
+    assert scan_text_for_personal_data(text) == []
+
+
+def test_cli_exit_codes(dataset: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["verify", str(dataset), "--no-progress"]) == 0
+    assert "verify: ok" in capsys.readouterr().out
+    (dataset / "episodes" / "extra.mcap").write_bytes(b"x")
+    assert main(["verify", str(dataset), "--no-progress"]) == 1
+    assert "in episodes/ but not listed" in capsys.readouterr().out
+    assert main(["verify", str(tmp_path / "nope")]) == 2
+    with pytest.raises(VerifyConfigError):
+        VerifyConfig(tmp_path / "nope")
