@@ -18,7 +18,7 @@ from stages.ingest.parse import MAX_FILE_BYTES
 
 __all__ = ["SESSION_FILES", "SessionFiles", "SessionRef", "discover_sessions", "load_session"]
 
-MOVEMENT = re.compile(r"player_movement.*\.csv", re.IGNORECASE)
+MOVEMENT = re.compile(r"player_movement.*\.csv", re.IGNORECASE | re.DOTALL)  # DOTALL: "\n" in names
 SESSION_DIR = re.compile(r"S(\d{1,3})")
 #: The session files ingest reads besides the movement files.
 SESSION_FILES = (
@@ -98,6 +98,8 @@ def _read(path: Path, root: Path) -> bytes | str:
         return path.read_bytes()
     except OSError as err:
         return f"unreadable ({err.strerror or type(err).__name__})"
+    except RuntimeError:  # Path.resolve() on a symlink loop (Python < 3.13)
+        return "unreadable (symlink loop)"
 
 
 def load_session(ref: SessionRef, raw: Path) -> SessionFiles:
