@@ -98,6 +98,6 @@ def normalise_settings(
         fly_training_radius=radii[0] if radii[0] is not None and radii[0] >= 0 else None,
         fly_test_radius=radii[1] if radii[1] is not None and radii[1] >= 0 else None,
         fly_speed=_finite(environment.get("fly_speed")),
-        fly_height=(low + high) / 2.0 if low is not None and high is not None else None,
+        fly_height=_finite((low + high) / 2.0) if low is not None and high is not None else None,
         keys_used=tuple(used),
     )
