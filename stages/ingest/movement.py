@@ -1,9 +1,9 @@
 """Movement files ``player_movement_T<ttt>.csv``: rows kept, dropped or repaired, each counted by reason.
 
 A row is kept only if it has the header's field count, plain finite numbers, text fields within
-``[A-Za-z0-9_.+-]``, |position| <= 1000 m, and a time later than the last kept row (docs/FORMAT.md, "Row
-cleaning"). Clean files, which are nearly all of them, take a vectorised path; any file that is not
-perfectly clean is parsed row by row, and both paths give identical results (tested).
+``[A-Za-z0-9_.+-]``, |position| <= 1000 m, 0 <= time <= 1e9 s, and a time later than the last kept row
+(docs/FORMAT.md, "Row cleaning"). Clean files, which are nearly all of them, take a vectorised path; any
+file that is not perfectly clean is parsed row by row, and both paths give identical results (tested).
 """
 
 from __future__ import annotations
@@ -25,6 +25,8 @@ HEADERS: dict[tuple[str, ...], str] = {
     ("time", "pos_x", "pos_z", "rot_y", "Sound On", "Lights On"): "define-6col",
 }
 MAX_POSITION_M = 1000.0
+#: Latest usable ``time`` (s): nanoseconds from the episode start must fit MCAP's (and numpy's) int64.
+MAX_TIME_S = 1e9
 _TEXT_OK = re.compile(r"[A-Za-z0-9_.+-]*")
 #: A body the fast path may take: digits, signs, points, commas, newlines, and letters for text columns.
 _FAST_BODY = re.compile(r"[0-9A-Za-z.+\-,\n]*")
@@ -123,6 +125,7 @@ def _fast(columns: tuple[str, ...], body: list[str]) -> Movement | None:
     if (
         not np.all(np.isfinite(values))
         or np.any(t < 0)
+        or np.any(t > MAX_TIME_S)
         or np.any(np.abs(pos) > MAX_POSITION_M)
         or np.any((rot < 0) | (rot >= 360))
         or np.any(np.diff(t) <= 0)
@@ -162,7 +165,7 @@ def _slow(columns: tuple[str, ...], body: list[str], terminated: bool) -> Moveme
         t, x, z, r = (float(v) for v in numbers)  # type: ignore[arg-type]
         if not all(math.isfinite(v) for v in (t, x, z, r)):
             dropped["non_finite"] += 1
-        elif t < 0 or abs(x) > MAX_POSITION_M or abs(z) > MAX_POSITION_M or abs(r) > 1e6:
+        elif not 0 <= t <= MAX_TIME_S or abs(x) > MAX_POSITION_M or abs(z) > MAX_POSITION_M or abs(r) > 1e6:
             dropped["out_of_range"] += 1
         elif t <= last_t:
             dropped["duplicate_time" if t == last_t else "out_of_order"] += 1
