@@ -58,7 +58,7 @@ def _float(record: dict[str, str] | None, key: str, minimum: float | None = None
 
 def _int(record: dict[str, str], key: str) -> int | None:
     value = record.get(key, "")
-    return int(value) if value.isdigit() and 0 < int(value) < 10_000 else None
+    return int(value) if value.isascii() and value.isdigit() and 0 < int(value) < 10_000 else None
 
 
 def block_of(ctx: TrialContext) -> tuple[int | None, int | None, str]:
@@ -72,8 +72,8 @@ def block_of(ctx: TrialContext) -> tuple[int | None, int | None, str]:
         return block, in_block, name
     if n_training < 0 or ctx.settings.n_testing < 0:
         raise RejectedFile("session aborted (no trial_results.csv) and the settings lack trial counts")
-    if ctx.trial > n_training + ctx.settings.n_testing:
-        raise RejectedFile("session aborted and the trial number exceeds the settings' trial counts")
+    if not 1 <= ctx.trial <= n_training + ctx.settings.n_testing:
+        raise RejectedFile("session aborted and the trial number is outside the settings' trial counts")
     if ctx.trial <= n_training:
         return 1, ctx.trial, "training"
     return (2 if n_training > 0 else 1), ctx.trial - n_training, "test"

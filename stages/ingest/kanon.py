@@ -55,7 +55,7 @@ def normalise_details(details: dict[str, Any] | None) -> QuasiIdentifiers:
     if details is None:
         return QuasiIdentifiers(None, None, None)
     age = details.get("age")
-    if isinstance(age, str) and age.strip().isdigit():
+    if isinstance(age, str) and age.strip().isascii() and age.strip().isdigit():
         age = int(age.strip())
     if isinstance(age, float) and age.is_integer():
         age = int(age)

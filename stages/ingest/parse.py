@@ -74,7 +74,7 @@ def parse_trial_results(data: bytes | None) -> dict[int, dict[str, str]] | None:
                 continue
             record = dict(zip(header, (v.strip() for v in row), strict=True))
             trial = record["trial_num"]
-            if trial.isdigit() and int(trial) not in results:
+            if trial.isascii() and trial.isdigit() and int(trial) not in results:
                 results[int(trial)] = record
     except csv.Error:
         pass
