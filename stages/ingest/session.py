@@ -121,8 +121,8 @@ def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
                 parse_settings(files.files["scenarioSettings.json"]),
                 parse_settings(files.files["environmentSettings.json"]),
             )
-        except RejectedFile as rejected:
-            session_reason = rejected.reason
+        except RejectedFile as err:
+            session_reason = err.reason
     episodes: list[EpisodeOut] = []
     rejected: list[dict[str, str]] = []
     for number, name in enumerate(ref.movement_files, 1):

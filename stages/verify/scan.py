@@ -61,7 +61,7 @@ def _gate_open(gate: re.Pattern[str] | tuple[str, ...], text: str) -> bool:
 
 def scan_text_for_personal_data(text: str) -> list[str]:
     """``["<kind> at offset <n>", ...]`` for every pattern match in ``text`` (empty: nothing found)."""
-    findings = []
+    findings: list[str] = []
     for kind, gate, pattern in PATTERNS:
         if _gate_open(gate, text):
             findings.extend(f"{kind} at offset {m.start()}" for m in pattern.finditer(text))
