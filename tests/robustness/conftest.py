@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.conftest import SHARED
 from tests.robustness import figures
 from tests.robustness.study import copy_tree, simulate_study
 
@@ -36,6 +37,15 @@ def note(request: pytest.FixtureRequest) -> Callable[..., None]:
         figures.record(request.node.nodeid, **counts)
 
     return _note
+
+
+@pytest.fixture(scope="session")
+def sample(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The real DeFINE sample (``../shared/define-sample``; like ``define_sample``, but session-scoped)."""
+    path = SHARED / "define-sample"
+    if not path.is_dir():
+        pytest.skip(f"{path} not present")
+    return path
 
 
 @pytest.fixture(scope="session")
