@@ -61,6 +61,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--age-band", type=int, default=10, metavar="YEARS", help="age band width (default 10)"
     )
+    parser.add_argument(
+        "--add",
+        action="store_true",
+        help="add RAW's new sessions to the existing DATASET (same key): earlier files stay unchanged",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=_run)
 
@@ -77,6 +82,7 @@ def _run(args: argparse.Namespace) -> int:
         k=args.k,
         age_band_years=args.age_band,
         progress=not args.no_progress and sys.stderr.isatty(),
+        add=args.add,
     )
     result = run(config)
     print(result.summary())

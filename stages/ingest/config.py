@@ -18,7 +18,8 @@ class IngestConfig:
     ``key`` is the pseudonym key file (must exist unless ``new_key``; never inside ``out``); ``truth`` an
     optional simulator ground truth (``miracle simulate --truth-out``); ``k`` the k-anonymity of the
     quasi-identifiers; ``age_band_years`` the width of the age bands before generalisation;
-    ``goal_tolerance_m`` how closely ``trial_results.distance`` must match a goal to resolve it.
+    ``goal_tolerance_m`` how closely ``trial_results.distance`` must match a goal to resolve it; ``add``
+    adds RAW's new sessions to the existing dataset in ``out`` (``stages.ingest.append``).
     """
 
     raw: Path
@@ -32,6 +33,7 @@ class IngestConfig:
     age_band_years: int = 10
     goal_tolerance_m: float = 0.25
     progress: bool = True
+    add: bool = False
 
     def __post_init__(self) -> None:
         for name in ("raw", "out", "key"):

@@ -17,8 +17,10 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from stages.common.atomic import remove_stale_temporaries
 from stages.common.executor import ExecutorSpec, map_ordered
 from stages.common.lock import output_lock
+from stages.ingest import append
 from stages.ingest.anonymise import load_key, pseudonym
 from stages.ingest.config import IngestConfig
 from stages.ingest.discover import SessionRef, discover_sessions
@@ -144,7 +146,18 @@ def run(config: IngestConfig) -> IngestResult:
     refs, duplicates = _split_duplicates(discover_sessions(config.raw), key)
     out = Path(config.out)
     with output_lock(out):
-        swept = begin_dataset(out)
+        earlier = None
+        if config.add:  # keep every earlier file; process only the sessions the dataset lacks
+            earlier = append.check_key(out, key, config.key)
+            refs, held = append.new_sessions(refs, key, earlier)
+            if not refs:
+                msg = (
+                    f"RAW {config.raw}: nothing to add, the dataset already holds all {held} of its sessions"
+                )
+                raise NothingIngestedError(msg)
+            swept = remove_stale_temporaries(out)
+        else:
+            swept = begin_dataset(out)
         outcomes, anonymity = _ingest(config, key, refs)
         outcomes += duplicates
         episodes = [e for o in outcomes for e in o.episodes]
@@ -153,7 +166,7 @@ def run(config: IngestConfig) -> IngestResult:
             why = "; ".join(reasons)[:300]
             msg = f"RAW {config.raw}: no episode written, every movement file was rejected ({why})"
             raise NothingIngestedError(msg)
-        removed = remove_stale_episodes(out, episodes)
+        removed = 0 if config.add else remove_stale_episodes(out, episodes)
         report = build_report(outcomes)
         manifest = build_manifest(
             outcomes,
@@ -162,7 +175,12 @@ def run(config: IngestConfig) -> IngestResult:
             age_band_years=config.age_band_years,
             ground_truth=any(e.meta["true_goal"] is not None for e in episodes),
         )
-        finish_dataset(out, report, manifest)
+        manifest["anonymisation"]["key_check"] = append.key_check(key)
+        if earlier is None:
+            finish_dataset(out, report, manifest)
+        else:
+            manifest = append.merge_manifest(earlier, manifest)
+            append.finish_added(out, report, manifest)
     return IngestResult(
         dataset=out,
         episodes=len(episodes),
