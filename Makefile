@@ -28,7 +28,7 @@ WORKERS      ?= 2
 FORMAT       ?= mcap
 SCENARIOS    ?=
 # The training sweep's grid (`miracle sweep --help`): tiers x seeds x curriculum orders x feature sets.
-GRID         ?= tiers=3;seeds=0,1;curricula=best-first,worst-first,none;features=default,position;epochs=30;bc_epochs=30;ablation=false
+GRID         ?= tiers=3;seeds=0,1;curricula=best-first,worst-first,none;features=default,position;epochs=10;bc_epochs=30;ablation=false
 MENAGERIE_ROOT ?=
 export MENAGERIE_ROOT
 
