@@ -3,8 +3,8 @@
 :func:`scan_text_for_personal_data` returns one finding per match, naming the kind and the character
 offset but never echoing the match (a finding must not leak what it found). The patterns are tuned so
 the dataset's own content (pseudonyms, SHA-256 digests, relative paths, numbers) does not match:
-compact dates need alphanumeric-free boundaries, paths need a leading ``/`` not preceded by a word
-character, ``:`` or ``/`` (so URLs and relative paths pass).
+compact dates need boundaries free of letters, digits and a decimal point (long fractions pass), paths
+need a leading ``/`` not preceded by a word character, ``:`` or ``/`` (so URLs and relative paths pass).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ __all__ = ["PATTERNS", "scan_text_for_personal_data"]
 
 _D = r"(?:0[1-9]|[12]\d|3[01])"
 _M = r"(?:0[1-9]|1[0-2])"
-_NB = r"(?<![0-9A-Za-z])"
+_NB = r"(?<![0-9A-Za-z.])"  # not inside a word, a hex digest or a decimal fraction
 _NA = r"(?![0-9A-Za-z])"
 _ROOTS = r"(?:home|Users|root|tmp|mnt|media|var|opt|srv|etc|data|private|Volumes|work|usr)"
 

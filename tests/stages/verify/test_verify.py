@@ -119,3 +119,7 @@ def test_cli_exit_codes(dataset: Path, tmp_path: Path, capsys: pytest.CaptureFix
     assert main(["verify", str(tmp_path / "nope")]) == 2
     with pytest.raises(VerifyConfigError):
         VerifyConfig(tmp_path / "nope")
+
+
+def test_long_decimal_fractions_are_not_dates() -> None:
+    assert scan_text_for_personal_data('{"score":523.190607133219,"error":0.20190607}') == []
