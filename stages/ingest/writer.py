@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from schemas.errors import InputError
 from stages.common.atomic import atomic_write_bytes, canonical_json, remove_stale_temporaries
 from stages.common.episode_io import MANIFEST_NAME, write_manifest
 from stages.common.hashing import sha256_bytes
@@ -24,11 +25,19 @@ __all__ = ["begin_dataset", "finish_dataset", "remove_stale_episodes"]
 _EPISODE_FILE = re.compile(r"p-[0-9a-f]{12}_S[0-9]{3}_T[0-9]{3}\.mcap")
 
 
+def _cannot_change(out: Path, err: OSError) -> InputError:
+    msg = f"{out}: cannot change the output folder ({err.strerror or err}); make it writable, then rerun"
+    return InputError(msg)
+
+
 def begin_dataset(out: Path) -> int:
     """Remove the manifest and stale temporaries; return how many temporaries were swept."""
-    (out / MANIFEST_NAME).unlink(missing_ok=True)
-    (out / "episodes").mkdir(parents=True, exist_ok=True)
-    return remove_stale_temporaries(out)
+    try:
+        (out / MANIFEST_NAME).unlink(missing_ok=True)
+        (out / "episodes").mkdir(parents=True, exist_ok=True)
+        return remove_stale_temporaries(out)
+    except OSError as err:
+        raise _cannot_change(out, err) from err
 
 
 def remove_stale_episodes(out: Path, episodes: Sequence[EpisodeOut]) -> int:
@@ -37,7 +46,10 @@ def remove_stale_episodes(out: Path, episodes: Sequence[EpisodeOut]) -> int:
     removed = 0
     for path in sorted((out / "episodes").iterdir()):
         if _EPISODE_FILE.fullmatch(path.name) and path.name not in wanted:
-            path.unlink()
+            try:
+                path.unlink()
+            except OSError as err:
+                raise _cannot_change(out, err) from err
             removed += 1
     return removed
 
