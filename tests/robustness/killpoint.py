@@ -9,7 +9,9 @@ at event ``N``:
 - at ``fsync``: the file is first truncated to half its size (a torn write), then the process dies;
 - at ``replace`` and ``unlink``: before the call on odd ``N``, right after it on even ``N``.
 
-``N = 0`` kills nothing and prints ``killpoint events=<count>`` to stderr at exit (to choose ``N``).
+``N = 0`` kills nothing and prints ``killpoint events=<count>`` to stderr at exit (to choose ``N``);
+a negative ``N`` stalls at event ``-N`` instead (prints ``killpoint stalled`` and sleeps a minute, holding
+whatever the run holds, e.g. the output lock), then goes on.
 Only the ``ingest`` subcommand is registered (``pipeline.commands.ingest``, with ``pipeline.cli``'s error
 handling), so a killed run costs half a second of start-up instead of every stage's imports.
 """
@@ -21,6 +23,7 @@ import atexit
 import os
 import signal
 import sys
+import time
 from typing import Any
 
 _COUNT = 0
@@ -32,9 +35,12 @@ def _die() -> None:
 
 
 def _event() -> bool:
-    """Count an event; True when this is the one to die at."""
+    """Count an event; True when this is the one to die at (a stall returns False after its sleep)."""
     global _COUNT  # noqa: PLW0603 - a tiny test harness living in its own process
     _COUNT += 1
+    if _COUNT == -_KILL_AT:
+        print("killpoint stalled", file=sys.stderr, flush=True)
+        time.sleep(60)
     return _COUNT == _KILL_AT
 
 
