@@ -226,3 +226,20 @@ def test_output_inside_raw_and_a_held_lock_are_refused(tmp_path: Path) -> None:
         IngestConfig(raw=raw, out=raw / "ds", key=_key(tmp_path))
     with output_lock(tmp_path / "ds"), pytest.raises(LockError, match="another run"):
         _run(raw, tmp_path / "ds", _key(tmp_path))
+
+
+def test_symlinks_out_of_the_raw_folder_are_not_read(tmp_path: Path) -> None:
+    raw = tmp_path / "raw"
+    folder = write_session(SessionSpec(raw, trials=((1, 0), (2, 1))))
+    outside = tmp_path / "outside.csv"
+    outside.write_bytes((folder / "player_movement_T002.csv").read_bytes())
+    (folder / "player_movement_T002.csv").unlink()
+    (folder / "player_movement_T002.csv").symlink_to(outside)
+    (raw / "elsewhere").symlink_to(tmp_path, target_is_directory=True)  # never walked into
+    _run(raw, tmp_path / "ds", _key(tmp_path))
+    manifest = read_manifest(tmp_path / "ds")
+    assert manifest["counts"]["movement_files"] == 2 and len(manifest["episodes"]) == 1
+    assert (
+        manifest["rejected"][0]["reason"]
+        == "movement file symlink pointing outside the raw folder (not read)"
+    )
