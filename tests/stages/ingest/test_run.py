@@ -243,3 +243,22 @@ def test_symlinks_out_of_the_raw_folder_are_not_read(tmp_path: Path) -> None:
         manifest["rejected"][0]["reason"]
         == "movement file symlink pointing outside the raw folder (not read)"
     )
+
+
+def test_k_anonymity_counts_only_participants_that_kept_an_episode(tmp_path: Path) -> None:
+    raw = tmp_path / "raw"
+    details = {"age": 34, "gender": "male", "degree": "Master"}
+    for ppid in ("P_a", "P_b", "P_c"):
+        write_session(
+            SessionSpec(raw, ppid=ppid, trials=((1, 0), (2, 1)), details=details, marked_bad=ppid == "P_c")
+        )
+    _run(raw, tmp_path / "ds", _key(tmp_path))
+    manifest = read_manifest(tmp_path / "ds")
+    assert manifest["counts"]["participants"] == 2
+    assert manifest["anonymisation"]["suppressed_participants"] == 2  # a group of 3 before P_c was dropped
+    for entry in manifest["episodes"]:
+        qi = read_episode(tmp_path / "ds" / entry["path"]).meta["quasi_identifiers"]
+        assert qi == {"age_band": None, "gender": None, "degree": None}
+    _run(raw, tmp_path / "k2", _key(tmp_path), k=2)
+    qi = read_episode(tmp_path / "k2" / read_manifest(tmp_path / "k2")["episodes"][0]["path"]).meta
+    assert qi["quasi_identifiers"] == {"age_band": "30-39", "gender": "male", "degree": "master"}
