@@ -138,10 +138,9 @@ def _collection(f: CardFacts, config: HandoffConfig) -> list[str]:
     )
     return [
         "**How was it collected?** With DeFINE, a Unity framework for VR navigation studies: per rendered "
-        "frame "
-        "it logs time, position and heading (`player_movement_T<ttt>.csv`), and per session the trial "
-        "results, "
-        f"participant details and the settings used. Source formats: {_listing(f.source_formats)}.",
+        "frame it logs time, position and heading (`player_movement_T<ttt>.csv`), and per session the "
+        "trial results, participant details and the settings used. Source formats: "
+        f"{_listing(f.source_formats)}.",
         "**Over what time frame?** Not part of the data: every date and absolute time was removed; times are "
         "seconds from each episode's start.",
         f"**Ethical review.** {ethics}",
@@ -206,23 +205,21 @@ def _distribution(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[s
     lic = LICENCES[config.licence]
     bags = (
         f" and {_n(b.bags, 'rosbag2 bag')} (`rosbag2/`, MCAP storage, ROS 2 {b.ros_distro.capitalize()}; "
-        "message "
-        "definitions in `ros2/miracle_msgs`)"
+        "message definitions in `ros2/miracle_msgs`)"
         if b.bags
         else ""
     )
     return [
         f"**Formats.** {_n(f.episodes, 'MCAP episode')} ({b.episode_bytes / 2**20:.1f} MiB, `episodes/`, "
-        "format "
-        f"version {f.format_version}, JSON Schemas in `schemas/`){bags}. `foxglove/layout.json` opens an "
-        "episode in Foxglove (room, path and stimulus in 3D, metadata beside).",
+        f"format version {f.format_version}, JSON Schemas in `schemas/`){bags}. `foxglove/layout.json` "
+        "opens an episode in Foxglove (room, path and stimulus in 3D, metadata beside).",
         f"**Licence.** {lic.name} (`{lic.spdx}`): see `LICENSE.md`.",
         "**Checking a copy.** `miracle verify BUNDLE` re-hashes every file against `manifest-sha256.txt`, "
         "validates every message against its schema and scans all text for personal data; "
         "`sha256sum -c manifest-sha256.txt` checks the hashes alone.",
         "**Reading it.** In Python: `from stages.common.dataset import open_dataset` (the MIRACLE package; "
-        "it "
-        "needs `mcap`, `numpy`, `pandas`, and `torch` only for training steps). Any MCAP reader works too.",
+        "it needs `mcap`, `numpy`, `pandas`, and `torch` only for training steps). Any MCAP reader works "
+        "too.",
     ]
 
 
@@ -230,13 +227,12 @@ def _maintenance(f: CardFacts, config: HandoffConfig) -> list[str]:
     contact = f" Contact: {config.contact}." if config.contact else ""
     return [
         f"**Who maintains it?** Maintained by {config.maintainer}.{contact}",
-        "**Will it be updated?** New sessions are added with the same pseudonym key: earlier pseudonyms and "
-        "episode files stay byte-identical, new episodes are appended and the manifest is refreshed, so a "
-        "new "
-        "bundle supersedes this one. Compare `manifest.json` to see what changed.",
+        "**Will it be updated?** New sessions are added with the study's pseudonym key (`miracle ingest "
+        "--add`): earlier pseudonyms and episode files stay byte-identical, new episodes are appended and "
+        "the manifest is refreshed, so a new bundle supersedes this one. Compare `manifest.json` to see "
+        "what changed.",
         f"**Versions.** Dataset format {f.format_version}, written by MIRACLE {f.tool_version}; a format "
-        "change "
-        "gets a new `format_version`.",
+        "change gets a new `format_version`.",
     ]
 
 
@@ -256,8 +252,7 @@ def render_card(facts: CardFacts, config: HandoffConfig, bundle: BundleFacts) ->
     head = (
         f"# {config.title}\n\n"
         f"{_n(f.episodes, 'episode')} of {_n(f.participants, 'participant')} ({kind}) searching a virtual "
-        "room "
-        f"for a hidden goal in DeFINE, anonymised and ready to load. This card follows *Datasheets for "
+        f"room for a hidden goal in DeFINE, anonymised and ready to load. This card follows *Datasheets for "
         f"Datasets* (Gebru et al.); every number in it is computed from `manifest.json` and the episodes.\n"
     )
     body = "".join(f"\n## {name}\n\n" + "\n\n".join(sections[name]) + "\n" for name in SECTIONS)
