@@ -19,7 +19,12 @@ __all__ = ["episode_msg", "marker_array", "path_msg", "pose_stamped", "raw_row",
 
 _T = typestore().types
 # Foxglove LinePrimitive type -> (Marker type, close the loop)
-_LINE_TYPES = {0: (4, False), 1: (4, True), 2: (5, False)}
+_MARKER = _T["visualization_msgs/msg/Marker"]
+ADD, ARROW, CUBE, SPHERE, CYLINDER, LINE_STRIP, LINE_LIST, TEXT = (
+    int(getattr(_MARKER, name))
+    for name in ("ADD", "ARROW", "CUBE", "SPHERE", "CYLINDER", "LINE_STRIP", "LINE_LIST", "TEXT_VIEW_FACING")
+)
+_LINE_TYPES = {0: (LINE_STRIP, False), 1: (LINE_STRIP, True), 2: (LINE_LIST, False)}
 _ZERO = {"sec": 0, "nsec": 0}
 
 
@@ -87,15 +92,14 @@ def _marker(
     entity: dict[str, Any], number: int, kind: int, prim: dict[str, Any], scale: dict[str, float]
 ) -> Any:
     """One ``visualization_msgs/Marker`` (namespace = entity id) for one primitive of a Foxglove entity."""
-    m = _T["visualization_msgs/msg/Marker"]
     lifetime = entity.get("lifetime", {"sec": 0, "nsec": 0})
     empty = np.zeros(0, dtype=np.uint8)
-    return m(
+    return _MARKER(
         header=_header(entity["timestamp"], entity["frame_id"]),
         ns=entity["id"],
         id=number,
         type=kind,
-        action=m.ADD,
+        action=ADD,
         pose=_pose(prim["pose"]),
         scale=_vec(scale),
         color=_color(prim["color"]),
@@ -117,19 +121,16 @@ def _marker(
 
 def _primitives(entity: dict[str, Any]) -> list[tuple[int, dict[str, Any], dict[str, float]]]:
     """``(marker type, primitive, scale)`` for every primitive of ``entity`` that has a Marker twin."""
-    m = _T["visualization_msgs/msg/Marker"]
     out: list[tuple[int, dict[str, Any], dict[str, float]]] = []
-    out += [(m.CUBE, p, p["size"]) for p in entity.get("cubes", [])]
-    out += [(m.SPHERE, p, p["size"]) for p in entity.get("spheres", [])]
-    out += [(m.CYLINDER, p, p["size"]) for p in entity.get("cylinders", [])]
+    out += [(CUBE, p, p["size"]) for p in entity.get("cubes", [])]
+    out += [(SPHERE, p, p["size"]) for p in entity.get("spheres", [])]
+    out += [(CYLINDER, p, p["size"]) for p in entity.get("cylinders", [])]
     for p in entity.get("arrows", []):
         length = float(p["shaft_length"]) + float(p["head_length"])
-        out.append(
-            (m.ARROW, p, {"x": length, "y": float(p["shaft_diameter"]), "z": float(p["head_diameter"])})
-        )
+        out.append((ARROW, p, {"x": length, "y": float(p["shaft_diameter"]), "z": float(p["head_diameter"])}))
     for p in entity.get("texts", []):
         size = float(p["font_size"])
-        out.append((m.TEXT_VIEW_FACING, p, {"x": size, "y": size, "z": size}))
+        out.append((TEXT, p, {"x": size, "y": size, "z": size}))
     for p in entity.get("lines", []):
         kind, close = _LINE_TYPES[int(p["type"])]
         points = list(p["points"]) + (p["points"][:1] if close else [])
