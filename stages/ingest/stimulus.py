@@ -17,9 +17,13 @@ __all__ = ["reconstruct_fly"]
 def reconstruct_fly(
     t_raw: np.ndarray, center: tuple[float, float] | None, radius: float | None, speed: float | None
 ) -> np.ndarray:
-    """(N, 2) fly positions at raw times ``t_raw``; all NaN when the centre, radius or speed is unknown."""
+    """(N, 2) fly positions at raw times ``t_raw``; NaN rows where the centre, radius or speed is unknown
+    or the result is not finite."""
     t_raw = np.asarray(t_raw, dtype=np.float64)
     if center is None or radius is None or speed is None:
         return np.full((t_raw.size, 2), np.nan)
-    phase = t_raw * speed
-    return np.column_stack((center[0] + radius * np.cos(phase), center[1] + radius * np.sin(phase)))
+    with np.errstate(over="ignore", invalid="ignore"):  # absurd settings give inf/NaN: not reconstructable
+        phase = t_raw * speed
+        xy = np.column_stack((center[0] + radius * np.cos(phase), center[1] + radius * np.sin(phase)))
+    xy[~np.all(np.isfinite(xy), axis=1)] = np.nan
+    return xy
