@@ -50,6 +50,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         default="auto",
         help="simulated or recorded data (auto: simulated when the manifest carries ground truth)",
     )
+    parser.add_argument(
+        "--workers", type=int, default=1, metavar="N", help="processes writing rosbag2 bags (default 1)"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.set_defaults(func=_run)
 
@@ -65,6 +68,7 @@ def _run(args: argparse.Namespace) -> int:
         contact=args.contact,
         origin=args.origin,
         ethics=args.ethics,
+        workers=args.workers,
         progress=not args.no_progress,
     )
     result = run(config)

@@ -26,6 +26,7 @@ class HandoffConfig:
     ``title``, ``maintainer``, ``contact`` and ``ethics`` (the study's ethical review, one line) go into the
     dataset card; leave ``contact`` empty rather than naming a person who did not agree to it. ``origin``
     is ``simulated``, ``recorded`` or ``auto`` (simulated when the manifest carries simulator ground truth).
+    ``workers`` processes write the rosbag2 bags (the output does not depend on it).
     """
 
     dataset: Path
@@ -37,6 +38,7 @@ class HandoffConfig:
     contact: str = ""
     origin: str = "auto"
     ethics: str = ""
+    workers: int = 1
     progress: bool = field(default=True, compare=False)
 
     def __post_init__(self) -> None:
@@ -56,6 +58,9 @@ class HandoffConfig:
             msg = (
                 f"--out {self.out} overlaps the dataset {self.dataset}; write the bundle to a separate folder"
             )
+            raise HandoffConfigError(msg)
+        if not 1 <= self.workers <= 256:
+            msg = f"--workers {self.workers}: must be between 1 and 256"
             raise HandoffConfigError(msg)
         if self.origin not in ORIGINS:
             msg = f"unknown origin {self.origin!r}; choose from {', '.join(ORIGINS)}"

@@ -24,6 +24,7 @@ from stages.common.atomic import atomic_write_json, atomic_write_text
 from stages.common.bagit import CHECKSUMS, check_checksums, write_checksums
 from stages.common.dataset import read_episode_meta
 from stages.common.episode_io import read_manifest
+from stages.common.executor import ExecutorSpec, map_ordered
 from stages.common.lock import output_lock
 from stages.handoff.bundle import copy_dataset_files, write_ros_package, write_schemas
 from stages.handoff.card import BundleFacts, render_card
@@ -75,6 +76,11 @@ def _bundle_record(config: HandoffConfig, manifest: dict[str, Any], bags: int) -
     }  # fmt: skip
 
 
+def _bag_job(job: tuple[Path, Path, int | str | None]) -> int:
+    """One bag (a module-level function, so a process pool can run it); returns its message count."""
+    return sum(write_bag(*job).messages.values())
+
+
 def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> HandoffResult:
     entries = manifest["episodes"]
     bar = tqdm(entries, desc="handoff: episodes", unit="ep", disable=not config.progress)
@@ -87,9 +93,10 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     bags = 0
     if "rosbag2" in config.formats:
         (target / "rosbag2").mkdir()
-        for entry in tqdm(entries, desc="handoff: rosbag2", unit="bag", disable=not config.progress):
-            write_bag(target / entry["path"], target / "rosbag2" / Path(entry["path"]).stem, entry["tier"])
-            bags += 1
+        jobs = [(target / e["path"], target / "rosbag2" / Path(e["path"]).stem, e["tier"]) for e in entries]
+        spec = ExecutorSpec(kind="local", workers=config.workers)
+        with tqdm(total=len(jobs), desc="handoff: rosbag2", unit="bag", disable=not config.progress) as bar:
+            bags = len(map_ordered(_bag_job, jobs, spec, progress=bar.update, describe=lambda j: j[1].name))
         write_ros_package(target, _version("miracle-nav"), config.maintainer)
     facts = card_facts(manifest, metas)
     card = render_card(facts, config, BundleFacts(episode_bytes, bags, ROS_DISTRO))

@@ -159,3 +159,12 @@ def test_verify_knows_every_topic_and_placeholder_the_handoff_writes() -> None:
     written = {t.name for t in TOPICS.values()} | {EPISODE_TOPIC.name, PATH_TOPIC.name} | set(PATH_SCRIPTS)
     assert written <= set(verify.KNOWN_TOPICS)
     assert verify.PLACEHOLDER_EMAIL == PLACEHOLDER_EMAIL
+
+
+def test_bags_written_by_two_workers_are_the_same_bytes(
+    tiny_dataset: Path, rosbag_bundle: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "bundle"
+    result = run(HandoffConfig(tiny_dataset, out, formats=("rosbag2",), workers=2, progress=False))
+    assert result.bags == 4
+    assert (out / CHECKSUMS).read_bytes() == (rosbag_bundle / CHECKSUMS).read_bytes()
