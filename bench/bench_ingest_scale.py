@@ -10,6 +10,7 @@ byte-identical: the bench fails otherwise. One timing each: on a busy machine, r
 
 from __future__ import annotations
 
+import logging
 import tempfile
 import time
 from pathlib import Path
@@ -41,7 +42,7 @@ def _start_ray(cpus: int) -> float | None:
         return None
     t0 = time.perf_counter()
     if not ray.is_initialized():
-        ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False, logging_level="warning")
+        ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING)
     return time.perf_counter() - t0
 
 

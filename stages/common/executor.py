@@ -118,7 +118,13 @@ def _map_local(fn, work, spec, progress, describe):  # type: ignore[no-untyped-d
     return results
 
 
-def _map_ray(fn, work, spec, progress, describe):  # type: ignore[no-untyped-def]
+def _map_ray(
+    fn: Callable[[T], R],
+    work: list[T],
+    spec: ExecutorSpec,
+    progress: Callable[[int], None] | None,
+    describe: Callable[[T], str],
+) -> list[R]:
     from stages.common.executor_ray import map_ray  # noqa: PLC0415 - the optional extra loads on demand
 
     return map_ray(fn, work, spec, progress, describe)

@@ -19,6 +19,7 @@ An instance already initialised in this process (a test session's, a notebook's)
 
 from __future__ import annotations
 
+import logging
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -60,7 +61,7 @@ def connect(spec: ExecutorSpec) -> Any:
     if ray.is_initialized():
         return ray
     address = spec.address or os.environ.get("RAY_ADDRESS")
-    quiet = {"log_to_driver": False, "logging_level": "warning"}
+    quiet: dict[str, Any] = {"log_to_driver": False, "logging_level": logging.WARNING}
     try:
         if address:
             ray.init(address=address, **quiet)

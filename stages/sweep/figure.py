@@ -85,6 +85,8 @@ def comparison_png(rows: list[dict[str, Any]], title: str) -> bytes:
                     color="0.3",
                     label=("uniform" if ref.endswith("uniform") else "humans") if i == 0 else None,
                 )
+        if irl.startswith("success"):
+            ax.set_ylim(0, 1.05)
         ax.set_xticks(x, [c for c, _ in configs], fontsize=8)
         ax.set_title(label, fontsize=10)
         ax.legend(fontsize=8, loc="best")

@@ -85,11 +85,11 @@ def run(config: SweepConfig, *, train: TrainFn, cut_tiers: TierFn) -> SweepResul
                 "runs": [{"name": t.point.name, **t.point.axes()} for t in plan],
             },
         )
-        for spec in dict.fromkeys(t.point.tiers for t in plan if t.point.tiers is not None):
-            cut_tiers(link_dataset(config.dataset, dataset_for(config, spec)), spec)
-        spec = ExecutorSpec(config.executor, workers=config.workers, retries=config.retries)
+        for tiers in dict.fromkeys(t.point.tiers for t in plan if t.point.tiers is not None):
+            cut_tiers(link_dataset(config.dataset, dataset_for(config, tiers)), tiers)
+        engine = ExecutorSpec(config.executor, workers=config.workers, retries=config.retries)
         with tqdm(total=len(plan), desc="sweep", unit="run", disable=not config.progress) as bar:
-            metrics = map_ordered(train, plan, spec, progress=bar.update, describe=lambda t: t.point.name)
+            metrics = map_ordered(train, plan, engine, progress=bar.update, describe=lambda t: t.point.name)
         for task, m in zip(plan, metrics, strict=True):
             _check(task, m)
         rows = [row(t.point, m) for t, m in zip(plan, metrics, strict=True)]

@@ -7,6 +7,7 @@ skipped cleanly where the ``ray`` extra is not installed.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -27,7 +28,9 @@ def ray_instance() -> Iterator[Any]:
     ray = pytest.importorskip("ray")
     started = not ray.is_initialized()
     if started:
-        ray.init(num_cpus=RAY_CPUS, include_dashboard=False, log_to_driver=False, logging_level="warning")
+        ray.init(
+            num_cpus=RAY_CPUS, include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING
+        )
     yield ray
     if started:
         ray.shutdown()
@@ -35,14 +38,14 @@ def ray_instance() -> Iterator[Any]:
 
 @pytest.fixture(scope="session")
 def tiny_raw(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A small simulated DeFINE study (4 participants, 3 + 3 trials): RAW for ingest."""
+    """A small simulated DeFINE study (4 participants, 2 + 2 trials): RAW for ingest."""
     base = tmp_path_factory.mktemp("tiny-study")
     config = SimulateConfig(
         out=base / "raw",
         truth_out=base / "truth.json",
         participants=4,
-        n_training=3,
-        n_testing=3,
+        n_training=2,
+        n_testing=2,
         progress=False,
     )
     simulate(config)

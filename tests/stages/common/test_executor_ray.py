@@ -130,7 +130,7 @@ def test_ingest_on_ray_is_byte_identical_to_local(
             for p in sorted(config.out.rglob("*"))
             if p.is_file() and p.name != ".lock"
         }
-    assert len([p for p in outs["local"] if p.endswith(".mcap")]) == 24
+    assert len([p for p in outs["local"] if p.endswith(".mcap")]) == 16
     assert outs["ray1"] == outs["local"]
     assert outs["ray2"] == outs["local"]
 

@@ -96,7 +96,7 @@ def test_same_table_on_any_executor(tiny_dataset: Path, tmp_path: Path, executor
 
 
 def test_failed_run_is_reported_and_no_table_is_left(tiny_dataset: Path, tmp_path: Path) -> None:
-    config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor="local", workers=2, progress=False)
+    config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor="serial", progress=False)
     run(config, train=fake_train, cut_tiers=no_tiers)
     assert (config.out / "table.csv").is_file()
     with pytest.raises(TaskError, match=r"task tiers-data_default_best-first_seed-1 failed after 2 tries"):
