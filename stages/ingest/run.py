@@ -132,8 +132,9 @@ def _ingest(
     outcomes = _process(jobs, config, sum(len(r.movement_files) for r in refs))
     kept = {e.meta["participant"] for o in outcomes for e in o.episodes}
     final = k_anonymise({p: q for p, q in details.items() if p in kept}, config.k, config.age_band_years)
-    if final.by_participant != {p: v for p, v in anonymity.by_participant.items() if p in kept}:
-        redo = [i for i, o in enumerate(outcomes) if o.report["participant"] in kept]
+    changed = {p for p in kept if final.by_participant.get(p) != anonymity.by_participant.get(p)}
+    if changed:
+        redo = [i for i, o in enumerate(outcomes) if o.report["participant"] in changed]
         again = _process(_jobs([refs[i] for i in redo], config, key, final, truth), config, 0)
         for i, outcome in zip(redo, again, strict=True):
             outcomes[i] = outcome
