@@ -1,10 +1,13 @@
-"""Errors of the Go1 validation stage, each a subclass of the project's hierarchy."""
+"""Errors of the Go1 validation stage, each a subclass of the project's hierarchy.
+
+A bad policy artifact is refused by ``stages.common.policy.Policy.load`` with ``ArtifactError``.
+"""
 
 from __future__ import annotations
 
-from schemas.errors import ArtifactError, ConfigError, InputError
+from schemas.errors import ConfigError, InputError
 
-__all__ = ["Go1ConfigError", "ModelError", "PolicyLoadError", "ScenarioError"]
+__all__ = ["Go1ConfigError", "ModelError", "ScenarioError"]
 
 
 class Go1ConfigError(ConfigError):
@@ -17,7 +20,3 @@ class ModelError(InputError):
 
 class ScenarioError(InputError):
     """A scenarios file is unreadable, breaks its schema, or places something outside the room."""
-
-
-class PolicyLoadError(ArtifactError):
-    """The policy artifact is missing, tampered with or of another version."""

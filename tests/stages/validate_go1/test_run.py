@@ -29,10 +29,8 @@ def _scenarios_file(tmp_path: Path) -> Path:
 
 
 def _config(small_policy: Path, out: Path, scenarios: Path, **kw) -> Go1Config:
-    return Go1Config(
-        policy=small_policy, out=out, scenarios=scenarios, model="builtin", executor="serial",
-        timeout_s=30.0, progress=False, **kw,
-    )  # fmt: skip
+    settings = {"model": "builtin", "executor": "serial", "timeout_s": 30.0, "progress": False, **kw}
+    return Go1Config(policy=small_policy, out=out, scenarios=scenarios, **settings)
 
 
 def test_validation_runs_headless_and_resumes(
@@ -77,6 +75,23 @@ def test_changed_settings_rerun_only_what_changed(small_policy: Path, tmp_path: 
     path.write_text(json.dumps(doc))
     result = run(_config(small_policy, out, path, baselines=()))
     assert result.ran == 1 and result.kept == 1 and result.summary["baselines"] == {}
+
+
+def test_reruns_write_the_same_bytes(small_policy: Path, tmp_path: Path) -> None:
+    path = _scenarios_file(tmp_path)
+    doc = json.loads(path.read_text())
+    path.write_text(json.dumps({**doc, "scenarios": doc["scenarios"][:1]}))
+    for out in ("a", "b"):
+        run(_config(small_policy, tmp_path / out, path, baselines=("random",), resume=False, timeout_s=8.0))
+    for name in ("near__policy.mcap", "near__random.mcap"):
+        assert (tmp_path / "a" / "episodes" / name).read_bytes() == (
+            tmp_path / "b" / "episodes" / name
+        ).read_bytes()
+    a, b = (json.loads((tmp_path / o / "scenarios" / "near.json").read_text()) for o in ("a", "b"))
+    for rec in (a, b):
+        for r in rec["results"].values():
+            r.pop("wall_time_s"), r.pop("real_time_factor")
+    assert a == b
 
 
 def test_tampered_artifact_is_refused(small_policy: Path, tmp_path: Path) -> None:
