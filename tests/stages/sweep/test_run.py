@@ -15,9 +15,9 @@ from stages.sweep import SweepConfig, SweepGrid, TrainTask, run
 from stages.sweep.config import TierSpec
 from stages.sweep.errors import SweepConfigError, SweepRunError
 from stages.sweep.table import COLUMNS
-from tests.stages.common.ray_fixtures import tiny_dataset, tiny_raw
+from tests.stages.common.ray_fixtures import ray_instance, tiny_dataset, tiny_raw
 
-__all__ = ["tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
+__all__ = ["ray_instance", "tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
 
 GRID = SweepGrid(tiers=(None,), seeds=(0, 1, 2), curricula=("best-first", "none"), train=(("epochs", 3),))
 
@@ -95,8 +95,13 @@ def test_same_table_on_any_executor(tiny_dataset: Path, tmp_path: Path, executor
     assert (str(os.getpid()) in pids) == (executor == "serial")  # the pool ran them in other processes
 
 
-def test_failed_run_is_reported_and_no_table_is_left(tiny_dataset: Path, tmp_path: Path) -> None:
-    config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor="serial", progress=False)
+@pytest.mark.parametrize("executor", ["serial", pytest.param("ray", marks=pytest.mark.ray)])
+def test_failed_run_is_reported_and_no_table_is_left(
+    request: pytest.FixtureRequest, tiny_dataset: Path, tmp_path: Path, executor: str
+) -> None:
+    if executor == "ray":
+        request.getfixturevalue("ray_instance")
+    config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor=executor, workers=2, progress=False)
     run(config, train=fake_train, cut_tiers=no_tiers)
     assert (config.out / "table.csv").is_file()
     with pytest.raises(TaskError, match=r"task tiers-data_default_best-first_seed-1 failed after 2 tries"):
