@@ -7,12 +7,16 @@ import shutil
 from pathlib import Path
 
 import pytest
+from mcap.records import Attachment, Metadata
 
 from pipeline.cli import main
+from stages.common.episode_io import McapContents, encode_episode, read_mcap
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
 from stages.verify import VerifyConfig, run, scan_text_for_personal_data
 from stages.verify.errors import VerifyConfigError
+from stages.verify.texts import mcap_texts
+from tests.stages.common.test_episode_io import _data
 from tests.stages.ingest.define_files import SessionSpec, write_session
 
 
@@ -123,3 +127,19 @@ def test_cli_exit_codes(dataset: Path, tmp_path: Path, capsys: pytest.CaptureFix
 
 def test_long_decimal_fractions_are_not_dates() -> None:
     assert scan_text_for_personal_data('{"score":523.190607133219,"error":0.20190607}') == []
+
+
+def test_personal_data_inside_messages_metadata_and_attachments_is_caught(tmp_path: Path) -> None:
+    texts = tuple((row[0], "C:\\Users\\Onur", *row[2:]) for row in _data().raw_texts)
+    (tmp_path / "e.mcap").write_bytes(encode_episode(_data(raw_texts=texts)))
+    contents = read_mcap(tmp_path / "e.mcap")
+    found = [w for w, text in mcap_texts(contents) if scan_text_for_personal_data(text)]
+    assert found == ["messages on /participant/raw"]
+    extra = McapContents(
+        attachments=[Attachment(0, 0, "notes.txt", "text/plain", b"mail onur@example.org")],
+        metadata=[Metadata("episode", {"note": '"seen 2019-06-07"'})],
+    )
+    assert [w for w, text in mcap_texts(extra) if scan_text_for_personal_data(text)] == [
+        "metadata 'episode'",
+        "attachment 1",
+    ]
