@@ -125,6 +125,7 @@ def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
             session_reason = err.reason
     episodes: list[EpisodeOut] = []
     rejected: list[dict[str, str]] = []
+    seen_trials: set[int] = set()
     for number, name in enumerate(ref.movement_files, 1):
         match = _TRIAL.fullmatch(name)
         source = f"{prefix} T{int(match.group(1)):03d}" if match else f"{prefix} file {number}"
@@ -138,6 +139,10 @@ def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
             rejected.append({"source": source, "reason": "file name is not player_movement_T<ttt>.csv"})
             continue
         trial = int(match.group(1))
+        if trial in seen_trials:
+            rejected.append({"source": source, "reason": "another movement file has the same trial number"})
+            continue
+        seen_trials.add(trial)
         result = results.get(trial) if results is not None else None
         if results is not None and result is None:
             rejected.append({"source": source, "reason": "no usable row for this trial in trial_results.csv"})

@@ -262,3 +262,13 @@ def test_k_anonymity_counts_only_participants_that_kept_an_episode(tmp_path: Pat
     _run(raw, tmp_path / "k2", _key(tmp_path), k=2)
     qi = read_episode(tmp_path / "k2" / read_manifest(tmp_path / "k2")["episodes"][0]["path"]).meta
     assert qi["quasi_identifiers"] == {"age_band": "30-39", "gender": "male", "degree": "master"}
+
+
+def test_two_files_of_one_trial_give_one_episode(tmp_path: Path) -> None:
+    raw = tmp_path / "raw"
+    folder = write_session(SessionSpec(raw, trials=((1, 0), (2, 1))))
+    (folder / "player_movement_T1.csv").write_bytes((folder / "player_movement_T001.csv").read_bytes())
+    _run(raw, tmp_path / "ds", _key(tmp_path))
+    manifest = read_manifest(tmp_path / "ds")
+    assert len(manifest["episodes"]) == 2
+    assert [r["reason"] for r in manifest["rejected"]] == ["another movement file has the same trial number"]
