@@ -42,6 +42,7 @@ class BundleFacts:
     episode_bytes: int
     bags: int
     ros_distro: str
+    figure: str | None = None
 
 
 def _n(count: int, word: str, plural: str | None = None) -> str:
@@ -130,6 +131,12 @@ def _composition(f: CardFacts, config: HandoffConfig) -> list[str]:
         + f" Participants by age band: {_listing(f.age_bands)}; by gender: {_listing(f.genders)}; by degree: "
         f"{_listing(f.degrees)}.",
     ]
+
+
+def _figure(b: BundleFacts) -> list[str]:
+    if b.figure is None:
+        return []
+    return [f"![Every participant path, training and test block]({b.figure})"]
 
 
 def _collection(f: CardFacts, config: HandoffConfig) -> list[str]:
@@ -242,7 +249,7 @@ def render_card(facts: CardFacts, config: HandoffConfig, bundle: BundleFacts) ->
     kind = "simulated" if _simulated(f, config) else "recorded"
     sections: dict[str, list[str]] = {
         "Motivation": _motivation(f, config),
-        "Composition": _composition(f, config),
+        "Composition": _composition(f, config) + _figure(bundle),
         "Collection process": _collection(f, config),
         "Preprocessing and anonymisation": _anonymisation(f),
         "Uses": _uses(f, config),

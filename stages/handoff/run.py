@@ -7,6 +7,7 @@ bundle or the new one. An existing ``out`` is replaced only if it is a bundle (i
 
     README.md  LICENSE.md  bundle.json  manifest.json  manifest-sha256.txt
     episodes/*.mcap  reports/*  schemas/json/*.json  schemas/msg/*.msg  foxglove/layout.json
+    figures/paths.png
     rosbag2/<episode_id>/{metadata.yaml, <episode_id>.mcap}  ros2/miracle_msgs/...   (--format rosbag2)
 """
 
@@ -31,6 +32,7 @@ from stages.handoff.card import BundleFacts, render_card
 from stages.handoff.card_facts import card_facts
 from stages.handoff.config import HandoffConfig
 from stages.handoff.errors import BundleError, HandoffInputError
+from stages.handoff.figures import write_paths_figure
 from stages.handoff.foxglove_layout import layout
 from stages.handoff.licence import licence_text
 from stages.handoff.rosbag2 import write_bag
@@ -90,6 +92,7 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     metas = [read_episode_meta(target / e["path"]) for e in entries]
     extent = max((max(m["room_size"][0], m["room_size"][2]) for m in metas), default=10.0)
     atomic_write_json(target / "foxglove" / "layout.json", layout(extent))
+    figure = write_paths_figure(target, manifest, metas)
     bags = 0
     if "rosbag2" in config.formats:
         (target / "rosbag2").mkdir()
@@ -99,7 +102,7 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
             bags = len(map_ordered(_bag_job, jobs, spec, progress=bar.update, describe=lambda j: j[1].name))
         write_ros_package(target, _version("miracle-nav"), config.maintainer)
     facts = card_facts(manifest, metas)
-    card = render_card(facts, config, BundleFacts(episode_bytes, bags, ROS_DISTRO))
+    card = render_card(facts, config, BundleFacts(episode_bytes, bags, ROS_DISTRO, figure))
     atomic_write_text(target / "README.md", card)
     atomic_write_json(target / "bundle.json", _bundle_record(config, manifest, bags))
     files = len(write_checksums(target))

@@ -101,3 +101,10 @@ def test_withheld_quasi_identifiers_read_as_withheld(tiny_dataset: Path, tmp_pat
     assert "Ages were withheld for every participant: no age band kept groups of at least k=2." in card
     assert "2 participants had them withheld" in card
     assert "by age band: withheld (2); by gender: withheld (2); by degree: withheld (2)" in card
+
+
+def test_card_shows_the_paths_figure(rosbag_bundle: Path) -> None:
+    card = (rosbag_bundle / "README.md").read_text()
+    assert "![Every participant path, training and test block](figures/paths.png)" in card
+    png = (rosbag_bundle / "figures" / "paths.png").read_bytes()
+    assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000
