@@ -9,6 +9,8 @@ metadata or the run's configuration, so the card never disagrees with the data.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 from stages.handoff.card_facts import CardFacts
 from stages.handoff.config import HandoffConfig
@@ -159,7 +161,8 @@ def _cleaning(f: CardFacts) -> str:
         text = f"Rows dropped, by reason: {_listing(f.dropped)}; rows repaired: {_listing(f.repaired)}."
     else:
         text = "No logged row needed dropping or repair."
-    where = "; `reports/` holds the ingest report." if f.reports else "."
+    names = ", ".join(f"`{Path(r).name}`" for r in f.reports)
+    where = f"; `reports/` holds {names}." if f.reports else "."
     return f"**Cleaning.** {text} Each episode's metadata holds its own counts{where}"
 
 
@@ -186,15 +189,42 @@ def _anonymisation(f: CardFacts) -> list[str]:
     ]
 
 
+def _cell(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:,.2f}"
+    if isinstance(value, list) and len(value) == 2 and all(isinstance(v, int | float) for v in value):
+        return f"{value[0]}-{value[1]}"
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {_cell(v)}" for k, v in value.items())
+    return str(value)
+
+
+def _tier_table(summary: Any) -> str:
+    """The ``tiers.summary`` rows (a list of flat-ish records) as a Markdown table; "" when not that."""
+    if not (isinstance(summary, list) and summary and all(isinstance(r, dict) for r in summary)):
+        return ""
+    columns = sorted(summary[0], key=lambda c: c != "tier")  # the tier first, then as recorded
+    head = "| " + " | ".join(c.replace("_", " ") for c in columns) + " |\n"
+    rule = "| " + " | ".join("---" for _ in columns) + " |\n"
+    rows = "".join("| " + " | ".join(_cell(r.get(c, "")) for c in columns) + " |\n" for r in summary)
+    return (head + rule + rows).rstrip("\n")
+
+
+def _tiers(f: CardFacts) -> list[str]:
+    if not f.tiers:
+        return []
+    t = f.tiers
+    how = str(t.get("description") or t.get("method") or "see `tiers` in `manifest.json`")
+    method = f" (method `{t['method']}`)" if t.get("description") and t.get("method") else ""
+    parts = [f"**Curriculum tiers.** {how[0].upper()}{how[1:]}{method}."]
+    table = _tier_table(t.get("summary"))
+    if table:
+        parts.append(table)
+    parts += [f"![Curriculum tiers]({r})" for r in f.reports if r.endswith(".png") and "tier" in r]
+    return parts
+
+
 def _uses(f: CardFacts, config: HandoffConfig) -> list[str]:
-    tiers = ""
-    if f.tiers:
-        shown = {k: v for k, v in f.tiers.items() if isinstance(v, str | int | float | bool)}
-        tiers = (
-            " Tiers were made as follows: "
-            + ("; ".join(f"{k}: {v}" for k, v in sorted(shown.items())) or "see `tiers` in `manifest.json`")
-            + "."
-        )
     caution = (
         " Being simulated, it is not evidence about how people navigate."
         if _simulated(f, config)
@@ -202,7 +232,8 @@ def _uses(f: CardFacts, config: HandoffConfig) -> list[str]:
     )
     return [
         "**Intended uses.** Learning navigation rewards and policies from demonstrations (inverse RL, "
-        "imitation), curriculum learning by tier, and analysing search behaviour near a stimulus." + tiers,
+        "imitation), curriculum learning by tier, and analysing search behaviour near a stimulus.",
+        *_tiers(f),
         "**Not suited for** clinical or individual assessment, or anything needing the unlogged variables "
         "(gaze, the fly's jitter)." + caution,
     ]

@@ -41,7 +41,7 @@ class CardFacts:
     incomplete_sessions_episodes: int
     ground_truth: bool
     rejected: dict[str, int]
-    reports: int
+    reports: tuple[str, ...]
     age_bands: dict[str, int]
     genders: dict[str, int]
     degrees: dict[str, int]
@@ -101,7 +101,7 @@ def card_facts(manifest: dict[str, Any], metas: list[dict[str, Any]]) -> CardFac
         incomplete_sessions_episodes=sum(1 for m in metas if not m["session_complete"]),
         ground_truth=bool(manifest["ground_truth"]),
         rejected=_counts([r["reason"] for r in manifest["rejected"]]),
-        reports=len(manifest.get("reports", [])),
+        reports=tuple(r["path"] for r in manifest.get("reports", [])),
         age_bands=_counts([q["age_band"] for q in qis], "withheld"),
         genders=_counts([q["gender"] for q in qis], "withheld"),
         degrees=_counts([q["degree"] for q in qis], "withheld"),

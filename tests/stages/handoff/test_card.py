@@ -49,6 +49,7 @@ def test_card_numbers_come_from_the_manifest_and_metadata(rosbag_bundle: Path) -
     assert "| participants | 2 (2 episodes each) |" in card
     assert "matched by distance (2), the only goal (2)" in card
     assert "Ages became 10-year bands." in card
+    assert "**Curriculum tiers.** Trial index." in card
     assert "Creative Commons Attribution 4.0 International (`CC-BY-4.0`)" in card
 
 
@@ -74,7 +75,7 @@ def test_card_without_tiers_says_so(tmp_path: Path) -> None:
     dataset = make_dataset(tmp_path / "untiered")
     card = _card(dataset, tmp_path)
     assert "| curriculum tiers | none assigned yet |" in card
-    assert "Tiers were made" not in card
+    assert "Curriculum tiers." not in card
 
 
 @pytest.mark.parametrize("origin", ["auto", "simulated"])
@@ -108,3 +109,23 @@ def test_card_shows_the_paths_figure(rosbag_bundle: Path) -> None:
     assert "![Every participant path, training and test block](figures/paths.png)" in card
     png = (rosbag_bundle / "figures" / "paths.png").read_bytes()
     assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000
+
+
+def test_tier_summary_becomes_a_table(tiny_dataset: Path, tmp_path: Path) -> None:
+    manifest = read_manifest(tiny_dataset)
+    manifest["tiers"] = {
+        "method": "trial_index",
+        "description": "tiers by trial number; tier 1 = the latest trials",
+        "summary": [{"episodes": 2, "mean_score": 80.0, "tier": 1, "trials": [2, 2], "blocks": {"test": 2}}],
+    }
+    manifest["reports"] = [{"path": "reports/tiers.png", "sha256": "0" * 64}]
+    metas = [read_episode_meta(tiny_dataset / e["path"]) for e in manifest["episodes"]]
+    config = HandoffConfig(tiny_dataset, tmp_path / "bundle")
+    card = render_card(card_facts(manifest, metas), config, BundleFacts(1, 0, "jazzy"))
+    assert (
+        "**Curriculum tiers.** Tiers by trial number; tier 1 = the latest trials (method `trial_index`)."
+        in card
+    )
+    table = "| tier | episodes | mean score | trials | blocks |\n| --- | --- | --- | --- | --- |\n"
+    assert table + "| 1 | 2 | 80.00 | 2-2 | test 2 |" in card
+    assert "![Curriculum tiers](reports/tiers.png)" in card
