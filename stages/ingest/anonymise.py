@@ -5,8 +5,9 @@ pseudonyms on every run (a lab can add sessions later), and without the key a ps
 back to DeFINE's ppid (which encodes the session's date and time) by guessing ids.
 
 The key file holds the secret bytes (surrounding whitespace stripped, at least 32 bytes). It must lie
-outside the output folder, is never printed or logged, and is created only when asked (``--new-key``),
-with mode 0600 (written beside it, then linked into place) and 64 hex digits from :mod:`secrets`.
+outside the output folder and outside any dataset or bundle folder, is never printed or logged, and is
+created only when asked (``--new-key``), with mode 0600 (written beside it, then linked into place) and
+64 hex digits from :mod:`secrets`.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ import secrets
 import tempfile
 from pathlib import Path
 
+from stages.common.bagit import CHECKSUMS
+from stages.common.episode_io import MANIFEST_NAME
 from stages.ingest.errors import KeyFileError
 
 __all__ = ["MIN_KEY_BYTES", "PSEUDONYM_HEX", "create_key", "load_key", "pseudonym"]
@@ -67,11 +70,23 @@ def create_key(path: Path) -> None:
         tmp.unlink(missing_ok=True)
 
 
+def _is_artifact(folder: Path) -> bool:
+    """True for a dataset (``manifest.json``) or a bundle (``manifest-sha256.txt``) folder."""
+    return (folder / MANIFEST_NAME).is_file() or (folder / CHECKSUMS).is_file()
+
+
 def load_key(path: Path, *, new_key: bool, out: Path) -> bytes:
-    """The key bytes from ``path`` (created first if ``new_key`` and absent); refused inside ``out``."""
+    """The key bytes from ``path`` (created first if ``new_key`` and absent); refused inside ``out`` or
+    inside any dataset or bundle folder (where a handoff or a copy could carry it away)."""
     path = Path(path)
     if path.resolve().is_relative_to(Path(out).resolve()):
         msg = f"--key {path}: lies inside the output folder {out}; keep the key outside the dataset"
+        raise KeyFileError(msg)
+    artifact = next((p for p in path.resolve().parents if _is_artifact(p)), None)
+    if artifact is not None:
+        msg = (
+            f"--key {path}: lies inside the dataset or bundle {artifact}; keep the key outside every dataset"
+        )
         raise KeyFileError(msg)
     if not path.exists():
         if not new_key:
