@@ -8,6 +8,8 @@ the same bytes. No raw identifier leaves it: sources are described as ``<pseudon
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -98,8 +100,11 @@ def _episode(files: SessionFiles, name: str, ctx: TrialContext) -> EpisodeOut:
     return EpisodeOut(meta["episode_id"], blob, entry, meta)
 
 
-def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
-    """Parse, clean, anonymise and encode every trial of one session (see the module docstring)."""
+def process_session(
+    files: SessionFiles, job: SessionJob, on_episode: Callable[[EpisodeOut], None] | None = None
+) -> SessionOutcome:
+    """Parse, clean, anonymise and encode every trial of one session (see the module docstring).
+    ``on_episode`` is called with each episode as soon as it is encoded (the worker's file writer)."""
     ref = files.ref
     who = pseudonym(job.key, ref.ppid)
     session = ref.session or 0
@@ -161,6 +166,8 @@ def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
         )
         try:
             episodes.append(_episode(files, name, ctx))
+            if on_episode is not None:
+                on_episode(episodes[-1])
         except RejectedFile as err:
             rejected.append({"source": source, "reason": err.reason})
     report = {
@@ -178,12 +185,28 @@ def process_session(files: SessionFiles, job: SessionJob) -> SessionOutcome:
 
 
 def run_session_job(job: SessionJob) -> SessionOutcome:
-    """Worker entry point: read the session (read-only), process it, and write its episodes if asked."""
-    outcome = process_session(load_session(job.ref, job.raw), job)
-    if job.out is None:
-        return outcome
-    for episode in outcome.episodes:
-        write_episode_file(job.out, episode.episode_id, episode.blob, episode.entry["sha256"])
+    """Worker entry point: read the session (read-only), process it, and write its episodes if asked.
+
+    Files are written by one background thread while the next trial is encoded (the fsync of an atomic
+    write waits on the disk, not the CPU); every write is awaited, and its error raised, before returning.
+    """
+    files = load_session(job.ref, job.raw)
+    out = job.out
+    if out is None:
+        return process_session(files, job)
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="episode-writer") as writer:
+        pending: list[Future[None]] = []
+
+        def write(episode: EpisodeOut) -> None:
+            pending.append(
+                writer.submit(
+                    write_episode_file, out, episode.episode_id, episode.blob, episode.entry["sha256"]
+                )
+            )
+
+        outcome = process_session(files, job, on_episode=write)
+        for future in pending:
+            future.result()
     stripped = tuple(replace(e, blob=b"") for e in outcome.episodes)
     return replace(outcome, episodes=stripped)
 
