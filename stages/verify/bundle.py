@@ -130,23 +130,25 @@ def _require_bundle(folder: Path) -> None:
         raise ArtifactError(msg)
 
 
-def check_bundle(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
-    """Findings (one line each) of the bundle-only checks above; empty when the bundle is intact."""
-    folder = Path(folder)
-    _require_bundle(folder)
-    findings = check_checksums(folder)
-    if findings:  # a changed or missing file makes every later check noise
-        return findings
-    findings += _schema_findings(folder)
+def _bundle_findings(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
+    """Schemas, bags and the masked text scan (the fixity check has passed)."""
+    findings = _schema_findings(folder)
     published = _published(folder)
     for rel in listed_files(folder):
         if rel.endswith(_TEXT_SUFFIXES) and not rel.startswith(("schemas/json/", "manifest.json")):
             text = _TOPIC_RE.sub("<topic>", (folder / rel).read_text(encoding="utf-8", errors="replace"))
             for value in published:
                 text = text.replace(value, "<published>")
-            findings += [f"{folder / rel}: {finding}" for finding in scan_text(text)]
-    findings += _bag_findings(folder)
-    return findings
+            findings += [f"{folder / rel}: possible personal data: {finding}" for finding in scan_text(text)]
+    return findings + _bag_findings(folder)
+
+
+def check_bundle(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
+    """Findings (one line each) of the bundle-only checks above; empty when the bundle is intact."""
+    folder = Path(folder)
+    _require_bundle(folder)
+    fixity = check_checksums(folder)
+    return fixity or _bundle_findings(folder, scan_text)  # a bad file makes every later check noise
 
 
 def _added(finding: str) -> bool:
@@ -157,13 +159,12 @@ def _added(finding: str) -> bool:
 def verify_bundle(folder: Path, *, progress: bool = False) -> VerifyResult:
     """Every check of a bundle, with the bundle alone: :func:`check_bundle` and the dataset checks."""
     folder = Path(folder)
-    fixity = (
-        check_checksums(folder) if is_bundle(folder) else check_bundle(folder, scan_text_for_personal_data)
-    )
+    _require_bundle(folder)
+    fixity = check_checksums(folder)
     files = len(listed_files(folder)) + 1
     if fixity:
         return VerifyResult(folder, files, 0, 0, tuple(fixity))
     dataset = verify_dataset(folder, progress=progress)
-    own = check_bundle(folder, scan_text_for_personal_data)
+    own = _bundle_findings(folder, scan_text_for_personal_data)
     kept = [f for f in dataset.findings if not _added(f)]
     return VerifyResult(folder, files, dataset.episodes_checked, dataset.messages_checked, (*kept, *own))

@@ -86,7 +86,7 @@ def test_an_extra_file_fails_verify(copied: Path) -> None:
 
 def test_text_findings_name_the_file(copied: Path) -> None:
     findings = check_bundle(copied, lambda text: ["looks like a date"] if "Datasheets" in text else [])
-    assert findings == [f"{copied / 'README.md'}: looks like a date"]
+    assert findings == [f"{copied / 'README.md'}: possible personal data: looks like a date"]
 
 
 def test_rerun_is_byte_identical_and_replaces_only_bundles(tiny_dataset: Path, tmp_path: Path) -> None:
@@ -150,9 +150,11 @@ def test_verify_bundle_fails_on_a_flipped_byte_and_on_planted_personal_data(copi
     readme.write_text(readme.read_text() + "\nRecorded by alice@uni.example in /home/alice/study\n")
     write_checksums(copied)  # a re-hashed bundle still may not carry personal data
     found = verify_bundle(copied).findings
-    assert any("README.md: e-mail address" in f for f in found) and any(
-        "README.md: posix path" in f for f in found
-    )
+    assert {f.split(": possible personal data: ")[1].split(" at ")[0] for f in found} == {
+        "e-mail address",
+        "posix path",
+    }
+    assert all(f.startswith(f"{readme}: possible personal data: ") for f in found)
 
 
 def test_verify_knows_every_topic_and_placeholder_the_handoff_writes() -> None:
