@@ -8,6 +8,7 @@ from typing import Any
 
 import pytest
 from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
 from stages.common.episode_io import read_episode
@@ -165,3 +166,16 @@ def test_project_messages_are_shipped_as_a_buildable_package() -> None:
         '"msg/RawRow.msg"' in files["CMakeLists.txt"] and "<name>miracle_msgs</name>" in files["package.xml"]
     )
     assert "miracle_msgs/msg/RawRow" in typestore().types
+
+
+def test_shipped_msg_files_define_the_types_in_the_bags(rosbag_bundle: Path) -> None:
+    store = get_typestore(Stores.ROS2_JAZZY)
+    package = rosbag_bundle / "ros2" / "miracle_msgs" / "msg"
+    for msg in sorted(package.iterdir()):
+        assert msg.read_text() == (rosbag_bundle / "schemas" / "msg" / msg.name).read_text()
+        store.register(get_types_from_msg(msg.read_text(), f"miracle_msgs/msg/{msg.stem}"))
+    bag = sorted((rosbag_bundle / "rosbag2").iterdir())[0]
+    with AnyReader([bag]) as reader:
+        own = {c.msgtype: c.digest for c in reader.connections if c.msgtype.startswith("miracle_msgs/")}
+    assert set(own) == {"miracle_msgs/msg/Episode", "miracle_msgs/msg/RawRow"}
+    assert all(store.hash_rihs01(name) == digest for name, digest in own.items())
