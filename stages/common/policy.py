@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,12 +66,37 @@ def weights_bytes(arrays: dict[str, np.ndarray]) -> bytes:
     return buf.getvalue()
 
 
+#: Sizes checked before any array is read: the largest layer train allows (4096 x 4096), and the file.
+MAX_ARRAY_ELEMENTS = 4096 * 4096
+MAX_WEIGHTS_BYTES = 1 << 30
+_HEADER_READERS = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+
+
+def _check_members(path: Path) -> None:
+    """Refuse, from the ``.npy`` headers alone, a member that is not a plain numeric array of sane size."""
+    if Path(path).stat().st_size > MAX_WEIGHTS_BYTES:
+        raise ValueError(f"file larger than {MAX_WEIGHTS_BYTES >> 20} MiB")
+    with zipfile.ZipFile(path) as zf:
+        for info in zf.infolist():
+            with zf.open(info) as member:
+                reader = _HEADER_READERS.get(np.lib.format.read_magic(member))
+                if reader is None:
+                    raise ValueError(f"{info.filename}: unsupported .npy format version")
+                shape, _, dtype = reader(member)
+            if dtype.hasobject or dtype.kind not in "fiub":
+                raise ValueError(f"{info.filename}: dtype {dtype} is not a plain number type")
+            if math.prod(shape) > MAX_ARRAY_ELEMENTS:
+                raise ValueError(f"{info.filename}: shape {shape} exceeds {MAX_ARRAY_ELEMENTS} elements")
+
+
 def read_weights(path: Path) -> dict[str, np.ndarray]:
-    """The arrays of the npz at ``path`` (never unpickles); raises ``ArtifactError`` if unreadable."""
+    """The arrays of the npz at ``path`` (never unpickles; shapes, types and sizes checked from the headers
+    before anything is loaded); raises ``ArtifactError`` if unreadable or out of bounds."""
     try:
+        _check_members(path)
         with np.load(path, allow_pickle=False) as npz:
             return {k: npz[k] for k in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as err:
+    except (OSError, ValueError, zipfile.BadZipFile, MemoryError) as err:
         msg = f"{path}: not a readable npz of plain arrays ({err}); re-create it (pickled arrays are refused)"
         raise ArtifactError(msg) from err
 
@@ -171,7 +197,7 @@ class Policy:
             raise _fail(folder, f"no {POLICY_FILE} (not a policy artifact)")
         try:
             meta = json.loads(spec.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as err:
             raise _fail(folder, f"{POLICY_FILE} is not readable JSON ({err})") from err
         version = meta.get("format_version") if isinstance(meta, dict) else None
         if version != POLICY_FORMAT_VERSION:
@@ -183,6 +209,8 @@ class Policy:
             raise ArtifactError(f"{err}; re-export the policy") from err
         for name, digest in meta["files"].items():
             path = folder / name
+            if Path(name).name != name or name in {".", ".."}:  # never read outside the artifact
+                raise _fail(folder, f"{POLICY_FILE} lists {name!r}, which is not a file of this folder")
             if not path.is_file():
                 raise _fail(folder, f"{name} listed in {POLICY_FILE} is missing")
             if sha256_file(path) != digest:

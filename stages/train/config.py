@@ -39,12 +39,13 @@ class TrainConfig:
     hidden: tuple[int, ...] = (128, 128)
     cell_size_m: float = 0.5
     dt: float = 0.1
-    horizon: int = 64
+    horizon: int = 48
     heldout_participants: int = 3
     seed: int = 0
     sample_temperatures: tuple[float, ...] = (0.25, 1.0)
     samples_per_episode: int = 4
     bc_epochs: int = 100
+    workers: int = 2
     progress: bool = True
     resume: bool = True
     figure_episodes: int = 4
@@ -83,6 +84,7 @@ class TrainConfig:
             (all(t > 0 for t in self.sample_temperatures), "sample temperatures must be positive"),
             (self.samples_per_episode >= 1, "samples per episode must be at least 1"),
             (self.bc_epochs >= 1, f"--bc-epochs {self.bc_epochs}: must be at least 1"),
+            (1 <= self.workers <= 64, f"--workers {self.workers}: must be 1-64"),
         ]
         for ok, msg in checks:
             if not ok:

@@ -26,11 +26,14 @@ __all__ = ["MLP", "RewardModel"]
 
 
 class MLP(nn.Module):
-    """``in -> hidden... -> 1`` with ReLU between layers, seeded init."""
+    """``in -> hidden... -> n_out`` with ReLU between layers, seeded init."""
 
-    def __init__(self, n_in: int, hidden: tuple[int, ...], generator: torch.Generator) -> None:
+    def __init__(
+        self, n_in: int, hidden: tuple[int, ...], generator: torch.Generator, n_out: int = 1
+    ) -> None:
         super().__init__()
-        sizes = [n_in, *hidden, 1]
+        self.n_out = n_out
+        sizes = [n_in, *hidden, n_out]
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in itertools.pairwise(sizes))
         with torch.no_grad():
             for layer in self.layers:
@@ -39,12 +42,12 @@ class MLP(nn.Module):
                 layer.bias.copy_((torch.rand(layer.bias.shape, generator=generator) * 2 - 1) * bound)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """``(..., in) -> (...)``."""
+        """``(..., in) -> (...)`` for one output, else ``(..., n_out)``."""
         for i, layer in enumerate(self.layers):
             x = layer(x)
             if i < len(self.layers) - 1:
                 x = torch.relu(x)
-        return x[..., 0]
+        return x[..., 0] if self.n_out == 1 else x
 
 
 class RewardModel(nn.Module):

@@ -13,7 +13,7 @@ shift keeps every exponent <= 0 (states more than ~700 nats below an episode's b
 changes nothing a forward pass can reach).
 
 Forward pass from ``s_0``: ``D_0 = 1[s = s_0]``; with ``u_t = D_t / Z_t`` (``Z_t`` the convolution sum
-above), ``D_{t+1} = w_{t+1} * convT(u_t, K)``, exits ``D_t(s) pi_t(exit|s) = u_t exp(e - m_t)``.
+above), ``D_{t+1} = w_t * convT(u_t, K)``, exits ``D_t(s) pi_t(exit|s) = u_t exp(e - m_t)``.
 
 A demonstration ``s_0 -a_0-> ... s_L`` then exit has exact negative log-likelihood (the per-step terms
 telescope) ``NLL = V_0(s_0) - [sum_{t<=L} r(s_t) + sum_{t<L} c_{a_t} + e(s_L)]``; its gradient is the
@@ -52,29 +52,31 @@ class SoftVI:
     v: torch.Tensor
     w: torch.Tensor  # (H, B, ny, nx): exp(V_{t+1} - m_t)
     z: torch.Tensor  # (H, B, ny, nx): conv(w_t, K) + exp(e - m_t)
-    m: torch.Tensor  # (H, B, 1, 1)
+    ee: torch.Tensor  # (H, B, ny, nx): exp(e - m_t)
+    straight: torch.Tensor  # (H, B, ny, nx): the straight moves' part of conv(w_t, K)
     kernel: torch.Tensor
 
 
 def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horizon: int) -> SoftVI:
     """The recursion of the module doc for maps ``r, e (B, ny, nx)``; differentiable in all inputs."""
     kernel = _kernel(type_cost)
-    k_all = kernel.sum(dim=0, keepdim=True)
     v = torch.full_like(r, float("-inf"))
-    vs, ws, zs, ms = [v], [], [], []
+    vs, ws, zs, ees, sts = [v], [], [], [], []
     for _ in range(horizon):
         m = v.amax(dim=(1, 2), keepdim=True)
         m = torch.where(torch.isfinite(m), m, torch.zeros_like(m))
         w = torch.exp(v - m)
-        z = (F.conv2d(w[:, None], k_all, padding=1)[:, 0] + torch.exp(e - m)).clamp_min(_FLOOR)
+        parts = F.conv2d(w[:, None], kernel, padding=1)
+        ee = torch.exp(e - m)
+        z = (parts[:, 0] + parts[:, 1] + ee).clamp_min(_FLOOR)
         v = r + m + torch.log(z)
         vs.append(v)
         ws.append(w)
         zs.append(z)
-        ms.append(m)
-    return SoftVI(
-        torch.stack(vs[::-1]), torch.stack(ws[::-1]), torch.stack(zs[::-1]), torch.stack(ms[::-1]), kernel
-    )
+        ees.append(ee)
+        sts.append(parts[:, 0])
+    rev = lambda xs: torch.stack(xs[::-1])  # noqa: E731
+    return SoftVI(rev(vs), rev(ws), rev(zs), rev(ees), rev(sts), kernel)
 
 
 @dataclass(frozen=True)
@@ -87,23 +89,30 @@ class Visitations:
 
 
 def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Visitations:
-    """Expected visitations of the soft policy from flat start states ``start (B,)``; no autograd."""
+    """Expected visitations of the soft policy from flat start states ``start (B,)``; no autograd.
+
+    Move counts per type come from the value iteration's own convolution: the flow out of ``s`` along
+    straight moves at step ``t`` is ``u_t(s) * straight_t(s)``.
+    """
     with torch.no_grad():
         b, ny, nx = e.shape
         d = torch.zeros(b, ny * nx, dtype=e.dtype)
         d[torch.arange(b), start] = 1.0
         d = d.reshape(b, ny, nx)
         states, exits = torch.zeros_like(d), torch.zeros_like(d)
-        moves = torch.zeros(b, 2, dtype=e.dtype)
+        straight, moved = torch.zeros_like(d), torch.zeros_like(d)
+        k_all = sv.kernel.sum(dim=0, keepdim=True).transpose(0, 1)
         for t in range(sv.w.shape[0]):
             u = d / sv.z[t]
             states += d
-            exits += u * torch.exp(e - sv.m[t])
+            exits += u * sv.ee[t]
             if t + 1 == sv.w.shape[0]:
                 break
-            pushed = F.conv_transpose2d(u[:, None], sv.kernel.transpose(0, 1), padding=1) * sv.w[t][:, None]
-            moves += pushed.sum(dim=(2, 3))
-            d = pushed.sum(dim=1)
+            straight += u * sv.straight[t]
+            d = F.conv_transpose2d(u[:, None], k_all, padding=1)[:, 0] * sv.w[t]
+            moved += d
+        n_straight = straight.sum(dim=(1, 2))
+        moves = torch.stack([n_straight, moved.sum(dim=(1, 2)) - n_straight], dim=1)
     return Visitations(states, exits, moves)
 
 

@@ -1,0 +1,73 @@
+"""``run(config)``: assign tiers, write them into the manifest, report the tiers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tqdm.auto import tqdm
+
+from stages.common.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.episode_io import read_manifest, write_manifest
+from stages.common.executor import ExecutorSpec, map_ordered
+from stages.common.hashing import sha256_file
+from stages.common.lock import output_lock
+from stages.tiers.assign import assign_tiers, tier_ranges
+from stages.tiers.config import TiersConfig
+from stages.tiers.summary import format_table, load_episode_summary, paths_png, tier_table
+
+__all__ = ["REPORT_JSON", "REPORT_PNG", "TiersResult", "run"]
+
+REPORT_JSON, REPORT_PNG = "reports/tiers.json", "reports/tiers.png"
+
+
+@dataclass(frozen=True)
+class TiersResult:
+    table: list[dict[str, Any]]
+    text: str
+    report: Path
+    figure: Path
+
+
+def _section(config: TiersConfig, trials: list[int], table: list[dict[str, Any]]) -> dict[str, Any]:
+    how = f"edges {list(config.edges)}" if config.edges else f"{config.count} equal-width bins over trials"
+    return {
+        "method": "trial_index",
+        "description": f"tiers by trial number ({how}); tier 1 = the latest trials, trained on first",
+        "count": config.n_tiers,
+        "edges": list(config.edges),
+        "ranges": {str(k): v for k, v in tier_ranges(trials, config).items()},
+        "summary": table,
+    }
+
+
+def run(config: TiersConfig) -> TiersResult:
+    """Tier every episode of ``config.dataset``; rewrite ``manifest.json`` and the tier reports."""
+    ds = config.dataset
+    with output_lock(ds):
+        manifest = read_manifest(ds)
+        episodes = manifest["episodes"]
+        trials = [int(e["trial"]) for e in episodes]
+        tiers = assign_tiers(trials, config)
+        with tqdm(total=len(episodes), desc="tiers: read", unit="ep", disable=not config.progress) as bar:
+            info = map_ordered(
+                load_episode_summary,
+                [ds / e["path"] for e in episodes],
+                ExecutorSpec("local", workers=config.workers),
+                progress=bar.update,
+                describe=lambda p: Path(p).name,
+            )
+        table = tier_table(tiers, trials, info)
+        atomic_write_json(ds / REPORT_JSON, {"tiers": _section(config, trials, table)})
+        atomic_write_bytes(ds / REPORT_PNG, paths_png(tiers, info))
+        reports = [r for r in manifest.get("reports", []) if r["path"] not in (REPORT_JSON, REPORT_PNG)]
+        reports += [{"path": p, "sha256": sha256_file(ds / p)} for p in (REPORT_JSON, REPORT_PNG)]
+        manifest = {
+            **manifest,
+            "episodes": [{**e, "tier": t} for e, t in zip(episodes, tiers, strict=True)],
+            "tiers": _section(config, trials, table),
+            "reports": sorted(reports, key=lambda r: r["path"]),
+        }
+        write_manifest(ds, manifest)
+    return TiersResult(table, format_table(table), ds / REPORT_JSON, ds / REPORT_PNG)

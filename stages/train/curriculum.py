@@ -1,0 +1,98 @@
+"""Curriculum orders, and training one order stage by stage with a checkpoint after each stage.
+
+``best-first`` (the paper's): tier 1 (the latest trials), then tiers 1-2, then 1-3; ``worst-first``: the
+reverse; ``none``: all tiers in one stage. Each stage warm-starts from the previous stage's weights with a
+fresh Adam state, so a stage depends only on its start weights and the seed: a run interrupted after stage
+``k`` resumes from ``RUN/checkpoints/<order>/stage_<k>.npz`` and gives the same weights as an
+uninterrupted run. A checkpoint is used only when its ``fingerprint`` (config, data, held-out split,
+order and epochs) matches.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from stages.common.atomic import atomic_write_json
+from stages.common.hashing import sha256_file
+from stages.common.mdp import Grid
+from stages.common.policy import read_weights
+from stages.train.data import encode
+from stages.train.demos import Demo
+from stages.train.fit import FitSettings, fit_stage
+from stages.train.model import RewardModel
+from stages.train.runfiles import write_weights
+
+__all__ = ["OrderResult", "curriculum_stages", "train_order"]
+
+
+def curriculum_stages(order: str, tiers: Sequence[int]) -> list[tuple[int, ...]]:
+    """The tiers of each stage of ``order`` (tiers numbered 1 = latest)."""
+    levels = sorted(set(tiers))
+    if order == "none":
+        return [tuple(levels)]
+    seq = levels if order == "best-first" else levels[::-1]
+    return [tuple(sorted(seq[: k + 1])) for k in range(len(seq))]
+
+
+@dataclass(frozen=True)
+class OrderResult:
+    """The final model of an order and one record per stage (tiers, episodes, epochs, losses, resumed)."""
+
+    model: RewardModel
+    stages: list[dict[str, Any]]
+
+
+def _load_checkpoint(folder: Path, k: int, fingerprint: str) -> tuple[dict[str, Any], dict[str, Any]] | None:
+    meta_path, weights = folder / f"stage_{k}.json", folder / f"stage_{k}.npz"
+    if not (meta_path.is_file() and weights.is_file()):
+        return None
+    try:
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if meta.get("fingerprint") != fingerprint or meta.get("weights_sha256") != sha256_file(weights):
+        return None
+    return meta, read_weights(weights)
+
+
+def train_order(
+    order: str,
+    demos: Sequence[Demo],
+    grid: Grid,
+    *,
+    kind: str,
+    init: RewardModel,
+    settings: FitSettings,
+    folder: Path,
+    fingerprint: str,
+    progress: bool = True,
+) -> OrderResult:
+    """Train ``order`` on ``demos`` from a copy of ``init``; checkpoints go to ``folder``."""
+    model = copy.deepcopy(init)
+    records = []
+    stages = curriculum_stages(order, [d.tier for d in demos if d.tier is not None])
+    for k, tiers in enumerate(stages, start=1):
+        stage_fp = f"{fingerprint}:{order}:{k}:{settings.epochs}"
+        found = _load_checkpoint(folder, k, stage_fp)
+        if found is not None:
+            meta, arrays = found
+            model.load_arrays(arrays, str(folder / f"stage_{k}.npz"))
+            records.append({**meta["record"], "resumed": True})
+            continue
+        chosen = [d for d in demos if d.tier in tiers]
+        data = encode(chosen, grid, kind)
+        desc = f"{order} stage {k}/{len(stages)} tiers {'-'.join(map(str, tiers))}"
+        losses = fit_stage(model, data, settings, stage=k, desc=desc, progress=progress)
+        record = {"stage": k, "tiers": list(tiers), "episodes": len(chosen), "epochs": settings.epochs}
+        record["train_nll_per_move"] = [round(x, 6) for x in losses]
+        sha = write_weights(folder / f"stage_{k}.npz", model.to_arrays())
+        atomic_write_json(
+            folder / f"stage_{k}.json", {"fingerprint": stage_fp, "weights_sha256": sha, "record": record}
+        )
+        records.append({**record, "resumed": False})
+    return OrderResult(model, records)

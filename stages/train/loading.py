@@ -1,0 +1,56 @@
+"""Reading a tiered dataset into demonstrations (episodes are read in parallel, results in manifest order)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tqdm.auto import tqdm
+
+from stages.common.episode_io import read_episode, read_manifest
+from stages.common.executor import ExecutorSpec, map_ordered
+from stages.common.mdp import Grid
+from stages.train.demos import Demo, demo_from_episode
+from stages.train.errors import DemoError
+
+__all__ = ["load_demos"]
+
+
+def _room(meta_room: list[float] | None, where: str) -> tuple[float, float]:
+    if not meta_room or len(meta_room) != 3:
+        raise DemoError(f"{where}: metadata room_size {meta_room!r} is not [width, height, depth]; re-ingest")
+    return float(meta_room[0]), float(meta_room[2])  # DeFINE order: x width, y height, z depth
+
+
+def _load_one(item: tuple[Path, int, float, float]) -> tuple[Demo, tuple[float, float]]:
+    path, tier, cell, dt = item
+    episode = read_episode(path)
+    room = _room(episode.meta.get("room_size"), str(path))
+    return demo_from_episode(episode, Grid(room, cell), dt, tier), room
+
+
+def load_demos(
+    dataset: Path, *, cell_size_m: float, dt: float, workers: int = 2, progress: bool = True
+) -> tuple[list[Demo], Grid]:
+    """Every episode of ``dataset`` as a :class:`Demo` with its manifest tier, and the shared grid."""
+    manifest = read_manifest(dataset)
+    entries = manifest["episodes"]
+    untiered = [e["path"] for e in entries if not isinstance(e.get("tier"), int)]
+    if untiered:
+        msg = f"{dataset}: {len(untiered)} episodes have no tier (e.g. {untiered[0]})"
+        msg += f"; run `miracle tiers {dataset}` first"
+        raise DemoError(msg)
+    items = [(Path(dataset) / e["path"], int(e["tier"]), cell_size_m, dt) for e in entries]
+    with tqdm(total=len(items), desc="train: read episodes", unit="ep", disable=not progress) as bar:
+        loaded = map_ordered(
+            _load_one,
+            items,
+            ExecutorSpec("local", workers=workers),
+            progress=bar.update,
+            describe=lambda it: it[0].name,
+        )
+    rooms = sorted({room for _, room in loaded})
+    if len(rooms) != 1:
+        raise DemoError(
+            f"{dataset}: episodes come from rooms of different sizes {rooms}; train on one room size"
+        )
+    return [d for d, _ in loaded], Grid(rooms[0], cell_size_m)
