@@ -139,7 +139,7 @@ def _decode_meta(contents: McapContents, path: Path) -> dict[str, Any]:
         raise ArtifactError(msg)
     try:
         meta = {k: json.loads(v) for k, v in records[0].metadata.items()}
-    except ValueError as err:
+    except (ValueError, RecursionError) as err:
         msg = f"{path}: metadata 'episode' holds a value that is not JSON ({err}); the file is damaged"
         raise ArtifactError(msg) from err
     schemas.validate("miracle.episode", meta, f"{path} metadata 'episode'")
@@ -221,7 +221,7 @@ def decode_messages(contents: McapContents, path: Path) -> DecodedEpisode:
             raise ArtifactError(msg)
         try:
             obj = json.loads(message.data)
-        except ValueError as err:
+        except (ValueError, RecursionError) as err:  # RecursionError: JSON nested too deep
             msg = f"{path}: a {topic} message is not JSON ({err}); the file is damaged, re-run ingest"
             raise ArtifactError(msg) from err
         fast = _FAST.get(topic)

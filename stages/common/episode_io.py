@@ -247,7 +247,7 @@ def read_manifest(dataset: Path) -> dict[str, Any]:
     except FileNotFoundError as err:
         msg = f"{path}: no manifest; is {dataset} a dataset written by `miracle ingest`?"
         raise ArtifactError(msg) from err
-    except (OSError, ValueError) as err:
+    except (OSError, ValueError, RecursionError) as err:  # RecursionError: JSON nested too deep
         msg = f"{path}: unreadable manifest ({err}); re-run `miracle ingest` to rewrite it"
         raise ArtifactError(msg) from err
     schemas.validate("miracle.manifest", manifest, str(path))
