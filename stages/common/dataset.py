@@ -84,7 +84,11 @@ def read_episode_meta(path: Path) -> dict[str, Any]:
     if len(records) != 1:
         msg = f"{path}: expected one metadata record {METADATA_NAME!r}, found {len(records)}"
         raise ArtifactError(msg)
-    meta = {key: json.loads(value) for key, value in records[0].metadata.items()}
+    try:
+        meta = {key: json.loads(value) for key, value in records[0].metadata.items()}
+    except (ValueError, RecursionError) as err:
+        msg = f"{path}: metadata {METADATA_NAME!r} is not JSON ({type(err).__name__}); copy it again"
+        raise ArtifactError(msg) from err
     schemas.validate("miracle.episode", meta, f"{path} metadata {METADATA_NAME!r}")
     return meta
 
