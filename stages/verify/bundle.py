@@ -119,7 +119,7 @@ def _published(folder: Path) -> list[str]:
     """Strings the bundle publishes on purpose (``bundle.json`` card contact and maintainer)."""
     try:
         card = json.loads((folder / "bundle.json").read_text(encoding="utf-8")).get("card") or {}
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError, RecursionError):
         return [PLACEHOLDER_EMAIL]
     return [PLACEHOLDER_EMAIL, *(str(card.get(k)) for k in ("contact", "maintainer") if card.get(k))]
 

@@ -148,6 +148,6 @@ def _check_report(folder: Path) -> list[str]:
     text = path.read_text("utf-8", errors="replace")
     try:
         schemas.validate("miracle.ingest_report", json.loads(text), "reports/ingest_report.json")
-    except (ValueError, MiracleError) as err:
+    except (ValueError, RecursionError, MiracleError) as err:  # RecursionError: JSON nested too deep
         return [f"reports/ingest_report.json: {err}"]
     return _scan("reports/ingest_report.json", text)
