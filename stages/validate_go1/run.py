@@ -130,9 +130,9 @@ def _fingerprint(policy_digest: str, scenario: Scenario, config: Go1Config, robo
 def _kept(path: Path, fingerprint: str) -> dict[str, Any] | None:
     try:
         record: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return None
-    return record if record.get("fingerprint") == fingerprint else None
+    return record if isinstance(record, dict) and record.get("fingerprint") == fingerprint else None
 
 
 def run(config: Go1Config) -> Result:

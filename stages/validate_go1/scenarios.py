@@ -168,7 +168,7 @@ def load_scenarios(path: Path) -> list[Scenario]:
     except FileNotFoundError as err:
         msg = f"{path}: no such scenarios file; pass a JSON file per schemas/json/miracle.scenarios.json"
         raise ScenarioError(msg) from err
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as err:
         msg = f"{path}: not readable JSON ({err}); fix the file (schema miracle.scenarios)"
         raise ScenarioError(msg) from err
     try:
