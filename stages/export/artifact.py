@@ -34,7 +34,7 @@ def _read_json(path: Path, what: str) -> dict[str, Any]:
         data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError as err:
         raise RunError(f"{path}: missing {what}; is {path.parent} a finished `miracle train` run?") from err
-    except (OSError, ValueError) as err:
+    except (OSError, ValueError, RecursionError) as err:  # RecursionError: JSON nested too deep
         raise RunError(f"{path}: unreadable {what} ({err}); re-run `miracle train`") from err
     if not isinstance(data, dict):
         raise RunError(f"{path}: {what} is not a JSON object; re-run `miracle train`")
