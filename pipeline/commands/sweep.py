@@ -1,0 +1,82 @@
+"""``miracle sweep DATASET --out SWEEP --grid GRID``: a grid of training runs, one comparison table."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from stages.sweep import SweepConfig, parse_grid
+
+__all__ = ["register"]
+
+_EPILOG = """\
+GRID is a JSON file, JSON text, or inline axes separated by ';' (each axis takes comma-separated values):
+  tiers=3,10/20      how to cut curriculum tiers: a count, edges (10/20), or `data` (DATASET's own tiers)
+  seeds=0,1,2        training seeds (each also draws its held-out participants)
+  curricula=best-first,worst-first,none
+  features=default,position
+  NAME=VALUE         any other training setting shared by every run (epochs=20, bc_epochs=20, ...)
+A JSON grid has the same keys, the shared settings under "train":
+  {"tiers": [3], "seeds": [0, 1], "curricula": ["best-first", "none"], "train": {"epochs": 20}}
+
+Writes SWEEP/runs/<run>/ (one training run each, as `miracle train` writes it), SWEEP/datasets/tiers-<n>/
+(DATASET's episodes hard-linked, tiered for the grid; DATASET itself is never written), SWEEP/sweep.json
+(the plan) and, once every run has finished, SWEEP/table.csv, table.md, comparison.png and index.html.
+Rerunning resumes: finished training stages are kept. Runs are tasks of the executor: `local` (a process
+pool), `ray` (Ray tasks: RAY_ADDRESS's cluster, else a local Ray instance; see docs/RAY.md) or `serial`;
+the table is the same whichever runs it.
+
+examples:
+  miracle sweep out/dataset --out out/sweep --grid 'tiers=3;seeds=0,1;curricula=best-first,none;epochs=20'
+  RAY_ADDRESS=head:6379 miracle sweep /shared/ds --out /shared/sweep --grid g.json --executor ray --workers 32
+"""
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "sweep",
+        help="a grid of training runs (tiers x seeds x curricula x features) -> one comparison table + PNG",
+        description="Train each configuration of a grid as executor tasks; compare them on held-out metrics.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "dataset", type=Path, metavar="DATASET", help="dataset folder written by `miracle ingest`"
+    )
+    parser.add_argument("--out", type=Path, required=True, metavar="SWEEP", help="output folder of the sweep")
+    parser.add_argument("--grid", required=True, metavar="GRID", help="grid file or inline axes (see below)")
+    parser.add_argument(
+        "--executor",
+        choices=("local", "ray", "serial"),
+        default="local",
+        help="where the runs execute (local)",
+    )
+    parser.add_argument("--workers", type=int, default=1, metavar="N", help="runs at once (default 1)")
+    parser.add_argument(
+        "--retries", type=int, default=1, metavar="N", help="retries of a failed run (default 1)"
+    )
+    parser.add_argument(
+        "--threads", type=int, default=1, metavar="N", help="torch threads per run (default 1)"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    # The wiring imports the training stage (torch): only when a sweep runs, not for every `miracle` call.
+    from pipeline.sweep import run_sweep  # noqa: PLC0415
+
+    config = SweepConfig(
+        dataset=args.dataset,
+        out=args.out,
+        grid=parse_grid(args.grid),
+        executor=args.executor,
+        workers=args.workers,
+        retries=args.retries,
+        threads=args.threads,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    result = run_sweep(config)
+    print(result.summary())
+    return 0

@@ -1,0 +1,37 @@
+"""``miracle sweep``: grid mistakes fail at once, in one line, before any run starts."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from pipeline import cli
+from tests.stages.common.ray_fixtures import tiny_dataset, tiny_raw
+
+__all__ = ["tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
+
+
+@pytest.mark.parametrize(
+    ("grid", "message"),
+    [
+        ("seeds=x", "grid seeds 'x': give integers, e.g. seeds=0,1,2"),
+        ("seeds=0;epoch=3", "grid train settings ['epoch'] are not training settings; known: "),
+        ("seeds=0;epochs=0", "--epochs 0: must be 1-100000"),
+    ],
+)
+def test_bad_grid_fails_before_any_run(
+    tiny_dataset: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], grid: str, message: str
+) -> None:
+    out = tmp_path / "sweep"
+    assert cli.main(["sweep", str(tiny_dataset), "--out", str(out), "--grid", grid, "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("miracle sweep: error: ") and message in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_help_names_the_axes(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        cli.main(["sweep", "--help"])
+    text = capsys.readouterr().out
+    assert all(axis in text for axis in ("tiers=", "seeds=", "curricula=", "features=", "docs/RAY.md"))
