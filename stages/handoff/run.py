@@ -5,7 +5,7 @@ use) and moved into place only when complete and self-verified, so ``out`` is al
 bundle or the new one. An existing ``out`` is replaced only if it is a bundle (it has
 ``manifest-sha256.txt``) or empty; anything else is refused. Layout of a bundle::
 
-    README.md  LICENSE.md  bundle.json  manifest.json  manifest-sha256.txt
+    README.md  index.html  LICENSE.md  bundle.json  manifest.json  manifest-sha256.txt
     episodes/*.mcap  reports/*  schemas/json/*.json  schemas/msg/*.msg  foxglove/layout.json
     figures/paths.png
     rosbag2/<episode_id>/{metadata.yaml, <episode_id>.mcap}  ros2/miracle_msgs/...   (--format rosbag2)
@@ -30,6 +30,7 @@ from stages.common.lock import output_lock
 from stages.handoff.bundle import copy_dataset_files, write_ros_package, write_schemas
 from stages.handoff.card import BundleFacts, render_card
 from stages.handoff.card_facts import card_facts
+from stages.handoff.card_html import card_html
 from stages.handoff.config import HandoffConfig
 from stages.handoff.errors import BundleError, HandoffInputError
 from stages.handoff.figures import write_paths_figure
@@ -104,6 +105,7 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     facts = card_facts(manifest, metas)
     card = render_card(facts, config, BundleFacts(episode_bytes, bags, ROS_DISTRO, figure))
     atomic_write_text(target / "README.md", card)
+    atomic_write_text(target / "index.html", card_html(card, config.title))
     atomic_write_json(target / "bundle.json", _bundle_record(config, manifest, bags))
     files = len(write_checksums(target))
     findings = check_checksums(target)

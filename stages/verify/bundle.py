@@ -58,6 +58,7 @@ KNOWN_TOPICS = tuple(
 #: Files and folders a bundle adds to the dataset it was made from.
 ADDED_BY_BUNDLE = (
     "README.md",
+    "index.html",
     "LICENSE.md",
     "bundle.json",
     CHECKSUMS,
@@ -70,7 +71,7 @@ ADDED_BY_BUNDLE = (
 PLACEHOLDER_EMAIL = "nobody@example.invalid"
 _TOPIC_RE = re.compile("|".join(re.escape(t) + r"(?![\w/])" for t in KNOWN_TOPICS))
 
-_TEXT_SUFFIXES = (".md", ".json", ".txt", ".yaml", ".msg", ".xml")
+_TEXT_SUFFIXES = (".md", ".html", ".json", ".txt", ".yaml", ".msg", ".xml")
 _POSE_TOPIC = "/participant/pose"
 
 

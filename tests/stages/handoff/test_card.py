@@ -11,6 +11,7 @@ from stages.common.dataset import read_episode_meta
 from stages.common.episode_io import read_manifest
 from stages.handoff.card import SECTIONS, BundleFacts, render_card
 from stages.handoff.card_facts import card_facts
+from stages.handoff.card_html import card_html
 from stages.handoff.config import HandoffConfig
 from tests.stages.handoff.tiny_dataset import make_dataset
 
@@ -129,3 +130,15 @@ def test_tier_summary_becomes_a_table(tiny_dataset: Path, tmp_path: Path) -> Non
     table = "| tier | episodes | mean score | trials | blocks |\n| --- | --- | --- | --- | --- |\n"
     assert table + "| 1 | 2 | 80.00 | 2-2 | test 2 |" in card
     assert "![Curriculum tiers](reports/tiers.png)" in card
+
+
+def test_card_web_page_mirrors_the_card(rosbag_bundle: Path) -> None:
+    page = (rosbag_bundle / "index.html").read_text()
+    assert re.findall(r"<h2>(.+?)</h2>", page) == list(SECTIONS)
+    assert '<img alt="Every participant path, training and test block" src="figures/paths.png">' in page
+    assert "<td>episodes</td><td>4</td>" in page and "<strong>Licence.</strong>" in page
+
+
+def test_card_web_page_escapes_text() -> None:
+    page = card_html("# A <script>alert(1)</script> title\n\n**x** `<b>`", "t")
+    assert "<script>" not in page and "&lt;script&gt;" in page and "<code>&lt;b&gt;</code>" in page

@@ -86,7 +86,9 @@ def test_an_extra_file_fails_verify(copied: Path) -> None:
 
 def test_text_findings_name_the_file(copied: Path) -> None:
     findings = check_bundle(copied, lambda text: ["looks like a date"] if "Datasheets" in text else [])
-    assert findings == [f"{copied / 'README.md'}: possible personal data: looks like a date"]
+    assert findings == [
+        f"{copied / name}: possible personal data: looks like a date" for name in ("README.md", "index.html")
+    ]
 
 
 def test_rerun_is_byte_identical_and_replaces_only_bundles(tiny_dataset: Path, tmp_path: Path) -> None:
