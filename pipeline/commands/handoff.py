@@ -44,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--maintainer", default=HandoffConfig.maintainer, help="who maintains the data")
     parser.add_argument("--contact", default="", help="how to reach the maintainer (e-mail or web page)")
     parser.add_argument("--ethics", default="", help="the study's ethical review, one line, for the card")
+    parser.add_argument("--funding", default="", help="who funded the study, one line, for the card")
     parser.add_argument(
         "--origin",
         choices=ORIGINS,
@@ -68,6 +69,7 @@ def _run(args: argparse.Namespace) -> int:
         contact=args.contact,
         origin=args.origin,
         ethics=args.ethics,
+        funding=args.funding,
         workers=args.workers,
         progress=not args.no_progress,
     )

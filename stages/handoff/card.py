@@ -51,10 +51,13 @@ def _n(count: int, word: str, plural: str | None = None) -> str:
     return f"{count:,} {word if count == 1 else (plural or word + 's')}"
 
 
-def _listing(counts: dict[str, int], unit: str = "") -> str:
+def _listing(counts: dict[str, int], most: int = 12) -> str:
+    """``a (3), b (1)``; past ``most`` entries the rest are summed as ``N more``."""
     if not counts:
         return "none"
-    return ", ".join(f"{k} ({v:,}{unit})" for k, v in counts.items())
+    shown = sorted(counts.items(), key=lambda kv: -kv[1])[:most] if len(counts) > most else counts.items()
+    rest = sum(counts.values()) - sum(v for _, v in shown)
+    return ", ".join(f"{k} ({v:,})" for k, v in shown) + (f", {rest:,} more" if rest else "")
 
 
 def _minutes(seconds: float) -> str:
@@ -79,7 +82,7 @@ def _motivation(f: CardFacts, config: HandoffConfig) -> list[str]:
         "so that other labs can reproduce that and study the paths themselves. " + origin,
         f"**Who created it?** Made by {config.maintainer} with the MIRACLE pipeline (version "
         f"{f.tool_version}).",
-        "**Funding.** Not recorded in the data; see the study's publications.",
+        f"**Funding.** {config.funding or 'Not stated; see the study publications.'}",
     ]
 
 

@@ -23,8 +23,8 @@ ORIGINS = ("auto", "simulated", "recorded")
 class HandoffConfig:
     """Bundle ``dataset`` into ``out`` for another lab.
 
-    ``title``, ``maintainer``, ``contact`` and ``ethics`` (the study's ethical review, one line) go into the
-    dataset card; leave ``contact`` empty rather than naming a person who did not agree to it. ``origin``
+    ``title``, ``maintainer``, ``contact``, ``ethics`` (the study's ethical review) and ``funding`` go into
+    the dataset card; leave ``contact`` empty rather than naming a person who did not agree to it. ``origin``
     is ``simulated``, ``recorded`` or ``auto`` (simulated when the manifest carries simulator ground truth).
     ``workers`` processes write the rosbag2 bags (the output does not depend on it).
     """
@@ -38,6 +38,7 @@ class HandoffConfig:
     contact: str = ""
     origin: str = "auto"
     ethics: str = ""
+    funding: str = ""
     workers: int = 1
     progress: bool = field(default=True, compare=False)
 
@@ -65,7 +66,7 @@ class HandoffConfig:
         if self.origin not in ORIGINS:
             msg = f"unknown origin {self.origin!r}; choose from {', '.join(ORIGINS)}"
             raise HandoffConfigError(msg)
-        for name in ("title", "maintainer", "contact", "ethics"):
+        for name in ("title", "maintainer", "contact", "ethics", "funding"):
             if "\n" in getattr(self, name):
                 msg = f"{name} {getattr(self, name)!r} spans several lines; give it on one line"
                 raise HandoffConfigError(msg)

@@ -74,7 +74,7 @@ def _bundle_record(config: HandoffConfig, manifest: dict[str, Any], bags: int) -
         "episodes": len(manifest["episodes"]),
         "rosbag2": {"bags": bags, "storage": "mcap", "ros_distro": ROS_DISTRO} if bags else None,
         "card": {"title": config.title, "maintainer": config.maintainer, "contact": config.contact,
-                 "origin": config.origin, "ethics": config.ethics},
+                 "origin": config.origin, "ethics": config.ethics, "funding": config.funding},
         "versions": {name: _version(name) for name in ("mcap", "rosbags")},
     }  # fmt: skip
 

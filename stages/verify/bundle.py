@@ -67,6 +67,7 @@ ADDED_BY_BUNDLE = (
     "ros2/",
     "schemas/",
 )
+_PUBLISHED = ("contact", "maintainer", "title", "ethics", "funding")
 #: The maintainer e-mail of the shipped ROS 2 package.xml (the format needs one; it reaches nobody).
 PLACEHOLDER_EMAIL = "nobody@example.invalid"
 _TOPIC_RE = re.compile("|".join(re.escape(t) + r"(?![\w/])" for t in KNOWN_TOPICS))
@@ -117,12 +118,13 @@ def _bag_findings(folder: Path) -> list[str]:
 
 
 def _published(folder: Path) -> list[str]:
-    """Strings the bundle publishes on purpose (``bundle.json`` card contact and maintainer)."""
+    """Strings the bundle publishes on purpose (the card fields of ``bundle.json``: contact, maintainer, "
+    "...)."""
     try:
         card = json.loads((folder / "bundle.json").read_text(encoding="utf-8")).get("card") or {}
     except (OSError, ValueError, AttributeError, RecursionError):
         return [PLACEHOLDER_EMAIL]
-    return [PLACEHOLDER_EMAIL, *(str(card.get(k)) for k in ("contact", "maintainer") if card.get(k))]
+    return [PLACEHOLDER_EMAIL, *(str(card.get(k)) for k in _PUBLISHED if card.get(k))]
 
 
 def _require_bundle(folder: Path) -> None:

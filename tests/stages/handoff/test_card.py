@@ -63,12 +63,14 @@ def test_card_follows_the_configuration(tiny_dataset: Path, tmp_path: Path) -> N
         maintainer="the Example Lab",
         contact="data@example.org",
         ethics="Approved by the example ethics board, protocol 12",
+        funding="The Example Foundation, grant 7",
     )
     assert "(recorded)" in card and "(simulated)" not in card
     assert "Yes: each participant is a keyed pseudonym." in card
     assert "Maintained by the Example Lab. Contact: data@example.org." in card
     assert "**Ethical review.** Approved by the example ethics board, protocol 12" in card
     assert "`CC0-1.0`" in card
+    assert "**Funding.** The Example Foundation, grant 7" in card
     assert "rosbag2" not in card.split("## Distribution", 1)[1].split("**Licence.**")[0]
 
 

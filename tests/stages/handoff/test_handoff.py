@@ -172,3 +172,14 @@ def test_bags_written_by_two_workers_are_the_same_bytes(
     result = run(HandoffConfig(tiny_dataset, out, formats=("rosbag2",), workers=2, progress=False))
     assert result.bags == 4
     assert (out / CHECKSUMS).read_bytes() == (rosbag_bundle / CHECKSUMS).read_bytes()
+
+
+def test_a_published_contact_address_is_not_a_finding(tiny_dataset: Path, tmp_path: Path) -> None:
+    out = tmp_path / "bundle"
+    run(
+        HandoffConfig(
+            tiny_dataset, out, contact="data-desk@lab.example", maintainer="Jane Roe's lab", progress=False
+        )
+    )
+    assert "Contact: data-desk@lab.example." in (out / "README.md").read_text()
+    assert verify_bundle(out).ok
