@@ -114,11 +114,16 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     return HandoffResult(config.out, len(entries), bags, files, config.formats)
 
 
+def _check_replaceable(out: Path) -> None:
+    """Refuse an ``out`` that exists and is neither empty nor a bundle (never delete a user's files)."""
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / CHECKSUMS).is_file())):
+        msg = f"{out}: exists and is not a bundle (no {CHECKSUMS}); choose another --out or remove it"
+        raise HandoffInputError(msg)
+
+
 def _replace(old: Path, new: Path, trash: Path) -> None:
     if old.exists():
-        if not old.is_dir() or (any(old.iterdir()) and not (old / CHECKSUMS).is_file()):
-            msg = f"{old}: exists and is not a bundle (no {CHECKSUMS}); choose another --out or remove it"
-            raise HandoffInputError(msg)
+        _check_replaceable(old)  # again: it may have changed while the bundle was built
         old.rename(trash)
     new.rename(old)
     shutil.rmtree(trash, ignore_errors=True)
@@ -128,9 +133,7 @@ def run(config: HandoffConfig) -> HandoffResult:
     """Write the bundle of ``config.dataset`` to ``config.out`` (see the module docstring)."""
     manifest = read_manifest(config.dataset)
     out = config.out
-    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / CHECKSUMS).is_file())):
-        msg = f"{out}: exists and is not a bundle (no {CHECKSUMS}); choose another --out or remove it"
-        raise HandoffInputError(msg)
+    _check_replaceable(out)
     staging = out.parent / f".tmp-{out.name}-staging"
     with output_lock(staging):
         target, trash = staging / "bundle", staging / "previous"
