@@ -7,7 +7,9 @@ Input: a simulated study in DeFINE's format (``stages.simulate``, ``BENCH_PARTIC
 JSON encoding, schema checks, MCAP writing, atomic fsynced files, manifest and report) into a fresh
 folder. The *peer* reads back the messages ingest wrote and only replays them through
 ``mcap.writer.Writer`` (same chunk size, zstd, CRCs) into one plain file per episode (no fsync, no
-rename). Both are timed three times, interleaved, and the best kept (the machine is shared).
+rename). Both are timed five times, interleaved, and the best kept (the machine is shared); the
+1-worker row's note adds the ratio of CPU seconds (``time.process_time``, all threads), which the load of
+other processes disturbs less than wall time.
 The target is ingest at no less than half the bare writer's rate, with one worker; the two-worker row
 shows what the local process pool adds on this machine.
 """
@@ -29,16 +31,16 @@ from stages.ingest import run as ingest
 from stages.simulate import SimulateConfig
 from stages.simulate import run as simulate
 
-REPEATS = 3
+REPEATS = 5
 PARTICIPANTS = int(os.environ.get("BENCH_PARTICIPANTS", "4"))
 
 Replay = list[list[tuple[int, int, bytes]]]
 
 
-def _bare(messages: Replay, folder: Path) -> float:
-    """Seconds to write every episode's messages with a bare Writer loop."""
+def _bare(messages: Replay, folder: Path) -> tuple[float, float]:
+    """Wall and CPU seconds to write every episode's messages with a bare Writer loop."""
     folder.mkdir(parents=True, exist_ok=True)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for n, episode in enumerate(messages):
         with (folder / f"{n}.mcap").open("wb") as handle:
             writer = Writer(
@@ -53,13 +55,14 @@ def _bare(messages: Replay, folder: Path) -> float:
             for channel, log_time, data in episode:
                 writer.add_message(channel, log_time, data, log_time)
             writer.finish()
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
-def _ingest(raw: Path, out: Path, key: Path, workers: int) -> tuple[float, int]:
-    start = time.perf_counter()
+def _ingest(raw: Path, out: Path, key: Path, workers: int) -> tuple[float, float, int]:
+    """Wall and CPU seconds (this process) of one ingest run, and its raw row count."""
+    start, cpu = time.perf_counter(), time.process_time()
     result = ingest(IngestConfig(raw=raw, out=out, key=key, new_key=True, workers=workers, progress=False))
-    return time.perf_counter() - start, result.source_rows
+    return time.perf_counter() - start, time.process_time() - cpu, result.source_rows
 
 
 def run() -> list[Row]:
@@ -71,22 +74,27 @@ def run() -> list[Row]:
             SimulateConfig(out=raw, truth_out=root / "truth.json", participants=PARTICIPANTS, progress=False)
         )
         best = {1: float("inf"), 2: float("inf"), 0: float("inf")}
+        cpu = {1: float("inf"), 0: float("inf")}
         rows = 0
         replay: Replay = []
         for rep in range(REPEATS):
             for workers in (1, 2):
-                seconds, rows = _ingest(raw, root / f"ds-{rep}-{workers}", key, workers)
+                seconds, used, rows = _ingest(raw, root / f"ds-{rep}-{workers}", key, workers)
                 best[workers] = min(best[workers], seconds)
+                if workers == 1:
+                    cpu[1] = min(cpu[1], used)
             if not replay:
                 episodes = sorted((root / f"ds-{rep}-1" / "episodes").glob("*.mcap"))
                 replay = [
                     [(m.channel_id, m.log_time, m.data) for m in read_mcap(p).messages] for p in episodes
                 ]
-            best[0] = min(best[0], _bare(replay, root / f"bare-{rep}"))
+            seconds, used = _bare(replay, root / f"bare-{rep}")
+            best[0], cpu[0] = min(best[0], seconds), min(cpu[0], used)
     peer = rows / best[0]
     name = "bare mcap Writer loop, same messages"
-    note = f"{rows} rows, {len(replay)} episodes, best of {REPEATS}"
+    note = f"{rows} rows, {len(replay)} episodes, best of {REPEATS}, load {os.getloadavg()[0]:.1f}"
+    one = f"{note}; CPU-time ratio {cpu[0] / cpu[1]:.2f}"
     return [
-        Row("ingest", "raw rows/s, 1 worker", "rows/s", rows / best[1], name, peer, target=0.5, note=note),
+        Row("ingest", "raw rows/s, 1 worker", "rows/s", rows / best[1], name, peer, target=0.5, note=one),
         Row("ingest", "raw rows/s, 2 workers", "rows/s", rows / best[2], name, peer, note=note),
     ]

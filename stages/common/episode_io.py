@@ -59,6 +59,9 @@ FORMAT_VERSION = 1
 METADATA_NAME = "episode"
 MANIFEST_NAME = "manifest.json"
 CHUNK_SIZE = 1 << 20
+#: Decimals written for the pose quaternion (yaw within 2e-9 rad) and the reconstructed fly (1 um).
+QUATERNION_DECIMALS = 9
+STIMULUS_DECIMALS = 6
 LIBRARY = f"miracle-episode/{FORMAT_VERSION}"
 TOPIC_TF, TOPIC_SCENE = "/tf", "/scene"
 TOPIC_POSE, TOPIC_RAW, TOPIC_STIMULUS = "/participant/pose", "/participant/raw", "/stimulus/pose"
@@ -161,17 +164,20 @@ def encode_episode(data: EpisodeData) -> bytes:
     ns = (np.round(data.t * 1e6).astype(np.int64) * 1000).tolist()
     secs = [n // 1_000_000_000 for n in ns]
     nsecs = [n % 1_000_000_000 for n in ns]
-    qzs, qws = np.sin(data.yaw / 2.0).tolist(), np.cos(data.yaw / 2.0).tolist()
+    # rounded (FORMAT.md): short decimals are several times cheaper to write than full doubles
+    qzs = np.round(np.sin(data.yaw / 2.0), QUATERNION_DECIMALS).tolist()
+    qws = np.round(np.cos(data.yaw / 2.0), QUATERNION_DECIMALS).tolist()
     poses = [
         (template % (s, n, x, y, 0.0, qz, qw)).encode()
         for s, n, (x, y), qz, qw in zip(secs, nsecs, data.xy.tolist(), qzs, qws, strict=True)
     ]
     raws = encode_raw_rows(ns, data.row_index.tolist(), data.raw_columns, data.raw_texts, data.repaired)
     stim_z = float(data.stimulus_z)
-    known = np.all(np.isfinite(data.stimulus_xy), axis=1).tolist()
+    stimulus_xy = np.round(data.stimulus_xy, STIMULUS_DECIMALS)
+    known = np.all(np.isfinite(stimulus_xy), axis=1).tolist()
     stims = [
         (template % (s, n, x, y, stim_z, 0.0, 1.0)).encode() if ok else None
-        for s, n, (x, y), ok in zip(secs, nsecs, data.stimulus_xy.tolist(), known, strict=True)
+        for s, n, (x, y), ok in zip(secs, nsecs, stimulus_xy.tolist(), known, strict=True)
     ]
     schemas.validate("foxglove.PoseInFrame", json.loads(poses[0]), f"{where} {TOPIC_POSE}")
     schemas.validate("miracle.RawRow", json.loads(raws[0]), f"{where} {TOPIC_RAW}")
