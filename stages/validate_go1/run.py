@@ -127,12 +127,20 @@ def _fingerprint(policy_digest: str, scenario: Scenario, config: Go1Config, robo
     )
 
 
-def _kept(path: Path, fingerprint: str) -> dict[str, Any] | None:
+def _kept(out: Path, name: str, fingerprint: str, config: Go1Config) -> dict[str, Any] | None:
+    """The earlier record of scenario ``name`` if its fingerprint matches and, when recording, every
+    controller's MCAP is there; else None (the scenario runs again)."""
     try:
-        record: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
+        record: dict[str, Any] = json.loads((out / "scenarios" / f"{name}.json").read_text(encoding="utf-8"))
     except (OSError, ValueError, RecursionError):
         return None
-    return record if isinstance(record, dict) and record.get("fingerprint") == fingerprint else None
+    if not isinstance(record, dict) or record.get("fingerprint") != fingerprint:
+        return None
+    if config.record and not all(
+        (out / "episodes" / f"{name}__{c}.mcap").is_file() for c in config.controllers
+    ):
+        return None
+    return record
 
 
 def run(config: Go1Config) -> Result:
@@ -151,7 +159,7 @@ def run(config: Go1Config) -> Result:
         jobs: list[_Job] = []
         for i, s in enumerate(scenarios):
             fp = _fingerprint(digest, s, config, robot)
-            kept = _kept(config.out / "scenarios" / f"{s.name}.json", fp) if config.resume else None
+            kept = _kept(config.out, s.name, fp, config) if config.resume else None
             records.append(kept)
             if kept is None:
                 jobs.append(

@@ -64,6 +64,9 @@ def test_validation_runs_headless_and_resumes(
     again = run(_config(small_policy, out, _scenarios_file(tmp_path)))
     assert again.ran == 0 and again.kept == 2
     assert again.summary["scenarios"] == s["scenarios"]
+    (out / "episodes" / "small-room__random.mcap").unlink()  # a lost recording: that scenario reruns
+    third = run(_config(small_policy, out, _scenarios_file(tmp_path)))
+    assert third.ran == 1 and third.kept == 1 and (out / "episodes" / "small-room__random.mcap").is_file()
 
 
 def test_changed_settings_rerun_only_what_changed(small_policy: Path, tmp_path: Path) -> None:
