@@ -21,13 +21,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         "handoff",
         help="bundle a dataset for other labs (episodes, schemas, licence, dataset card, checksums)",
         description=(
-            "Write BUNDLE: the dataset's episodes and manifest, the schemas, LICENSE.md, a dataset card "
-            "(README.md, datasheet form), a Foxglove layout and manifest-sha256.txt. Check a copy with "
-            "`miracle verify BUNDLE`."
+            "Write BUNDLE: the dataset's episodes, manifest and reports, the schemas, LICENSE.md, a "
+            "dataset card (README.md and index.html, datasheet form, with a figure of every path), a "
+            "Foxglove layout, optionally rosbag2 bags, and manifest-sha256.txt. Check a copy with `miracle "
+            "verify BUNDLE`; see docs/HANDOFF.md."
         ),
     )
-    parser.add_argument("dataset", type=Path, help="dataset folder written by `miracle ingest`")
-    parser.add_argument("--out", type=Path, required=True, help="bundle folder (replaced if it is a bundle)")
+    parser.add_argument(
+        "dataset", type=Path, metavar="DATASET", help="dataset folder written by `miracle ingest`"
+    )
+    parser.add_argument(
+        "--out", type=Path, required=True, metavar="BUNDLE", help="bundle folder (replaced if it is a bundle)"
+    )
     parser.add_argument(
         "--format",
         choices=FORMATS,
