@@ -90,6 +90,7 @@ _ROW_KEYS = (
     "timeouts",
     "wall_contacts",
     "time_to_goal_s",
+    "approach_fraction",
     "real_time_factor",
 )
 
