@@ -5,6 +5,7 @@ Needs only ``mcap``, ``numpy``, ``pandas`` and the schemas (torch only for :clas
     from stages.common.dataset import open_dataset
 
     ds = open_dataset("out/bundle")                    # a dataset folder or a bundle
+    ds.check()                                         # [] when every file is intact
     test = ds.episodes(block="test", tier=2)           # filter by tier, participant, block (number or name)
     ep = ds.load(test[0])                              # numpy: ep.t, ep.xy, ep.yaw, ep.stimulus_xy, ep.meta
     df = ds.frame(test[0])                             # pandas: one row per kept frame, df.attrs["episode"]
@@ -30,6 +31,7 @@ from mcap.reader import make_reader
 
 import schemas
 from schemas.errors import ArtifactError
+from stages.common.bagit import CHECKSUMS, check_checksums
 from stages.common.episode_io import METADATA_NAME, Episode, read_episode, read_manifest
 from stages.common.hashing import sha256_file
 from stages.common.steps import ACTION_NAMES, STATE_NAMES, StepDataset, step_features
@@ -44,8 +46,6 @@ __all__ = [
     "read_episode_meta",
     "step_features",
 ]
-
-BAGIT_CHECKSUMS = "manifest-sha256.txt"
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,7 @@ class MiracleDataset:
     def __init__(self, root: Path) -> None:
         self.root = Path(root)
         self.manifest = read_manifest(self.root)
-        self.is_bundle = (self.root / BAGIT_CHECKSUMS).is_file()
+        self.is_bundle = (self.root / CHECKSUMS).is_file()
         self._infos = [
             EpisodeInfo(**{k: entry[k] for k in EpisodeInfo.__dataclass_fields__})
             for entry in self.manifest["episodes"]
@@ -181,6 +181,21 @@ class MiracleDataset:
             raise ArtifactError(msg)
         ep = read_episode(path)
         return Episode(ep.path, {**ep.meta, "tier": info.tier}, ep.t, ep.xy, ep.yaw, ep.stimulus_xy)
+
+    def check(self) -> list[str]:
+        """Fixity findings, one line each (empty: intact): for a bundle every file against
+        ``manifest-sha256.txt``, for a dataset every episode against ``manifest.json``. ``miracle verify``
+        checks more (schemas of every message, personal data)."""
+        if self.is_bundle:
+            return check_checksums(self.root)
+        findings = []
+        for info in self._infos:
+            path = self.root / info.path
+            if not path.is_file():
+                findings.append(f"{path}: listed in manifest.json but missing")
+            elif sha256_file(path) != info.sha256:
+                findings.append(f"{path}: SHA-256 differs from manifest.json (changed or damaged)")
+        return findings
 
     def meta(self, episode: EpisodeInfo | str) -> dict[str, Any]:
         """Only the episode's metadata (fast; ``tier`` from the manifest), without reading its messages."""

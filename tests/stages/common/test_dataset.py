@@ -92,3 +92,17 @@ def test_a_changed_episode_is_refused(dataset: Path, tmp_path: Path) -> None:
         ds.load(info)
     with pytest.raises(ArtifactError, match=r"no episode 'nope' in manifest\.json"):
         ds.load("nope")
+
+
+def test_check_reports_fixity_of_a_dataset_and_a_bundle(dataset: Path, tmp_path: Path) -> None:
+    copy = Path(shutil.copytree(dataset, tmp_path / "copy"))
+    bundle = tmp_path / "bundle"
+    run(HandoffConfig(copy, bundle, progress=False))
+    assert open_dataset(copy).check() == [] and open_dataset(bundle).check() == []
+    for root in (copy, bundle):
+        victim = sorted((root / "episodes").iterdir())[0]
+        victim.write_bytes(victim.read_bytes() + b"x")
+    (bundle / "LICENSE.md").unlink()
+    dataset_findings, bundle_findings = open_dataset(copy).check(), open_dataset(bundle).check()
+    assert len(dataset_findings) == 1 and "SHA-256 differs from manifest.json" in dataset_findings[0]
+    assert len(bundle_findings) == 2 and any("LICENSE.md: missing" in f for f in bundle_findings)
