@@ -3,9 +3,10 @@
 Frame ``room`` as in docs/FORMAT.md: z up, origin at the room centre. The room is ``size_x`` by
 ``size_y`` metres of floor with four 1 m high walls just outside it (their inner faces at ``+-size/2``),
 optional box obstacles, a MuJoCo point light with a glowing (emissive) sphere at the light position, and
-a flat disc marking the goal circle. Walls and obstacles are the only geoms in group 0, so a sensing ray
-restricted to group 0 sees exactly what can occlude the light. The light sphere and the goal disc do not
-collide. Randomisation (friction, trunk mass) edits the compiled model; it never moves the robot.
+a flat disc marking the goal circle. Walls, obstacles and the floor are the only geoms in group 0 (the
+robot's are in groups 1-3), so a sensing ray restricted to group 0 sees exactly what can occlude the
+light. The light sphere and the goal disc do not collide. Randomisation (friction, trunk mass) edits the
+compiled model; it never moves the robot.
 """
 
 from __future__ import annotations
