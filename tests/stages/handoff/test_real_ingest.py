@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -9,6 +10,7 @@ from rosbags.highlevel import AnyReader
 
 from stages.common.dataset import open_dataset
 from stages.handoff import HandoffConfig, run
+from stages.handoff.card import SECTIONS
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
 from stages.simulate import SimulateConfig
@@ -45,3 +47,5 @@ def test_ingested_study_bundles_verifies_and_replays(tmp_path: Path) -> None:
     assert {m.ns for m in scene.markers} >= {"goals", "start"}
     card = (received / "README.md").read_text()
     assert f"{len(ds)} episodes of 2 participants (simulated)" in card
+    assert re.findall(r"^## (.+)$", card, flags=re.MULTILINE) == list(SECTIONS)
+    assert not re.search(r"\b(None|nan|TODO|null)\b", card)
