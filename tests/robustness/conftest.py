@@ -55,6 +55,14 @@ def sim_study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return simulate_study(tmp_path_factory.mktemp("sim"))
 
 
+@pytest.fixture(scope="session")
+def policy_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A small, really trained policy artifact (``make_policy``, a few seconds). Read-only: copy it."""
+    from tests.stages.common.policy_fixtures import make_policy  # noqa: PLC0415 - imports torch
+
+    return make_policy(tmp_path_factory.mktemp("policy"))
+
+
 @pytest.fixture
 def sim_copy(sim_study: tuple[Path, Path], tmp_path: Path) -> tuple[Path, Path]:
     """A writable copy of :func:`sim_study` in this test's ``tmp_path``: ``(raw, truth)``."""

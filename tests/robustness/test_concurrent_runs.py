@@ -10,6 +10,9 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+import pytest
+
+from pipeline.cli import main
 from stages.common.lock import output_lock
 from tests.robustness.study import REPO, ingest, ingest_argv, run_cli, temporaries, tree_digest
 
@@ -23,14 +26,19 @@ def _refused(done: subprocess.CompletedProcess[str]) -> None:
 
 
 def test_second_run_is_refused_while_the_lock_is_held(
-    sim_study: tuple[Path, Path], tmp_path: Path, note: Callable[..., None]
+    sim_study: tuple[Path, Path],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    note: Callable[..., None],
 ) -> None:
+    """The lock is held here (``flock`` locks of two open files conflict within one process too)."""
     raw, _ = sim_study
     key, out = tmp_path / "key", tmp_path / "out"
     ingest(raw, out, key)
     before = tree_digest(out)
     with output_lock(out):
-        _refused(run_cli(ingest_argv(raw, out, key)))
+        code = main(ingest_argv(raw, out, key)[3:])
+    _refused(subprocess.CompletedProcess([], code, "", capsys.readouterr().err))
     note(concurrent_refusals=1)
     assert tree_digest(out) == before
 

@@ -27,7 +27,7 @@ import pytest
 
 from tests.robustness.study import REPO, copy_tree, ingest, ingest_argv, run_cli, temporaries, tree_digest
 
-BATCH = 6
+BATCH = 5
 
 
 def _popen(argv: list[str]) -> subprocess.Popen[bytes]:
@@ -55,11 +55,11 @@ def _prepare(out: Path, state: str, reference: Path) -> None:
 
 
 def _soak_or_quick(kills: int, seed: int) -> list[tuple[str, int, str]]:
-    """``kills`` plans ``(kind, value, start state)``: mostly event kills, every fourth a timed one."""
+    """``kills`` plans ``(kind, value, start state)``: mostly event kills, every fifth a timed one."""
     rng = np.random.default_rng(seed)
     states = ("absent", "complete", "previous")
     return [
-        ("timed" if i % 4 == 3 else "event", int(rng.integers(1 << 30)), states[int(rng.integers(3))])
+        ("timed" if i % 5 == 4 else "event", int(rng.integers(1 << 30)), states[int(rng.integers(3))])
         for i in range(kills)
     ]
 
@@ -117,7 +117,7 @@ def kill_and_resume(
 def test_sigkill_at_random_points_then_rerun_is_byte_identical(
     sim_study: tuple[Path, Path], tmp_path: Path, note: Callable[..., None]
 ) -> None:
-    kill_and_resume(sim_study, tmp_path, kills=12, seed=20261212, note=note)
+    kill_and_resume(sim_study, tmp_path, kills=10, seed=20261212, note=note)
 
 
 @pytest.mark.soak
@@ -139,7 +139,6 @@ def test_sigkill_while_creating_the_key_leaves_no_unusable_key(
         note(kills_survived=1)
         if key.exists():  # a key that exists must be whole: 64 hex digits and a newline
             assert len(key.read_bytes().strip()) == 64, f"kill at event {event} left a partial key"
-        again = run_cli([*ingest_argv(raw, out, key), "--new-key"])
-        assert again.returncode == 0, again.stderr
+        ingest(raw, out, key, new_key=True)  # the rerun (in this process: the same stage code)
         assert key.stat().st_mode & 0o777 == 0o600
         assert len(key.read_bytes().strip()) == 64

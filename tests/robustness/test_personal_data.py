@@ -1,9 +1,10 @@
-"""Planted personal data never survives: simulate -> plant markers -> ingest -> tiers -> handoff (mcap and
-rosbag2), then decode every name, file, MCAP record, message, metadata record and attachment of the
-dataset and both bundles, and search them for every marker and for the real sample's identifiers.
+"""Planted personal data never survives: simulate -> plant markers -> ingest -> tiers -> handoff, then
+decode every name, file, MCAP record, message, metadata record and attachment of the dataset and the
+bundle (``--format rosbag2``: the MCAP episodes and a rosbag2 bag of each), and search them for every
+marker and for the real sample's identifiers.
 
 The pipeline runs once per module through ``pipeline.cli.main`` with its stdout, stderr and log records
-captured, so the key tests can check that the key never reaches a terminal or a log either.
+captured, so a marker reaching a terminal or a log is a leak too.
 """
 
 from __future__ import annotations
@@ -64,10 +65,9 @@ def planted_run(tmp_path_factory: pytest.TempPathFactory, sample: Path) -> Run:
         ingest = ["ingest", str(raw), "--out", str(dataset), "--key", str(key), "--new-key"]
         _cli([*ingest, "--truth", str(truth), "--no-progress", "--executor", "serial"], sink)
         _cli(["tiers", str(dataset), "--no-progress"], sink)
-        bundles = (base / "bundle-mcap", base / "bundle-rosbag2")
-        _cli(["handoff", str(dataset), "--out", str(bundles[0]), "--no-progress"], sink)
+        bundles = (base / "bundle",)  # --format rosbag2: the mcap episodes and a rosbag2 bag of each
         _cli(
-            ["handoff", str(dataset), "--out", str(bundles[1]), "--format", "rosbag2", "--no-progress"], sink
+            ["handoff", str(dataset), "--out", str(bundles[0]), "--format", "rosbag2", "--no-progress"], sink
         )
     finally:
         logging.getLogger().removeHandler(handler)
@@ -105,11 +105,13 @@ def test_the_pipeline_produced_what_is_searched(planted_run: Run) -> None:
     manifest = read_manifest(planted_run.dataset)
     assert manifest["counts"]["episodes"] >= 13
     assert manifest["counts"]["rejected"] >= 3  # the planted odd movement file of each session
-    assert sorted(planted_run.bundles[1].glob("rosbag2/*/*.mcap"))
-    assert (planted_run.bundles[0] / "README.md").is_file()
-    names = [where for where, _ in artifact_texts(planted_run.bundles[1]) if where.startswith("name ")]
+    bundle = planted_run.bundles[0]
+    assert len(sorted(bundle.glob("rosbag2/*/*.mcap"))) == manifest["counts"]["episodes"]
+    assert len(sorted(bundle.glob("episodes/*.mcap"))) == manifest["counts"]["episodes"]
+    assert (bundle / "README.md").is_file()
+    names = [where for where, _ in artifact_texts(bundle) if where.startswith("name ")]
     assert len(names) > 3 * manifest["counts"]["episodes"]
-    assert verify_bundle(planted_run.bundles[1]).ok  # the dataset's checks too, on the bundle's copy
+    assert verify_bundle(bundle).ok  # the dataset's checks too, on the bundle's copy
 
 
 def test_quasi_identifiers_are_bands_and_closed_words(planted_run: Run) -> None:

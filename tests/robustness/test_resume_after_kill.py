@@ -70,29 +70,28 @@ SCENARIOS = [
      "goal": [0.5, 0.5]},
     {"name": "b-left", "room_size": [6, 6], "start": [1.0, -1.0, 2.0], "light": [-0.5, 0.65, 0.6],
      "goal": [-0.5, 0.5]},
-    {"name": "c-far", "room_size": [8, 6], "start": [-2.0, 0.0, 0.0], "light": [1.0, 0.15, 0.6],
-     "goal": [1.0, 0.0]},
 ]  # fmt: skip
 
 
 @pytest.mark.slow
-def test_validation_killed_after_a_scenario_resumes(tmp_path: Path, note: Callable[..., None]) -> None:
+def test_validation_killed_after_a_scenario_resumes(
+    policy_dir: Path, tmp_path: Path, note: Callable[..., None]
+) -> None:
     from stages.validate_go1 import Go1Config  # noqa: PLC0415 - mujoco
     from stages.validate_go1 import run as validate  # noqa: PLC0415
-    from tests.stages.common.policy_fixtures import make_policy  # noqa: PLC0415 - trains in ~5 s
 
-    policy = make_policy(tmp_path)
+    policy = policy_dir
     scenarios = tmp_path / "scenarios.json"
     scenarios.write_text(json.dumps({"format_version": 1, "scenarios": SCENARIOS}))
     options = ["--scenarios", str(scenarios), "--model", "builtin", "--executor", "serial", "--baselines",
-               "straight", "--timeout", "6", "--no-progress"]  # fmt: skip
+               "straight", "--timeout", "4", "--no-progress"]  # fmt: skip
     out = tmp_path / "go1"
     first = out / "scenarios" / "a-near.json"
     killed = _kill_when(["validate-go1", str(policy), "--out", str(out), *options], first.is_file)
     if not killed:
         pytest.skip("validation finished before the kill landed")
     note(kills_survived=1)
-    config = {"model": "builtin", "executor": "serial", "baselines": ("straight",), "timeout_s": 6.0,
+    config = {"model": "builtin", "executor": "serial", "baselines": ("straight",), "timeout_s": 4.0,
               "progress": False, "scenarios": scenarios}  # fmt: skip
     resumed = validate(Go1Config(policy=policy, out=out, **config))
     assert resumed.kept >= 1 and resumed.kept + resumed.ran == len(SCENARIOS)

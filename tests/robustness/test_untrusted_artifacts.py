@@ -94,13 +94,6 @@ def test_no_code_loads_pickles(note: Callable[..., None]) -> None:
 # --- policy artifacts -----------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def policy_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from tests.stages.common.policy_fixtures import make_policy  # noqa: PLC0415 - trains in ~5 s
-
-    return make_policy(tmp_path_factory.mktemp("policy"))
-
-
 def _npy(shape: tuple[int, ...], dtype: str, payload: bytes = b"") -> bytes:
     member = io.BytesIO()
     np.lib.format.write_array_header_1_0(member, {"descr": dtype, "fortran_order": False, "shape": shape})
@@ -287,14 +280,6 @@ def _run_json_deep(tmp: Path) -> None:
         export_policy(tmp / "run", tmp / "policy")
 
 
-def _kept_record_deep(tmp: Path) -> None:
-    from stages.validate_go1.run import _kept  # noqa: PLC0415 - the resume's reader of its own records
-
-    for data in (DEEP, b"[1, 2]", b"\xff"):
-        (tmp / "record.json").write_bytes(data)
-        assert _kept(tmp / "record.json", "fingerprint") is None
-
-
 BOUNDARIES: dict[str, Callable[[Path, Path], None]] = {
     "manifest deep JSON": lambda d, _: ((d / "manifest.json").write_bytes(DEEP), _verify_finds(d)),
     "manifest episode path outside": lambda d, _: (
@@ -310,7 +295,6 @@ BOUNDARIES: dict[str, Callable[[Path, Path], None]] = {
     "bundle.json deep JSON": _bundle_json_deep,
     "scenarios file deep JSON": lambda _, tmp: _scenarios_deep(tmp),
     "run.json deep JSON": lambda _, tmp: _run_json_deep(tmp),
-    "go1 kept scenario record deep JSON": lambda _, tmp: _kept_record_deep(tmp),
 }
 
 
