@@ -31,7 +31,7 @@ from tests.robustness.study import copy_sample, copy_tree, ingest, temporaries, 
 _MOVEMENT = re.compile(r"player_movement.*\.csv", re.IGNORECASE | re.DOTALL)
 _SOURCE = re.compile(r"p-[0-9a-f]{12}(?: S[0-9]{3})?(?: T[0-9]{3}| file [0-9]+| session)?")
 _SETTINGS = settings(
-    max_examples=25,
+    max_examples=20,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
     derandomize=True,

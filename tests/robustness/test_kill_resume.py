@@ -39,10 +39,11 @@ def _killpoint_argv(n: int, raw: Path, out: Path, key: Path) -> list[str]:
     return [sys.executable, "-m", "tests.robustness.killpoint", str(n), *ingest_argv(raw, out, key)[3:]]
 
 
-def _events(raw: Path, out: Path, key: Path) -> int:
-    done = run_cli(_killpoint_argv(0, raw, out, key))
-    assert done.returncode == 0, done.stderr
-    return int(done.stderr.rsplit("killpoint events=", 1)[1].split()[0])
+def _counted(proc: subprocess.Popen[bytes]) -> int:
+    """The event count a ``killpoint 0`` run printed."""
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err.decode()[-2000:]
+    return int(err.decode().rsplit("killpoint events=", 1)[1].split()[0])
 
 
 def _prepare(out: Path, state: str, reference: Path) -> None:
@@ -74,11 +75,14 @@ def kill_and_resume(
     want = tree_digest(reference)
     # file-system events of a run from no output and from a complete dataset (unchanged episodes are
     # not rewritten, so a complete start has the fewest; a killed run's leftovers lie in between)
-    n_events = {"absent": _events(raw, tmp / "counted", key), "complete": _events(raw, tmp / "counted", key)}
-    n_events["previous"] = n_events["absent"]
+    # (both counts and the timing of a plain run go in parallel: start-up dominates them)
+    copy_tree(reference, tmp / "counted-complete")
+    counting = [_popen(_killpoint_argv(0, raw, tmp / f"counted-{s}", key)) for s in ("absent", "complete")]
     started = time.monotonic()
     assert run_cli(ingest_argv(raw, tmp / "timed", key)).returncode == 0
     duration = time.monotonic() - started
+    n_events = dict(zip(("absent", "complete"), (_counted(proc) for proc in counting), strict=True))
+    n_events["previous"] = n_events["absent"]
     plans = _soak_or_quick(kills, seed)
     survived = finished_first = 0
     for lo in range(0, len(plans), BATCH):
@@ -131,11 +135,14 @@ def test_sigkill_while_creating_the_key_leaves_no_unusable_key(
     """A kill at the key's first events (its file opened, its bytes torn before fsync) must not leave a
     key file that blocks every later run or silently holds half a key."""
     raw, _ = sim_study
-    for event in (1, 2):
-        key = tmp_path / f"k{event}" / "pseudonym.key"
+    keys = {event: tmp_path / f"k{event}" / "pseudonym.key" for event in (1, 2)}
+    procs = {
+        e: _popen([*_killpoint_argv(e, raw, tmp_path / f"out{e}", k), "--new-key"]) for e, k in keys.items()
+    }
+    for event, key in keys.items():
         out = tmp_path / f"out{event}"
-        proc = run_cli([*_killpoint_argv(event, raw, out, key), "--new-key"])
-        assert proc.returncode == -signal.SIGKILL
+        procs[event].communicate(timeout=300)
+        assert procs[event].returncode == -signal.SIGKILL
         note(kills_survived=1)
         if key.exists():  # a key that exists must be whole: 64 hex digits and a newline
             assert len(key.read_bytes().strip()) == 64, f"kill at event {event} left a partial key"
