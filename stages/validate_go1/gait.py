@@ -59,7 +59,8 @@ class GaitParams:
     velocity_ki: float = 1.0  # 1/s, integral gain of the stance-velocity feedback
     yaw_ki: float = 2.0  # 1/s, integral gain of the yaw-rate feedback
     height_ki: float = 2.0  # 1/s, integral gain of the trunk-height feedback
-    tilt_gain: float = 0.6  # leg-length change per rad of tilt per m of lever arm
+    tilt_gain: float = 0.3  # leg-length change per rad of tilt per m of lever arm (see docs/GO1.md)
+    integral_cap: Twist = (0.15, 0.15, 0.4)  # anti-windup bounds of the three integrals
     mass: float = 12.74  # kg, whole robot (Menagerie's: trunk 5.204 + 4 legs)
 
     def __post_init__(self) -> None:
@@ -130,7 +131,8 @@ class GaitController:
         moving = abs(vx) + abs(vy) + abs(wz) > 1e-3 or abs(m.vx) + abs(m.vy) > 0.05 or self.phase != 0.0
         acc = self._integral
         if moving:
-            for k, err, cap in ((0, vx - m.vx, 0.15), (1, vy - m.vy, 0.15), (2, wz - m.yaw_rate, 0.4)):
+            for k, err in enumerate((vx - m.vx, vy - m.vy, wz - m.yaw_rate)):
+                cap = p.integral_cap[k]
                 acc[k] = min(cap, max(-cap, acc[k] + err * dt))
             self.phase = (self.phase + dt / p.period) % 1.0
             if abs(vx) + abs(vy) + abs(wz) < 1e-3 and self.phase < dt / p.period:

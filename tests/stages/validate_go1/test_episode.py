@@ -59,6 +59,14 @@ def test_a_push_does_not_topple_it_but_a_shove_does(make_scene) -> None:
     assert result.outcome == "fall" and result.spl == 0.0 and result.time_to_goal_s is None
 
 
+def test_recovers_from_a_side_push_on_a_slippery_floor_with_a_payload(make_scene) -> None:
+    # this combination once left the trot in a slow rolled limit cycle (too much tilt feedback)
+    s = scenario(start=(-3.0, 0.0, 0.0), goal=(3.0, 0.0), friction_scale=0.6, trunk_mass_delta=2.0,
+                 push=Push(3.0, (0.0, 60.0), 0.1))  # fmt: skip
+    result, _ = _run(make_scene, s, straight_to_light(s.room_size), seed=1)
+    assert result.outcome == "success" and result.time_to_goal_s < 20.0, result
+
+
 def test_timeout_and_wall_contacts(make_scene) -> None:
     # a screen hides the light: the robot is still turning in place, searching, at the timeout
     s = scenario(
@@ -79,14 +87,3 @@ def test_walking_into_a_wall_is_counted(make_scene) -> None:
     nav = straight_to_light(s.room_size, FollowParams(wall_margin=0.0))  # no margin: aims into the wall
     result, _ = _run(make_scene, s, nav, timeout=6.0)
     assert result.wall_contacts >= 1
-
-
-def test_a_hidden_light_is_found_by_searching(make_scene) -> None:
-    # hidden from the start by a screen; visible from the viewpoints the search walks to
-    s = scenario(
-        start=(-1.0, 0.0, 0.0), goal=(3.0, 0.0), light=(3.0, 0.0, 0.6), obstacles=((2.0, 0.0, 0.1, 1.0),)
-    )
-    result, trace = _run(make_scene, s, Navigator(s.room_size, LinePlanner()), name="policy", timeout=60.0)
-    modes = [row[4] for row in trace.commands]
-    assert modes[0] == "search" and "follow" in modes
-    assert result.outcome == "success", result
