@@ -119,16 +119,32 @@ def tried(note: Callable[..., None]) -> dict[str, int]:
     note(hypothesis_examples=_TRIED["examples"], mutations_tried=_TRIED["mutations"])
 
 
+def sample_example(define_sample: Path, tmp_path: Path, key_file: Path, recipe: list[Mutation]) -> None:
+    """One example on a fresh copy of the real DeFINE session."""
+    with tempfile.TemporaryDirectory(dir=tmp_path) as name:
+        base = Path(name)
+        session = copy_sample(define_sample, base / "raw")
+        _mutate_and_check(session, base, base / "raw", key_file, recipe)
+
+
+def simulated_example(
+    sim_study: tuple[Path, Path], tmp_path: Path, key_file: Path, recipe: list[Mutation]
+) -> None:
+    """One example on a fresh copy of the simulated study (its first session mutated)."""
+    with tempfile.TemporaryDirectory(dir=tmp_path) as name:
+        base = Path(name)
+        raw = copy_tree(sim_study[0], base / "raw")
+        session = sorted(raw.glob("*/*/S001"))[0]
+        _mutate_and_check(session, base, raw, key_file, recipe)
+
+
 @pytest.mark.slow
 @_SETTINGS
 @given(recipe=st.lists(mutations(), min_size=1, max_size=3))
 def test_mutated_define_sample(
     define_sample: Path, tmp_path: Path, key_file: Path, tried: dict[str, int], recipe: list[Mutation]
 ) -> None:
-    with tempfile.TemporaryDirectory(dir=tmp_path) as name:
-        base = Path(name)
-        session = copy_sample(define_sample, base / "raw")
-        _mutate_and_check(session, base, base / "raw", key_file, recipe)
+    sample_example(define_sample, tmp_path, key_file, recipe)
 
 
 @pytest.mark.slow
@@ -141,12 +157,7 @@ def test_mutated_simulated_session(
     tried: dict[str, int],
     recipe: list[Mutation],
 ) -> None:
-    raw_src, _ = sim_study
-    with tempfile.TemporaryDirectory(dir=tmp_path) as name:
-        base = Path(name)
-        raw = copy_tree(raw_src, base / "raw")
-        session = sorted(raw.glob("*/*/S001"))[0]
-        _mutate_and_check(session, base, raw, key_file, recipe)
+    simulated_example(sim_study, tmp_path, key_file, recipe)
 
 
 @pytest.mark.parametrize(
@@ -231,3 +242,28 @@ def test_known_hostile_case(
     KNOWN[case](session)
     note(mutations_tried=1)
     assert check_ingest(tmp_path, tmp_path / "raw", key_file) in {"ingested", "refused"}
+
+
+_SOAK = settings(_SETTINGS, max_examples=400, derandomize=False)
+
+
+@pytest.mark.soak
+@_SOAK
+@given(recipe=st.lists(mutations(), min_size=1, max_size=4))
+def test_soak_mutated_define_sample(
+    define_sample: Path, tmp_path: Path, key_file: Path, tried: dict[str, int], recipe: list[Mutation]
+) -> None:
+    sample_example(define_sample, tmp_path, key_file, recipe)
+
+
+@pytest.mark.soak
+@_SOAK
+@given(recipe=st.lists(mutations(), min_size=1, max_size=4))
+def test_soak_mutated_simulated_session(
+    sim_study: tuple[Path, Path],
+    tmp_path: Path,
+    key_file: Path,
+    tried: dict[str, int],
+    recipe: list[Mutation],
+) -> None:
+    simulated_example(sim_study, tmp_path, key_file, recipe)
