@@ -25,7 +25,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.robustness.study import REPO, copy_tree, ingest, ingest_argv, run_cli, temporaries, tree_digest
+from tests.robustness.study import (
+    REPO,
+    copy_tree,
+    ingest,
+    ingest_argv,
+    run_cli,
+    simulate_study,
+    temporaries,
+    tree_digest,
+)
 
 BATCH = 5
 
@@ -149,3 +158,39 @@ def test_sigkill_while_creating_the_key_leaves_no_unusable_key(
         ingest(raw, out, key, new_key=True)  # the rerun (in this process: the same stage code)
         assert key.stat().st_mode & 0o777 == 0o600
         assert len(key.read_bytes().strip()) == 64
+
+
+@pytest.mark.slow
+def test_sigkill_during_add_then_rerun_adds_exactly_once(
+    sim_study: tuple[Path, Path], tmp_path: Path, note: Callable[..., None]
+) -> None:
+    """``ingest --add`` killed at random events: the earlier dataset's files are untouched, and the rerun
+    ends byte-identical to an uninterrupted ``--add``."""
+    raw, _ = sim_study
+    more, _ = simulate_study(tmp_path / "more", participants=1, seed=99)
+    key, base = tmp_path / "key", tmp_path / "base"
+    ingest(raw, base, key)
+    earlier = tree_digest(base, skip=("manifest.json", ".lock"))
+    old_manifest = tree_digest(base)["manifest.json"]
+    copy_tree(base, tmp_path / "reference")
+    ingest(more, tmp_path / "reference", key, new_key=False, add=True)
+    want = tree_digest(tmp_path / "reference")
+    copy_tree(base, tmp_path / "counted")
+    n_events = _counted(_popen([*_killpoint_argv(0, more, tmp_path / "counted", key), "--add"]))
+    rng = np.random.default_rng(4)
+    points = sorted({int(n) for n in rng.integers(1, n_events + 1, size=4)})
+    procs = []
+    for n in points:
+        copy_tree(base, tmp_path / f"add{n}")
+        procs.append(_popen([*_killpoint_argv(n, more, tmp_path / f"add{n}", key), "--add"]))
+    for n, proc in zip(points, procs, strict=True):
+        proc.communicate(timeout=300)
+        assert proc.returncode == -signal.SIGKILL, n
+        out = tmp_path / f"add{n}"
+        now = tree_digest(out)
+        assert all(now.get(rel) == digest for rel, digest in earlier.items()), f"kill at {n} changed a file"
+        assert now["manifest.json"] in {old_manifest, want["manifest.json"]}, "manifest neither old nor new"
+        ingest(more, out, key, new_key=False, add=True)
+        assert temporaries(out) == []
+        assert tree_digest(out) == want, f"--add after a kill at event {n} differs"
+    note(kills_survived=len(points))
