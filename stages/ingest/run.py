@@ -30,7 +30,7 @@ from stages.ingest.parse import parse_settings
 from stages.ingest.report import IngestResult, build_manifest, build_report
 from stages.ingest.session import SessionJob, SessionOutcome, run_session_job
 from stages.ingest.truth import TruthKey, load_truth
-from stages.ingest.writer import begin_dataset, finish_dataset, remove_stale_episodes
+from stages.ingest.writer import begin_dataset, finish_dataset, refuse_linked_folders, remove_stale_episodes
 
 __all__ = ["run"]
 
@@ -156,6 +156,7 @@ def run(config: IngestConfig) -> IngestResult:
                     f"RAW {config.raw}: nothing to add, the dataset already holds all {held} of its sessions"
                 )
                 raise NothingIngestedError(msg)
+            refuse_linked_folders(out)
             swept = remove_stale_temporaries(out)
         else:
             swept = begin_dataset(out)

@@ -20,7 +20,7 @@ from stages.common.hashing import sha256_bytes
 from stages.ingest.report import REPORT_PATH
 from stages.ingest.session import EpisodeOut
 
-__all__ = ["begin_dataset", "finish_dataset", "remove_stale_episodes"]
+__all__ = ["begin_dataset", "finish_dataset", "refuse_linked_folders", "remove_stale_episodes"]
 
 _EPISODE_FILE = re.compile(r"p-[0-9a-f]{12}_S[0-9]{3}_T[0-9]{3}\.mcap")
 
@@ -30,8 +30,17 @@ def _cannot_change(out: Path, err: OSError) -> InputError:
     return InputError(msg)
 
 
+def refuse_linked_folders(out: Path) -> None:
+    """Refuse ``episodes/`` or ``reports/`` that are symlinks: writes (and sweeps) would land elsewhere."""
+    for name in ("episodes", "reports"):
+        if (out / name).is_symlink():
+            msg = f"{out / name}: is a symlink; the dataset folder must hold its own {name}/, remove the link"
+            raise InputError(msg)
+
+
 def begin_dataset(out: Path) -> int:
     """Remove the manifest and stale temporaries; return how many temporaries were swept."""
+    refuse_linked_folders(out)
     try:
         (out / MANIFEST_NAME).unlink(missing_ok=True)
         (out / "episodes").mkdir(parents=True, exist_ok=True)
