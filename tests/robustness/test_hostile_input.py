@@ -267,3 +267,23 @@ def test_soak_mutated_simulated_session(
     recipe: list[Mutation],
 ) -> None:
     simulated_example(sim_study, tmp_path, key_file, recipe)
+
+
+@pytest.mark.parametrize("link", ["out", "out/episodes", "out/reports"])
+def test_output_folder_symlinked_elsewhere_is_not_written_through(
+    link: str, define_sample: Path, tmp_path: Path, key_file: Path
+) -> None:
+    """``--out`` itself a symlink into RAW is refused; ``episodes/`` or ``reports/`` inside it symlinked
+    to a folder elsewhere is refused too, rather than written (and swept) through."""
+    copy_sample(define_sample, tmp_path / "raw")
+    elsewhere = tmp_path / ("raw/scenario1_keyboard" if link == "out" else "elsewhere")
+    elsewhere.mkdir(exist_ok=True)
+    (tmp_path / "out").mkdir(exist_ok=link != "out")
+    if link == "out":
+        (tmp_path / "out").rmdir()
+    (tmp_path / link).symlink_to(elsewhere, target_is_directory=True)
+    before = tree_digest(tmp_path, skip=("out",))
+    with pytest.raises(MiracleError) as err:
+        ingest(tmp_path / "raw", tmp_path / "out", key_file, new_key=False)
+    _one_line(err.value)
+    assert tree_digest(tmp_path, skip=("out",)) == before
