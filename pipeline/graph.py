@@ -29,6 +29,7 @@ STAGES: tuple[Stage, ...] = (
     Stage("train", "train", ("dataset",), ("run",), "deep MaxEnt IRL per curriculum stage"),
     Stage("export", "export", ("run",), ("policy",), "versioned, numpy-loadable policy artifact"),
     Stage("validate-go1", "validate-go1", ("policy",), ("go1",), "MuJoCo Unitree Go1 validation suite"),
+    Stage("sweep", "sweep", ("dataset",), ("sweep",), "grid of training runs compared on held-out metrics"),
     Stage("handoff", "handoff", ("dataset",), ("bundle",), "verifiable bundle for other labs"),
 )
 

@@ -19,8 +19,9 @@ from __future__ import annotations
 import multiprocessing
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import TypeVar
 
 from schemas.errors import ConfigError, MiracleError
 
@@ -99,7 +100,13 @@ def _call_with_retries(fn: Callable[[T], R], item: T, retries: int, name: str) -
     raise _failed(name, retries + 1, last) from last
 
 
-def _map_serial(fn, work, spec, progress, describe):  # type: ignore[no-untyped-def]
+def _map_serial(
+    fn: Callable[[T], R],
+    work: list[T],
+    spec: ExecutorSpec,
+    progress: Callable[[int], None] | None,
+    describe: Callable[[T], str],
+) -> list[R]:
     out = []
     for item in work:
         out.append(_call_with_retries(fn, item, spec.retries, describe(item)))
@@ -107,15 +114,39 @@ def _map_serial(fn, work, spec, progress, describe):  # type: ignore[no-untyped-
     return out
 
 
-def _map_local(fn, work, spec, progress, describe):  # type: ignore[no-untyped-def]
+def _map_local(
+    fn: Callable[[T], R],
+    work: list[T],
+    spec: ExecutorSpec,
+    progress: Callable[[int], None] | None,
+    describe: Callable[[T], str],
+) -> list[R]:
+    """A process pool; a worker that dies (killed, out of memory) breaks the pool, so the items it left
+    unfinished go to a fresh pool, at most ``retries`` times, before the first of them is reported."""
     ctx = multiprocessing.get_context("spawn")
-    results: list[Any] = [None] * len(work)
-    with ProcessPoolExecutor(max_workers=min(spec.workers, len(work)), mp_context=ctx) as pool:
-        futures = [pool.submit(_call_with_retries, fn, item, spec.retries, describe(item)) for item in work]
-        for index, future in enumerate(futures):
-            results[index] = future.result()
-            _tick(progress)
-    return results
+    results: dict[int, R] = {}
+    pending = list(range(len(work)))
+    for attempt in range(spec.retries + 1):
+        broken: BaseException | None = None
+        with ProcessPoolExecutor(max_workers=min(spec.workers, len(pending)), mp_context=ctx) as pool:
+            futures = {
+                i: pool.submit(_call_with_retries, fn, work[i], spec.retries, describe(work[i]))
+                for i in pending
+            }
+            for index, future in futures.items():
+                try:
+                    results[index] = future.result()
+                except BrokenProcessPool as err:
+                    broken = err
+                    continue
+                _tick(progress)
+        pending = [i for i in pending if i not in results]
+        if not pending:
+            return [results[i] for i in range(len(work))]
+        if attempt == spec.retries:
+            assert broken is not None
+            raise _failed(describe(work[pending[0]]), spec.retries + 1, broken) from broken
+    raise AssertionError("unreachable")
 
 
 def _map_ray(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -21,6 +22,19 @@ def flaky(path: str) -> str:
         marker.write_text("tried")
         raise OSError("transient")
     return marker.read_text()
+
+
+def dies_once(path: str) -> str:
+    """Kills its worker process the first time it sees ``path``: the pool breaks, the item is redone."""
+    marker = Path(path)
+    if not marker.exists():
+        marker.write_text("died")
+        os._exit(1)
+    return marker.read_text()
+
+
+def always_dies(_x: int) -> int:
+    os._exit(1)
 
 
 def always_bad(_x: int) -> int:
@@ -66,3 +80,15 @@ def test_user_errors_are_not_retried() -> None:
 def test_bad_spec(kwargs: dict[str, object], match: str) -> None:
     with pytest.raises(ConfigError, match=match):
         ExecutorSpec(**kwargs)  # type: ignore[arg-type]
+
+
+def test_dead_worker_is_retried_in_a_fresh_pool(tmp_path: Path) -> None:
+    items = [str(tmp_path / "ok1"), str(tmp_path / "m"), str(tmp_path / "ok2")]
+    (tmp_path / "ok1").write_text("a")
+    (tmp_path / "ok2").write_text("b")
+    assert map_ordered(dies_once, items, ExecutorSpec("local", workers=2, retries=1)) == ["a", "died", "b"]
+
+
+def test_worker_that_always_dies_is_reported() -> None:
+    with pytest.raises(TaskError, match=r"failed after 2 tries: BrokenProcessPool"):
+        map_ordered(always_dies, [1, 2], ExecutorSpec("local", workers=2, retries=1))
