@@ -26,7 +26,7 @@ from stages.ingest.config import IngestConfig
 from stages.ingest.discover import SessionRef, discover_sessions
 from stages.ingest.errors import NothingIngestedError
 from stages.ingest.kanon import Anonymity, QuasiIdentifiers, k_anonymise, normalise_details
-from stages.ingest.parse import parse_settings
+from stages.ingest.parse import MAX_FILE_BYTES, parse_settings
 from stages.ingest.report import IngestResult, build_manifest, build_report
 from stages.ingest.session import SessionJob, SessionOutcome, run_session_job
 from stages.ingest.truth import TruthKey, load_truth
@@ -41,7 +41,7 @@ def _details(refs: list[SessionRef], key: bytes) -> dict[str, QuasiIdentifiers]:
     for ref in refs:
         who = pseudonym(key, ref.ppid)
         path = ref.folder / "participant_details.json"
-        if who in found or path.is_symlink() or not path.is_file():
+        if who in found or path.is_symlink() or not path.is_file() or path.stat().st_size > MAX_FILE_BYTES:
             continue
         try:
             found[who] = normalise_details(parse_settings(path.read_bytes()))
