@@ -18,6 +18,7 @@ from stages.simulate import run as simulate
 REPO = Path(__file__).resolve().parents[2]
 SAMPLE_EXPERIMENT = "scenario1_keyboard"
 SAMPLE_PPID = "P_190607133219"
+_HASH_LIMIT = 64 * 2**20
 
 
 def simulate_study(
@@ -96,6 +97,8 @@ def tree_digest(folder: Path, *, skip: tuple[str, ...] = ()) -> dict[str, str]:
             info = path.lstat()
             if stat.S_ISLNK(info.st_mode):
                 found[rel] = "link:" + str(path.readlink())
+            elif stat.S_ISREG(info.st_mode) and info.st_size > _HASH_LIMIT:  # sparse giants: size, mtime
+                found[rel] = f"big:{info.st_size}:{info.st_mtime_ns}"
             elif stat.S_ISREG(info.st_mode):
                 found[rel] = hashlib.sha256(path.read_bytes()).hexdigest()
             else:

@@ -184,6 +184,12 @@ def _append_row(path: Path, row: str) -> None:
     path.write_text(path.read_text(encoding="utf-8") + row + "\n", encoding="utf-8")
 
 
+def _sparse(path: Path) -> None:
+    """Make ``path`` a 64 GiB file of zeros that takes no disk space: reading it whole would fail."""
+    with path.open("r+b") as handle:
+        handle.truncate(64 * 2**30)
+
+
 def _replace_in(path: Path, old: str, new: str) -> None:
     text = path.read_text(encoding="utf-8")
     assert old in text
@@ -227,6 +233,9 @@ KNOWN: dict[str, Callable[[Path], None]] = {
         s / "trial_results.csv", ",0.277753949165344,", ",1e400,"
     ),
     "trial counts huge": lambda s: _edit_json(s / "scenarioSettings.json", n_practice_trials=10**30),
+    "details file a sparse 64 GiB": lambda s: _sparse(s / "participant_details.json"),
+    "movement file a sparse 64 GiB": lambda s: _sparse(s / "player_movement_T004.csv"),
+    "trial_results a sparse 64 GiB": lambda s: _sparse(s / "trial_results.csv"),
     "goals NaN": lambda s: (s / "scenarioSettings.json").write_text(
         (s / "scenarioSettings.json").read_text().replace('"end_1": [\n            3,', '"end_1": [NaN,'),
         encoding="utf-8",
