@@ -18,12 +18,19 @@ from stages.common.hashing import sha256_bytes
 from stages.handoff.errors import HandoffInputError
 from stages.handoff.rosmsgs import ament_package_files, msg_definitions
 
-__all__ = ["copy_checked", "copy_dataset_files", "write_ros_package", "write_schemas"]
+__all__ = ["MAX_FILE_BYTES", "copy_checked", "copy_dataset_files", "write_ros_package", "write_schemas"]
+
+#: The largest file a dataset may hold (the episode reader refuses larger ones too).
+MAX_FILE_BYTES = 2 * 2**30
 
 
 def copy_checked(source: Path, target: Path, sha256: str) -> int:
     """Copy ``source`` to ``target`` atomically if its SHA-256 is ``sha256``; return its size in bytes."""
     try:
+        size = Path(source).stat().st_size
+        if size > MAX_FILE_BYTES:  # checked before reading: a (sparse) giant would exhaust memory
+            msg = f"{source}: {size >> 20} MiB, larger than any dataset file ({MAX_FILE_BYTES >> 20} MiB); "
+            raise HandoffInputError(msg + "run `miracle verify` on the dataset")
         data = Path(source).read_bytes()
     except FileNotFoundError as err:
         msg = f"{source}: listed in {MANIFEST_NAME} but missing; re-run `miracle ingest` on the dataset"
