@@ -306,3 +306,16 @@ def test_hostile_json_at_a_boundary_is_refused(
     BOUNDARIES[boundary](dataset, tmp_path)
     note(artifact_attacks_refused=1)
     shutil.rmtree(tmp_path / "bundle", ignore_errors=True)
+
+
+def test_handoff_refuses_a_giant_episode_without_reading_it(
+    small_dataset: Path, tmp_path: Path, note: Callable[..., None]
+) -> None:
+    """A sparse 64 GiB file in place of an episode: a one-line error, not a MemoryError."""
+    dataset = copy_tree(small_dataset, tmp_path / "dataset")
+    with (dataset / read_manifest(dataset)["episodes"][0]["path"]).open("r+b") as handle:
+        handle.truncate(64 * 2**30)
+    with pytest.raises(MiracleError) as err:
+        handoff(HandoffConfig(dataset, tmp_path / "bundle", progress=False))
+    assert "\n" not in str(err.value)
+    note(artifact_attacks_refused=1)
