@@ -73,3 +73,12 @@ def test_duplicate_names_and_unreadable_files(tmp_path: Path) -> None:
         load_scenarios(path)
     with pytest.raises(ScenarioError, match="no such scenarios file"):
         load_scenarios(tmp_path / "missing.json")
+
+
+def test_the_example_in_docs_is_valid(repo_root: Path, tmp_path: Path) -> None:
+    text = (repo_root / "docs" / "GO1.md").read_text(encoding="utf-8")
+    start = text.index("```json") + len("```json")
+    path = tmp_path / "example.json"
+    path.write_text(text[start : text.index("```", start)])
+    (s,) = load_scenarios(path)
+    assert s.name == "lab-1" and s.obstacles and s.push is not None
