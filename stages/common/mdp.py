@@ -17,8 +17,9 @@ Features of cell ``s`` for an episode with stimulus position ``p`` (metres, fram
 - ``walls``: distance to the nearest wall, ``min(x + w/2, w/2 - x, y + h/2, h/2 - y) / L``.
 
 Feature kind ``default`` feeds position + relative + walls to the state reward and relative only to the
-exit reward (so the learned end point follows the stimulus, not the start); kind ``position`` feeds
-position to both (the paper's reward).
+exit reward (so the learned end point follows the stimulus, not the start); ``relative`` drops the
+absolute position from the state reward too (nothing ties the reward to this room's coordinates); kind
+``position`` feeds position to both (the paper's reward).
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ ACTION_NAMES: tuple[str, ...] = ("E", "NE", "N", "NW", "W", "SW", "S", "SE", "ex
 #: Move type of each move: 0 = straight, 1 = diagonal (each type has its own learned cost).
 MOVE_TYPE = np.array([abs(dx) + abs(dy) - 1 for dx, dy in MOVES], dtype=np.int64)
 FEATURE_SCALE_M = 5.0
-FEATURE_KINDS = ("default", "position")
+FEATURE_KINDS = ("default", "position", "relative")
 
 
 @dataclass(frozen=True)
@@ -163,8 +164,8 @@ def reward_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "default") 
     """``(S, F)`` float32 inputs of the state reward network for one episode (see the module doc)."""
     _check_kind(kind)
     c = grid.centres()
-    parts = [_position(grid, c)]
-    if kind == "default":
+    parts = [] if kind == "relative" else [_position(grid, c)]
+    if kind != "position":
         parts += [_relative(c, stimulus_xy), _walls(grid, c)]
     return np.concatenate(parts, axis=-1).astype(np.float32)
 
@@ -173,18 +174,18 @@ def exit_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "default") ->
     """``(S, F_exit)`` float32 inputs of the exit reward network (relative only, or position)."""
     _check_kind(kind)
     c = grid.centres()
-    feats = _relative(c, stimulus_xy) if kind == "default" else _position(grid, c)
+    feats = _position(grid, c) if kind == "position" else _relative(c, stimulus_xy)
     return feats.astype(np.float32)
 
 
 def reward_feature_names(kind: str = "default") -> list[str]:
     _check_kind(kind)
-    base = ["x_over_half_width", "y_over_half_depth"]
-    return base + (["dx_stimulus", "dy_stimulus", "dist_stimulus", "dist_wall"] if kind == "default" else [])
+    base = [] if kind == "relative" else ["x_over_half_width", "y_over_half_depth"]
+    return base + ([] if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus", "dist_wall"])
 
 
 def exit_feature_names(kind: str = "default") -> list[str]:
     _check_kind(kind)
     return (
-        ["dx_stimulus", "dy_stimulus", "dist_stimulus"] if kind == "default" else reward_feature_names(kind)
+        reward_feature_names(kind) if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus"]
     )

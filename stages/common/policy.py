@@ -124,7 +124,9 @@ def soft_value_iteration(
         q[t, :, :N_MOVES] = reward[:, None] + move_cost[None, :] + nv
         q[t, :, EXIT] = reward + exit_reward
         top = q[t].max(axis=1)
-        v[t] = top + np.log(np.exp(q[t] - top[:, None]).sum(axis=1))
+        safe = np.where(np.isfinite(top), top, 0.0)  # a state with no finite option keeps V = -inf
+        with np.errstate(divide="ignore"):
+            v[t] = safe + np.log(np.exp(q[t] - safe[:, None]).sum(axis=1))
     return q, v
 
 

@@ -60,11 +60,20 @@ class SoftVI:
 def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horizon: int) -> SoftVI:
     """The recursion of the module doc for maps ``r, e (B, ny, nx)``; differentiable in all inputs."""
     kernel = _kernel(type_cost)
-    v = torch.full_like(r, float("-inf"))
-    vs, ws, zs, ees, sts = [v], [], [], [], []
-    for _ in range(horizon):
+    # last step: only the exit is left, V_{H-1} = r + e (shift m = max e, no moves)
+    m = e.amax(dim=(1, 2), keepdim=True)
+    ee = torch.exp(e - m)
+    zero = torch.zeros_like(r)
+    v = r + e
+    vs, ws, zs, ees, sts = (
+        [torch.full_like(r, float("-inf")), v],
+        [zero],
+        [ee.clamp_min(_FLOOR)],
+        [ee],
+        [zero],
+    )
+    for _ in range(horizon - 1):
         m = v.amax(dim=(1, 2), keepdim=True)
-        m = torch.where(torch.isfinite(m), m, torch.zeros_like(m))
         w = torch.exp(v - m)
         parts = F.conv2d(w[:, None], kernel, padding=1)
         ee = torch.exp(e - m)
