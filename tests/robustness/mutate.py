@@ -112,7 +112,7 @@ def _csv_mutation(m: Mutation, data: bytes) -> bytes:
 def _json_mutation(m: Mutation, data: bytes) -> bytes:
     try:
         doc = json.loads(data)
-    except ValueError:
+    except (ValueError, RecursionError):
         return data + b"]"  # not JSON (already mutated or a CSV): make it worse
     if not isinstance(doc, dict) or not doc:
         return b"[" * 100_000
