@@ -71,7 +71,7 @@ def _data(path: Path):  # type: ignore[no-untyped-def]
         actions[i, : d.n_moves + 1] = [*d.moves.tolist(), 8]
     np.savez(
         path,
-        feats=np.stack([reward_features(grid, d.stimulus_xy) for d in demos]),
+        feats=np.stack([reward_features(grid, d.stimulus_xy, "full") for d in demos]),
         next_states=grid.next_states(),
         states=states,
         actions=actions,
@@ -80,7 +80,7 @@ def _data(path: Path):  # type: ignore[no-untyped-def]
         epochs=np.array(EPOCHS),
         batch=np.array(BATCH),
     )
-    return grid, train, test, encode(train, grid, "default"), encode(test, grid, "default")
+    return grid, train, test, encode(train, grid, "full"), encode(test, grid, "full")
 
 
 def _ours(grid, train, test, data, test_data) -> tuple[float, float]:  # type: ignore[no-untyped-def]

@@ -33,14 +33,19 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--features",
         choices=FEATURE_KINDS,
         default=d.features,
-        help="default: position + stimulus-relative + wall; position: the paper's 2 inputs",
+        help="relative (default): stimulus-relative + wall; full: + absolute position; position: the paper's",
     )
-    parser.add_argument("--epochs", type=int, default=d.epochs, help="epochs per curriculum stage (100)")
+    parser.add_argument(
+        "--epochs",
+        type=int,
+        default=d.epochs,
+        help="epochs per stage (30; the paper's 100 over-fits the stop)",
+    )
     parser.add_argument(
         "--ablation-epochs",
         type=int,
         default=d.ablation_epochs,
-        help="epochs per stage of each ablation order (30)",
+        help="epochs per stage of each ablation order (30; equal to --epochs shares the main order's work)",
     )
     parser.add_argument("--no-ablation", action="store_true", help="train only the main order")
     parser.add_argument("--lr", type=float, default=d.lr, help="Adam learning rate of the networks (1e-3)")

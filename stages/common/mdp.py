@@ -16,10 +16,11 @@ Features of cell ``s`` for an episode with stimulus position ``p`` (metres, fram
 - ``relative``: ``(x - p_x) / L``, ``(y - p_y) / L``, ``|c - p| / L`` with ``L = FEATURE_SCALE_M``;
 - ``walls``: distance to the nearest wall, ``min(x + w/2, w/2 - x, y + h/2, h/2 - y) / L``.
 
-Feature kind ``default`` feeds position + relative + walls to the state reward and relative only to the
-exit reward (so the learned end point follows the stimulus, not the start); ``relative`` drops the
-absolute position from the state reward too (nothing ties the reward to this room's coordinates); kind
-``position`` feeds position to both (the paper's reward).
+Feature kinds: ``relative`` (the default) feeds relative + walls to the state reward and relative only
+to the exit reward, so nothing ties the reward to this room's coordinates and the learned end point
+follows the stimulus, not the start; ``full`` adds the absolute position to the state reward (position +
+relative + walls); ``position`` feeds position to both (the paper's reward). docs/TRAINING.md has the
+measurements behind the default.
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ ACTION_NAMES: tuple[str, ...] = ("E", "NE", "N", "NW", "W", "SW", "S", "SE", "ex
 #: Move type of each move: 0 = straight, 1 = diagonal (each type has its own learned cost).
 MOVE_TYPE = np.array([abs(dx) + abs(dy) - 1 for dx, dy in MOVES], dtype=np.int64)
 FEATURE_SCALE_M = 5.0
-FEATURE_KINDS = ("default", "position", "relative")
+FEATURE_KINDS = ("relative", "full", "position")
 
 
 @dataclass(frozen=True)
@@ -160,7 +161,7 @@ def _walls(grid: Grid, c: np.ndarray) -> np.ndarray:
     return near[:, None] / FEATURE_SCALE_M
 
 
-def reward_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "default") -> np.ndarray:
+def reward_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "relative") -> np.ndarray:
     """``(S, F)`` float32 inputs of the state reward network for one episode (see the module doc)."""
     _check_kind(kind)
     c = grid.centres()
@@ -170,7 +171,7 @@ def reward_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "default") 
     return np.concatenate(parts, axis=-1).astype(np.float32)
 
 
-def exit_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "default") -> np.ndarray:
+def exit_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "relative") -> np.ndarray:
     """``(S, F_exit)`` float32 inputs of the exit reward network (relative only, or position)."""
     _check_kind(kind)
     c = grid.centres()
@@ -178,13 +179,13 @@ def exit_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "default") ->
     return feats.astype(np.float32)
 
 
-def reward_feature_names(kind: str = "default") -> list[str]:
+def reward_feature_names(kind: str = "relative") -> list[str]:
     _check_kind(kind)
     base = [] if kind == "relative" else ["x_over_half_width", "y_over_half_depth"]
     return base + ([] if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus", "dist_wall"])
 
 
-def exit_feature_names(kind: str = "default") -> list[str]:
+def exit_feature_names(kind: str = "relative") -> list[str]:
     _check_kind(kind)
     return (
         reward_feature_names(kind) if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus"]

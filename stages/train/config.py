@@ -19,18 +19,20 @@ CURRICULA = ("best-first", "worst-first", "none")
 class TrainConfig:
     """What ``miracle train DATASET --out RUN`` does.
 
-    ``epochs`` per curriculum stage of the main order ``curriculum``; the ablation (``ablation``: every
-    order in :data:`CURRICULA`, each trained from the same initial weights) uses ``ablation_epochs`` per
-    stage to stay in budget. ``heldout_participants`` are drawn with ``seed`` and never trained on.
-    ``horizon`` is the fixed planning cap in moves; demonstrations with more moves are left out of training
-    (counted in metrics.json). ``sample_temperatures`` name the sampled rollouts beside the greedy one.
+    ``epochs`` per curriculum stage of the main order ``curriculum`` (30: the paper's 100 lower the held-out
+    NLL a little but make the greedy policy stop short, docs/TRAINING.md); the ablation (``ablation``:
+    every order in :data:`CURRICULA`, each trained from the same initial weights) uses ``ablation_epochs``
+    per stage (when equal to ``epochs`` the main order is its own ablation row). ``heldout_participants``
+    are drawn with ``seed`` and never trained on. ``horizon`` is the fixed planning cap in moves;
+    demonstrations with more moves are left out of training (counted in metrics.json).
+    ``sample_temperatures`` name the sampled rollouts beside the greedy one.
     """
 
     dataset: Path
     out: Path
     curriculum: str = "best-first"
-    features: str = "default"
-    epochs: int = 100
+    features: str = "relative"
+    epochs: int = 30
     ablation: bool = True
     ablation_epochs: int = 30
     lr: float = 1e-3

@@ -37,7 +37,7 @@ def make_run(tmp_path: Path, *, epochs: int = 30, seed: int = 0, n_episodes: int
     grid = Grid((10.0, 10.0), 0.5)
     demos = synthetic_demos(np.random.default_rng(seed), n_episodes, grid)
     train, held = demos[: n_episodes * 3 // 4], demos[n_episodes * 3 // 4 :]
-    data, held_data = encode(train, grid, "default"), encode(held, grid, "default")
+    data, held_data = encode(train, grid, "full"), encode(held, grid, "full")
     model = RewardModel(data.feats_r.shape[-1], data.feats_e.shape[-1], (128, 128), seed)
     settings = FitSettings(epochs=epochs, horizon=HORIZON, seed=seed, batch_size=16)
     losses = fit_stage(model, data, settings, stage=1, progress=False)
@@ -48,7 +48,7 @@ def make_run(tmp_path: Path, *, epochs: int = 30, seed: int = 0, n_episodes: int
         run,
         run_spec(
             grid,
-            kind="default",
+            kind="full",
             hidden=(128, 128),
             horizon=HORIZON,
             dt=0.1,

@@ -30,7 +30,7 @@ def _train(demos: list, folder: Path, order: str = "best-first", epochs: int = 2
         order,
         demos,
         GRID,
-        kind="default",
+        kind="full",
         init=init,
         settings=settings,
         folder=folder,
@@ -64,7 +64,7 @@ def test_deterministic_and_resumable(demos: list, tmp_path: Path) -> None:
 
 
 def test_training_lowers_the_nll(demos: list, tmp_path: Path) -> None:
-    data = encode(demos, GRID, "default")
+    data = encode(demos, GRID, "full")
     before = episode_nll(RewardModel(6, 3, (32, 32), seed=1), data, 40).sum()
     after = episode_nll(_train(demos, tmp_path, order="none", epochs=15).model, data, 40).sum()
     assert after < 0.6 * before
