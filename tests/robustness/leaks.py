@@ -84,7 +84,8 @@ def find_markers(folders: list[Path], markers: list[str]) -> tuple[list[str], in
         for m in markers
         if m.lower() not in planted
     ]
-    findings, searched = [], 0
+    findings: list[str] = []
+    searched = 0
     for folder in folders:
         for where, text in artifact_texts(folder):
             searched += 1

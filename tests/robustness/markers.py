@@ -16,6 +16,7 @@ import csv
 import io
 import json
 import random
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -48,7 +49,7 @@ def _marker(rng: random.Random, tag: str) -> str:
     return f"zq{tag}{rng.getrandbits(32):08x}"
 
 
-def _rewrite_csv(path: Path, edit: callable) -> None:  # type: ignore[valid-type]
+def _rewrite_csv(path: Path, edit: Callable[[list[list[str]]], list[list[str]]]) -> None:
     rows = list(csv.reader(io.StringIO(path.read_text(encoding="utf-8"))))
     rows = edit(rows)
     buf = io.StringIO()

@@ -14,7 +14,7 @@ import json
 import os
 import re
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -113,7 +113,7 @@ def key_file(tmp_path_factory: pytest.TempPathFactory, sample: Path, sim_study: 
 
 
 @pytest.fixture
-def tried(note: Callable[..., None]) -> dict[str, int]:
+def tried(note: Callable[..., None]) -> Iterator[dict[str, int]]:
     _TRIED.update(examples=0, mutations=0)
     yield _TRIED
     note(hypothesis_examples=_TRIED["examples"], mutations_tried=_TRIED["mutations"])
@@ -197,7 +197,7 @@ def _replace_in(path: Path, old: str, new: str) -> None:
 
 
 #: Cases the random search found (or is unlikely to draw), kept as fast regression examples.
-KNOWN: dict[str, Callable[[Path], None]] = {
+KNOWN: dict[str, Callable[[Path], object]] = {
     "time 1e20 s (nanoseconds overflow int64)": lambda s: _append_row(
         s / "player_movement_T001.csv", "1e20,0,0,0"
     ),

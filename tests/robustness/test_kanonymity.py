@@ -51,6 +51,7 @@ def test_k_anonymise_property(people: dict[str, QuasiIdentifiers], k: int, width
         if raw.age is None:
             assert q["age_band"] is None
         else:
+            assert q["age_band"] is not None
             low, high = (int(v) for v in q["age_band"].split("-"))
             assert low <= raw.age <= high and high - low + 1 == result.width_used
     assert result.steps

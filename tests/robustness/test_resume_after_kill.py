@@ -12,6 +12,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -91,8 +92,8 @@ def test_validation_killed_after_a_scenario_resumes(
     if not killed:
         pytest.skip("validation finished before the kill landed")
     note(kills_survived=1)
-    config = {"model": "builtin", "executor": "serial", "baselines": ("straight",), "timeout_s": 4.0,
-              "progress": False, "scenarios": scenarios}  # fmt: skip
+    config: dict[str, Any] = {"model": "builtin", "executor": "serial", "baselines": ("straight",),
+                              "timeout_s": 4.0, "progress": False, "scenarios": scenarios}  # fmt: skip
     resumed = validate(Go1Config(policy=policy, out=out, **config))
     assert resumed.kept >= 1 and resumed.kept + resumed.ran == len(SCENARIOS)
     fresh = validate(Go1Config(policy=policy, out=tmp_path / "fresh", **config))

@@ -51,7 +51,7 @@ def pickle_loads(source: str) -> list[str]:
         head, _, attr = name.rpartition(".")
         keywords = {k.arg: k.value for k in node.keywords}
 
-        def true(key: str, kw: dict[str, ast.expr] = keywords) -> bool:
+        def true(key: str, kw: dict[str | None, ast.expr] = keywords) -> bool:
             value = kw.get(key)
             return isinstance(value, ast.Constant) and value.value is True
 
@@ -123,7 +123,7 @@ def _w0(policy: Path) -> tuple[int, int]:
         return npz["reward/W0.npy" if "reward/W0.npy" in npz.files else "reward/W0"].shape
 
 
-POLICY_ATTACKS: dict[str, Callable[[Path], None]] = {
+POLICY_ATTACKS: dict[str, Callable[[Path], object]] = {
     "huge array header (1e12 floats)": lambda d: _rewrite_weights(
         d, {"reward/W0.npy": _npy((10**12,), "<f8")}
     ),
@@ -280,7 +280,7 @@ def _run_json_deep(tmp: Path) -> None:
         export_policy(tmp / "run", tmp / "policy")
 
 
-BOUNDARIES: dict[str, Callable[[Path, Path], None]] = {
+BOUNDARIES: dict[str, Callable[[Path, Path], object]] = {
     "manifest deep JSON": lambda d, _: ((d / "manifest.json").write_bytes(DEEP), _verify_finds(d)),
     "manifest episode path outside": lambda d, _: (
         (d / "manifest.json").write_text(
