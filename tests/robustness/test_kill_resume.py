@@ -36,7 +36,7 @@ from tests.robustness.study import (
     tree_digest,
 )
 
-BATCH = 5
+BATCH = 6
 
 
 def _popen(argv: list[str]) -> subprocess.Popen[bytes]:
@@ -107,7 +107,7 @@ def kill_and_resume(
         begun = time.monotonic()
         for (kind, value, _), proc in zip(batch, procs, strict=True):
             if kind == "timed":
-                delay = (value % 1000) / 1000 * duration
+                delay = (value % 1000) / 1000 * 0.8 * duration  # timed beside the counting runs: slower
                 time.sleep(max(0.0, begun + delay - time.monotonic()))
                 proc.send_signal(signal.SIGKILL)
         for (kind, value, state), proc in zip(batch, procs, strict=True):
@@ -130,7 +130,7 @@ def kill_and_resume(
 def test_sigkill_at_random_points_then_rerun_is_byte_identical(
     sim_study: tuple[Path, Path], tmp_path: Path, note: Callable[..., None]
 ) -> None:
-    kill_and_resume(sim_study, tmp_path, kills=10, seed=20261212, note=note)
+    kill_and_resume(sim_study, tmp_path, kills=12, seed=20261212, note=note)
 
 
 @pytest.mark.soak
