@@ -129,7 +129,7 @@ class Grid:
             out[nxt[src, a], a] = src
         return out
 
-    def chebyshev(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    def chebyshev(self, a: np.ndarray | int, b: np.ndarray | int) -> np.ndarray:
         """Cell distance ``max(|dix|, |diy|)`` between states ``a`` and ``b`` (broadcasting)."""
         ay, ax = np.divmod(np.asarray(a), self.nx)
         by, bx = np.divmod(np.asarray(b), self.nx)

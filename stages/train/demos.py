@@ -32,11 +32,16 @@ _MOVE_INDEX = {m: i for i, m in enumerate(MOVES)}
 class EpisodeLike(Protocol):
     """What ``stages.common.episode_io.read_episode`` returns (only these fields are used)."""
 
-    path: Any
-    meta: dict[str, Any]
-    t: np.ndarray
-    xy: np.ndarray
-    stimulus_xy: np.ndarray
+    @property
+    def path(self) -> Any: ...
+    @property
+    def meta(self) -> dict[str, Any]: ...
+    @property
+    def t(self) -> np.ndarray: ...
+    @property
+    def xy(self) -> np.ndarray: ...
+    @property
+    def stimulus_xy(self) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)

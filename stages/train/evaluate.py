@@ -101,7 +101,8 @@ def _episode(
     r_t, e_t = reward_maps(model, data, torch.tensor([i]))
     r, e = r_t.numpy().ravel(), e_t.numpy().ravel()
     q, v = soft_value_iteration(r, e, model.move_cost().detach().numpy(), nxt, h)
-    start, goal, out = int(d.states[0]), d.goal_xy, {"scored": d.n_moves < h}
+    start, goal = int(d.states[0]), d.goal_xy
+    out: dict[str, Any] = {"scored": d.n_moves < h}
     if out["scored"]:
         out["nll_irl"], out["entropy"] = _irl_episode(q, v, d)
         states, counts = np.unique(d.states, return_counts=True)

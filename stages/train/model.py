@@ -34,18 +34,19 @@ class MLP(nn.Module):
         super().__init__()
         self.n_out = n_out
         sizes = [n_in, *hidden, n_out]
-        self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in itertools.pairwise(sizes))
+        self.linears = [nn.Linear(a, b) for a, b in itertools.pairwise(sizes)]
+        self.layers = nn.ModuleList(self.linears)
         with torch.no_grad():
-            for layer in self.layers:
+            for layer in self.linears:
                 bound = 1.0 / np.sqrt(layer.in_features)
                 layer.weight.copy_((torch.rand(layer.weight.shape, generator=generator) * 2 - 1) * bound)
                 layer.bias.copy_((torch.rand(layer.bias.shape, generator=generator) * 2 - 1) * bound)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """``(..., in) -> (...)`` for one output, else ``(..., n_out)``."""
-        for i, layer in enumerate(self.layers):
+        for i, layer in enumerate(self.linears):
             x = layer(x)
-            if i < len(self.layers) - 1:
+            if i < len(self.linears) - 1:
                 x = torch.relu(x)
         return x[..., 0] if self.n_out == 1 else x
 
@@ -59,7 +60,7 @@ class RewardModel(nn.Module):
         self.reward = MLP(n_reward_in, hidden, gen)
         self.exit = MLP(n_exit_in, hidden, gen)
         self.type_cost = nn.Parameter(torch.zeros(2, dtype=torch.float64))
-        self.register_buffer("move_type", torch.as_tensor(MOVE_TYPE))
+        self.move_type = torch.as_tensor(MOVE_TYPE)
 
     def move_cost(self) -> torch.Tensor:
         """``(8,)`` cost added to each move's reward."""
@@ -72,7 +73,7 @@ class RewardModel(nn.Module):
         """The weights in the artifact layout (module doc)."""
         out: dict[str, np.ndarray] = {}
         for prefix, net in (("reward", self.reward), ("exit", self.exit)):
-            for i, layer in enumerate(net.layers):
+            for i, layer in enumerate(net.linears):
                 out[f"{prefix}/W{i}"] = layer.weight.detach().numpy().T.copy()
                 out[f"{prefix}/b{i}"] = layer.bias.detach().numpy().copy()
         out["move_cost"] = self.move_cost().detach().numpy().copy()
@@ -84,7 +85,7 @@ class RewardModel(nn.Module):
         with torch.no_grad():
             try:
                 for prefix, net in (("reward", self.reward), ("exit", self.exit)):
-                    for i, layer in enumerate(net.layers):
+                    for i, layer in enumerate(net.linears):
                         layer.weight.copy_(torch.as_tensor(arrays[f"{prefix}/W{i}"].T))
                         layer.bias.copy_(torch.as_tensor(arrays[f"{prefix}/b{i}"]))
                 self.type_cost.copy_(torch.as_tensor(arrays["type_cost"]))
