@@ -53,9 +53,11 @@ def _load_checkpoint(folder: Path, k: int, fingerprint: str) -> tuple[dict[str, 
         return None
     try:
         meta = json.loads(meta_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):  # unreadable, not JSON, nested too deep: retrain
         return None
-    if meta.get("fingerprint") != fingerprint or meta.get("weights_sha256") != sha256_file(weights):
+    if not isinstance(meta, dict) or meta.get("fingerprint") != fingerprint:
+        return None
+    if meta.get("weights_sha256") != sha256_file(weights):
         return None
     return meta, read_weights(weights)
 
