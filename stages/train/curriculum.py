@@ -13,7 +13,7 @@ from __future__ import annotations
 import copy
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -41,10 +41,12 @@ def curriculum_stages(order: str, tiers: Sequence[int]) -> list[tuple[int, ...]]
 
 @dataclass(frozen=True)
 class OrderResult:
-    """The final model of an order and one record per stage (tiers, episodes, epochs, losses, resumed)."""
+    """The final model of an order, one record per stage (tiers, episodes, epochs, losses) and the stages
+    taken from checkpoints (kept out of the records, so a resumed run writes the same metrics)."""
 
     model: RewardModel
     stages: list[dict[str, Any]]
+    resumed: list[int] = field(default_factory=list)
 
 
 def _load_checkpoint(folder: Path, k: int, fingerprint: str) -> tuple[dict[str, Any], dict[str, Any]] | None:
@@ -76,7 +78,7 @@ def train_order(
 ) -> OrderResult:
     """Train ``order`` on ``demos`` from a copy of ``init``; checkpoints go to ``folder``."""
     model = copy.deepcopy(init)
-    records = []
+    records, resumed = [], []
     stages = curriculum_stages(order, [d.tier for d in demos if d.tier is not None])
     for k, tiers in enumerate(stages, start=1):
         stage_fp = f"{fingerprint}:{order}:{k}:{settings.epochs}"
@@ -84,7 +86,8 @@ def train_order(
         if found is not None:
             meta, arrays = found
             model.load_arrays(arrays, str(folder / f"stage_{k}.npz"))
-            records.append({**meta["record"], "resumed": True})
+            records.append(meta["record"])
+            resumed.append(k)
             continue
         chosen = [d for d in demos if d.tier in tiers]
         data = encode(chosen, grid, kind)
@@ -96,5 +99,5 @@ def train_order(
         atomic_write_json(
             folder / f"stage_{k}.json", {"fingerprint": stage_fp, "weights_sha256": sha, "record": record}
         )
-        records.append({**record, "resumed": False})
-    return OrderResult(model, records)
+        records.append(record)
+    return OrderResult(model, records, resumed)

@@ -61,6 +61,7 @@ class OrderOutcome:
     heldout: dict[str, Any]
     plans: EpisodePlans | None
     seconds: float
+    resumed: list[int]
 
 
 def new_model(init: dict[str, np.ndarray], hidden: tuple[int, ...]) -> RewardModel:
@@ -106,4 +107,5 @@ def run_order_job(job: OrderJob) -> OrderOutcome:
         heldout=heldout,
         plans=plans if job.with_bc else None,
         seconds=time.perf_counter() - start,
+        resumed=result.resumed,
     )

@@ -183,7 +183,8 @@ def train_on_demos(
         grid=grid,
         n_episodes=config.figure_episodes,
     )
-    atomic_write_json(config.out / "timing.json", {o.label: round(o.seconds, 2) for o in outcomes})
+    timing = {o.label: {"seconds": round(o.seconds, 2), "resumed_stages": o.resumed} for o in outcomes}
+    atomic_write_json(config.out / "timing.json", timing)
     return TrainResult(config.out, metrics)
 
 

@@ -55,12 +55,12 @@ def test_deterministic_and_resumable(demos: list, tmp_path: Path) -> None:
     for k in (2, 3):
         (tmp_path / "a" / f"stage_{k}.npz").unlink()
     c = _train(demos, tmp_path / "a")
-    assert [s["resumed"] for s in c.stages] == [True, False, False]
+    assert c.resumed == [1] and c.stages == a.stages
     wc = c.model.to_arrays()
     assert all(np.array_equal(wa[k], wc[k]) for k in wa)
     # a checkpoint of another configuration is not used
     d = _train(demos, tmp_path / "a", epochs=1)
-    assert not any(s["resumed"] for s in d.stages)
+    assert d.resumed == []
 
 
 def test_training_lowers_the_nll(demos: list, tmp_path: Path) -> None:
