@@ -33,6 +33,7 @@ from schemas.errors import ConfigError
 
 __all__ = [
     "ACTION_NAMES",
+    "DEFAULT_FEATURES",
     "EXIT",
     "FEATURE_KINDS",
     "FEATURE_SCALE_M",
@@ -41,6 +42,7 @@ __all__ = [
     "N_ACTIONS",
     "N_MOVES",
     "Grid",
+    "canonical_kind",
     "exit_feature_names",
     "exit_features",
     "reward_feature_names",
@@ -56,7 +58,9 @@ ACTION_NAMES: tuple[str, ...] = ("E", "NE", "N", "NW", "W", "SW", "S", "SE", "ex
 #: Move type of each move: 0 = straight, 1 = diagonal (each type has its own learned cost).
 MOVE_TYPE = np.array([abs(dx) + abs(dy) - 1 for dx, dy in MOVES], dtype=np.int64)
 FEATURE_SCALE_M = 5.0
-FEATURE_KINDS = ("relative", "full", "position")
+#: ``default`` is an alias of the default kind (``relative``), kept for callers written before the name.
+FEATURE_KINDS = ("default", "position", "relative", "full")
+DEFAULT_FEATURES = "relative"
 
 
 @dataclass(frozen=True)
@@ -139,10 +143,12 @@ class Grid:
         return {"cell_size_m": self.cell_size_m, "nx": self.nx, "ny": self.ny}
 
 
-def _check_kind(kind: str) -> None:
+def canonical_kind(kind: str) -> str:
+    """``kind`` with the alias ``default`` resolved; unknown kinds are refused."""
     if kind not in FEATURE_KINDS:
         msg = f"features: unknown kind {kind!r}; use one of {', '.join(FEATURE_KINDS)}"
         raise ConfigError(msg)
+    return DEFAULT_FEATURES if kind == "default" else kind
 
 
 def _position(grid: Grid, c: np.ndarray) -> np.ndarray:
@@ -163,7 +169,7 @@ def _walls(grid: Grid, c: np.ndarray) -> np.ndarray:
 
 def reward_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "relative") -> np.ndarray:
     """``(S, F)`` float32 inputs of the state reward network for one episode (see the module doc)."""
-    _check_kind(kind)
+    kind = canonical_kind(kind)
     c = grid.centres()
     parts = [] if kind == "relative" else [_position(grid, c)]
     if kind != "position":
@@ -173,20 +179,20 @@ def reward_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "relative")
 
 def exit_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "relative") -> np.ndarray:
     """``(S, F_exit)`` float32 inputs of the exit reward network (relative only, or position)."""
-    _check_kind(kind)
+    kind = canonical_kind(kind)
     c = grid.centres()
     feats = _position(grid, c) if kind == "position" else _relative(c, stimulus_xy)
     return feats.astype(np.float32)
 
 
 def reward_feature_names(kind: str = "relative") -> list[str]:
-    _check_kind(kind)
+    kind = canonical_kind(kind)
     base = [] if kind == "relative" else ["x_over_half_width", "y_over_half_depth"]
     return base + ([] if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus", "dist_wall"])
 
 
 def exit_feature_names(kind: str = "relative") -> list[str]:
-    _check_kind(kind)
+    kind = canonical_kind(kind)
     return (
         reward_feature_names(kind) if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus"]
     )
