@@ -21,13 +21,16 @@ from stages.common.atomic import atomic_write_json
 from stages.common.hashing import sha256_file
 from stages.common.mdp import Grid
 from stages.common.policy import read_weights
-from stages.train.data import encode
+from stages.train.data import DemoTensors, encode
 from stages.train.demos import Demo
-from stages.train.fit import FitSettings, fit_stage
+from stages.train.fit import FitSettings, episode_nll, fit_stage
 from stages.train.model import RewardModel
 from stages.train.runfiles import write_weights
 
-__all__ = ["OrderResult", "curriculum_stages", "train_order"]
+__all__ = ["CHECKPOINT_VERSION", "OrderResult", "curriculum_stages", "train_order"]
+
+#: Part of every checkpoint's fingerprint: bump it when a stage record or the training maths change.
+CHECKPOINT_VERSION = 2
 
 
 def curriculum_stages(order: str, tiers: Sequence[int]) -> list[tuple[int, ...]]:
@@ -75,13 +78,17 @@ def train_order(
     folder: Path,
     fingerprint: str,
     progress: bool = True,
+    heldout: DemoTensors | None = None,
 ) -> OrderResult:
-    """Train ``order`` on ``demos`` from a copy of ``init``; checkpoints go to ``folder``."""
+    """Train ``order`` on ``demos`` from a copy of ``init``; checkpoints go to ``folder``.
+
+    With ``heldout`` each stage's record also holds the held-out NLL per move after the stage (reported,
+    never used to choose anything)."""
     model = copy.deepcopy(init)
     records, resumed = [], []
     stages = curriculum_stages(order, [d.tier for d in demos if d.tier is not None])
     for k, tiers in enumerate(stages, start=1):
-        stage_fp = f"{fingerprint}:{order}:{k}:{settings.epochs}"
+        stage_fp = f"{fingerprint}:{order}:{k}:{settings.epochs}:v{CHECKPOINT_VERSION}"
         found = _load_checkpoint(folder, k, stage_fp)
         if found is not None:
             meta, arrays = found
@@ -95,6 +102,9 @@ def train_order(
         losses = fit_stage(model, data, settings, stage=k, desc=desc, progress=progress)
         record = {"stage": k, "tiers": list(tiers), "episodes": len(chosen), "epochs": settings.epochs}
         record["train_nll_per_move"] = [round(x, 6) for x in losses]
+        if heldout is not None:
+            nll = episode_nll(model, heldout, settings.horizon).sum() / float(heldout.n_actions.sum())
+            record["heldout_nll_per_move"] = round(float(nll), 6)
         sha = write_weights(folder / f"stage_{k}.npz", model.to_arrays())
         atomic_write_json(
             folder / f"stage_{k}.json", {"fingerprint": stage_fp, "weights_sha256": sha, "record": record}

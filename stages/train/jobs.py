@@ -75,6 +75,7 @@ def run_order_job(job: OrderJob) -> OrderOutcome:
     """Train ``job.order`` (resuming from its checkpoints) and evaluate it."""
     torch.set_num_threads(1)
     start = time.perf_counter()
+    scored = [d for d in job.test if d.n_moves < job.fit.horizon]
     result = train_order(
         job.order,
         job.train,
@@ -85,6 +86,7 @@ def run_order_job(job: OrderJob) -> OrderOutcome:
         folder=job.folder,
         fingerprint=job.fingerprint,
         progress=job.progress,
+        heldout=encode(scored, job.grid, job.kind) if scored else None,
     )
     bc = None
     if job.with_bc:

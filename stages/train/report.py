@@ -49,14 +49,13 @@ def _loss_figure(main: OrderResult, rows: Sequence[dict[str, Any]]) -> bytes:
             x0 = 0
             for st in stages:
                 y = st["train_nll_per_move"]
-                ax.plot(
-                    range(x0, x0 + len(y)),
-                    y,
-                    label=f"{label} stage {st['stage']} (tiers {st['tiers']})".strip(),
-                )
+                name = f"{label} stage {st['stage']} (tiers {st['tiers']})".strip()
+                (line,) = ax.plot(range(x0, x0 + len(y)), y, label=name)
                 x0 += len(y)
+                if "heldout_nll_per_move" in st:
+                    ax.plot(x0 - 1, st["heldout_nll_per_move"], "D", color=line.get_color(), ms=5)
         ax.set_xlabel("epoch (stages one after another)")
-        ax.set_ylabel("training NLL per move (nats)")
+        ax.set_ylabel("NLL per move (nats): training; held-out after the stage (diamond)")
         ax.set_title(title)
         ax.legend(fontsize=7)
     return _png(fig)

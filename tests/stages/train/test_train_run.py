@@ -41,6 +41,7 @@ def test_cli_tiers_train_export(tmp_path: Path) -> None:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     validate("miracle.metrics", metrics, "metrics.json")
     assert [r["order"] for r in metrics["curriculum"]] == ["best-first", "worst-first", "none"]
+    assert all("heldout_nll_per_move" in st for r in metrics["curriculum"] for st in r["stages"])
     assert (
         metrics["dataset"]["manifest_sha256"]
         == json.loads((run_dir / "run.json").read_text())["training"]["dataset_manifest_sha256"]
