@@ -169,5 +169,9 @@ def demo_from_episode(episode: EpisodeLike, grid: Grid, dt: float = 0.1, tier: i
         tier=tier,
         trial=int(meta.get("trial", 0)),
         block_name=str(meta.get("block_name", "")),
-        info={"room_size": meta.get("room_size"), "score": meta.get("score")},
+        info={
+            "room_size": meta.get("room_size"),
+            "score": meta.get("score"),
+            "scenario": meta.get("scenario"),
+        },
     )

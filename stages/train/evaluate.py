@@ -133,6 +133,18 @@ def _episode(
     return out, (r + e).reshape(grid.ny, grid.nx), mine
 
 
+def _by_scenario(demos: Sequence[Demo], rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Greedy success of IRL, BC and the humans per DeFINE scenario (fixed goals vs goals drawn at random)."""
+    out: dict[str, dict[str, Any]] = {}
+    for name in sorted({str(d.info.get("scenario")) for d in demos}):
+        sel = [r for d, r in zip(demos, rows, strict=True) if str(d.info.get("scenario")) == name]
+        entry: dict[str, Any] = {"episodes": len(sel)}
+        for key, col in (("irl", "irl"), ("bc", "bc"), ("humans", "human")):
+            entry[key] = _mean([r[col] for r in sel if col in r])
+        out[name] = entry
+    return out
+
+
 def _near(grid: Any, goal: np.ndarray) -> np.ndarray:
     return (grid.chebyshev(np.arange(grid.n_states), grid.state_of(goal)) <= 1).reshape(grid.ny, grid.nx)
 
@@ -184,6 +196,7 @@ def evaluate(
             "uniform": float(np.log(9)),
         },
         "success_rate": {"irl": _mean(col("irl")), "bc": _mean(col("bc")), "humans": _mean(col("human"))},
+        "success_rate_by_scenario": _by_scenario(demos, rows),
         "success_rate_sampled": {f"T={t:g}": _mean(col(f"T={t:g}")) for t in settings.temperatures},
         "evd": {"irl": _mean(col("evd")), "irl_greedy": _mean(col("evd_greedy"))},
         "path_length_ratio": {"irl": _mean(col("len_irl")), "humans": _mean(col("len_human"))},
