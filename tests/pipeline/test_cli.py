@@ -17,8 +17,7 @@ def test_every_stage_has_a_subcommand() -> None:
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     missing = {s.command for s in STAGES} - set(sub.choices)
-    if missing:
-        pytest.xfail(f"stage commands not landed yet: {sorted(missing)}")
+    assert not missing, f"stages without a subcommand: {sorted(missing)}"
     for name, subparser in sub.choices.items():
         assert subparser.format_help().strip(), name
 
