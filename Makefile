@@ -59,7 +59,7 @@ $(RAY_STAMP): $(STAMP)
 RAY_IF_NEEDED = $(if $(filter ray,$(EXECUTOR)),$(RAY_STAMP))
 
 demo: $(STAMP)  ## the whole pipeline on the embedded default data
-	$(MAKE) --no-print-directory ingest tiers train export validate-go1 handoff
+	$(MAKE) --no-print-directory ingest train export validate-go1 handoff
 
 $(DEFAULT_RAW)/.simulated: $(STAMP)
 	$(MIRACLE) simulate --out $(DEFAULT_RAW) --truth-out $(TRUTH) --participants $(PARTICIPANTS) --seed $(SEED)
