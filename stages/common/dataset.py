@@ -19,7 +19,6 @@ State and action features of the training steps: :mod:`stages.common.steps`.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,9 +28,9 @@ import numpy as np
 import pandas as pd
 from mcap.reader import make_reader
 
-import schemas
 from schemas.errors import ArtifactError
 from stages.common.bagit import CHECKSUMS, check_checksums
+from stages.common.episode_contents import decode_episode_metadata
 from stages.common.episode_io import METADATA_NAME, Episode, read_episode, read_manifest
 from stages.common.hashing import sha256_file
 from stages.common.steps import ACTION_NAMES, STATE_NAMES, StepDataset, step_features
@@ -84,13 +83,7 @@ def read_episode_meta(path: Path) -> dict[str, Any]:
     if len(records) != 1:
         msg = f"{path}: expected one metadata record {METADATA_NAME!r}, found {len(records)}"
         raise ArtifactError(msg)
-    try:
-        meta = {key: json.loads(value) for key, value in records[0].metadata.items()}
-    except (ValueError, RecursionError) as err:
-        msg = f"{path}: metadata {METADATA_NAME!r} is not JSON ({type(err).__name__}); copy it again"
-        raise ArtifactError(msg) from err
-    schemas.validate("miracle.episode", meta, f"{path} metadata {METADATA_NAME!r}")
-    return meta
+    return decode_episode_metadata(records[0].metadata, path)
 
 
 def _matches(value: Any, wanted: Any) -> bool:

@@ -132,18 +132,23 @@ def _check_channels(contents: McapContents, names: dict[int, str], path: Path) -
     return topics
 
 
-def _decode_meta(contents: McapContents, path: Path) -> dict[str, Any]:
-    records = [m for m in contents.metadata if m.name == "episode"]
-    if len(records) != 1 or len(contents.metadata) != 1:
-        msg = f"{path}: expected exactly one metadata record 'episode', found {len(contents.metadata)}"
-        raise ArtifactError(msg)
+def decode_episode_metadata(values: dict[str, str], path: Path) -> dict[str, Any]:
+    """The ``episode`` metadata record's JSON-encoded values, decoded and checked against its schema."""
     try:
-        meta = {k: json.loads(v) for k, v in records[0].metadata.items()}
+        meta = {k: json.loads(v) for k, v in values.items()}
     except (ValueError, RecursionError) as err:
         msg = f"{path}: metadata 'episode' holds a value that is not JSON ({err}); the file is damaged"
         raise ArtifactError(msg) from err
     schemas.validate("miracle.episode", meta, f"{path} metadata 'episode'")
     return meta
+
+
+def _decode_meta(contents: McapContents, path: Path) -> dict[str, Any]:
+    records = [m for m in contents.metadata if m.name == "episode"]
+    if len(records) != 1 or len(contents.metadata) != 1:
+        msg = f"{path}: expected exactly one metadata record 'episode', found {len(contents.metadata)}"
+        raise ArtifactError(msg)
+    return decode_episode_metadata(records[0].metadata, path)
 
 
 def _num(value: Any) -> bool:
