@@ -61,8 +61,9 @@ def test_train_killed_after_a_stage_resumes_from_its_checkpoint(
     note(kills_survived=1)
     assert not (run / "metrics.json").exists(), "the kill must land before the run finished"
     assert main(["train", str(dataset), "--out", str(run), *args]) == 0
-    stages = json.loads((run / "metrics.json").read_text())["curriculum"][0]["stages"]
-    assert [s["resumed"] for s in stages] == [True, False]
+    timing = json.loads((run / "timing.json").read_text())
+    assert timing["best-first"]["resumed_stages"] == [1], timing  # stage 1 from its checkpoint, stage 2 retrained
+    assert (run / "metrics.json").read_bytes() == (tmp_path / "reference" / "metrics.json").read_bytes()
     assert (run / "model.npz").read_bytes() == (tmp_path / "reference" / "model.npz").read_bytes()
 
 
