@@ -62,7 +62,8 @@ def test_train_killed_after_a_stage_resumes_from_its_checkpoint(
     assert not (run / "metrics.json").exists(), "the kill must land before the run finished"
     assert main(["train", str(dataset), "--out", str(run), *args]) == 0
     timing = json.loads((run / "timing.json").read_text())
-    assert timing["best-first"]["resumed_stages"] == [1], timing  # stage 1 from its checkpoint, stage 2 retrained
+    # stage 1 came from its checkpoint, stage 2 was retrained
+    assert timing["best-first"]["resumed_stages"] == [1], timing
     assert (run / "metrics.json").read_bytes() == (tmp_path / "reference" / "metrics.json").read_bytes()
     assert (run / "model.npz").read_bytes() == (tmp_path / "reference" / "model.npz").read_bytes()
 
