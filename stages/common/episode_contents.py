@@ -22,17 +22,29 @@ from mcap.stream_reader import StreamReader
 
 import schemas
 from schemas.errors import ArtifactError, SchemaError
+from stages.common.episode_messages import ROOM_FRAME
 
-__all__ = ["DecodedEpisode", "McapContents", "decode_messages", "read_mcap"]
+__all__ = [
+    "CHANNELS",
+    "DecodedEpisode",
+    "McapContents",
+    "decode_episode_metadata",
+    "decode_messages",
+    "read_mcap",
+]
 
-#: topic -> schema name, as written by ``episode_io.CHANNELS``.
-_EXPECTED = {
-    "/tf": "foxglove.FrameTransform",
-    "/scene": "foxglove.SceneUpdate",
-    "/participant/pose": "foxglove.PoseInFrame",
-    "/participant/raw": "miracle.RawRow",
-    "/stimulus/pose": "foxglove.PoseInFrame",
-}
+TOPIC_TF, TOPIC_SCENE = "/tf", "/scene"
+TOPIC_POSE, TOPIC_RAW, TOPIC_STIMULUS = "/participant/pose", "/participant/raw", "/stimulus/pose"
+#: (topic, schema name, channel metadata), in channel-id order: what the writer registers and the reader
+#: accepts (FORMAT.md, "Channels").
+CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = (
+    (TOPIC_TF, "foxglove.FrameTransform", {}),
+    (TOPIC_SCENE, "foxglove.SceneUpdate", {}),
+    (TOPIC_POSE, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME}),
+    (TOPIC_RAW, "miracle.RawRow", {}),
+    (TOPIC_STIMULUS, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME, "reconstructed": "true"}),
+)
+_EXPECTED = {topic: name for topic, name, _ in CHANNELS}
 _RECORD_LIMIT = 256 * 2**20
 _FILE_LIMIT = 2 * 2**30
 #: Footer record (opcode 1 + length 8 + 8 + 8 + crc 4 bytes) and the closing magic (8 bytes).

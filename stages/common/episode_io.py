@@ -25,7 +25,17 @@ from mcap.writer import CompressionType, Writer
 import schemas
 from schemas.errors import ArtifactError, InputError
 from stages.common.atomic import atomic_write_bytes, atomic_write_json
-from stages.common.episode_contents import McapContents, decode_messages, read_mcap
+from stages.common.episode_contents import (
+    CHANNELS,
+    TOPIC_POSE,
+    TOPIC_RAW,
+    TOPIC_SCENE,
+    TOPIC_STIMULUS,
+    TOPIC_TF,
+    McapContents,
+    decode_messages,
+    read_mcap,
+)
 from stages.common.episode_messages import (
     ROOM_FRAME,
     WORLD_FRAME,
@@ -63,16 +73,6 @@ CHUNK_SIZE = 1 << 20
 QUATERNION_DECIMALS = 9
 STIMULUS_DECIMALS = 6
 LIBRARY = f"miracle-episode/{FORMAT_VERSION}"
-TOPIC_TF, TOPIC_SCENE = "/tf", "/scene"
-TOPIC_POSE, TOPIC_RAW, TOPIC_STIMULUS = "/participant/pose", "/participant/raw", "/stimulus/pose"
-#: (topic, schema name, channel metadata), in channel-id order.
-CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = (
-    (TOPIC_TF, "foxglove.FrameTransform", {}),
-    (TOPIC_SCENE, "foxglove.SceneUpdate", {}),
-    (TOPIC_POSE, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME}),
-    (TOPIC_RAW, "miracle.RawRow", {}),
-    (TOPIC_STIMULUS, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME, "reconstructed": "true"}),
-)
 
 
 def episode_id(participant: str, session: int, trial: int) -> str:
