@@ -27,7 +27,7 @@ import mujoco
 import numpy as np
 
 from bench.rows import Row
-from stages.common.policy import Policy
+from stages.common.nav.policy import Policy
 from stages.validate_go1.baselines import straight_to_light
 from stages.validate_go1.episode import run_episode
 from stages.validate_go1.gait import GaitController

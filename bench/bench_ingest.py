@@ -25,7 +25,7 @@ from mcap.writer import CompressionType, Writer
 
 import schemas
 from bench.rows import Row
-from stages.common.episode_io import CHANNELS, CHUNK_SIZE, LIBRARY, read_mcap
+from stages.common.io.episode_io import CHANNELS, CHUNK_SIZE, LIBRARY, read_mcap
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
 from stages.simulate import SimulateConfig

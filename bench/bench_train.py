@@ -55,7 +55,7 @@ def ensure_bench_venv() -> Path:
 
 def _data(path: Path):  # type: ignore[no-untyped-def]
     """Write the shared demos to ``path`` (npz) and return them as our tensors."""
-    from stages.common.mdp import Grid, reward_features  # noqa: PLC0415
+    from stages.common.nav.mdp import Grid, reward_features  # noqa: PLC0415
     from stages.train.data import encode  # noqa: PLC0415
     from stages.train.synthetic import synthetic_demos  # noqa: PLC0415
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
-from stages.common.atomic import atomic_write_json
+from stages.common.io.atomic import atomic_write_json
 
 __all__ = ["record_run"]
 

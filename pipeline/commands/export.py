@@ -18,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=(
             "Write POLICY/policy.json (format version, features, grid, actions, planner, training data "
             "fingerprint, metrics, sha256 per file) and POLICY/reward.npz (no pickle). Load it with "
-            "stages.common.policy.Policy.load (numpy only)."
+            "stages.common.nav.policy.Policy.load (numpy only)."
         ),
     )
     parser.add_argument("run", type=Path, help="run folder written by `miracle train`")

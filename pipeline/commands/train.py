@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from pipeline.runrecord import record_run
-from stages.common.mdp import FEATURE_KINDS
+from stages.common.nav.mdp import FEATURE_KINDS
 from stages.train import CURRICULA, TrainConfig, run
 
 __all__ = ["register"]

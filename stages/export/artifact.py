@@ -1,4 +1,4 @@
-"""Build the policy artifact from a training run (layout and format: ``stages.common.policy``).
+"""Build the policy artifact from a training run (layout and format: ``stages.common.nav.policy``).
 
 The run folder holds ``run.json`` (``format: miracle.run``, written by ``stages.train``), the final
 weights ``model.npz`` whose sha256 ``run.json`` records, and ``metrics.json``. The artifact copies the
@@ -17,10 +17,16 @@ from typing import Any
 import numpy as np
 
 from schemas import validate
-from stages.common.atomic import atomic_write_bytes, atomic_write_json
-from stages.common.hashing import sha256_bytes, sha256_file
-from stages.common.mdp import ACTION_NAMES, MOVES
-from stages.common.policy import POLICY_FILE, POLICY_FORMAT_VERSION, WEIGHTS_FILE, read_weights, weights_bytes
+from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.io.hashing import sha256_bytes, sha256_file
+from stages.common.nav.mdp import ACTION_NAMES, MOVES
+from stages.common.nav.policy import (
+    POLICY_FILE,
+    POLICY_FORMAT_VERSION,
+    WEIGHTS_FILE,
+    read_weights,
+    weights_bytes,
+)
 from stages.export.errors import RunError
 
 __all__ = ["export_policy", "policy_spec"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from stages.common.lock import output_lock
-from stages.common.policy import Policy
+from stages.common.io.lock import output_lock
+from stages.common.nav.policy import Policy
 from stages.export.artifact import export_policy
 from stages.export.config import ExportConfig
 

@@ -12,9 +12,9 @@ from pathlib import Path
 from typing import Any
 
 import schemas
-from stages.common.atomic import atomic_write_bytes, atomic_write_text
-from stages.common.episode_io import MANIFEST_NAME
-from stages.common.hashing import sha256_bytes
+from stages.common.io.atomic import atomic_write_bytes, atomic_write_text
+from stages.common.io.episode_io import MANIFEST_NAME
+from stages.common.io.hashing import sha256_bytes
 from stages.handoff.errors import HandoffInputError
 from stages.handoff.rosmsgs import ament_package_files, msg_definitions
 

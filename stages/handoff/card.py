@@ -258,7 +258,8 @@ def _distribution(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[s
         "**Checking a copy.** `miracle verify BUNDLE` re-hashes every file against `manifest-sha256.txt`, "
         "validates every message against its schema and scans all text for personal data; "
         "`sha256sum -c manifest-sha256.txt` checks the hashes alone.",
-        "**Reading it.** In Python: `from stages.common.dataset import open_dataset` (the MIRACLE package; "
+        "**Reading it.** In Python: `from stages.common.io.dataset import open_dataset` "
+        "(the MIRACLE package; "
         "it needs `mcap`, `numpy`, `pandas`, and `torch` only for training steps). Any MCAP reader works "
         "too.",
     ]

@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 from mcap.reader import make_reader
 
-from stages.common.atomic import atomic_write_bytes
+from stages.common.io.atomic import atomic_write_bytes
 
 __all__ = ["PATHS_FIGURE", "write_paths_figure"]
 

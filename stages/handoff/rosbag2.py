@@ -30,7 +30,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.rosbag2.errors import WriterError
 
-from stages.common.episode_contents import DecodedEpisode, decode_messages, read_mcap
+from stages.common.io.episode_contents import DecodedEpisode, decode_messages, read_mcap
 from stages.handoff import ros_convert as conv
 from stages.handoff.errors import BundleError
 from stages.handoff.rosmsgs import typestore
@@ -112,7 +112,7 @@ def _timeline(decoded: DecodedEpisode) -> list[tuple[int, int, str, Any]]:
 def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummary:
     """Write the MCAP ``episode`` as a new rosbag2 bag folder ``bag_dir`` (which must not exist).
 
-    The episode is read and checked by :mod:`stages.common.episode_contents` first, so a damaged or
+    The episode is read and checked by :mod:`stages.common.io.episode_contents` first, so a damaged or
     tampered file never turns into a bag.
     """
     episode, bag_dir = Path(episode), Path(bag_dir)

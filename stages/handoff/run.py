@@ -21,12 +21,12 @@ from typing import Any
 
 from tqdm import tqdm
 
-from stages.common.atomic import atomic_write_json, atomic_write_text
-from stages.common.bagit import CHECKSUMS, check_checksums, write_checksums
-from stages.common.dataset import read_episode_meta
-from stages.common.episode_io import read_manifest
-from stages.common.executor import ExecutorSpec, map_ordered
-from stages.common.lock import output_lock
+from stages.common.io.atomic import atomic_write_json, atomic_write_text
+from stages.common.io.bagit import CHECKSUMS, check_checksums, write_checksums
+from stages.common.io.dataset import read_episode_meta
+from stages.common.io.episode_io import read_manifest
+from stages.common.io.lock import output_lock
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.handoff.bundle import copy_dataset_files, write_ros_package, write_schemas
 from stages.handoff.card import BundleFacts, render_card
 from stages.handoff.card_facts import card_facts

@@ -19,8 +19,8 @@ import secrets
 import tempfile
 from pathlib import Path
 
-from stages.common.bagit import CHECKSUMS
-from stages.common.episode_io import MANIFEST_NAME
+from stages.common.io.bagit import CHECKSUMS
+from stages.common.io.episode_io import MANIFEST_NAME
 from stages.ingest.errors import KeyFileError
 
 __all__ = ["MIN_KEY_BYTES", "PSEUDONYM_HEX", "create_key", "load_key", "pseudonym"]

@@ -26,9 +26,9 @@ from pathlib import Path
 from typing import Any
 
 from schemas.errors import ArtifactError
-from stages.common.atomic import atomic_write_bytes, canonical_json
-from stages.common.episode_io import MANIFEST_NAME, read_manifest, write_manifest
-from stages.common.hashing import sha256_bytes
+from stages.common.io.atomic import atomic_write_bytes, canonical_json
+from stages.common.io.episode_io import MANIFEST_NAME, read_manifest, write_manifest
+from stages.common.io.hashing import sha256_bytes
 from stages.ingest.anonymise import pseudonym
 from stages.ingest.discover import SessionRef
 from stages.ingest.errors import KeyFileError, NothingIngestedError

@@ -1,4 +1,4 @@
-"""One trial -> :class:`~stages.common.episode_io.EpisodeData`: coordinates, goal, fly, scene, metadata.
+"""One trial -> :class:`~stages.common.io.episode_io.EpisodeData`: coordinates, goal, fly, scene, metadata.
 
 Room frame (FORMAT.md): ``x = pos_x``, ``y = pos_z``; yaw ``psi = radians(90 - rot_y)``. Times are rebased
 to the first kept row: ``t = round(T - T_0, 6)`` (``fields.time`` is that value in plain decimals). The
@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.episode_io import FORMAT_VERSION, EpisodeData, episode_id
+from stages.common.io.episode_io import FORMAT_VERSION, EpisodeData, episode_id
 from stages.ingest.goals import resolve_goal
 from stages.ingest.movement import Movement
 from stages.ingest.parse import RejectedFile

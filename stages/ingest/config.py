@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from stages.common.executor import EXECUTORS
+from stages.common.runner.executor import EXECUTORS
 from stages.ingest.errors import IngestConfigError
 
 __all__ = ["IngestConfig"]

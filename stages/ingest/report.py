@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import schemas
-from stages.common.episode_io import FORMAT_VERSION
+from stages.common.io.episode_io import FORMAT_VERSION
 from stages.ingest.anonymise import PSEUDONYM_HEX
 from stages.ingest.kanon import Anonymity
 from stages.ingest.session import SessionOutcome

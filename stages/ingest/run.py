@@ -17,9 +17,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from stages.common.atomic import remove_stale_temporaries
-from stages.common.executor import ExecutorSpec, map_ordered
-from stages.common.lock import output_lock
+from stages.common.io.atomic import remove_stale_temporaries
+from stages.common.io.lock import output_lock
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.ingest import append
 from stages.ingest.anonymise import load_key, pseudonym
 from stages.ingest.config import IngestConfig

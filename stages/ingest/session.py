@@ -14,9 +14,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from stages.common.atomic import atomic_write_bytes
-from stages.common.episode_io import encode_episode
-from stages.common.hashing import sha256_bytes, sha256_file
+from stages.common.io.atomic import atomic_write_bytes
+from stages.common.io.episode_io import encode_episode
+from stages.common.io.hashing import sha256_bytes, sha256_file
 from stages.ingest.anonymise import pseudonym
 from stages.ingest.assemble import TrialContext, assemble_episode
 from stages.ingest.discover import SessionFiles, SessionRef, load_session

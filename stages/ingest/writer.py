@@ -14,9 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from schemas.errors import InputError
-from stages.common.atomic import atomic_write_bytes, canonical_json, remove_stale_temporaries
-from stages.common.episode_io import MANIFEST_NAME, write_manifest
-from stages.common.hashing import sha256_bytes
+from stages.common.io.atomic import atomic_write_bytes, canonical_json, remove_stale_temporaries
+from stages.common.io.episode_io import MANIFEST_NAME, write_manifest
+from stages.common.io.hashing import sha256_bytes
 from stages.ingest.report import REPORT_PATH
 from stages.ingest.session import EpisodeOut
 

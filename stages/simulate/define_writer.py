@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.atomic import atomic_write_text
+from stages.common.io.atomic import atomic_write_text
 from stages.simulate.session import SessionRecord, TrialResult
 
 __all__ = [

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from stages.common.atomic import atomic_write_json, remove_stale_temporaries
-from stages.common.lock import LOCK_NAME, output_lock
+from stages.common.io.atomic import atomic_write_json, remove_stale_temporaries
+from stages.common.io.lock import LOCK_NAME, output_lock
 from stages.simulate.config import SimulateConfig
 from stages.simulate.define_writer import write_session
 from stages.simulate.errors import OutputNotEmptyError

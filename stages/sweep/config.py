@@ -7,7 +7,7 @@ A grid is the product of four axes, each a tuple of values:
   ``miracle tiers --edges``);
 - ``seeds``: training seeds (they also draw the held-out participants);
 - ``curricula``: curriculum orders (the names of the ``miracle.metrics`` schema);
-- ``features``: reward feature sets (``stages.common.mdp.FEATURE_KINDS``).
+- ``features``: reward feature sets (``stages.common.nav.mdp.FEATURE_KINDS``).
 
 ``train`` holds the training settings every point shares (``epochs``, ``bc_epochs``, ...), as
 ``(name, value)`` pairs; the training stage validates them. ``threads`` is the number of torch threads of
@@ -21,8 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from schemas import load_schema
-from stages.common.executor import EXECUTORS
-from stages.common.mdp import FEATURE_KINDS
+from stages.common.nav.mdp import FEATURE_KINDS
+from stages.common.runner.executor import EXECUTORS
 from stages.sweep.errors import GridError, SweepConfigError
 
 __all__ = ["AXES", "CURRICULA", "RESERVED", "SweepConfig", "SweepGrid", "TierSpec"]

@@ -14,8 +14,8 @@ import os
 import shutil
 from pathlib import Path
 
-from stages.common.atomic import atomic_write_bytes
-from stages.common.episode_io import MANIFEST_NAME, read_manifest
+from stages.common.io.atomic import atomic_write_bytes
+from stages.common.io.episode_io import MANIFEST_NAME, read_manifest
 from stages.sweep.errors import SweepRunError
 
 __all__ = ["link_dataset"]

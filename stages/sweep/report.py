@@ -11,7 +11,7 @@ import html
 from pathlib import Path
 from typing import Any
 
-from stages.common.atomic import atomic_write_bytes, atomic_write_text
+from stages.common.io.atomic import atomic_write_bytes, atomic_write_text
 from stages.sweep.figure import comparison_png
 from stages.sweep.plan import RUNS_DIR
 from stages.sweep.table import COLUMNS, to_csv, to_markdown

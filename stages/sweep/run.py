@@ -4,7 +4,7 @@
    and write ``sweep.json`` (the grid and the planned runs).
 2. For each tiers setting of the grid, lay out ``SWEEP/datasets/tiers-<tag>/`` (``datasets``) and have
    ``cut_tiers(folder, spec)`` tier it.
-3. ``train(task)`` for every point as one task of the executor (``stages.common.executor.map_ordered``:
+3. ``train(task)`` for every point as one task of the executor (``stages.common.runner.executor.map_ordered``:
    results in grid order whatever the executor and its width; a failed task is retried, then reported
    with its run's name, and the table is not written).
 4. Check each run's metrics belong to its point; write the table, the figure and the page (``report``).
@@ -24,10 +24,10 @@ from typing import Any
 
 from tqdm.auto import tqdm
 
-from stages.common.atomic import atomic_write_json
-from stages.common.executor import ExecutorSpec, map_ordered
-from stages.common.hashing import sha256_file
-from stages.common.lock import output_lock
+from stages.common.io.atomic import atomic_write_json
+from stages.common.io.hashing import sha256_file
+from stages.common.io.lock import output_lock
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.sweep.config import SweepConfig, TierSpec
 from stages.sweep.datasets import link_dataset
 from stages.sweep.errors import SweepRunError

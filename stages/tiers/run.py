@@ -8,11 +8,11 @@ from typing import Any
 
 from tqdm.auto import tqdm
 
-from stages.common.atomic import atomic_write_bytes, atomic_write_json
-from stages.common.episode_io import read_manifest, write_manifest
-from stages.common.executor import ExecutorSpec, map_ordered
-from stages.common.hashing import sha256_file
-from stages.common.lock import output_lock
+from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.io.episode_io import read_manifest, write_manifest
+from stages.common.io.hashing import sha256_file
+from stages.common.io.lock import output_lock
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.tiers.assign import assign_tiers, tier_ranges
 from stages.tiers.config import TiersConfig
 from stages.tiers.summary import format_table, load_episode_summary, paths_png, tier_table

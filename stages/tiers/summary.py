@@ -13,7 +13,7 @@ mpl.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from stages.common.episode_io import read_episode
+from stages.common.io.episode_io import read_episode
 
 __all__ = ["format_table", "load_episode_summary", "paths_png", "tier_table"]
 

@@ -1,6 +1,6 @@
 """Behaviour cloning baseline: the same MLP (128-128 ReLU) predicting the human's move from the features.
 
-Input: the state reward features of the cell (``stages.common.mdp.reward_features``); output: logits of
+Input: the state reward features of the cell (``stages.common.nav.mdp.reward_features``); output: logits of
 the 8 moves and exit, with moves into a wall masked out; loss: cross-entropy of the demonstrated move
 (stays are modelled apart, as for IRL). Adam, ``lr``, minibatches drawn from ``default_rng([seed, epoch])``.
 """
@@ -13,7 +13,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from stages.common.mdp import EXIT, N_ACTIONS
+from stages.common.nav.mdp import EXIT, N_ACTIONS
 from stages.train.data import DemoTensors
 from stages.train.demos import Demo
 from stages.train.model import MLP

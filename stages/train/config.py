@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from stages.common.mdp import FEATURE_KINDS
+from stages.common.nav.mdp import FEATURE_KINDS
 from stages.train.errors import TrainConfigError
 
 __all__ = ["CURRICULA", "TrainConfig"]

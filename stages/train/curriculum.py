@@ -17,10 +17,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from stages.common.atomic import atomic_write_json
-from stages.common.hashing import sha256_file
-from stages.common.mdp import Grid
-from stages.common.policy import read_weights
+from stages.common.io.atomic import atomic_write_json
+from stages.common.io.hashing import sha256_file
+from stages.common.nav.mdp import Grid
+from stages.common.nav.policy import read_weights
 from stages.train.data import DemoTensors, encode
 from stages.train.demos import Demo
 from stages.train.fit import FitSettings, episode_nll, fit_stage

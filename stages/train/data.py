@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from stages.common.mdp import MOVE_TYPE, Grid, exit_features, reward_features
+from stages.common.nav.mdp import MOVE_TYPE, Grid, exit_features, reward_features
 from stages.train.demos import Demo
 from stages.train.errors import DemoError
 from stages.train.softvi import Visitations

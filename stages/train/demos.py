@@ -21,7 +21,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from stages.common.mdp import MOVES, Grid
+from stages.common.nav.mdp import MOVES, Grid
 from stages.train.errors import DemoError
 
 __all__ = ["Demo", "EpisodeLike", "demo_from_episode", "demo_from_track", "resample"]
@@ -30,7 +30,7 @@ _MOVE_INDEX = {m: i for i, m in enumerate(MOVES)}
 
 
 class EpisodeLike(Protocol):
-    """What ``stages.common.episode_io.read_episode`` returns (only these fields are used)."""
+    """What ``stages.common.io.episode_io.read_episode`` returns (only these fields are used)."""
 
     @property
     def path(self) -> Any: ...

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from stages.common.policy import rollout, soft_value_iteration
+from stages.common.nav.policy import rollout, soft_value_iteration
 from stages.train.bc import BCModel
 from stages.train.data import DemoTensors
 from stages.train.demos import Demo

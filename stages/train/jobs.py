@@ -1,7 +1,7 @@
 """One curriculum order as a self-contained job: train it, evaluate it on the held-out participants.
 
 The main order and the ablation orders are independent given the initial weights, so they run as jobs in
-parallel processes (``stages.common.executor``), one torch thread each (two threads per process on two
+parallel processes (``stages.common.runner.executor``), one torch thread each (two threads per process on two
 shared cores slow torch down tenfold). The main job also trains the behaviour-cloning baseline and keeps
 the plans the figures need. Results do not depend on which process ran which job.
 """
@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from stages.common.mdp import Grid
+from stages.common.nav.mdp import Grid
 from stages.train.bc import train_bc
 from stages.train.curriculum import train_order
 from stages.train.data import encode

@@ -6,9 +6,9 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
-from stages.common.episode_io import read_episode, read_manifest
-from stages.common.executor import ExecutorSpec, map_ordered
-from stages.common.mdp import Grid
+from stages.common.io.episode_io import read_episode, read_manifest
+from stages.common.nav.mdp import Grid
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.train.demos import Demo, demo_from_episode
 from stages.train.errors import DemoError
 

@@ -6,7 +6,7 @@ initialised from a seeded ``torch.Generator`` (PyTorch's default ``nn.Linear`` s
 ``+-1/sqrt(fan_in)``), never from the global RNG. Move costs are one scalar per move type (straight,
 diagonal); they get their own, larger learning rate (Adam moves a scalar by about ``lr`` per step).
 
-Weights travel as plain arrays in the policy artifact's layout (``stages.common.policy``):
+Weights travel as plain arrays in the policy artifact's layout (``stages.common.nav.policy``):
 ``reward/W{i}`` ``(in, out)``, ``reward/b{i}``, ``exit/W{i}``, ``exit/b{i}``, ``move_cost`` ``(8,)``,
 plus ``type_cost`` ``(2,)`` for resuming.
 """
@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from stages.common.mdp import MOVE_TYPE
+from stages.common.nav.mdp import MOVE_TYPE
 from stages.train.errors import CheckpointError
 
 __all__ = ["MLP", "RewardModel"]

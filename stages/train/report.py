@@ -16,8 +16,8 @@ mpl.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from stages.common.atomic import atomic_write_bytes, atomic_write_text
-from stages.common.mdp import Grid
+from stages.common.io.atomic import atomic_write_bytes, atomic_write_text
+from stages.common.nav.mdp import Grid
 from stages.train.curriculum import OrderResult
 from stages.train.demos import Demo
 from stages.train.evaluate import EpisodePlans

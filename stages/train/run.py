@@ -17,11 +17,11 @@ from typing import Any
 import numpy as np
 
 from schemas import validate
-from stages.common.atomic import atomic_write_json, canonical_json
-from stages.common.executor import ExecutorSpec, map_ordered
-from stages.common.hashing import sha256_bytes, sha256_file
-from stages.common.lock import output_lock
-from stages.common.mdp import Grid
+from stages.common.io.atomic import atomic_write_json, canonical_json
+from stages.common.io.hashing import sha256_bytes, sha256_file
+from stages.common.io.lock import output_lock
+from stages.common.nav.mdp import Grid
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.train.config import CURRICULA, TrainConfig
 from stages.train.curriculum import OrderResult
 from stages.train.data import encode, stay_probability

@@ -3,7 +3,7 @@
 ``RUN/run.json`` (``format: miracle.run``; read by ``stages.export``) holds the feature spec, the grid and
 MDP settings, the weights' file name and sha256, and the training data's fingerprint (the dataset
 manifest's sha256). Weights are
-plain arrays in a deterministic npz (``stages.common.policy.weights_bytes``); nothing is ever unpickled.
+plain arrays in a deterministic npz (``stages.common.nav.policy.weights_bytes``); nothing is ever unpickled.
 """
 
 from __future__ import annotations
@@ -13,10 +13,16 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.atomic import atomic_write_bytes, atomic_write_json
-from stages.common.hashing import sha256_bytes
-from stages.common.mdp import ACTION_NAMES, FEATURE_SCALE_M, Grid, exit_feature_names, reward_feature_names
-from stages.common.policy import weights_bytes
+from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.io.hashing import sha256_bytes
+from stages.common.nav.mdp import (
+    ACTION_NAMES,
+    FEATURE_SCALE_M,
+    Grid,
+    exit_feature_names,
+    reward_feature_names,
+)
+from stages.common.nav.policy import weights_bytes
 
 __all__ = ["RUN_FILE", "RUN_FORMAT_VERSION", "WEIGHTS_NAME", "run_spec", "write_run", "write_weights"]
 

@@ -1,7 +1,8 @@
 """Maximum causal entropy IRL maths, batched over episodes in torch (each episode has its own reward map).
 
 For episodes ``b`` with state reward ``r_b(s)``, exit reward ``e_b(s)`` and a cost ``c_k`` per move type
-``k`` (straight, diagonal; shared), the finite-horizon soft Bellman recursion (``stages.common.policy``) is
+``k`` (straight, diagonal; shared), the finite-horizon soft Bellman recursion
+(``stages.common.nav.policy``) is
 
     V_t(s) = r(s) + logsumexp( [c_a + V_{t+1}(s + d_a)]_{a in moves}, e(s) ),   V_H = -inf,
 
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F  # noqa: N812
 
-from stages.common.mdp import MOVE_TYPE, MOVES
+from stages.common.nav.mdp import MOVE_TYPE, MOVES
 
 __all__ = ["SoftVI", "Visitations", "demo_nll", "forward_visitations", "soft_values", "surrogate_loss"]
 

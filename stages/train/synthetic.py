@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stages.common.mdp import Grid
+from stages.common.nav.mdp import Grid
 from stages.train.demos import Demo, demo_from_track
 
 __all__ = ["synthetic_demos"]

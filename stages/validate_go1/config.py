@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from stages.common.executor import EXECUTORS
+from stages.common.runner.executor import EXECUTORS
 from stages.validate_go1.baselines import CONTROLLERS
 from stages.validate_go1.errors import Go1ConfigError
 from stages.validate_go1.model import ModelChoice

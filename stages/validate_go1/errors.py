@@ -1,6 +1,6 @@
 """Errors of the Go1 validation stage, each a subclass of the project's hierarchy.
 
-A bad policy artifact is refused by ``stages.common.policy.Policy.load`` with ``ArtifactError``.
+A bad policy artifact is refused by ``stages.common.nav.policy.Policy.load`` with ``ArtifactError``.
 """
 
 from __future__ import annotations

@@ -37,7 +37,7 @@ __all__ = ["FollowParams", "Navigator", "Planner", "pursue"]
 
 
 class Planner(Protocol):
-    """What the navigator needs of a policy (``stages.common.policy.Policy`` satisfies it)."""
+    """What the navigator needs of a policy (``stages.common.nav.policy.Policy`` satisfies it)."""
 
     def plan(
         self,

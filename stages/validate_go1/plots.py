@@ -14,7 +14,7 @@ mpl.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.patches import Circle, Rectangle
 
-from stages.common.atomic import atomic_write_bytes
+from stages.common.io.atomic import atomic_write_bytes
 
 __all__ = ["COLOURS", "plot_paths"]
 

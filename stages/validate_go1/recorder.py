@@ -27,8 +27,8 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 import schemas
-from stages.common.atomic import atomic_write_bytes
-from stages.common.episode_messages import (
+from stages.common.io.atomic import atomic_write_bytes
+from stages.common.io.episode_messages import (
     ROOM_FRAME,
     WORLD_FRAME,
     encode_json,

@@ -13,9 +13,9 @@ from pathlib import Path
 from typing import Any
 
 import schemas
-from stages.common.atomic import atomic_write_json, atomic_write_text
-from stages.common.hashing import sha256_file
-from stages.common.policy import POLICY_FILE, Policy
+from stages.common.io.atomic import atomic_write_json, atomic_write_text
+from stages.common.io.hashing import sha256_file
+from stages.common.nav.policy import POLICY_FILE, Policy
 from stages.validate_go1.model import RobotModel
 from stages.validate_go1.plots import plot_paths
 

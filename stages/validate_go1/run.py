@@ -1,11 +1,12 @@
 """``run(config) -> Result``: every scenario under the policy and the baselines, then the report.
 
-Per scenario (a work item of ``stages.common.executor``: a process pool by default) the scene is compiled
-once and randomised by the scenario (friction, trunk mass); each controller runs one episode on it, with
-its own seeded generator ``default_rng([seed, scenario index, controller index])``. A finished scenario is
-written to ``REPORT/scenarios/<name>.json`` with a fingerprint of everything its results depend on (the
-policy's file hashes, the scenario, the controllers, seed, timeout, model source); a rerun keeps files
-whose fingerprint matches and runs the rest, so an interrupted validation continues where it stopped.
+Per scenario (a work item of ``stages.common.runner.executor``: a process pool by default) the scene is
+compiled once and randomised by the scenario (friction, trunk mass); each controller runs one episode on it,
+with its own seeded generator ``default_rng([seed, scenario index, controller index])``.
+A finished scenario is written to ``REPORT/scenarios/<name>.json`` with a fingerprint of everything its
+results depend on (the policy's file hashes, the scenario, the controllers, seed, timeout, model source);
+a rerun keeps files whose fingerprint matches and runs the rest, so an interrupted validation continues
+where it stopped.
 """
 
 from __future__ import annotations
@@ -19,11 +20,11 @@ import mujoco
 import numpy as np
 from tqdm import tqdm
 
-from stages.common.atomic import atomic_write_json, canonical_json, remove_stale_temporaries
-from stages.common.executor import ExecutorSpec, map_ordered
-from stages.common.hashing import sha256_bytes, sha256_file
-from stages.common.lock import output_lock
-from stages.common.policy import POLICY_FILE, Policy
+from stages.common.io.atomic import atomic_write_json, canonical_json, remove_stale_temporaries
+from stages.common.io.hashing import sha256_bytes, sha256_file
+from stages.common.io.lock import output_lock
+from stages.common.nav.policy import POLICY_FILE, Policy
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.validate_go1.baselines import RandomWalk, straight_to_light
 from stages.validate_go1.config import Go1Config
 from stages.validate_go1.episode import Controller, run_episode

@@ -4,7 +4,7 @@ A bundle (``miracle handoff``) is a dataset folder plus its card, licence, schem
 optional rosbag2 bags and ``manifest-sha256.txt``. :func:`check_bundle` returns one line per finding:
 
 - fixity: every file listed in ``manifest-sha256.txt`` present and unchanged, no file unlisted
-  (:func:`stages.common.bagit.check_checksums`);
+  (:func:`stages.common.io.bagit.check_checksums`);
 - schemas: ``schemas/json`` of the bundle equal to this version's (the episodes are validated against them);
 - rosbag2: one bag per manifest episode, each opened with ``rosbags`` and holding one pose per kept row;
 - text: every text file the bundle adds (card, licence, layout, bag metadata, ROS package) passed to
@@ -25,8 +25,8 @@ from pathlib import Path
 
 import schemas
 from schemas.errors import ArtifactError
-from stages.common.bagit import CHECKSUMS, check_checksums, listed_files
-from stages.common.episode_io import CHANNELS, read_manifest
+from stages.common.io.bagit import CHECKSUMS, check_checksums, listed_files
+from stages.common.io.episode_io import CHANNELS, read_manifest
 from stages.verify.dataset import VerifyResult, verify_dataset
 from stages.verify.scan import scan_text_for_personal_data
 

@@ -2,7 +2,7 @@
 
 Every finding is one line ``<file>: <problem>``. Checks: the manifest parses and validates; every listed
 episode and report exists and has its SHA-256; every episode decodes with all messages and its
-``episode`` metadata valid (``stages.common.episode_io``) and agrees with its manifest entry; no file under
+``episode`` metadata valid (``stages.common.io.episode_io``) and agrees with its manifest entry; no file under
 ``episodes/`` is unlisted; every file name, the manifest, the report, every other JSON/text file and all
 decoded MCAP text hold no date, absolute time, path, e-mail or DeFINE id (:mod:`stages.verify.scan`).
 """
@@ -19,9 +19,9 @@ from tqdm import tqdm
 
 import schemas
 from schemas.errors import MiracleError
-from stages.common.episode_io import MANIFEST_NAME, episode_from_contents, read_manifest, read_mcap
-from stages.common.hashing import sha256_file
-from stages.common.lock import LOCK_NAME
+from stages.common.io.episode_io import MANIFEST_NAME, episode_from_contents, read_manifest, read_mcap
+from stages.common.io.hashing import sha256_file
+from stages.common.io.lock import LOCK_NAME
 from stages.verify.scan import scan_text_for_personal_data
 from stages.verify.texts import mcap_texts
 

@@ -12,7 +12,7 @@ import json
 from collections.abc import Iterator
 from typing import Any
 
-from stages.common.episode_io import McapContents
+from stages.common.io.episode_io import McapContents
 
 __all__ = ["json_strings", "mcap_texts"]
 

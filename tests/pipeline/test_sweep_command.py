@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from pipeline import cli
-from tests.stages.common.ray_fixtures import tiny_dataset, tiny_raw
+from tests.stages.common.runner.ray_fixtures import tiny_dataset, tiny_raw
 
 __all__ = ["tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
 

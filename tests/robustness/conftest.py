@@ -58,7 +58,7 @@ def sim_study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
 @pytest.fixture(scope="session")
 def policy_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A small, really trained policy artifact (``make_policy``, a few seconds). Read-only: copy it."""
-    from tests.stages.common.policy_fixtures import make_policy  # noqa: PLC0415 - imports torch
+    from tests.stages.common.nav.policy_fixtures import make_policy  # noqa: PLC0415 - imports torch
 
     return make_policy(tmp_path_factory.mktemp("policy"))
 

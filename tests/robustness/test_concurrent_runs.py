@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import main
-from stages.common.lock import output_lock
+from stages.common.io.lock import output_lock
 from tests.robustness.study import REPO, ingest, ingest_argv, run_cli, temporaries, tree_digest
 
 _LOCKED = "another run is writing to this folder"

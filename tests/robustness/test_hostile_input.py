@@ -22,8 +22,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from schemas.errors import MiracleError
-from stages.common.episode_io import read_episode, read_manifest
-from stages.common.hashing import sha256_file
+from stages.common.io.episode_io import read_episode, read_manifest
+from stages.common.io.hashing import sha256_file
 from stages.ingest.errors import NothingIngestedError, RawFolderError
 from tests.robustness.mutate import TREE_KINDS, Mutation, apply, mutations
 from tests.robustness.study import copy_sample, copy_tree, ingest, temporaries, tree_digest

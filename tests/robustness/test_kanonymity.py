@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from stages.common.episode_io import read_episode, read_manifest
+from stages.common.io.episode_io import read_episode, read_manifest
 from stages.handoff import HandoffConfig
 from stages.handoff import run as handoff
 from stages.ingest.kanon import QuasiIdentifiers, k_anonymise

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import main
-from stages.common.episode_io import read_episode, read_manifest
+from stages.common.io.episode_io import read_episode, read_manifest
 from stages.verify.bundle import verify_bundle
 from tests.robustness.leaks import artifact_texts, find_markers
 from tests.robustness.markers import Planted, plant

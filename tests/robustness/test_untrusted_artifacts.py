@@ -23,10 +23,10 @@ from mcap.writer import CompressionType, Writer
 
 import schemas
 from schemas.errors import MiracleError
-from stages.common.bagit import write_checksums
-from stages.common.episode_io import read_manifest
-from stages.common.hashing import sha256_file
-from stages.common.policy import POLICY_FILE, WEIGHTS_FILE, Policy
+from stages.common.io.bagit import write_checksums
+from stages.common.io.episode_io import read_manifest
+from stages.common.io.hashing import sha256_file
+from stages.common.nav.policy import POLICY_FILE, WEIGHTS_FILE, Policy
 from stages.handoff import HandoffConfig
 from stages.handoff import run as handoff
 from stages.verify import verify_dataset
@@ -227,7 +227,7 @@ def test_verify_refuses_an_oversized_episode(
 ) -> None:
     """Sizes are checked before reading (the limit is lowered here: a real 2 GiB file would be slow)."""
     dataset = copy_tree(small_dataset, tmp_path / "dataset")
-    monkeypatch.setattr("stages.common.episode_contents._FILE_LIMIT", 1024)
+    monkeypatch.setattr("stages.common.io.episode_contents._FILE_LIMIT", 1024)
     result = verify_dataset(dataset)
     assert result.findings and all("larger than" in f for f in result.findings if "episodes/" in f)
 

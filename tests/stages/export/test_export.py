@@ -9,10 +9,10 @@ import pytest
 
 from pipeline.cli import main
 from schemas import validate
-from stages.common.policy import POLICY_FILE, WEIGHTS_FILE, Policy
+from stages.common.nav.policy import POLICY_FILE, WEIGHTS_FILE, Policy
 from stages.export import ExportConfig, run
 from stages.export.errors import RunError
-from tests.stages.common.policy_fixtures import make_run
+from tests.stages.common.nav.policy_fixtures import make_run
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from stages.common.dataset import read_episode_meta
-from stages.common.episode_io import read_manifest
+from stages.common.io.dataset import read_episode_meta
+from stages.common.io.episode_io import read_manifest
 from stages.handoff.card import SECTIONS, BundleFacts, render_card
 from stages.handoff.card_facts import card_facts
 from stages.handoff.card_html import card_html

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from stages.common.episode_io import CHANNELS
+from stages.common.io.episode_io import CHANNELS
 from stages.handoff.foxglove_layout import PATH_SCRIPTS, layout
 from stages.handoff.rosbag2 import EPISODE_TOPIC, TOPICS
 

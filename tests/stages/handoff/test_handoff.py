@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from stages.common.bagit import CHECKSUMS, check_checksums, write_checksums
-from stages.common.dataset import open_dataset
-from stages.common.episode_io import read_episode, read_manifest
+from stages.common.io.bagit import CHECKSUMS, check_checksums, write_checksums
+from stages.common.io.dataset import open_dataset
+from stages.common.io.episode_io import read_episode, read_manifest
 from stages.handoff import HandoffConfig, run
 from stages.handoff.errors import HandoffConfigError, HandoffInputError
 from stages.handoff.foxglove_layout import PATH_SCRIPTS

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from rosbags.highlevel import AnyReader
 
-from stages.common.dataset import open_dataset
+from stages.common.io.dataset import open_dataset
 from stages.handoff import HandoffConfig, run
 from stages.handoff.card import SECTIONS
 from stages.ingest import IngestConfig

@@ -11,7 +11,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
-from stages.common.episode_io import read_episode
+from stages.common.io.episode_io import read_episode
 from stages.handoff import ros_convert
 from stages.handoff.errors import BundleError
 from stages.handoff.rosbag2 import write_bag

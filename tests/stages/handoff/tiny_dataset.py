@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.episode_io import EpisodeData, episode_id, write_episode, write_manifest
+from stages.common.io.episode_io import EpisodeData, episode_id, write_episode, write_manifest
 
 PARTICIPANTS = ("p-0123456789ab", "p-fedcba987654")
 _PRIMITIVES = ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from stages.common.episode_io import read_manifest
+from stages.common.io.episode_io import read_manifest
 from stages.ingest import IngestConfig, run
 from stages.ingest.errors import KeyFileError, NothingIngestedError
 from stages.simulate import SimulateConfig

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from schemas.errors import LockError
-from stages.common.episode_io import read_episode, read_manifest
-from stages.common.lock import output_lock
+from stages.common.io.episode_io import read_episode, read_manifest
+from stages.common.io.lock import output_lock
 from stages.ingest import IngestConfig, run
 from stages.ingest.anonymise import pseudonym
 from stages.ingest.errors import IngestConfigError, NothingIngestedError, RawFolderError

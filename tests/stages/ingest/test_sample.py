@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stages.common.episode_io import read_episode, read_manifest
+from stages.common.io.episode_io import read_episode, read_manifest
 from stages.ingest import IngestConfig, run
 from stages.verify import verify_dataset
 from tests.conftest import SHARED

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from stages.common.episode_io import read_episode, read_manifest
+from stages.common.io.episode_io import read_episode, read_manifest
 from stages.ingest import IngestConfig, run
 from stages.simulate import SimulateConfig
 from stages.simulate import run as simulate

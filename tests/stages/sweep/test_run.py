@@ -10,12 +10,12 @@ from typing import Any
 
 import pytest
 
-from stages.common.executor import TaskError
+from stages.common.runner.executor import TaskError
 from stages.sweep import SweepConfig, SweepGrid, TrainTask, run
 from stages.sweep.config import TierSpec
 from stages.sweep.errors import SweepConfigError, SweepRunError
 from stages.sweep.table import COLUMNS
-from tests.stages.common.ray_fixtures import ray_instance, tiny_dataset, tiny_raw
+from tests.stages.common.runner.ray_fixtures import ray_instance, tiny_dataset, tiny_raw
 
 __all__ = ["ray_instance", "tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
 

@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 
 from pipeline import cli
-from stages.common.episode_io import read_manifest
+from stages.common.io.episode_io import read_manifest
 from stages.sweep.datasets import link_dataset
-from tests.stages.common.ray_fixtures import ray_instance, tiny_dataset, tiny_raw
+from tests.stages.common.runner.ray_fixtures import ray_instance, tiny_dataset, tiny_raw
 
 __all__ = ["ray_instance", "tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
 

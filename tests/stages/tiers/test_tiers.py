@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from stages.common.episode_io import read_manifest
-from stages.common.hashing import sha256_file
+from stages.common.io.episode_io import read_manifest
+from stages.common.io.hashing import sha256_file
 from stages.tiers import TiersConfig, run
 from stages.tiers.assign import assign_tiers, tier_ranges
 from stages.tiers.errors import TiersConfigError

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stages.common.mdp import Grid
+from stages.common.nav.mdp import Grid
 from stages.train.curriculum import curriculum_stages, train_order
 from stages.train.data import encode
 from stages.train.fit import FitSettings, episode_nll

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stages.common.mdp import MOVES, Grid
+from stages.common.nav.mdp import MOVES, Grid
 from stages.train.demos import demo_from_track, resample
 from stages.train.errors import DemoError
 

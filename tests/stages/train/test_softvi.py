@@ -7,8 +7,8 @@ import itertools
 import numpy as np
 import torch
 
-from stages.common.mdp import MOVE_TYPE, N_MOVES, Grid
-from stages.common.policy import soft_value_iteration
+from stages.common.nav.mdp import MOVE_TYPE, N_MOVES, Grid
+from stages.common.nav.policy import soft_value_iteration
 from stages.train.softvi import Visitations, demo_nll, forward_visitations, soft_values, surrogate_loss
 
 HORIZON = 4

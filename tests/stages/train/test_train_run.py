@@ -10,8 +10,8 @@ import pytest
 
 from pipeline.cli import main
 from schemas import validate
-from stages.common.mdp import Grid
-from stages.common.policy import Policy
+from stages.common.nav.mdp import Grid
+from stages.common.nav.policy import Policy
 from stages.train import TrainConfig, run, train_on_demos
 from stages.train.errors import DemoError
 from stages.train.synthetic import synthetic_demos

@@ -55,7 +55,7 @@ def small_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A really (if briefly: 5 epochs on 16 synthetic walkers) trained policy artifact, exported as
     ``miracle export`` does, from the training engineer's fixture."""
     from stages.export.artifact import export_policy  # noqa: PLC0415 - only these tests need torch
-    from tests.stages.common.policy_fixtures import make_run  # noqa: PLC0415
+    from tests.stages.common.nav.policy_fixtures import make_run  # noqa: PLC0415
 
     root = tmp_path_factory.mktemp("go1_policy")
     export_policy(make_run(root, epochs=5, n_episodes=16), root / "policy")

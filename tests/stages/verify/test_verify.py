@@ -10,13 +10,13 @@ import pytest
 from mcap.records import Attachment, Metadata
 
 from pipeline.cli import main
-from stages.common.episode_io import McapContents, encode_episode, read_mcap
+from stages.common.io.episode_io import McapContents, encode_episode, read_mcap
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
 from stages.verify import VerifyConfig, run, scan_text_for_personal_data
 from stages.verify.errors import VerifyConfigError
 from stages.verify.texts import mcap_texts
-from tests.stages.common.test_episode_io import _data
+from tests.stages.common.io.test_episode_io import _data
 from tests.stages.ingest.define_files import SessionSpec, write_session
 
 

@@ -22,7 +22,7 @@ from mcap.stream_reader import StreamReader
 
 import schemas
 from schemas.errors import ArtifactError, SchemaError
-from stages.common.episode_messages import ROOM_FRAME
+from stages.common.io.episode_messages import ROOM_FRAME
 
 __all__ = [
     "CHANNELS",

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from schemas.errors import ArtifactError
-from stages.common.dataset import ACTION_NAMES, STATE_NAMES, open_dataset, step_features
-from stages.common.episode_io import Episode, read_episode
+from stages.common.io.dataset import ACTION_NAMES, STATE_NAMES, open_dataset, step_features
+from stages.common.io.episode_io import Episode, read_episode
 from stages.handoff import HandoffConfig, run
 from tests.stages.handoff.tiny_dataset import DT, PARTICIPANTS, ROWS, make_dataset
 

@@ -1,4 +1,4 @@
-"""The Ray backend of :func:`stages.common.executor.map_ordered` (``pip install .[ray]``).
+"""The Ray backend of :func:`stages.common.runner.executor.map_ordered` (``pip install .[ray]``).
 
 Each item is one Ray task (``num_cpus=1``); Ray does the scheduling, the placement on the cluster's nodes
 and the retries. Only the width is ours: at most ``spec.workers`` tasks are in flight at once (Ray's
@@ -11,7 +11,7 @@ so the task hands it back as a value instead of raising it, which Ray does not r
 it unchanged. A task that fails on every try is reported as a ``TaskError`` naming its item, after the
 tasks already in flight have finished and before any further task is submitted; the lowest failing input
 index wins, so the report does not depend on timing. Tasks return their results to the driver (ingest) or
-write through ``stages.common.atomic`` (a training run), so a failed task never leaves a half-written file.
+write through ``stages.common.io.atomic`` (a training run), so a failed task never leaves a half-written file.
 
 Connection: ``spec.address``, else ``RAY_ADDRESS``, else a local Ray instance with ``spec.workers`` CPUs.
 An instance already initialised in this process (a test session's, a notebook's) is reused as it is.
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from schemas.errors import ConfigError, MiracleError
-from stages.common.executor import ExecutorSpec, TaskError
+from stages.common.runner.executor import ExecutorSpec, TaskError
 
 __all__ = ["connect", "map_ray"]
 

@@ -13,7 +13,7 @@ from mcap.writer import CompressionType, Writer
 
 import schemas
 from schemas.errors import ArtifactError, InputError, SchemaError
-from stages.common.episode_io import (
+from stages.common.io.episode_io import (
     CHANNELS,
     EpisodeData,
     encode_episode,
@@ -22,7 +22,12 @@ from stages.common.episode_io import (
     write_episode,
     write_manifest,
 )
-from stages.common.episode_messages import encode_pose, encode_raw_row, encode_raw_rows, yaw_from_quaternion
+from stages.common.io.episode_messages import (
+    encode_pose,
+    encode_raw_row,
+    encode_raw_rows,
+    yaw_from_quaternion,
+)
 
 N = 50
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 
 from schemas.errors import InputError
-from stages.common.executor import ExecutorSpec, TaskError, map_ordered
+from stages.common.runner.executor import ExecutorSpec, TaskError, map_ordered
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
-from tests.stages.common.ray_fixtures import ray_instance, tiny_raw
+from tests.stages.common.runner.ray_fixtures import ray_instance, tiny_raw
 from tests.test_dependency_closure import FORBIDDEN, _closure
 
 pytestmark = pytest.mark.ray

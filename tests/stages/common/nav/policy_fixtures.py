@@ -1,6 +1,6 @@
 """Build a small, really trained policy artifact in seconds, for tests of the policy's consumers.
 
-    from tests.stages.common.policy_fixtures import make_policy
+    from tests.stages.common.nav.policy_fixtures import make_policy
     policy_dir = make_policy(tmp_path)            # POLICY folder (policy.json + reward.npz)
     policy = Policy.load(policy_dir)
 
@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from stages.common.atomic import atomic_write_json
-from stages.common.mdp import Grid
+from stages.common.io.atomic import atomic_write_json
+from stages.common.nav.mdp import Grid
 from stages.export.artifact import export_policy
 from stages.train.data import encode, stay_probability
 from stages.train.fit import FitSettings, episode_nll, fit_stage

@@ -24,8 +24,8 @@ from mcap.writer import CompressionType, Writer
 
 import schemas
 from schemas.errors import ArtifactError, InputError
-from stages.common.atomic import atomic_write_bytes, atomic_write_json
-from stages.common.episode_contents import (
+from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.io.episode_contents import (
     CHANNELS,
     TOPIC_POSE,
     TOPIC_RAW,
@@ -36,7 +36,7 @@ from stages.common.episode_contents import (
     decode_messages,
     read_mcap,
 )
-from stages.common.episode_messages import (
+from stages.common.io.episode_messages import (
     ROOM_FRAME,
     WORLD_FRAME,
     encode_json,
@@ -45,7 +45,7 @@ from stages.common.episode_messages import (
     pose_template,
     yaw_from_quaternion,
 )
-from stages.common.hashing import sha256_bytes
+from stages.common.io.hashing import sha256_bytes
 
 __all__ = [
     "CHANNELS",

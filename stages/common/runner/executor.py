@@ -8,7 +8,7 @@ unaware of the engine: they hand over a module-level function and picklable item
 - ``local``: a ``ProcessPoolExecutor`` with ``workers`` processes (``spawn`` context: no inherited state).
 - ``ray``: Ray tasks (``pip install .[ray]``), at most ``workers`` in flight, connecting to ``address`` or
   ``RAY_ADDRESS`` when set, else starting a local Ray instance; a failed task is retried ``retries`` times
-  by Ray, then reported with its item (``stages.common.executor_ray``).
+  by Ray, then reported with its item (``stages.common.runner.executor_ray``).
 
 On every backend a :class:`~schemas.errors.MiracleError` (a user-facing, deterministic error) is raised at
 once without retry; any other exception is retried, then reported as a :class:`TaskError` naming the item.
@@ -156,6 +156,6 @@ def _map_ray(
     progress: Callable[[int], None] | None,
     describe: Callable[[T], str],
 ) -> list[R]:
-    from stages.common.executor_ray import map_ray  # noqa: PLC0415 - the optional extra loads on demand
+    from stages.common.runner.executor_ray import map_ray  # noqa: PLC0415 - the optional extra loads on demand
 
     return map_ray(fn, work, spec, progress, describe)

@@ -10,7 +10,7 @@ Folder layout (schema ``miracle.policy``)::
 ``(in, out)``: ``h = relu(x @ W + b)`` for hidden layers, linear output) and ``move_cost`` ``(8,)``.
 
 Planning is finite-horizon soft value iteration in log space on the grid of the room the policy is used in
-(``stages.common.mdp``), with the stimulus position as the features' reference point:
+(``stages.common.nav.mdp``), with the stimulus position as the features' reference point:
 
     Q_t(s, a)    = r(s) + c_a + V_{t+1}(s')      for the 8 moves (walls block)
     Q_t(s, exit) = r(s) + e(s)                   the absorbing end state is worth 0
@@ -33,8 +33,8 @@ import numpy as np
 
 from schemas import validate
 from schemas.errors import ArtifactError, ConfigError, SchemaError
-from stages.common.hashing import sha256_file
-from stages.common.mdp import EXIT, N_ACTIONS, N_MOVES, Grid, exit_features, reward_features
+from stages.common.io.hashing import sha256_file
+from stages.common.nav.mdp import EXIT, N_ACTIONS, N_MOVES, Grid, exit_features, reward_features
 
 __all__ = [
     "POLICY_FILE",

@@ -2,7 +2,7 @@
 
 Needs only ``mcap``, ``numpy``, ``pandas`` and the schemas (torch only for :class:`StepDataset`)::
 
-    from stages.common.dataset import open_dataset
+    from stages.common.io.dataset import open_dataset
 
     ds = open_dataset("out/bundle")                    # a dataset folder or a bundle
     ds.check()                                         # [] when every file is intact
@@ -12,9 +12,9 @@ Needs only ``mcap``, ``numpy``, ``pandas`` and the schemas (torch only for :clas
     steps = ds.torch_steps(tier=1)                     # (state, action) pairs for training
 
 Every episode file is checked against the SHA-256 in ``manifest.json`` before it is read, and read by
-:func:`stages.common.episode_io.read_episode`, which validates each message against its schema.
+:func:`stages.common.io.episode_io.read_episode`, which validates each message against its schema.
 
-State and action features of the training steps: :mod:`stages.common.steps`.
+State and action features of the training steps: :mod:`stages.common.io.steps`.
 """
 
 from __future__ import annotations
@@ -29,11 +29,11 @@ import pandas as pd
 from mcap.reader import make_reader
 
 from schemas.errors import ArtifactError
-from stages.common.bagit import CHECKSUMS, check_checksums
-from stages.common.episode_contents import decode_episode_metadata
-from stages.common.episode_io import METADATA_NAME, Episode, read_episode, read_manifest
-from stages.common.hashing import sha256_file
-from stages.common.steps import ACTION_NAMES, STATE_NAMES, StepDataset, step_features
+from stages.common.io.bagit import CHECKSUMS, check_checksums
+from stages.common.io.episode_contents import decode_episode_metadata
+from stages.common.io.episode_io import METADATA_NAME, Episode, read_episode, read_manifest
+from stages.common.io.hashing import sha256_file
+from stages.common.io.steps import ACTION_NAMES, STATE_NAMES, StepDataset, step_features
 
 __all__ = [
     "ACTION_NAMES",

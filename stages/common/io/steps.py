@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.episode_io import Episode
+from stages.common.io.episode_io import Episode
 
 __all__ = ["ACTION_NAMES", "STATE_NAMES", "StepDataset", "step_features"]
 

@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 
 from schemas.errors import LockError
-from stages.common.lock import output_lock
+from stages.common.io.lock import output_lock
 
 HOLD = (
-    "import sys,time; from stages.common.lock import output_lock\nwith output_lock(sys.argv[1]):\n"
+    "import sys,time; from stages.common.io.lock import output_lock\nwith output_lock(sys.argv[1]):\n"
     "    print('held', flush=True); time.sleep(60)\n"
 )
 

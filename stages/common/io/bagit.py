@@ -12,8 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from schemas.errors import ArtifactError
-from stages.common.atomic import TMP_PREFIX, atomic_write_text
-from stages.common.hashing import sha256_file
+from stages.common.io.atomic import TMP_PREFIX, atomic_write_text
+from stages.common.io.hashing import sha256_file
 
 __all__ = ["CHECKSUMS", "check_checksums", "listed_files", "read_checksums", "write_checksums"]
 

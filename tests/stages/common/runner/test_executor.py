@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from schemas.errors import ConfigError, InputError
-from stages.common.executor import ExecutorSpec, TaskError, map_ordered
+from stages.common.runner.executor import ExecutorSpec, TaskError, map_ordered
 
 
 def square(x: int) -> int:

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from schemas.errors import ArtifactError
-from stages.common.bagit import CHECKSUMS, check_checksums, read_checksums, write_checksums
+from stages.common.io.bagit import CHECKSUMS, check_checksums, read_checksums, write_checksums
 
 
 @pytest.fixture

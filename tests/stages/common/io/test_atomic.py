@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from schemas.errors import InputError
-from stages.common.atomic import (
+from stages.common.io.atomic import (
     TMP_PREFIX,
     atomic_open,
     atomic_write_json,

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from schemas.errors import ArtifactError, ConfigError
-from stages.common.policy import POLICY_FILE, WEIGHTS_FILE, Policy, read_weights, weights_bytes
-from tests.stages.common.policy_fixtures import make_policy
+from stages.common.nav.policy import POLICY_FILE, WEIGHTS_FILE, Policy, read_weights, weights_bytes
+from tests.stages.common.nav.policy_fixtures import make_policy
 
 ROOM = (10.0, 10.0)
 
@@ -31,7 +31,7 @@ def copy(policy_dir: Path, tmp_path: Path) -> Path:
 
 def test_loads_without_torch(policy_dir: Path, repo_root: Path) -> None:
     code = (
-        "import sys; from stages.common.policy import Policy; import numpy as np; "
+        "import sys; from stages.common.nav.policy import Policy; import numpy as np; "
         f"p = Policy.load({str(policy_dir)!r}); w = p.plan((10.0, 10.0), np.zeros(2), np.array([3.0, 3.0])); "
         "assert 'torch' not in sys.modules, 'torch was imported'; print(len(w))"
     )

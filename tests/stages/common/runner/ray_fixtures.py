@@ -1,6 +1,6 @@
 """One local Ray instance per test session (Ray takes ~10 s to start); a tiny simulated study and dataset.
 
-Import the fixtures into a test module (``from tests.stages.common.ray_fixtures import ray_instance``);
+Import the fixtures into a test module (``from tests.stages.common.runner.ray_fixtures import ray_instance``);
 the instance is started once per process and reused by every module that imports it, and the modules are
 skipped cleanly where the ``ray`` extra is not installed.
 """

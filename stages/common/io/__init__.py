@@ -1,0 +1,1 @@
+"""Storage and data I/O shared by the stages: atomic writes, locks, hashing, the episode reader/writer."""

@@ -1,0 +1,1 @@
+"""The navigation model shared by training and the robot: grid MDP, numpy planner, stimulus cue."""

@@ -1,0 +1,1 @@
+"""Executors that run a stage's items on local worker processes or on Ray."""
