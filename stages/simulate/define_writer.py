@@ -20,6 +20,17 @@ from typing import Any
 
 import numpy as np
 
+from stages.common.define.format import (
+    LEGACY_MOVEMENT_HEADER,
+    LEGACY_RESULT_COLUMNS,
+    RELEASE_MOVEMENT_HEADER,
+    RELEASE_RESULT_COLUMNS,
+    csv_field,
+    format_double,
+    format_pos,
+    format_single,
+    minijson,
+)
 from stages.common.io.atomic import atomic_write_text
 from stages.simulate.session import SessionRecord, TrialResult
 
@@ -33,61 +44,6 @@ __all__ = [
     "session_dir",
     "write_session",
 ]
-
-_BASE = "directory,experiment,ppid,session_num,trial_num,block_num,trial_num_in_block,start_time,end_time"
-LEGACY_RESULT_COLUMNS = f"{_BASE},time,distance,score,path_length,player_movement_filename"
-RELEASE_RESULT_COLUMNS = f"{_BASE},time,distance,score,scoring_method,path_length,player_movement_filename"
-LEGACY_MOVEMENT_HEADER = "time,pos_x,pos_z,rot_y"
-RELEASE_MOVEMENT_HEADER = "time,pos_x,pos_z,rot_y,Sound On,Lights On"
-
-
-def format_single(value: float) -> str:
-    """C# ``float.ToString()``: the float32 value to 7 significant digits."""
-    return f"{float(np.float32(value)):.7g}".replace("e", "E")
-
-
-def format_double(value: float) -> str:
-    """C# ``double.ToString()`` on Mono: 15 significant digits."""
-    return f"{value:.15g}".replace("e", "E")
-
-
-def format_pos(value: float) -> str:
-    """C# ``float.ToString("0.####")``."""
-    text = f"{float(np.float32(value)):.4f}".rstrip("0").rstrip(".")
-    return "0" if text == "-0" else text
-
-
-def _json_number(value: float | int) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int) or float(value).is_integer():
-        return str(int(value))
-    return repr(float(value)).replace("e", "E")
-
-
-def _json_string(text: str) -> str:
-    escapes = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\f": "\\f", "\n": "\\n", "\r": "\\r", "\t": "\\t"}
-    out = [escapes.get(c, c if 32 <= ord(c) <= 126 else f"\\u{ord(c):04x}") for c in text]
-    return '"' + "".join(out) + '"'
-
-
-def minijson(value: Any, level: int = 1) -> str:
-    """UXF's MiniJSON ``Serialize`` (its pretty-printing variant)."""
-    if value is None:
-        return "null"
-    if isinstance(value, str):
-        return _json_string(value)
-    if isinstance(value, bool | int | float):
-        return _json_number(value)
-    pad = " " * 4 * (level + 1)
-    if isinstance(value, dict):
-        items = [f"{_json_string(str(k))}: {minijson(v, level + 1)}" for k, v in value.items()]
-        return "{\n" + pad + f",\n{pad}".join(items) + "\n" + " " * 4 * level + "}"
-    if isinstance(value, list | tuple):
-        items = [minijson(v, level + 1) for v in value]
-        return "[\n" + pad + f",\n{pad}".join(items) + "\n" + " " * 4 * level + "]"
-    msg = f"cannot write {type(value).__name__} as DeFINE JSON"
-    raise TypeError(msg)
 
 
 def _lines(rows: Iterable[str]) -> str:
@@ -145,16 +101,10 @@ def trial_results_csv(record: SessionRecord) -> str:
     return _lines(rows)
 
 
-def _csv_field(text: str) -> str:
-    if any(c in text for c in '",\n'):
-        return '"' + text.replace('"', '""') + '"'
-    return text
-
-
 def log_csv(record: SessionRecord) -> str:
     """``log.csv``: UXF's session logger (every ``Debug.Log`` with its ``Time.time``)."""
     rows = ["timestamp,log_type,message"]
-    rows += [f"{format_single(t)},{kind},{_csv_field(msg.replace(',', ''))}" for t, kind, msg in record.log]
+    rows += [f"{format_single(t)},{kind},{csv_field(msg.replace(',', ''))}" for t, kind, msg in record.log]
     return _lines(rows)
 
 

@@ -1,0 +1,5 @@
+"""DeFINE's on-disk conventions shared by the stages that write DeFINE sessions (simulate, collect).
+
+``format``: the number formatters and UXF's MiniJSON (writer and reader); ``scoring``: the end-of-trial
+distance, score, duration and path length in DeFINE's float precision. Pure functions, no I/O.
+"""
