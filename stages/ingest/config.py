@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from stages.common.io.folders import require_apart
 from stages.common.runner.executor import EXECUTORS
 from stages.ingest.errors import IngestConfigError
 
@@ -19,21 +20,41 @@ class IngestConfig:
     optional simulator ground truth (``miracle simulate --truth-out``); ``k`` the k-anonymity of the
     quasi-identifiers; ``age_band_years`` the width of the age bands before generalisation;
     ``goal_tolerance_m`` how closely ``trial_results.distance`` must match a goal to resolve it; ``add``
-    adds RAW's new sessions to the existing dataset in ``out`` (``stages.ingest.append``).
+    adds RAW's new sessions to the existing dataset in ``out`` (``stages.ingest.append``). Fields with a
+    ``help`` are ``miracle ingest`` options (``pipeline.options``).
     """
 
-    raw: Path
-    out: Path
-    key: Path
-    new_key: bool = False
-    truth: Path | None = None
-    executor: str = "local"
-    workers: int = 1
-    k: int = 3
-    age_band_years: int = 10
+    raw: Path = field(metadata={"help": "DeFINE study folder (read-only)", "positional": True, "flag": "RAW"})
+    out: Path = field(metadata={"help": "output dataset folder", "metavar": "DATASET"})
+    key: Path = field(
+        metadata={
+            "help": "pseudonym key file (secret; must lie outside DATASET; never written into it)",
+            "metavar": "FILE",
+        }
+    )
+    new_key: bool = field(
+        default=False, metadata={"help": "create the key file (mode 0600) if it does not exist"}
+    )
+    truth: Path | None = field(
+        default=None,
+        metadata={"help": "simulator ground truth (miracle simulate --truth-out)", "metavar": "FILE"},
+    )
+    executor: str = field(
+        default="local", metadata={"help": "where sessions are processed", "choices": EXECUTORS}
+    )
+    workers: int = field(default=1, metadata={"help": "parallel workers", "metavar": "N"})
+    k: int = field(default=3, metadata={"help": "k-anonymity of age band, gender, degree"})
+    age_band_years: int = field(
+        default=10, metadata={"help": "age band width", "flag": "--age-band", "metavar": "YEARS"}
+    )
     goal_tolerance_m: float = 0.25
-    progress: bool = True
-    add: bool = False
+    progress: bool = field(default=True, metadata={"help": "no progress bar"})
+    add: bool = field(
+        default=False,
+        metadata={
+            "help": "add RAW's new sessions to the existing DATASET (same key): earlier files stay unchanged"
+        },
+    )
 
     def __post_init__(self) -> None:
         for name in ("raw", "out", "key"):
@@ -55,10 +76,10 @@ class IngestConfig:
         if not 0.0 < self.goal_tolerance_m <= 5.0:
             msg = f"goal tolerance {self.goal_tolerance_m} m: must be in (0, 5]"
             raise IngestConfigError(msg)
-        raw, out = self.raw.resolve(), self.out.resolve()
-        if out == raw or out.is_relative_to(raw) or raw.is_relative_to(out):
-            msg = (
-                f"--out {self.out} and RAW {self.raw} overlap; the raw folder is never written to: "
-                "choose an output folder outside it"
-            )
-            raise IngestConfigError(msg)
+        require_apart(
+            self.out,
+            self.raw,
+            what="RAW",
+            advice="the raw folder is never written to: choose an output folder outside it",
+            error=IngestConfigError,
+        )
