@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from stages.simulate import BUILDS, SimulateConfig, run
+from pipeline.options import add_config_options, build_config
+from stages.simulate import SimulateConfig, run
 
 __all__ = ["register"]
 
@@ -20,41 +20,12 @@ def register(sub: argparse._SubParsersAction) -> None:
             "(<scenario>_<locomotion>/<ppid>/S001/); the true goal of every trial goes to --truth-out only."
         ),
     )
-    parser.add_argument("--out", type=Path, required=True, help="folder for the DeFINE session folders")
-    parser.add_argument("--truth-out", type=Path, required=True, help="ground-truth JSON (outside --out)")
-    parser.add_argument("--participants", type=int, default=15, help="participants, one session each (15)")
-    parser.add_argument("--seed", type=int, default=0, help="random seed; same seed, same bytes (0)")
-    parser.add_argument(
-        "--build", choices=BUILDS, default="release", help="DeFINE build to imitate (release)"
-    )
-    parser.add_argument("--training-trials", type=int, default=15, help="trials in the training block (15)")
-    parser.add_argument("--test-trials", type=int, default=15, help="trials in the test block (15)")
-    parser.add_argument(
-        "--random-goal-share",
-        type=float,
-        default=0.6,
-        help="share of sessions with random goals and starts instead of scenario1's fixed ones (0.6)",
-    )
-    parser.add_argument(
-        "--force", action="store_true", help="write into a non-empty folder that is not a simulation"
-    )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_config_options(parser, SimulateConfig)
     parser.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
-    config = SimulateConfig(
-        out=args.out,
-        truth_out=args.truth_out,
-        participants=args.participants,
-        seed=args.seed,
-        build=args.build,
-        n_training=args.training_trials,
-        n_testing=args.test_trials,
-        random_goal_share=args.random_goal_share,
-        force=args.force,
-        progress=not args.no_progress,
-    )
+    config = build_config(SimulateConfig, args)
     result = run(config)
     print(
         f"simulate: {result.sessions} sessions, {result.trials} trials, {result.rows} movement rows in "

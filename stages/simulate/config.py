@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from stages.simulate.errors import SimulateConfigError
@@ -22,20 +22,28 @@ class SimulateConfig:
     ``out`` receives ``<scenario>_<locomotion>/<ppid>/S001/`` session folders in DeFINE's format; the true
     goal of every trial goes to ``truth_out`` only. ``random_goal_share`` is the share of participants whose
     session uses goals and starts drawn at random inside the room (scenario ``random_scenario``) instead of
-    DeFINE's scenario1 with its two fixed goals.
+    DeFINE's scenario1 with its two fixed goals. Fields with a ``help`` are ``miracle simulate`` options
+    (``pipeline.options``).
     """
 
-    out: Path
-    truth_out: Path
-    participants: int = 15
-    seed: int = 0
-    build: str = "release"
-    n_training: int = 15
-    n_testing: int = 15
-    random_goal_share: float = 0.6
+    out: Path = field(metadata={"help": "folder for the DeFINE session folders"})
+    truth_out: Path = field(metadata={"help": "ground-truth JSON (outside --out)"})
+    participants: int = field(default=15, metadata={"help": "participants, one session each"})
+    seed: int = field(default=0, metadata={"help": "random seed; same seed, same bytes"})
+    build: str = field(default="release", metadata={"help": "DeFINE build to imitate", "choices": BUILDS})
+    n_training: int = field(
+        default=15, metadata={"help": "trials in the training block", "flag": "--training-trials"}
+    )
+    n_testing: int = field(default=15, metadata={"help": "trials in the test block", "flag": "--test-trials"})
+    random_goal_share: float = field(
+        default=0.6,
+        metadata={"help": "share of sessions with random goals and starts instead of scenario1's fixed ones"},
+    )
     random_scenario: str = "scenario4"
-    force: bool = False
-    progress: bool = True
+    force: bool = field(
+        default=False, metadata={"help": "write into a non-empty folder that is not a simulation"}
+    )
+    progress: bool = field(default=True, metadata={"help": "no progress bar"})
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "out", Path(self.out))
