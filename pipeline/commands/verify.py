@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
+from pipeline.options import add_config_options, build_config
 from stages.verify import VerifyConfig, run
 
 __all__ = ["register"]
@@ -35,13 +35,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("dataset", type=Path, metavar="DATASET", help="dataset folder (has manifest.json)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_config_options(parser, VerifyConfig)
     parser.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
-    result = run(VerifyConfig(args.dataset, progress=not args.no_progress and sys.stderr.isatty()))
+    result = run(build_config(VerifyConfig, args, progress=args.progress and sys.stderr.isatty()))
     for finding in result.findings:
         print(finding)
     status = "ok" if result.ok else f"{len(result.findings)} finding(s)"

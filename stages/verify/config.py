@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from stages.verify.errors import VerifyConfigError
@@ -14,8 +14,10 @@ __all__ = ["VerifyConfig"]
 class VerifyConfig:
     """``miracle verify DATASET``: ``dataset`` is a folder written by ``miracle ingest``."""
 
-    dataset: Path
-    progress: bool = True
+    dataset: Path = field(
+        metadata={"help": "dataset folder (has manifest.json)", "positional": True, "flag": "DATASET"}
+    )
+    progress: bool = field(default=True, metadata={"help": "no progress bar"})
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dataset", Path(self.dataset))
