@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from stages.tiers.errors import TiersConfigError
 
-__all__ = ["TiersConfig"]
+__all__ = ["TiersConfig", "parse_edges"]
+
+
+def parse_edges(text: str) -> tuple[int, ...]:
+    """``--edges 10,20`` -> ``(10, 20)``."""
+    try:
+        return tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError as err:
+        raise ValueError(f"{text!r}: give trial numbers separated by commas, e.g. 10,20") from err
 
 
 @dataclass(frozen=True)
@@ -17,14 +25,25 @@ class TiersConfig:
     ``edges`` (ascending trial numbers) close the bins from below: trials ``<= edges[0]`` form the earliest
     bin, then ``<= edges[1]``, ... and the rest the last. Without ``edges``, ``count`` bins of equal width
     over trials ``1..max``. Tier 1 is always the latest bin (the paper trains on the latest, best trials
-    first).
+    first). Fields with a ``help`` are ``miracle tiers`` options (``pipeline.options``).
     """
 
-    dataset: Path
-    count: int = 3
-    edges: tuple[int, ...] = ()
-    workers: int = 2
-    progress: bool = True
+    dataset: Path = field(
+        metadata={"help": "dataset folder written by `miracle ingest`", "positional": True, "flag": "dataset"}
+    )
+    count: int = field(
+        default=3, metadata={"help": "equal-width bins over the trial numbers", "group": "bins"}
+    )
+    edges: tuple[int, ...] = field(
+        default=(),
+        metadata={
+            "help": "upper trial numbers of the earlier bins: 10,20",
+            "parse": parse_edges,
+            "group": "bins",
+        },
+    )
+    workers: int = field(default=2, metadata={"help": "processes reading episodes"})
+    progress: bool = field(default=True, metadata={"help": "no progress bar"})
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dataset", Path(self.dataset))
