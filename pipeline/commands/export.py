@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
+from pipeline.options import add_config_options, build_config
 from pipeline.runrecord import record_run
 from stages.export import ExportConfig, run
 
@@ -21,13 +21,12 @@ def register(sub: argparse._SubParsersAction) -> None:
             "stages.common.nav.policy.Policy.load (numpy only)."
         ),
     )
-    parser.add_argument("run", type=Path, help="run folder written by `miracle train`")
-    parser.add_argument("--out", type=Path, required=True, help="policy folder")
+    add_config_options(parser, ExportConfig)
     parser.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
-    config = ExportConfig(run=args.run, out=args.out)
+    config = build_config(ExportConfig, args)
     with record_run("export", config, config.out):
         result = run(config)
     print(f"export: {result.policy_json} ({', '.join(sorted(result.files))})")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from schemas.errors import ConfigError
@@ -14,8 +14,10 @@ __all__ = ["ExportConfig"]
 class ExportConfig:
     """Export the run in ``run`` as a policy artifact in ``out`` (a folder of its own)."""
 
-    run: Path
-    out: Path
+    run: Path = field(
+        metadata={"help": "run folder written by `miracle train`", "positional": True, "flag": "run"}
+    )
+    out: Path = field(metadata={"help": "policy folder"})
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "run", Path(self.run))
