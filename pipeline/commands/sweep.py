@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
+from pipeline.options import add_config_options, build_config
 from stages.sweep import SweepConfig, parse_grid
 
 __all__ = ["register"]
@@ -41,25 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument(
-        "dataset", type=Path, metavar="DATASET", help="dataset folder written by `miracle ingest`"
-    )
-    parser.add_argument("--out", type=Path, required=True, metavar="SWEEP", help="output folder of the sweep")
+    add_config_options(parser, SweepConfig)
     parser.add_argument("--grid", required=True, metavar="GRID", help="grid file or inline axes (see below)")
-    parser.add_argument(
-        "--executor",
-        choices=("local", "ray", "serial"),
-        default="local",
-        help="where the runs execute (local)",
-    )
-    parser.add_argument("--workers", type=int, default=1, metavar="N", help="runs at once (default 1)")
-    parser.add_argument(
-        "--retries", type=int, default=1, metavar="N", help="retries of a failed run (default 1)"
-    )
-    parser.add_argument(
-        "--threads", type=int, default=1, metavar="N", help="torch threads per run (default 1)"
-    )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=_run)
 
 
@@ -67,15 +50,8 @@ def _run(args: argparse.Namespace) -> int:
     # The wiring imports the training stage (torch): only when a sweep runs, not for every `miracle` call.
     from pipeline.sweep import run_sweep  # noqa: PLC0415
 
-    config = SweepConfig(
-        dataset=args.dataset,
-        out=args.out,
-        grid=parse_grid(args.grid),
-        executor=args.executor,
-        workers=args.workers,
-        retries=args.retries,
-        threads=args.threads,
-        progress=not args.no_progress and sys.stderr.isatty(),
+    config = build_config(
+        SweepConfig, args, grid=parse_grid(args.grid), progress=args.progress and sys.stderr.isatty()
     )
     result = run_sweep(config)
     print(result.summary())

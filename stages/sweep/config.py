@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from schemas import load_schema
+from stages.common.io.folders import require_apart
 from stages.common.nav.mdp import FEATURE_KINDS
 from stages.common.runner.executor import EXECUTORS
 from stages.sweep.errors import GridError, SweepConfigError
@@ -98,14 +99,20 @@ class SweepGrid:
 class SweepConfig:
     """What ``miracle sweep DATASET --out SWEEP --grid GRID`` does."""
 
-    dataset: Path
-    out: Path
+    dataset: Path = field(
+        metadata={
+            "help": "dataset folder written by `miracle ingest`",
+            "positional": True,
+            "flag": "DATASET",
+        }
+    )
+    out: Path = field(metadata={"help": "output folder of the sweep", "metavar": "SWEEP"})
     grid: SweepGrid = field(default_factory=SweepGrid)
-    executor: str = "local"
-    workers: int = 1
-    retries: int = 1
-    threads: int = 1
-    progress: bool = True
+    executor: str = field(default="local", metadata={"help": "where the runs execute", "choices": EXECUTORS})
+    workers: int = field(default=1, metadata={"help": "runs at once", "metavar": "N"})
+    retries: int = field(default=1, metadata={"help": "retries of a failed run", "metavar": "N"})
+    threads: int = field(default=1, metadata={"help": "torch threads per run", "metavar": "N"})
+    progress: bool = field(default=True, metadata={"help": "no progress bar"})
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dataset", Path(self.dataset))
@@ -118,8 +125,10 @@ class SweepConfig:
             raise SweepConfigError(f"--retries {self.retries}: must be between 0 and 10")
         if not 1 <= self.threads <= 64:
             raise SweepConfigError(f"--threads {self.threads}: torch threads per run must be 1-64")
-        data, out = self.dataset.resolve(), self.out.resolve()
-        if out == data or out.is_relative_to(data) or data.is_relative_to(out):
-            raise SweepConfigError(
-                f"--out {self.out} and DATASET {self.dataset} overlap; put the sweep in a folder of its own"
-            )
+        require_apart(
+            self.out,
+            self.dataset,
+            what="DATASET",
+            advice="put the sweep in a folder of its own",
+            error=SweepConfigError,
+        )
