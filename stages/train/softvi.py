@@ -1,25 +1,27 @@
 """Maximum causal entropy IRL maths, batched over episodes in torch (each episode has its own reward map).
 
-For episodes ``b`` with state reward ``r_b(s)``, exit reward ``e_b(s)`` and a cost ``c_k`` per move type
-``k`` (straight, diagonal; shared), the finite-horizon soft Bellman recursion
-(``stages.common.nav.policy``) is
+For episodes ``b`` with state reward ``r_{t,b}(s)``, exit reward ``e_{t,b}(s)`` (one map per step ``t``:
+the reward follows the cue as it was at that step, ``stages.common.nav.features``; a map without a step
+axis is the same at every step) and a cost ``c_k`` per move type ``k`` (straight, diagonal; shared), the
+finite-horizon soft Bellman recursion (``stages.common.nav.policy``) is
 
-    V_t(s) = r(s) + logsumexp( [c_a + V_{t+1}(s + d_a)]_{a in moves}, e(s) ),   V_H = -inf,
+    V_t(s) = r_t(s) + logsumexp( [c_a + V_{t+1}(s + d_a)]_{a in moves}, e_t(s) ),   V_H = -inf,
 
 with walls blocking moves off the grid, and the policy ``pi_t(a|s) = exp(Q_t(s, a) - V_t(s))``.
 The logsumexp over the 8 neighbours is a 3 x 3 convolution in shifted exp space: with the episode's
 ``m_t = max_s V_{t+1}(s)``, ``w = exp(V_{t+1} - m_t)`` and the kernel ``K[1+dy, 1+dx] = exp(c_a)`` (zero
-padding is the wall), ``V_t = r + m_t + log(conv(w, K) + exp(e - m_t))``. Values are kept as logs and the
+padding is the wall), ``V_t = r_t + m_t + log(conv(w, K) + exp(e_t - m_t))``. Values are kept as logs and the
 shift keeps every exponent <= 0 (states more than ~700 nats below an episode's best are floored, which
 changes nothing a forward pass can reach).
 
 Forward pass from ``s_0``: ``D_0 = 1[s = s_0]``; with ``u_t = D_t / Z_t`` (``Z_t`` the convolution sum
-above), ``D_{t+1} = w_t * convT(u_t, K)``, exits ``D_t(s) pi_t(exit|s) = u_t exp(e - m_t)``.
+above), ``D_{t+1} = w_t * convT(u_t, K)``, exits ``D_t(s) pi_t(exit|s) = u_t exp(e_t - m_t)``.
 
 A demonstration ``s_0 -a_0-> ... s_L`` then exit has exact negative log-likelihood (the per-step terms
-telescope) ``NLL = V_0(s_0) - [sum_{t<=L} r(s_t) + sum_{t<L} c_{a_t} + e(s_L)]``; its gradient is the
-visitation difference: ``dNLL/dr(s) = sum_t D_t(s) - #demo visits``, ``dNLL/de(s) = expected - demo exits
-at s``, ``dNLL/dc_k = expected - demo moves of type k``. ``surrogate_loss`` has exactly this gradient, so
+telescope) ``NLL = V_0(s_0) - [sum_{t<=L} r_t(s_t) + sum_{t<L} c_{a_t} + e_L(s_L)]``; its gradient is the
+visitation difference per step: ``dNLL/dr_t(s) = D_t(s) - 1[s_t = s]``, ``dNLL/de_t(s) = expected - demo
+exits at (t, s)``, ``dNLL/dc_k = expected - demo moves of type k`` (for a map without a step axis the steps
+are summed). ``surrogate_loss`` has exactly this gradient, so
 autograd carries it through the networks while the value iteration runs without autograd.
 """
 
@@ -52,70 +54,90 @@ class SoftVI:
 
     v: torch.Tensor
     w: torch.Tensor  # (H, B, ny, nx): exp(V_{t+1} - m_t)
-    z: torch.Tensor  # (H, B, ny, nx): conv(w_t, K) + exp(e - m_t)
-    ee: torch.Tensor  # (H, B, ny, nx): exp(e - m_t)
+    z: torch.Tensor  # (H, B, ny, nx): conv(w_t, K) + exp(e_t - m_t)
+    ee: torch.Tensor  # (H, B, ny, nx): exp(e_t - m_t)
     straight: torch.Tensor  # (H, B, ny, nx): the straight moves' part of conv(w_t, K)
     kernel: torch.Tensor
+    per_step: bool = False  # the rewards had a step axis: visitations are kept per step
+
+
+def _steps(x: torch.Tensor, horizon: int) -> torch.Tensor:
+    """``(H, B, ny, nx)`` view of a map ``(B, ny, nx)`` (the same every step) or ``(H, B, ny, nx)``."""
+    if x.dim() == 3:
+        return x.unsqueeze(0).expand(horizon, *x.shape)
+    if x.dim() != 4 or x.shape[0] != horizon:
+        raise ValueError(
+            f"softvi: reward maps must be (B, ny, nx) or ({horizon}, B, ny, nx), got {tuple(x.shape)}"
+        )
+    return x
 
 
 def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horizon: int) -> SoftVI:
-    """The recursion of the module doc for maps ``r, e (B, ny, nx)``; differentiable in all inputs."""
+    """The recursion of the module doc for maps ``r, e`` of ``(B, ny, nx)`` or ``(H, B, ny, nx)``;
+    differentiable in all inputs."""
+    per_step = r.dim() == 4 or e.dim() == 4
+    rs, es = _steps(r, horizon), _steps(e, horizon)
     kernel = _kernel(type_cost)
     # last step: only the exit is left, V_{H-1} = r + e (shift m = max e, no moves)
-    m = e.amax(dim=(1, 2), keepdim=True)
-    ee = torch.exp(e - m)
-    zero = torch.zeros_like(r)
-    v = r + e
+    last = horizon - 1
+    m = es[last].amax(dim=(1, 2), keepdim=True)
+    ee = torch.exp(es[last] - m)
+    zero = torch.zeros_like(rs[last])
+    v = rs[last] + es[last]
     vs, ws, zs, ees, sts = (
-        [torch.full_like(r, float("-inf")), v],
+        [torch.full_like(zero, float("-inf")), v],
         [zero],
         [ee.clamp_min(_FLOOR)],
         [ee],
         [zero],
     )
-    for _ in range(horizon - 1):
+    for t in range(horizon - 2, -1, -1):
         m = v.amax(dim=(1, 2), keepdim=True)
         w = torch.exp(v - m)
         parts = F.conv2d(w[:, None], kernel, padding=1)
-        ee = torch.exp(e - m)
+        ee = torch.exp(es[t] - m)
         z = (parts[:, 0] + parts[:, 1] + ee).clamp_min(_FLOOR)
-        v = r + m + torch.log(z)
+        v = rs[t] + m + torch.log(z)
         vs.append(v)
         ws.append(w)
         zs.append(z)
         ees.append(ee)
         sts.append(parts[:, 0])
     rev = lambda xs: torch.stack(xs[::-1])  # noqa: E731
-    return SoftVI(rev(vs), rev(ws), rev(zs), rev(ees), rev(sts), kernel)
+    return SoftVI(rev(vs), rev(ws), rev(zs), rev(ees), rev(sts), kernel, per_step)
 
 
 @dataclass(frozen=True)
 class Visitations:
-    """Counts per episode: state visits ``(B, ny, nx)``, exits ``(B, ny, nx)``, moves per type ``(B, 2)``."""
+    """Counts per episode: state visits and exits ``(B, ny, nx)`` (summed over steps) or ``(H, B, ny, nx)``
+    (per step), and moves per type ``(B, 2)``."""
 
     states: torch.Tensor
     exits: torch.Tensor
     moves: torch.Tensor
 
 
-def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Visitations:
+def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Visitations:  # noqa: ARG001
     """Expected visitations of the soft policy from flat start states ``start (B,)``; no autograd.
 
-    Move counts per type come from the value iteration's own convolution: the flow out of ``s`` along
-    straight moves at step ``t`` is ``u_t(s) * straight_t(s)``.
+    (``e`` is kept for the callers' signature; the exit terms come from ``sv``.)
+
+    Per step when the rewards had a step axis, else summed over steps. Move counts per type come from the
+    value iteration's own convolution: the flow out of ``s`` along straight moves at step ``t`` is
+    ``u_t(s) * straight_t(s)``.
     """
     with torch.no_grad():
-        b, ny, nx = e.shape
-        d = torch.zeros(b, ny * nx, dtype=e.dtype)
+        b, ny, nx = sv.w.shape[1:]
+        d = torch.zeros(b, ny * nx, dtype=sv.w.dtype)
         d[torch.arange(b), start] = 1.0
         d = d.reshape(b, ny, nx)
-        states, exits = torch.zeros_like(d), torch.zeros_like(d)
+        states, exits = [], []
         straight, moved = torch.zeros_like(d), torch.zeros_like(d)
         k_all = sv.kernel.sum(dim=0, keepdim=True).transpose(0, 1)
         for t in range(sv.w.shape[0]):
             u = d / sv.z[t]
-            states += d
-            exits += u * sv.ee[t]
+            states.append(d)
+            exits.append(u * sv.ee[t])
             if t + 1 == sv.w.shape[0]:
                 break
             straight += u * sv.straight[t]
@@ -123,7 +145,15 @@ def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Vis
             moved += d
         n_straight = straight.sum(dim=(1, 2))
         moves = torch.stack([n_straight, moved.sum(dim=(1, 2)) - n_straight], dim=1)
-    return Visitations(states, exits, moves)
+        st, ex = torch.stack(states), torch.stack(exits)
+        if not sv.per_step:
+            st, ex = st.sum(dim=0), ex.sum(dim=0)
+    return Visitations(st, ex, moves)
+
+
+def _total(x: torch.Tensor) -> torch.Tensor:
+    """``(B,)`` sum of a ``(B, ny, nx)`` or ``(H, B, ny, nx)`` tensor over everything but the episode."""
+    return x.sum(dim=(1, 2)) if x.dim() == 3 else x.sum(dim=(0, 2, 3))
 
 
 def surrogate_loss(
@@ -147,5 +177,5 @@ def demo_nll(
     demo: Visitations,
 ) -> torch.Tensor:
     """``(B,)`` exact NLL of each demonstration: ``V_0(s_0)`` minus the demonstration's return."""
-    ret = (demo.states * r).sum((1, 2)) + (demo.exits * e).sum((1, 2)) + (demo.moves * type_cost[None]).sum(1)
-    return sv.v[0].flatten(1)[torch.arange(r.shape[0]), start] - ret
+    ret = _total(demo.states * r) + _total(demo.exits * e) + (demo.moves * type_cost[None]).sum(1)
+    return sv.v[0].flatten(1)[torch.arange(start.shape[0]), start] - ret

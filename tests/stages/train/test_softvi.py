@@ -92,3 +92,66 @@ def test_loss_gradient_is_visitation_difference(rng: np.random.Generator) -> Non
     sur = surrogate_loss(rt, et, tct, exp, demo)
     s_r, s_e, s_c = torch.autograd.grad(sur, (rt, et, tct))
     assert torch.allclose(s_r, g_r) and torch.allclose(s_e, g_e) and torch.allclose(s_c, g_c)
+
+
+def _brute_steps(r: np.ndarray, e: np.ndarray, c: np.ndarray, start: int):
+    """As :func:`_brute` for per-step maps ``r, e (H, S)``: visits and exits per step."""
+    trajs = _trajectories(GRID.next_states(), start, HORIZON)
+    ret = np.array(
+        [sum(r[t, st] for t, st in enumerate(s)) + c[m].sum() + e[len(s) - 1, s[-1]] for s, m in trajs]
+    )
+    log_z = np.logaddexp.reduce(ret)
+    p = np.exp(ret - log_z)
+    visits, exits, types = np.zeros((HORIZON, GRID.n_states)), np.zeros((HORIZON, GRID.n_states)), np.zeros(2)
+    for w, (s, m) in zip(p, trajs, strict=True):
+        for t, st in enumerate(s):
+            visits[t, st] += w
+        exits[len(s) - 1, s[-1]] += w
+        np.add.at(types, MOVE_TYPE[m], w)
+    return log_z, visits, exits, types
+
+
+def test_time_varying_rewards_in_a_batch_match_enumeration(rng: np.random.Generator) -> None:
+    """Batch of 3 episodes, each with its own reward per step and large offsets (+-40 nats between steps)."""
+    batch, shape = 3, (GRID.ny, GRID.nx)
+    r = rng.normal(size=(HORIZON, batch, GRID.n_states)) * 3 + rng.normal(size=(HORIZON, batch, 1)) * 40
+    e = rng.normal(size=(HORIZON, batch, GRID.n_states)) * 3 + rng.normal(size=(1, batch, 1)) * 40
+    tc = rng.normal(size=2)
+    rt, et = torch.tensor(r.reshape(HORIZON, batch, *shape)), torch.tensor(e.reshape(HORIZON, batch, *shape))
+    starts = torch.tensor([0, 3, 5])
+    sv = soft_values(rt, et, torch.tensor(tc), HORIZON)
+    vis = forward_visitations(sv, et, starts)
+    assert vis.states.shape == (HORIZON, batch, *shape)
+    for b, start in enumerate(starts.tolist()):
+        log_z, visits, exits, types = _brute_steps(r[:, b], e[:, b], tc[MOVE_TYPE], start)
+        assert np.isclose(sv.v[0, b].flatten()[start].item(), log_z)
+        np.testing.assert_allclose(vis.states[:, b].reshape(HORIZON, -1).numpy(), visits, atol=1e-9)
+        np.testing.assert_allclose(vis.exits[:, b].reshape(HORIZON, -1).numpy(), exits, atol=1e-9)
+        np.testing.assert_allclose(vis.moves[b].numpy(), types, atol=1e-9)
+        _, v_np = soft_value_iteration(r[:, b], e[:, b], tc[MOVE_TYPE], GRID.next_states(), HORIZON)
+        assert np.isclose(v_np[0, start], log_z)
+
+
+def test_time_varying_gradient_is_the_per_step_visitation_difference(rng: np.random.Generator) -> None:
+    batch, shape = 2, (GRID.ny, GRID.nx)
+    rt = torch.tensor(rng.normal(size=(HORIZON, batch, *shape)), requires_grad=True)
+    et = torch.tensor(rng.normal(size=(HORIZON, batch, *shape)), requires_grad=True)
+    tct = torch.tensor(rng.normal(size=2), requires_grad=True)
+    nxt = GRID.next_states()
+    path = [0, int(nxt[0, 0])]  # 0 -E-> s1, exit at step 1
+    demo = Visitations(torch.zeros_like(rt), torch.zeros_like(et), torch.zeros(batch, 2, dtype=torch.float64))
+    for b in range(batch):
+        for t, s in enumerate(path):
+            demo.states[t, b].view(-1)[s] = 1
+        demo.exits[1, b].view(-1)[path[-1]] = 1
+        demo.moves[b, 0] = 1
+    start = torch.tensor([0, 0])
+    nll = demo_nll(rt, et, tct, soft_values(rt, et, tct, HORIZON), start=start, demo=demo).sum()
+    grads = torch.autograd.grad(nll, (rt, et, tct))
+    with torch.no_grad():
+        sv = soft_values(rt, et, tct, HORIZON)
+        expected = forward_visitations(sv, et, start)
+    r2, e2, c2 = (x.detach().clone().requires_grad_(True) for x in (rt, et, tct))
+    sur = torch.autograd.grad(surrogate_loss(r2, e2, c2, expected, demo), (r2, e2, c2))
+    for g, h in zip(grads, sur, strict=True):
+        np.testing.assert_allclose(g.numpy(), h.numpy(), atol=1e-9)
