@@ -2,8 +2,9 @@
 
 An episode is an MCAP file (zstd chunks of fixed size, ``json`` messages, ``jsonschema`` schemas loaded
 from ``schemas/json``) with the channels ``/tf``, ``/scene``, ``/participant/pose``, ``/participant/raw``,
-``/stimulus/pose`` and one metadata record ``episode`` whose values are JSON-encoded strings. Nothing in
-the bytes depends on the clock or the machine: the same :class:`EpisodeData` always gives the same file.
+``/stimulus/pose``, ``/episode`` and one metadata record ``episode`` whose values are JSON-encoded
+strings. Nothing in the bytes depends on the clock or the machine: the same :class:`EpisodeData` always
+gives the same file.
 
 Readers trust nothing: every schema record must equal this version's ``schemas/`` file, every message and
 the decoded metadata must validate, and times must increase. Errors are :class:`ArtifactError` (unreadable,
@@ -20,13 +21,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from mcap.writer import CompressionType, Writer
 
 import schemas
 from schemas.errors import ArtifactError, InputError
 from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
 from stages.common.io.episode_contents import (
     CHANNELS,
+    TOPIC_EPISODE,
     TOPIC_POSE,
     TOPIC_RAW,
     TOPIC_SCENE,
@@ -34,6 +35,7 @@ from stages.common.io.episode_contents import (
     TOPIC_TF,
     McapContents,
     decode_messages,
+    episode_message,
     read_mcap,
 )
 from stages.common.io.episode_messages import (
@@ -46,6 +48,7 @@ from stages.common.io.episode_messages import (
     yaw_from_quaternion,
 )
 from stages.common.io.hashing import sha256_bytes
+from stages.common.io.mcap_writer import McapWriter
 
 __all__ = [
     "CHANNELS",
@@ -65,7 +68,7 @@ __all__ = [
     "write_manifest",
 ]
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 METADATA_NAME = "episode"
 MANIFEST_NAME = "manifest.json"
 CHUNK_SIZE = 1 << 20
@@ -149,7 +152,7 @@ def encode_episode(data: EpisodeData) -> bytes:
     if not _scene_ok(scene):
         schemas.validate("foxglove.SceneUpdate", data.scene, f"{where} /scene")
     buf = BytesIO()
-    writer = Writer(buf, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD, enable_data_crcs=True)
+    writer = McapWriter(buf, chunk_size=CHUNK_SIZE)  # the bytes of mcap's Writer (chunked, zstd, CRCs)
     writer.start(profile="", library=LIBRARY)
     schema_ids: dict[str, int] = {}
     channel_ids: dict[str, int] = {}
@@ -162,6 +165,7 @@ def encode_episode(data: EpisodeData) -> bytes:
     pose_id, raw_id, stim_id = channel_ids[TOPIC_POSE], channel_ids[TOPIC_RAW], channel_ids[TOPIC_STIMULUS]
     template = pose_template(ROOM_FRAME)
     ns = (np.round(data.t * 1e6).astype(np.int64) * 1000).tolist()
+    writer.add_message(channel_ids[TOPIC_EPISODE], 0, encode_json(episode_message(data.meta)), 0, 0)
     secs = [n // 1_000_000_000 for n in ns]
     nsecs = [n % 1_000_000_000 for n in ns]
     # rounded (FORMAT.md): short decimals are several times cheaper to write than full doubles
