@@ -32,10 +32,21 @@ import numpy as np
 
 from schemas.errors import ConfigError
 
-__all__ = ["FIXED_DT", "FlyPath", "FlySpec", "FlyTrack", "fly_path", "fly_seed", "fly_track"]
+__all__ = [
+    "FIXED_DT",
+    "MAX_DURATION_S",
+    "FlyPath",
+    "FlySpec",
+    "FlyTrack",
+    "fly_path",
+    "fly_seed",
+    "fly_track",
+]
 
 #: Unity's default ``Time.fixedDeltaTime``: the fly moves once per fixed step.
 FIXED_DT = 0.02
+#: The longest walk built (6 h of fixed steps, 8.6 MB per walk); DeFINE trials last at most ``trial_time``.
+MAX_DURATION_S = 6 * 3600.0
 _BATCH = 64  # walk targets drawn per batch (a prefix-stable stream: longer tracks extend shorter ones)
 
 
@@ -139,8 +150,11 @@ def fly_path(t0: float, duration: float, centre: tuple[float, float], spec: FlyS
     Prefix-stable: a longer ``duration`` extends a shorter one, so the simulator (a path over the whole trial
     time limit) and ingest (a path up to the last logged row) agree wherever both are defined.
     """
-    if not (math.isfinite(t0) and math.isfinite(duration) and duration >= 0):
-        raise ConfigError(f"fly: start time {t0} and duration {duration} must be finite, duration >= 0")
+    if not (math.isfinite(t0) and math.isfinite(duration) and 0 <= duration <= MAX_DURATION_S):
+        msg = (
+            f"fly: start time {t0} and duration {duration} s must be finite, duration 0-{MAX_DURATION_S:g} s"
+        )
+        raise ConfigError(msg)
     n_steps = math.floor(duration / FIXED_DT + 1e-9)
     radial_rng, height_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
     offset = _walk(-spec.offset, spec.offset, spec.step, n_steps, radial_rng)
