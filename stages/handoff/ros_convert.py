@@ -171,7 +171,8 @@ def path_msg(poses: list[Any]) -> Any:
 
 
 def episode_msg(meta: dict[str, Any], tier: int | str | None) -> Any:
-    """The ``episode`` metadata record -> ``miracle_msgs/msg/Episode`` (``tier`` as text, "" when None)."""
+    """The bag's episode record (:func:`stages.handoff.rosbag2.bag_record`) -> ``miracle_msgs/msg/Episode``
+    (``tier`` as text, "" when none was assigned)."""
     return _T["miracle_msgs/msg/Episode"](
         episode_id=str(meta["episode_id"]),
         participant=str(meta["participant"]),

@@ -10,10 +10,12 @@ Topics of a bag (every stamp is time since the episode start, as in the MCAP epi
 | ``/participant/raw`` | ``miracle_msgs/msg/RawRow`` | ``/participant/raw`` (``miracle.RawRow``) |
 | ``/stimulus/pose`` | ``geometry_msgs/msg/PoseStamped`` | ``/stimulus/pose`` (reconstructed) |
 | ``/participant/path`` | ``nav_msgs/msg/Path`` | every participant pose, once, at the last one |
-| ``/episode`` | ``miracle_msgs/msg/Episode`` (latched) | the ``episode`` metadata record and the tier |
+| ``/episode`` | ``miracle_msgs/msg/Episode`` (latched) | ``/episode``: the ``episode`` record and the tier |
 
 Chunks are zstd-compressed inside the MCAP file (rosbag2 ``storage`` compression). The bag's
-``metadata.yaml`` also carries the episode record as ``custom_data["miracle.episode"]`` (JSON).
+``metadata.yaml`` also carries the episode record as ``custom_data["miracle.episode"]`` (JSON); it and
+``/episode`` carry the manifest's tier (:func:`bag_record`), and ``ros_distro`` names the distribution
+whose message types the bag uses (:data:`~stages.handoff.rosmsgs.ROS_DISTRO`), not the writing library.
 A channel without a mapping raises :class:`BundleError` rather than being dropped.
 """
 
@@ -33,9 +35,9 @@ from rosbags.rosbag2.errors import WriterError
 from stages.common.io.episode_contents import DecodedEpisode, decode_messages, read_mcap
 from stages.handoff import ros_convert as conv
 from stages.handoff.errors import BundleError
-from stages.handoff.rosmsgs import typestore
+from stages.handoff.rosmsgs import ROS_DISTRO, typestore
 
-__all__ = ["TOPICS", "BagSummary", "write_bag"]
+__all__ = ["TOPICS", "BagSummary", "bag_record", "write_bag"]
 
 _ZERO = QosTime(0, 0)
 LATCHED = Qos(
@@ -109,6 +111,32 @@ def _timeline(decoded: DecodedEpisode) -> list[tuple[int, int, str, Any]]:
     return sorted(items, key=lambda item: item[:2])
 
 
+def bag_record(meta: dict[str, Any], tier: int | str | None) -> dict[str, Any]:
+    """The episode record as the bag carries it: the MCAP ``episode`` record plus the manifest's ``tier``
+    (absent when no tier was assigned, never null)."""
+    return {**meta, "tier": tier} if tier is not None else dict(meta)
+
+
+def _name_the_distro(writer: Writer) -> None:
+    """Make the bag's ``ros_distro`` (metadata.yaml and the MCAP's copy of it) :data:`ROS_DISTRO`:
+    rosbags writes its own name there, which ``ros2 bag info`` would show as the distribution."""
+    storage = writer.storage
+    if storage is None:  # pragma: no cover - only after close
+        return
+    close = storage.close
+
+    def close_with_distro(version: int, metadata: str) -> None:
+        close(version, metadata.replace("ros_distro: rosbags", f"ros_distro: {ROS_DISTRO}"))
+
+    storage.close = close_with_distro  # type: ignore[method-assign]
+
+
+def _fix_metadata_yaml(bag_dir: Path) -> None:
+    path = bag_dir / "metadata.yaml"
+    text = path.read_text(encoding="utf-8")
+    path.write_text(text.replace("ros_distro: rosbags", f"ros_distro: {ROS_DISTRO}"), encoding="utf-8")
+
+
 def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummary:
     """Write the MCAP ``episode`` as a new rosbag2 bag folder ``bag_dir`` (which must not exist).
 
@@ -117,6 +145,7 @@ def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummar
     """
     episode, bag_dir = Path(episode), Path(bag_dir)
     decoded = decode_messages(read_mcap(episode), episode)
+    decoded.by_topic.pop("/episode", None)  # the bag's /episode is written from the record, with the tier
     unknown = sorted(set(decoded.by_topic) - set(TOPICS))
     if unknown:
         msg = f"{episode}: channel {unknown[0]!r} has no rosbag2 mapping; add it to {__name__}.TOPICS"
@@ -128,11 +157,12 @@ def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummar
         msg = f"{bag_dir}: cannot start a rosbag2 bag ({err}); remove the folder or choose another --out"
         raise BundleError(msg) from err
     writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)  # zstd MCAP chunks
-    meta = decoded.meta
-    writer.set_custom_data("miracle.episode", json.dumps(meta, sort_keys=True, ensure_ascii=False))
+    record = bag_record(decoded.meta, tier)
+    writer.set_custom_data("miracle.episode", json.dumps(record, sort_keys=True, ensure_ascii=False))
     with writer:
+        _name_the_distro(writer)
         bag = _Bag(writer)
-        bag.write(EPISODE_TOPIC, 0, conv.episode_msg(meta, tier))
+        bag.write(EPISODE_TOPIC, 0, conv.episode_msg(record, tier))
         poses: list[Any] = []
         last = 0
         for ns, _rank, topic, message in _timeline(decoded):
@@ -142,4 +172,5 @@ def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummar
                 poses.append(ros)
             last = max(last, ns)
         bag.write(PATH_TOPIC, last, conv.path_msg(poses))
+    _fix_metadata_yaml(bag_dir)
     return BagSummary(bag_dir, dict(sorted(bag.counts.items())))

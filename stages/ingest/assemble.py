@@ -161,7 +161,6 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
         "source_format": movement.source_format,
         "source_columns": list(columns),
         "quasi_identifiers": dict(ctx.quasi_identifiers),
-        "tier": None,
     }
     scene = build_scene(
         settings.room_size, walls, settings.goals, resolution.index, _start_xy(settings, xy[0])

@@ -94,7 +94,7 @@ def _episode(files: SessionFiles, name: str, ctx: TrialContext) -> EpisodeOut:
         "tier": None,
         "rows": meta["rows"]["kept"],
         "source_rows": meta["rows"]["source"],
-        "messages": 2 + 2 * meta["rows"]["kept"] + stim_rows,
+        "messages": 3 + 2 * meta["rows"]["kept"] + stim_rows,  # /tf, /scene, /episode
         "duration_s": meta["duration_s"],
     }
     return EpisodeOut(meta["episode_id"], blob, entry, meta)

@@ -4,7 +4,7 @@
 :func:`decode_messages` checks them against this version's contract (FORMAT.md): schema records equal to
 ``schemas/json`` byte for byte, only the known channels, every message valid JSON matching its schema,
 message timestamps equal to their log time, exactly one ``episode`` metadata record valid against
-``miracle.episode``.
+``miracle.episode``, and one ``/episode`` message equal to :func:`episode_message` of that record.
 """
 
 from __future__ import annotations
@@ -30,11 +30,13 @@ __all__ = [
     "McapContents",
     "decode_episode_metadata",
     "decode_messages",
+    "episode_message",
     "read_mcap",
 ]
 
 TOPIC_TF, TOPIC_SCENE = "/tf", "/scene"
 TOPIC_POSE, TOPIC_RAW, TOPIC_STIMULUS = "/participant/pose", "/participant/raw", "/stimulus/pose"
+TOPIC_EPISODE = "/episode"
 #: (topic, schema name, channel metadata), in channel-id order: what the writer registers and the reader
 #: accepts (FORMAT.md, "Channels").
 CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = (
@@ -43,6 +45,7 @@ CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = (
     (TOPIC_POSE, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME}),
     (TOPIC_RAW, "miracle.RawRow", {}),
     (TOPIC_STIMULUS, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME, "reconstructed": "true"}),
+    (TOPIC_EPISODE, "miracle.Episode", {}),
 )
 _EXPECTED = {topic: name for topic, name, _ in CHANNELS}
 _RECORD_LIMIT = 256 * 2**20
@@ -138,7 +141,9 @@ def _check_channels(contents: McapContents, names: dict[int, str], path: Path) -
     for cid, channel in contents.channels.items():
         want = _EXPECTED.get(channel.topic)
         if want is None or names.get(channel.schema_id) != want or channel.message_encoding != "json":
-            msg = f"{path}: unexpected channel {channel.topic!r}; not a MIRACLE episode of format 1"
+            msg = (
+                f"{path}: unexpected channel {channel.topic!r}; not a MIRACLE episode of this format version"
+            )
             raise ArtifactError(msg)
         topics[cid] = channel.topic
     return topics
@@ -153,6 +158,33 @@ def decode_episode_metadata(values: dict[str, str], path: Path) -> dict[str, Any
         raise ArtifactError(msg) from err
     schemas.validate("miracle.episode", meta, f"{path} metadata 'episode'")
     return meta
+
+
+def episode_message(meta: dict[str, Any]) -> dict[str, Any]:
+    """The ``/episode`` message (``miracle.Episode``) of a decoded ``episode`` record: its main fields and
+    the whole record as JSON, at t = 0 (FORMAT.md, "Channels")."""
+    return {
+        "timestamp": {"sec": 0, "nsec": 0},
+        "episode_id": meta["episode_id"],
+        "participant": meta["participant"],
+        "session": meta["session"],
+        "trial": meta["trial"],
+        "block": meta["block"] or 0,
+        "block_name": meta["block_name"],
+        "scenario": meta["scenario"],
+        "locomotion": meta["locomotion"],
+        "goal_resolution": meta["goal_resolution"],
+        "duration_s": meta["duration_s"],
+        "rows": meta["rows"]["kept"],
+        "metadata_json": json.dumps(meta, sort_keys=True, separators=(",", ":"), allow_nan=False),
+    }
+
+
+def _check_episode_message(decoded: DecodedEpisode, path: Path) -> None:
+    messages = decoded.by_topic.get(TOPIC_EPISODE, [])
+    if len(messages) != 1 or messages[0][0] != 0 or messages[0][1] != episode_message(decoded.meta):
+        msg = f"{path}: the {TOPIC_EPISODE} message is missing or differs from the 'episode' metadata record"
+        raise ArtifactError(msg)
 
 
 def _decode_meta(contents: McapContents, path: Path) -> dict[str, Any]:
@@ -250,4 +282,6 @@ def decode_messages(contents: McapContents, path: Path) -> DecodedEpisode:
             msg = f"{path}: a {topic} message's timestamp differs from its log_time; the file is damaged"
             raise ArtifactError(msg)
         by_topic[topic].append((message.log_time, obj))
-    return DecodedEpisode(by_topic, _decode_meta(contents, path))
+    decoded = DecodedEpisode(by_topic, _decode_meta(contents, path))
+    _check_episode_message(decoded, path)
+    return decoded

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
@@ -49,7 +50,7 @@ def test_bag_carries_the_episode(tiny_dataset: Path, tmp_path: Path) -> None:
         "training",
         "1",
     )
-    assert json.loads(info.metadata_json) == ep.meta
+    assert json.loads(info.metadata_json) == {**ep.meta, "tier": 1}  # the manifest's tier, in both places
     tf = msgs["/tf_static"][0].transforms[0]
     assert (tf.header.frame_id, tf.child_frame_id, tf.transform.rotation.w) == ("world", "room", 1.0)
     markers = msgs["/scene"][0].markers
@@ -65,9 +66,20 @@ def test_bag_carries_the_episode(tiny_dataset: Path, tmp_path: Path) -> None:
     assert (stim.x, stim.y, stim.z) == pytest.approx((*ep.stimulus_xy[5], 1.5))
     yaml = YAML(typ="safe").load((tmp_path / "bag" / "metadata.yaml").read_text())
     info = yaml["rosbag2_bagfile_information"]
-    assert (
-        info["storage_identifier"] == "mcap" and json.loads(info["custom_data"]["miracle.episode"]) == ep.meta
-    )
+    assert info["storage_identifier"] == "mcap"
+    assert json.loads(info["custom_data"]["miracle.episode"]) == {**ep.meta, "tier": 1}
+    assert info["ros_distro"] == "jazzy"  # the types' distribution, as bundle.json says, not "rosbags"
+    with (tmp_path / "bag" / "bag.mcap").open("rb") as handle:  # the storage's own copy of metadata.yaml
+        (record,) = [r for r in make_reader(handle).iter_metadata() if r.name == "rosbag2"]
+    assert "ros_distro: jazzy" in record.metadata["serialized_metadata"]
+
+
+def test_an_untiered_bag_has_no_null_tier(tiny_dataset: Path, tmp_path: Path) -> None:
+    episode = sorted((tiny_dataset / "episodes").iterdir())[1]
+    write_bag(episode, tmp_path / "bag", tier=None)
+    yaml = YAML(typ="safe").load((tmp_path / "bag" / "metadata.yaml").read_text())
+    record = json.loads(yaml["rosbag2_bagfile_information"]["custom_data"]["miracle.episode"])
+    assert "tier" not in record and _messages(tmp_path / "bag")["/episode"][0].tier == ""
 
 
 def test_bag_is_deterministic(tiny_dataset: Path, tmp_path: Path) -> None:

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.io.episode_io import EpisodeData, episode_id, write_episode, write_manifest
+from stages.common.io.episode_io import FORMAT_VERSION, EpisodeData, episode_id, write_episode, write_manifest
 
 PARTICIPANTS = ("p-0123456789ab", "p-fedcba987654")
 _PRIMITIVES = ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models")
@@ -78,7 +78,7 @@ def episode_meta(participant: str, trial: int, block: int, n: int, path_length: 
     """A complete ``episode`` record valid against ``miracle.episode``."""
     goals = [[2.0, 3.0], [-2.0, 3.0]]
     return {
-        "format_version": 1,
+        "format_version": FORMAT_VERSION,
         "episode_id": episode_id(participant, 1, trial),
         "participant": participant,
         "session": 1,
@@ -117,7 +117,6 @@ def episode_meta(participant: str, trial: int, block: int, n: int, path_length: 
         "source_format": "define-6col",
         "source_columns": ["time", "pos_x", "pos_z", "rot_y", "Sound On", "Lights On"],
         "quasi_identifiers": {"age_band": "20-29", "gender": "undisclosed", "degree": "bachelor"},
-        "tier": None,
     }
 
 
@@ -177,12 +176,12 @@ def make_dataset(folder: Path, tiers: dict[str, int] | None = None) -> Path:
                     "tier": None if tiers is None else tiers[data.meta["block_name"]],
                     "rows": n,
                     "source_rows": n + 1,
-                    "messages": 2 + 3 * n,
+                    "messages": 3 + 3 * n,
                     "duration_s": data.meta["duration_s"],
                 }
             )
     manifest = {
-        "format_version": 1,
+        "format_version": FORMAT_VERSION,
         "tool_version": "0.1.0",
         "anonymisation": {
             "method": "HMAC-SHA256",

@@ -15,6 +15,7 @@ import schemas
 from schemas.errors import ArtifactError, InputError, SchemaError
 from stages.common.io.episode_io import (
     CHANNELS,
+    FORMAT_VERSION,
     EpisodeData,
     encode_episode,
     read_episode,
@@ -34,7 +35,7 @@ N = 50
 
 def _meta(**changes: object) -> dict[str, object]:
     meta: dict[str, object] = {
-        "format_version": 1,
+        "format_version": FORMAT_VERSION,
         "episode_id": "p-0123456789ab_S001_T002",
         "participant": "p-0123456789ab",
         "session": 1,
@@ -73,7 +74,6 @@ def _meta(**changes: object) -> dict[str, object]:
         "source_format": "define-4col",
         "source_columns": ["time", "pos_x", "pos_z", "rot_y"],
         "quasi_identifiers": {"age_band": "30-39", "gender": None, "degree": None},
-        "tier": None,
     }
     meta.update(changes)
     return meta
@@ -112,7 +112,7 @@ def test_round_trip(tmp_path: Path) -> None:
 def test_bytes_are_deterministic_and_hold_every_channel(tmp_path: Path) -> None:
     blob = encode_episode(_data())
     assert blob == encode_episode(_data())
-    assert b"miracle-episode/1" in blob[:64]
+    assert f"miracle-episode/{FORMAT_VERSION}".encode() in blob[:64]
     sha = write_episode(tmp_path / "e.mcap", _data())
     assert len(sha) == 64 and (tmp_path / "e.mcap").read_bytes() == blob
     assert [c[0] for c in CHANNELS] == [
@@ -121,6 +121,7 @@ def test_bytes_are_deterministic_and_hold_every_channel(tmp_path: Path) -> None:
         "/participant/pose",
         "/participant/raw",
         "/stimulus/pose",
+        "/episode",
     ]
 
 
@@ -200,7 +201,7 @@ def test_other_schema_bytes_and_invalid_messages_are_refused(tmp_path: Path) -> 
 
 def test_manifest_round_trip_and_validation(tmp_path: Path) -> None:
     manifest = {
-        "format_version": 1,
+        "format_version": FORMAT_VERSION,
         "tool_version": "0.1.0",
         "ground_truth": False,
         "anonymisation": {
