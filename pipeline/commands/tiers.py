@@ -29,4 +29,5 @@ def _run(args: argparse.Namespace) -> int:
     result = run(config)
     print(result.text)
     print(f"tiers: manifest updated; report {result.report}, figure {result.figure}")
+    print(f"tiers: participant splits {result.splits or 'not written (fewer than two participants)'}")
     return 0

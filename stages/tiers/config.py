@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from stages.common.io.splits import DEFAULT_FOLDS
 from stages.tiers.errors import TiersConfigError
 
 __all__ = ["TiersConfig", "parse_edges"]
@@ -25,7 +26,8 @@ class TiersConfig:
     ``edges`` (ascending trial numbers) close the bins from below: trials ``<= edges[0]`` form the earliest
     bin, then ``<= edges[1]``, ... and the rest the last. Without ``edges``, ``count`` bins of equal width
     over trials ``1..max``. Tier 1 is always the latest bin (the paper trains on the latest, best trials
-    first). Fields with a ``help`` are ``miracle tiers`` options (``pipeline.options``).
+    first). ``folds`` participant folds go to ``splits.json`` (:mod:`stages.common.io.splits_file`).
+    Fields with a ``help`` are ``miracle tiers`` options (``pipeline.options``).
     """
 
     dataset: Path = field(
@@ -42,6 +44,10 @@ class TiersConfig:
             "group": "bins",
         },
     )
+    folds: int = field(
+        default=DEFAULT_FOLDS,
+        metadata={"help": "participant folds of splits.json (fewer when there are fewer participants)"},
+    )
     workers: int = field(default=2, metadata={"help": "processes reading episodes"})
     progress: bool = field(default=True, metadata={"help": "no progress bar"})
 
@@ -56,6 +62,8 @@ class TiersConfig:
             raise TiersConfigError(
                 f"--edges {','.join(map(str, self.edges))}: must be ascending trial numbers >= 1"
             )
+        if not 2 <= self.folds <= 100:
+            raise TiersConfigError(f"--folds {self.folds}: must be between 2 and 100")
         if self.workers < 1:
             raise TiersConfigError(f"--workers {self.workers}: must be at least 1")
 

@@ -1,4 +1,4 @@
-"""``run(config)``: assign tiers, write them into the manifest, report the tiers."""
+"""``run(config)``: assign tiers, write them into the manifest, report the tiers, write ``splits.json``."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
 from stages.common.io.episode_io import read_manifest, write_manifest
 from stages.common.io.hashing import sha256_file
 from stages.common.io.lock import output_lock
+from stages.common.io.splits_file import SPLITS_FILE, splits_record
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.tiers.assign import assign_tiers, tier_ranges
 from stages.tiers.config import TiersConfig
@@ -28,6 +29,7 @@ class TiersResult:
     text: str
     report: Path
     figure: Path
+    splits: Path | None = None  # splits.json, None with fewer than two participants
 
 
 def _section(config: TiersConfig, trials: list[int], table: list[dict[str, Any]]) -> dict[str, Any]:
@@ -61,8 +63,16 @@ def run(config: TiersConfig) -> TiersResult:
         table = tier_table(tiers, trials, info)
         atomic_write_json(ds / REPORT_JSON, {"tiers": _section(config, trials, table)})
         atomic_write_bytes(ds / REPORT_PNG, paths_png(tiers, info))
-        reports = [r for r in manifest.get("reports", []) if r["path"] not in (REPORT_JSON, REPORT_PNG)]
-        reports += [{"path": p, "sha256": sha256_file(ds / p)} for p in (REPORT_JSON, REPORT_PNG)]
+        written = [REPORT_JSON, REPORT_PNG]
+        splits = splits_record(episodes, config.folds)
+        if splits is None:
+            (ds / SPLITS_FILE).unlink(missing_ok=True)
+        else:
+            atomic_write_json(ds / SPLITS_FILE, splits)
+            written.append(SPLITS_FILE)
+        ours = (REPORT_JSON, REPORT_PNG, SPLITS_FILE)
+        reports = [r for r in manifest.get("reports", []) if r["path"] not in ours]
+        reports += [{"path": p, "sha256": sha256_file(ds / p)} for p in written]
         manifest = {
             **manifest,
             "episodes": [{**e, "tier": t} for e, t in zip(episodes, tiers, strict=True)],
@@ -70,4 +80,5 @@ def run(config: TiersConfig) -> TiersResult:
             "reports": sorted(reports, key=lambda r: r["path"]),
         }
         write_manifest(ds, manifest)
-    return TiersResult(table, format_table(table), ds / REPORT_JSON, ds / REPORT_PNG)
+    splits_path = None if splits is None else ds / SPLITS_FILE
+    return TiersResult(table, format_table(table), ds / REPORT_JSON, ds / REPORT_PNG, splits_path)
