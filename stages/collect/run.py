@@ -1,0 +1,115 @@
+"""Run the collection server: ``start`` binds it and returns the URL, ``stop`` shuts it down gracefully.
+
+Requests in flight when it stops are finished first (every trial whose post arrived is on disk); a trial a
+participant was still playing is lost, as when DeFINE is closed mid-trial. ``serve`` runs until cancelled
+(Ctrl-C in ``miracle collect``).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from aiohttp import web
+
+from stages.collect.config import CollectConfig
+from stages.collect.errors import CollectConfigError
+from stages.collect.server import build_app
+from stages.collect.settings import StudySettings, load_settings
+from stages.collect.study import Study
+
+__all__ = ["CollectResult", "CollectServer", "serve"]
+
+_SHUTDOWN_S = 10.0
+
+
+@dataclass(frozen=True)
+class CollectResult:
+    """What a server run wrote."""
+
+    out: Path
+    experiment: str
+    sessions: int
+    complete: int
+    trials: int
+
+    def summary(self) -> str:
+        """One line for the terminal."""
+        return (
+            f"collect: {self.sessions} sessions ({self.complete} complete), {self.trials} trials in "
+            f"{self.out / self.experiment}"
+        )
+
+
+class CollectServer:
+    """One study's server (``async with`` or ``start``/``stop``)."""
+
+    def __init__(self, config: CollectConfig) -> None:
+        self.config = config
+        self.settings: StudySettings = load_settings(
+            config.settings,
+            scenario=config.scenario,
+            environment=config.environment,
+            locomotion=config.locomotion,
+            scoring=config.scoring,
+            trials_per_block=config.trials_per_block,
+        )
+        seed = np.random.SeedSequence(config.seed)
+        self.study = Study(config.out, self.settings, seed)
+        self._runner: web.AppRunner | None = None
+        self.port = config.port
+
+    @property
+    def url(self) -> str:
+        """The page's address (with the token when one is set)."""
+        host = self.config.host
+        host = f"[{host}]" if ":" in host else host
+        query = f"?token={self.config.token}" if self.config.token else ""
+        return f"http://{host}:{self.port}/{query}"
+
+    async def start(self) -> str:
+        """Bind and serve; return the URL."""
+        self.config.out.mkdir(parents=True, exist_ok=True)
+        app = build_app(self.study, self.config.token)
+        runner = web.AppRunner(app, access_log=None, shutdown_timeout=_SHUTDOWN_S)
+        await runner.setup()
+        site = web.TCPSite(runner, self.config.host, self.config.port)
+        try:
+            await site.start()
+        except OSError as err:
+            await runner.cleanup()
+            msg = (
+                f"--host {self.config.host} --port {self.config.port}: cannot listen ({err.strerror or err})"
+            )
+            raise CollectConfigError(msg) from err
+        server = site._server
+        sockets = getattr(server, "sockets", None) or []
+        if sockets:
+            self.port = int(sockets[0].getsockname()[1])
+        self._runner = runner
+        return self.url
+
+    async def stop(self) -> CollectResult:
+        """Finish the requests in flight, close, and say what was written."""
+        if self._runner is not None:
+            await self._runner.cleanup()
+            self._runner = None
+        counts = self.study.counts
+        return CollectResult(
+            self.config.out, self.settings.experiment, counts.sessions, counts.complete, counts.trials
+        )
+
+    async def __aenter__(self) -> CollectServer:
+        await self.start()
+        return self
+
+    async def __aexit__(self, *_exc: object) -> None:
+        await self.stop()
+
+
+async def serve(server: CollectServer) -> None:
+    """Serve until cancelled; the caller stops the server (``finally: await server.stop()``)."""
+    await server.start()
+    await asyncio.Event().wait()

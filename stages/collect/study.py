@@ -1,0 +1,169 @@
+"""The running study: live sessions (one participant each), their trials in order, and the leaderboard.
+
+Every decision about what may be written is made here, from checked input only: a session is created for
+one ppid and its folder holds only that ppid's files; trials arrive in order, once each; a nickname is
+accepted once, after the last trial. The leaderboard (nickname, experiment, total score; never the ppid)
+lives in ``<out>/.miracle-collect/leaderboard.json``, apart from the DeFINE session folders.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import secrets
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from stages.collect.plan import TrialSpec, draw_plan
+from stages.collect.settings import StudySettings
+from stages.collect.trial import Refused, check_trial
+from stages.collect.writer import SessionWriter, allocate_session
+from stages.common.io.atomic import atomic_write_json
+
+__all__ = ["LEADERBOARD_FORMAT", "LiveSession", "Study"]
+
+LEADERBOARD_FORMAT = "miracle.collect_leaderboard/1"
+_STATE_DIR = ".miracle-collect"
+_MAX_LIVE = 256
+_BOARD_SIZE = 10
+
+
+@dataclass
+class LiveSession:
+    """A session in progress (the server's memory; the disk holds only DeFINE's files)."""
+
+    sid: str
+    ppid: str
+    writer: SessionWriter
+    plan: tuple[TrialSpec, ...]
+    app_time: float
+    lock: asyncio.Lock = field(default_factory=asyncio.Lock)
+    nickname: str | None = None
+
+    @property
+    def done(self) -> int:
+        """Trials written so far."""
+        return len(self.writer.trials)
+
+    @property
+    def finished(self) -> bool:
+        """Every trial is on disk."""
+        return self.done == len(self.plan)
+
+    @property
+    def last_end(self) -> float:
+        """``Time.time`` at which the latest trial ended (the session's start before the first)."""
+        return self.writer.trials[-1].end_time if self.writer.trials else self.app_time
+
+
+@dataclass
+class Counts:
+    """What the server wrote, for the closing line."""
+
+    sessions: int = 0
+    complete: int = 0
+    trials: int = 0
+
+
+class Study:
+    """Sessions of one study under ``out``; randomness from ``seed`` (one child per session)."""
+
+    def __init__(self, out: Path, settings: StudySettings, seed: np.random.SeedSequence) -> None:
+        self.out, self.settings, self.seed = Path(out), settings, seed
+        self.sessions: dict[str, LiveSession] = {}
+        self.counts = Counts()
+
+    def _session(self, sid: str) -> LiveSession:
+        live = self.sessions.get(sid)
+        if live is None:
+            raise Refused(404, "unknown session (the server was restarted, or the session ended)")
+        return live
+
+    async def start(self, body: dict[str, Any]) -> dict[str, Any]:
+        """Create a session for ``body`` (schema-checked): its folder, its start files and its trial plan."""
+        if len([s for s in self.sessions.values() if not s.finished]) >= _MAX_LIVE:
+            raise Refused(503, "too many sessions in progress")
+        ppid, st = body["ppid"], self.settings
+        folder, number = await asyncio.to_thread(allocate_session, self.out, st.experiment, ppid)
+        writer = SessionWriter(folder, st, ppid, number)
+        await asyncio.to_thread(writer.start, body["details"])
+        rng = np.random.default_rng(self.seed.spawn(1)[0])
+        live = LiveSession(
+            secrets.token_urlsafe(18), ppid, writer, draw_plan(st, rng), float(body["app_time"])
+        )
+        self.sessions[live.sid] = live
+        self.counts.sessions += 1
+        return {
+            "session": live.sid,
+            "session_num": number,
+            "experiment": st.experiment,
+            "trials": [spec.for_page() for spec in live.plan],
+        }
+
+    async def trial(self, sid: str, number: int, body: dict[str, Any]) -> dict[str, Any]:
+        """Check and write trial ``number`` of session ``sid``; the scores only when a block is complete."""
+        live = self._session(sid)
+        if body["ppid"] != live.ppid:
+            raise Refused(409, "this session belongs to another participant: a session folder holds one ppid")
+        async with live.lock:
+            if number != live.done + 1:
+                expected = "no more trials" if live.finished else f"trial {live.done + 1}"
+                raise Refused(409, f"trial {number} posted, {expected} expected")
+            spec = live.plan[number - 1]
+            record = check_trial(body, spec, self.settings, live.last_end)
+            await asyncio.to_thread(live.writer.add_trial, record)
+        self.counts.trials += 1
+        reply: dict[str, Any] = {"trial": number, "session_complete": live.finished}
+        block = [r for r in live.writer.trials if r.spec.block_num == spec.block_num]
+        if number == len(live.plan) or live.plan[number].block_num != spec.block_num:
+            reply["block"] = {
+                "block_num": spec.block_num,
+                "training": spec.training,
+                "scores": [r.score for r in block],
+            }
+        if live.finished:
+            self.counts.complete += 1
+            reply["total_score"] = sum(r.score for r in live.writer.trials)
+        return reply
+
+    async def nickname(self, sid: str, nickname: str) -> dict[str, Any]:
+        """Put a finished session's total on the leaderboard under a self-chosen nickname (once)."""
+        live = self._session(sid)
+        if not live.finished:
+            raise Refused(409, "the leaderboard takes a session after its last trial")
+        if live.nickname is not None:
+            raise Refused(409, "this session already has a nickname")
+        live.nickname = nickname
+        entries = self._board()
+        entries.append(
+            {
+                "experiment": self.settings.experiment,
+                "nickname": nickname,
+                "score": round(sum(r.score for r in live.writer.trials)),
+            }
+        )
+        path = self.out / _STATE_DIR / "leaderboard.json"
+        await asyncio.to_thread(atomic_write_json, path, {"format": LEADERBOARD_FORMAT, "entries": entries})
+        return {"leaderboard": self.leaderboard()}
+
+    def _board(self) -> list[dict[str, Any]]:
+        path = self.out / _STATE_DIR / "leaderboard.json"
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return []
+        entries = data.get("entries") if isinstance(data, dict) else None
+        return [e for e in entries if isinstance(e, dict)] if isinstance(entries, list) else []
+
+    def leaderboard(self) -> list[dict[str, Any]]:
+        """The best totals of this experiment (nickname and score only)."""
+        mine = [
+            e
+            for e in self._board()
+            if e.get("experiment") == self.settings.experiment and isinstance(e.get("score"), int)
+        ]
+        mine.sort(key=lambda e: -e["score"])
+        return [{"nickname": str(e.get("nickname", "")), "score": e["score"]} for e in mine[:_BOARD_SIZE]]

@@ -1,0 +1,126 @@
+"""Write a browser session in DeFINE's exact on-disk layout, one atomic file at a time.
+
+``<out>/<experiment>/<ppid>/S<nnn>/`` (the next free ``nnn`` for that ppid, as DeFINE numbers sessions)
+holds, from the session's start: ``participant_details.json``, ``notes.json`` and the settings copies
+(``scenarioSettings.json``, ``environmentSettings.json``, ``locomotionSettings.json``,
+``scoreSettings.json``), MiniJSON as UXF writes them. After each trial: ``player_movement_T<ttt>.csv``
+(release build columns ``time,pos_x,pos_z,rot_y,Sound On,Lights On``), then ``trial_results.csv`` and
+``log.csv`` rewritten with every finished trial (DeFINE writes these two only when the session ends; here a
+closed tab keeps the results of every finished trial). Every write is atomic: a file is complete or absent.
+The active goal of a test trial is in no file, as in DeFINE.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from stages.collect.settings import StudySettings
+from stages.collect.trial import TrialRecord
+from stages.common.define.format import (
+    RELEASE_MOVEMENT_HEADER,
+    RELEASE_RESULT_COLUMNS,
+    csv_field,
+    format_double,
+    format_pos,
+    format_single,
+    minijson,
+)
+from stages.common.io.atomic import atomic_write_text
+
+__all__ = ["SessionWriter", "allocate_session"]
+
+_MAX_SESSIONS = 999
+
+
+def _time(value: float) -> str:
+    """``Time.time`` as logged, with at most 4 decimals."""
+    return format_single(round(value, 4))
+
+
+def allocate_session(out: Path, experiment: str, ppid: str) -> tuple[Path, int]:
+    """Create and return the next free ``<out>/<experiment>/<ppid>/S<nnn>`` (exclusive: two sessions never
+    share a folder) and its number."""
+    parent = Path(out) / experiment / ppid
+    parent.mkdir(parents=True, exist_ok=True)
+    for number in range(1, _MAX_SESSIONS + 1):
+        folder = parent / f"S{number:03d}"
+        try:
+            folder.mkdir()
+        except FileExistsError:
+            continue
+        return folder, number
+    msg = f"{parent}: already {_MAX_SESSIONS} sessions for this participant"
+    raise OSError(msg)
+
+
+class SessionWriter:
+    """The files of one session folder (the server writes one trial of a session at a time)."""
+
+    def __init__(self, folder: Path, settings: StudySettings, ppid: str, session_num: int) -> None:
+        self.folder, self.settings, self.ppid, self.session_num = Path(folder), settings, ppid, session_num
+        self.trials: list[TrialRecord] = []
+
+    @property
+    def directory(self) -> str:
+        """The ``directory`` column: ``<experiment>/<ppid>/S<nnn>``."""
+        return f"{self.settings.experiment}/{self.ppid}/S{self.session_num:03d}"
+
+    def start(self, details: dict[str, Any]) -> None:
+        """Write what DeFINE knows when the session starts: the details, the notes and the settings copies."""
+        st = self.settings
+        jsons: dict[str, Any] = {
+            "participant_details": {"ppid": self.ppid, **details},
+            "notes": {"session_marked_as_bad": False, "notes": []},
+            "scenarioSettings": st.scenario,
+            "environmentSettings": st.environment,
+            "locomotionSettings": st.locomotion,
+            "scoreSettings": st.score,
+        }
+        for name, obj in jsons.items():
+            atomic_write_text(self.folder / f"{name}.json", minijson(obj))
+
+    def add_trial(self, record: TrialRecord) -> None:
+        """Write the trial's movement file, then the results and the log with every finished trial."""
+        rows = [RELEASE_MOVEMENT_HEADER]
+        rows += [
+            f"{_time(t)},{format_pos(x)},{format_pos(z)},{format_pos(yaw)},False,True"
+            for t, x, z, yaw in zip(
+                record.t.tolist(), record.x.tolist(), record.z.tolist(), record.yaw.tolist(), strict=True
+            )
+        ]
+        name = f"player_movement_T{record.spec.trial_num:03d}.csv"
+        atomic_write_text(self.folder / name, "".join(f"{r}\n" for r in rows))
+        self.trials.append(record)
+        atomic_write_text(self.folder / "trial_results.csv", self._results())
+        atomic_write_text(self.folder / "log.csv", self._log())
+
+    def _results(self) -> str:
+        keyword = str(self.settings.score["keyword"])
+        rows = [RELEASE_RESULT_COLUMNS]
+        for tr in self.trials:
+            spec = tr.spec
+            fields = [
+                self.directory,
+                self.settings.experiment,
+                self.ppid,
+                str(self.session_num),
+                str(spec.trial_num),
+                str(spec.block_num),
+                str(spec.trial_in_block),
+                _time(tr.start_time),
+                _time(tr.end_time),
+                format_single(tr.duration),
+                format_double(tr.distance),
+                format_double(tr.score),
+                csv_field(keyword),
+                format_single(tr.path_length),
+                f"player_movement_T{spec.trial_num:03d}.csv",
+            ]
+            rows.append(",".join(fields))
+        return "".join(f"{r}\n" for r in rows)
+
+    def _log(self) -> str:
+        rows = ["timestamp,log_type,message"]
+        rows += [f"{_time(tr.end_time)},Log,Ending trial" for tr in self.trials]
+        return "".join(f"{r}\n" for r in rows)
