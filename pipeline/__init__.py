@@ -1,4 +1,4 @@
-"""Orchestration: typed configs, the stage graph, run records and the ``miracle`` CLI.
+"""Orchestration: options from the stages' configs, the stage graph, run records and the ``miracle`` CLI.
 
 Only this package wires stages together and resolves paths; stages never import it.
 """

@@ -1,7 +1,8 @@
 """The stage graph: which stage reads which artifact and writes which.
 
 The wiring lives here, outside the stages (like kedro's ``node(func, inputs, outputs)``). ``miracle graph``
-prints it; the Makefile's targets follow the same order.
+prints it; tests/pipeline/test_graph.py checks the Makefile against it (a target per stage, running its
+subcommand on the stage's input and output folders, and ``make demo``/``make train`` in this order).
 """
 
 from __future__ import annotations

@@ -1,7 +1,11 @@
 """Run records: what ran, with which config and versions, on which inputs, for how long.
 
-Every stage run through the CLI leaves ``<out>/run_record.json`` beside its outputs, so a result can always
-be traced back to its inputs and settings.
+The commands whose outputs are working artifacts, ``miracle train``, ``export`` and ``validate-go1``,
+leave ``<out>/run_record.json`` beside their outputs, so a result can be traced back to its inputs and
+settings. The others do not: a dataset (``ingest``, ``tiers``) and a bundle (``handoff``) hold only files
+their manifests list and that are safe to publish (their manifest, ``bundle.json`` and reports say how
+they were made), ``simulate`` writes DeFINE's own layout, ``sweep`` keeps its plan in ``sweep.json`` and
+each of its runs is a training run, and ``verify`` writes nothing.
 """
 
 from __future__ import annotations

@@ -9,17 +9,22 @@ import sys
 import pytest
 
 from pipeline import cli
-from pipeline.graph import STAGES, Stage, order
+from pipeline.graph import STAGES
 from schemas.errors import InputError
 
 
-def test_every_stage_has_a_subcommand() -> None:
+def test_every_stage_has_a_subcommand_with_its_own_help(capsys: pytest.CaptureFixture[str]) -> None:
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     missing = {s.command for s in STAGES} - set(sub.choices)
     assert not missing, f"stages without a subcommand: {sorted(missing)}"
-    for name, subparser in sub.choices.items():
-        assert subparser.format_help().strip(), name
+    for name in sub.choices:
+        with pytest.raises(SystemExit) as exit_:
+            cli.main([name, "--help"])
+        out = capsys.readouterr().out
+        assert exit_.value.code == 0, name
+        assert out.startswith(f"usage: miracle {name} "), name
+        assert "--help" in out and (name == "graph" or len(out.splitlines()) > 5), name
 
 
 def test_error_becomes_one_line(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
@@ -46,11 +51,3 @@ def test_python_m_pipeline_runs() -> None:
         [sys.executable, "-m", "pipeline", "graph"], capture_output=True, text=True, check=True
     )
     assert out.stdout.splitlines()[0].startswith("simulate")
-
-
-def test_graph_order_puts_inputs_first() -> None:
-    names = [s.name for s in order()]
-    assert names.index("ingest") < names.index("train") < names.index("export") < names.index("validate-go1")
-    cyclic = (Stage("a", "a", ("y",), ("x",), ""), Stage("b", "b", ("x",), ("y",), ""))
-    with pytest.raises(ValueError, match="cycle"):
-        order(cyclic)
