@@ -6,11 +6,12 @@ against the schemas in ``schemas/`` and the study's rules, and writes each finis
 DeFINE's session layout, so ``miracle ingest`` reads it unchanged.
 """
 
-from stages.collect.config import DEFAULT_SETTINGS, CollectConfig
+from stages.collect.config import DEFAULT_PORT, DEFAULT_SETTINGS, CollectConfig
 from stages.collect.run import CollectResult, CollectServer, serve
 from stages.collect.settings import StudySettings, load_settings
 
 __all__ = [
+    "DEFAULT_PORT",
     "DEFAULT_SETTINGS",
     "CollectConfig",
     "CollectResult",

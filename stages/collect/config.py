@@ -8,11 +8,11 @@ from pathlib import Path
 
 from stages.collect.errors import CollectConfigError
 
-__all__ = ["DEFAULT_SETTINGS", "LOCAL_HOSTS", "CollectConfig"]
+__all__ = ["DEFAULT_PORT", "DEFAULT_SETTINGS", "CollectConfig"]
 
 #: DeFINE's own ``StreamingAssets`` (MIT), shipped with the package.
 DEFAULT_SETTINGS = Path(__file__).resolve().parent / "define_assets"
-LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+DEFAULT_PORT = 8765
 MIN_TOKEN = 16
 
 
@@ -39,32 +39,43 @@ class CollectConfig:
     host: str = field(
         default="127.0.0.1", metadata={"help": "address to listen on (beyond loopback: --token)"}
     )
-    port: int = field(default=8765, metadata={"help": "port to listen on (0: any free port)"})
+    port: int | None = field(
+        default=None,
+        metadata={"help": f"port to listen on (default: {DEFAULT_PORT}; 0 and --bots: any free)"},
+    )
     token: str | None = field(
         default=None, metadata={"help": "access token (at least 16 characters) required to serve a network"}
     )
     scenario: str = field(default="scenario1", metadata={"help": "DeFINE scenario (Scenario/<name>.json)"})
     locomotion: str = field(
-        default="keyboard", metadata={"help": "DeFINE locomotion (the browser: keyboard)"}
+        default="keyboard", metadata={"help": "DeFINE locomotion (a browser drives keyboard only)"}
     )
     environment: str = field(
         default="default", metadata={"help": "DeFINE environment (Environment/<name>.json)"}
     )
     scoring: str = field(default="Method 1", metadata={"help": "DeFINE scoring method (Scoring/<name>.json)"})
-    settings: Path = field(
-        default=DEFAULT_SETTINGS, metadata={"help": "DeFINE StreamingAssets folder", "metavar": "DIR"}
+    settings: Path | None = field(
+        default=None,
+        metadata={
+            "help": "a DeFINE StreamingAssets folder (default: DeFINE's own, shipped)",
+            "metavar": "DIR",
+        },
     )
     trials_per_block: int | None = field(
         default=None, metadata={"help": "trials in each block instead of the scenario's", "metavar": "K"}
     )
     seed: int | None = field(
-        default=None, metadata={"help": "seed for starts and active goals (default: fresh entropy)"}
+        default=None, metadata={"help": "seed for starts, active goals and bots (default: fresh entropy)"}
     )
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "out", Path(self.out))
-        object.__setattr__(self, "settings", Path(self.settings))
-        if not 0 <= self.port <= 65535:
+        if self.port is None:
+            object.__setattr__(self, "port", DEFAULT_PORT)
+        object.__setattr__(
+            self, "settings", DEFAULT_SETTINGS if self.settings is None else Path(self.settings)
+        )
+        if self.port is None or not 0 <= self.port <= 65535:
             msg = f"--port {self.port}: must be between 0 and 65535"
             raise CollectConfigError(msg)
         if self.token is not None and (len(self.token) < MIN_TOKEN or not self.token.isprintable()):

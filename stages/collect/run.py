@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from aiohttp import web
 
-from stages.collect.config import CollectConfig
+from stages.collect.config import DEFAULT_SETTINGS, CollectConfig
 from stages.collect.errors import CollectConfigError
 from stages.collect.server import build_app
 from stages.collect.settings import StudySettings, load_settings
@@ -49,7 +49,7 @@ class CollectServer:
     def __init__(self, config: CollectConfig) -> None:
         self.config = config
         self.settings: StudySettings = load_settings(
-            config.settings,
+            config.settings or DEFAULT_SETTINGS,
             scenario=config.scenario,
             environment=config.environment,
             locomotion=config.locomotion,
@@ -59,7 +59,7 @@ class CollectServer:
         seed = np.random.SeedSequence(config.seed)
         self.study = Study(config.out, self.settings, seed)
         self._runner: web.AppRunner | None = None
-        self.port = config.port
+        self.port = int(config.port or 0)
 
     @property
     def url(self) -> str:

@@ -22,7 +22,7 @@ import inspect
 import json
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -46,12 +46,16 @@ class BotConfig:
     """``bots`` sessions at ``url``, ``tabs`` at a time; ``screenshots``: a PNG of each bot's first trial."""
 
     url: str
-    bots: int = 1
+    bots: int = field(
+        default=0, metadata={"help": "play N sessions with simulated participants, then exit", "metavar": "N"}
+    )
     seed: int = 0
     tabs: int = 2
     width: int = 480
     height: int = 300
-    screenshots: Path | None = None
+    screenshots: Path | None = field(
+        default=None, metadata={"help": "save a PNG of each bot's first trial here", "metavar": "DIR"}
+    )
     trial_timeout_s: float = 300.0
 
 
