@@ -1,0 +1,139 @@
+"""The collect server end to end without a browser: what it writes is DeFINE's format and ingests cleanly."""
+
+from __future__ import annotations
+
+import asyncio
+import csv
+import json
+import re
+from pathlib import Path
+
+from stages.collect.writer import allocate_session
+from stages.common.define.format import parse_minijson
+from stages.ingest import IngestConfig
+from stages.ingest import run as ingest
+from tests.stages.collect.helpers import session_body, study_client, walk
+
+NUMBER_4 = re.compile(r"^-?\d+(\.\d{0,3}[1-9])?$")  # "0.####": at most 4 decimals, no trailing zeros
+
+
+async def _play(out: Path, ppid: str = "P_240102093000") -> list[dict]:
+    """One whole session of straight walks (training: to goal 1; test: to the goal its fly circles)."""
+    replies = []
+    async with study_client(out) as (client, study):
+        started = await client.post("/api/sessions", json=session_body(ppid))
+        assert started.status == 201, await started.text()
+        session = await started.json()
+        t = 12.5
+        goals = study.settings.goals
+        for spec in session["trials"]:
+            goal = goals[0] if spec["fly_goals"] is None else goals[spec["fly_goals"][0]]
+            body = {"ppid": ppid, **walk(spec, goal, t + 0.5)}
+            reply = await client.post(
+                f"/api/sessions/{session['session']}/trials/{spec['trial_num']}", json=body
+            )
+            assert reply.status == 201, await reply.text()
+            replies.append(await reply.json())
+            t = body["end"]["t"]
+        board = await client.post(f"/api/sessions/{session['session']}/nickname", json={"nickname": "ada"})
+        assert board.status == 200
+        assert (await board.json())["leaderboard"][0]["nickname"] == "ada"
+    return replies
+
+
+def test_a_session_is_written_in_define_format(tmp_path: Path) -> None:
+    out = tmp_path / "raw"
+    replies = asyncio.run(_play(out))
+    # delayed feedback: scores only with the last trial of each block
+    assert ["block" in r for r in replies] == [False, True, False, True]
+    assert [len(r["block"]["scores"]) for r in replies if "block" in r] == [2, 2]
+    folder = out / "scenario1_keyboard" / "P_240102093000" / "S001"
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == sorted(
+        [f"player_movement_T00{i}.csv" for i in range(1, 5)]
+        + ["trial_results.csv", "log.csv", "participant_details.json", "notes.json"]
+        + [
+            "scenarioSettings.json",
+            "environmentSettings.json",
+            "locomotionSettings.json",
+            "scoreSettings.json",
+        ]
+    )
+    details = parse_minijson((folder / "participant_details.json").read_text())
+    assert details == {
+        "ppid": "P_240102093000",
+        "age": 34,
+        "gender": "Female",
+        "degree": "Master's",
+        "background": "likes maps",
+    }
+    scenario = parse_minijson((folder / "scenarioSettings.json").read_text())
+    assert scenario["n_training_trials"] == 2 and scenario["n_testing_trials"] == 2
+    assert (folder / "scenarioSettings.json").read_text().startswith('{\n        "n_training_trials": 2,')
+    lines = (folder / "player_movement_T001.csv").read_text().splitlines()
+    assert lines[0] == "time,pos_x,pos_z,rot_y,Sound On,Lights On"
+    assert lines[1] == "13,-4.5,-4.5,45,False,True"  # row 0: the start pose at the trial's start time
+    for line in lines[1:]:
+        t, x, z, yaw, sound, lights = line.split(",")
+        assert all(NUMBER_4.match(v) for v in (t, x, z, yaw)), line
+        assert (sound, lights) == ("False", "True")
+    rows = list(csv.DictReader((folder / "trial_results.csv").open()))
+    assert [r["block_num"] for r in rows] == ["1", "1", "2", "2"]
+    assert all(r["scoring_method"] == "accuracy" for r in rows)
+    assert all(float(r["distance"]) < 0.06 for r in rows)  # every walk ended on its goal
+    assert all(r["directory"] == "scenario1_keyboard/P_240102093000/S001" for r in rows)
+    log = (folder / "log.csv").read_text().splitlines()
+    assert log[0] == "timestamp,log_type,message" and len(log) == 5
+    assert all(line.endswith(",Log,Ending trial") for line in log[1:])
+    board = json.loads((out / ".miracle-collect" / "leaderboard.json").read_text())
+    assert board["entries"][0]["nickname"] == "ada" and "ppid" not in json.dumps(board)
+
+
+async def _fixed_walks(out: Path, seed: int) -> list[int | None]:
+    """A session in which every trial walks to goal 1, whatever goal the test trial's fly circles."""
+    async with study_client(out, seed=seed) as (client, study):
+        session = await (await client.post("/api/sessions", json=session_body())).json()
+        t = 12.5
+        for spec in session["trials"]:
+            body = {"ppid": "P_240102093000", **walk(spec, study.settings.goals[0], t + 0.5)}
+            reply = await client.post(
+                f"/api/sessions/{session['session']}/trials/{spec['trial_num']}", json=body
+            )
+            assert reply.status == 201
+            t = body["end"]["t"]
+        return [spec["fly_goals"] and spec["fly_goals"][0] for spec in session["trials"]]
+
+
+def test_ground_truth_stays_out_of_the_logs(tmp_path: Path) -> None:
+    """The server knows each test trial's active goal; no byte depends on it but distance and score."""
+    actives = {seed: asyncio.run(_fixed_walks(tmp_path / str(seed), seed)) for seed in range(6)}
+    a, b = next((a, b) for a in actives for b in actives if actives[a] != actives[b])
+    folders = [tmp_path / str(s) / "scenario1_keyboard" / "P_240102093000" / "S001" for s in (a, b)]
+    for name in sorted(p.name for p in folders[0].iterdir()):
+        if name != "trial_results.csv":
+            assert (folders[0] / name).read_bytes() == (folders[1] / name).read_bytes(), name
+    rows = [list(csv.DictReader((f / "trial_results.csv").open())) for f in folders]
+    for ra, rb in zip(*rows, strict=True):
+        same = {k: v for k, v in ra.items() if k not in ("distance", "score")}
+        assert same == {k: v for k, v in rb.items() if k not in ("distance", "score")}
+    assert [r["distance"] for r in rows[0]] != [r["distance"] for r in rows[1]]
+
+
+def test_what_it_writes_ingests_with_every_row_and_every_goal(tmp_path: Path) -> None:
+    out = tmp_path / "raw"
+    asyncio.run(_play(out, "P_240102093000"))
+    asyncio.run(_play(out, "P_240102101500"))
+    result_dir = tmp_path / "dataset"
+    ingest(IngestConfig(raw=out, out=result_dir, key=tmp_path / "k.key", new_key=True, progress=False))
+    manifest = json.loads((result_dir / "manifest.json").read_text())
+    report = json.loads((result_dir / "reports" / "ingest_report.json").read_text())
+    assert manifest["counts"]["episodes"] == 8 and manifest["rejected"] == []
+    assert report["rows"]["kept"] == report["rows"]["source"] and not report["rows"]["dropped"]
+    assert report["goal_resolution"] == {"distance_match": 8}
+
+
+def test_session_numbers_follow_define(tmp_path: Path) -> None:
+    """A second session of the same ppid goes to S002; folders are never shared."""
+    first, n1 = allocate_session(tmp_path, "scenario1_keyboard", "P_1")
+    second, n2 = allocate_session(tmp_path, "scenario1_keyboard", "P_1")
+    assert (n1, n2) == (1, 2) and first.name == "S001" and second.name == "S002"
