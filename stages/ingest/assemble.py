@@ -21,7 +21,7 @@ from stages.ingest.movement import Movement
 from stages.ingest.parse import RejectedFile
 from stages.ingest.scene import build_scene
 from stages.ingest.settings import SessionSettings
-from stages.ingest.stimulus import reconstruct_fly
+from stages.ingest.stimulus import fly_spec, reconstruct_fly
 
 __all__ = ["TrialContext", "assemble_episode", "block_of"]
 
@@ -109,8 +109,10 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
     )
     active = resolution.goal(settings.goals)
     radius = settings.fly_training_radius if block_name == "training" else settings.fly_test_radius
-    stimulus = reconstruct_fly(movement.t_raw, active, radius, settings.fly_speed)
-    stim_rows = int(np.all(np.isfinite(stimulus), axis=1).sum())
+    spec = fly_spec(settings, radius)
+    trial_key = (ctx.scenario, ctx.session, ctx.trial, resolution.index)
+    fly = reconstruct_fly(movement.t_raw, active, spec, trial_key)
+    stim_rows = int(np.all(np.isfinite(fly.xy), axis=1).sum())
     walls = not (block_name == "test" and settings.remove_walls_for_test)
     columns = movement.columns
     times = [f"{v:.6f}".rstrip("0").rstrip(".") for v in t.tolist()]
@@ -151,6 +153,9 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
             "height": settings.fly_height,
             "center": None if active is None else list(active),
             "rows": stim_rows,
+            "offset": None if spec is None else spec.offset,
+            "offset_step": None if spec is None else spec.step,
+            "height_range": None if spec is None else [spec.min_height, spec.max_height],
         },
         "rows": {
             "source": movement.source_rows,
@@ -170,8 +175,8 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
         t=t,
         xy=xy,
         yaw=yaw,
-        stimulus_xy=stimulus,
-        stimulus_z=settings.fly_height if settings.fly_height is not None else 0.0,
+        stimulus_xy=fly.xy,
+        stimulus_z=fly.height,
         raw_columns=columns,
         raw_texts=raw_texts,
         row_index=movement.row_index,

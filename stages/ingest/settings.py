@@ -3,7 +3,8 @@
 Trial counts are ``n_practice_trials``/``n_main_trials`` in older builds and
 ``n_training_trials``/``n_testing_trials`` in the release build. Goals are ``end_N`` (``[x, z]``), starts
 ``start_N`` (``[x, z, rot_y]``), numbered from 1 without gaps. Environment keys (fly radii and speed, room
-size, wall removal) are the same in every build seen so far.
+size, wall removal, the fly's jitter ``fly_offset`` / ``fly_offset_step_size`` / ``fly_min_height`` /
+``fly_max_height``) are the same in every build seen so far.
 """
 
 from __future__ import annotations
@@ -36,12 +37,21 @@ class SessionSettings:
     fly_speed: float | None
     fly_height: float | None
     keys_used: tuple[str, ...]
+    fly_offset: float | None = None
+    fly_offset_step: float | None = None
+    fly_min_height: float | None = None
+    fly_max_height: float | None = None
 
 
 def _finite(value: Any) -> float | None:
     if isinstance(value, bool) or not isinstance(value, int | float):
         return None
     return float(value) if math.isfinite(value) else None
+
+
+def _nonnegative(value: Any) -> float | None:
+    number = _finite(value)
+    return number if number is not None and number >= 0 else None
 
 
 def _count(scenario: dict[str, Any], keys: tuple[str, ...], used: list[str]) -> int | None:
@@ -100,4 +110,8 @@ def normalise_settings(
         fly_speed=_finite(environment.get("fly_speed")),
         fly_height=_finite((low + high) / 2.0) if low is not None and high is not None else None,
         keys_used=tuple(used),
+        fly_offset=_nonnegative(environment.get("fly_offset")),
+        fly_offset_step=_nonnegative(environment.get("fly_offset_step_size")),
+        fly_min_height=low,
+        fly_max_height=high,
     )

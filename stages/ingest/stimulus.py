@@ -1,29 +1,79 @@
-"""The fly's nominal track, reconstructed (DeFINE does not log it).
+"""The fly's track, reconstructed (DeFINE does not log it), with DeFINE's own motion.
 
 DeFINE moves the fly around the active goal ``(g_x, g_z)`` at Unity time ``T`` (``Time.time``, the raw
-``time`` column) as ``x = g_x + r cos(s T)``, ``z = g_z + r sin(s T)`` with ``r`` the block's fly radius
-(``fly_training_radius`` or ``fly_test_radius``) and ``s`` = ``fly_speed``; it adds a small random radial
-and height jitter that cannot be recovered, so the nominal circle is what we write, marked reconstructed.
-Room frame: ``x`` = DeFINE x, ``y`` = DeFINE z.
+``time`` column) on the circle ``x = g_x + r cos(s T)``, ``z = g_z + r sin(s T)`` (``r`` the block's fly
+radius, ``s`` = ``fly_speed``) plus a bounded random radial and height walk (``fly_offset``,
+``fly_offset_step_size``, ``fly_min_height`` .. ``fly_max_height``): :mod:`stages.common.nav.fly`, the same
+model the simulator's participants see. The walk cannot be recovered, so one realisation is written, seeded
+by :func:`~stages.common.nav.fly.fly_seed` from the scenario, session, trial, goal index and the trial's
+first raw time (no personal data, independent of the pseudonym key: reruns give the same bytes), and the
+episode says ``reconstructed``. Settings without the jitter keys give the nominal circle at the nominal
+height. Room frame: ``x`` = DeFINE x, ``y`` = DeFINE z.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-__all__ = ["reconstruct_fly"]
+from schemas.errors import ConfigError
+from stages.common.nav.fly import FlySpec, fly_seed, fly_track
+from stages.ingest.settings import SessionSettings
+
+__all__ = ["FlyReconstruction", "fly_spec", "reconstruct_fly"]
+
+
+@dataclass(frozen=True)
+class FlyReconstruction:
+    """``xy (N, 2)`` (NaN rows where not reconstructable) and ``height (N,)`` at the movement rows."""
+
+    xy: np.ndarray
+    height: np.ndarray
+
+
+def fly_spec(settings: SessionSettings, radius: float | None) -> FlySpec | None:
+    """The block's fly from the settings, or None when the radius or speed is unknown or unusable."""
+    if radius is None or settings.fly_speed is None:
+        return None
+    low, high = settings.fly_min_height, settings.fly_max_height
+    if low is None or high is None or low > high:
+        low = high = settings.fly_height if settings.fly_height is not None else 0.0
+    try:
+        return FlySpec(
+            radius=radius,
+            speed=settings.fly_speed,
+            offset=settings.fly_offset or 0.0,
+            step=settings.fly_offset_step or 0.0,
+            min_height=low,
+            max_height=high,
+        )
+    except ConfigError:
+        return None
 
 
 def reconstruct_fly(
-    t_raw: np.ndarray, center: tuple[float, float] | None, radius: float | None, speed: float | None
-) -> np.ndarray:
-    """(N, 2) fly positions at raw times ``t_raw``; NaN rows where the centre, radius or speed is unknown
-    or the result is not finite."""
+    t_raw: np.ndarray,
+    center: tuple[float, float] | None,
+    spec: FlySpec | None,
+    trial_key: tuple[str, int, int, int | None],
+) -> FlyReconstruction:
+    """The fly at raw times ``t_raw`` (the walk starts at ``t_raw[0]``); ``trial_key`` is ``(scenario,
+    session, trial, goal_index)`` for the seed. NaN rows where the centre or the settings are unknown or the
+    result is not finite (absurd settings)."""
     t_raw = np.asarray(t_raw, dtype=np.float64)
-    if center is None or radius is None or speed is None:
-        return np.full((t_raw.size, 2), np.nan)
+    unknown = FlyReconstruction(np.full((t_raw.size, 2), np.nan), np.zeros(t_raw.size))
+    if center is None or spec is None or t_raw.size == 0:
+        return unknown
+    scenario, session, trial, goal_index = trial_key
+    t0 = float(t_raw[0])
+    seed = fly_seed(scenario, session, trial, -1 if goal_index is None else goal_index, t0)
     with np.errstate(over="ignore", invalid="ignore"):  # absurd settings give inf/NaN: not reconstructable
-        phase = t_raw * speed
-        xy = np.column_stack((center[0] + radius * np.cos(phase), center[1] + radius * np.sin(phase)))
-    xy[~np.all(np.isfinite(xy), axis=1)] = np.nan
-    return xy
+        try:
+            track = fly_track(t_raw, t0, center, spec, seed)
+        except ConfigError:  # a span longer than the walk's limit, or non-finite times
+            return unknown
+    xy = track.xy.copy()
+    bad = ~np.all(np.isfinite(xy), axis=1) | ~np.isfinite(track.height)
+    xy[bad] = np.nan
+    return FlyReconstruction(xy, np.where(bad, 0.0, track.height))

@@ -89,9 +89,9 @@ class EpisodeData:
 
     ``t`` (N,) seconds since the first kept row (``t[0] == 0``, strictly increasing); ``xy`` (N, 2) and
     ``yaw`` (N,) the participant's room-frame pose; ``stimulus_xy`` (N, 2) the reconstructed fly (NaN rows
-    are not written); ``raw_columns`` the source header and ``raw_texts`` each row's fields as text in that
-    order (``time`` rebased); ``row_index`` the source line of each row; ``repaired`` the repair reasons
-    per row; ``scene`` a ``foxglove.SceneUpdate``.
+    are not written) and ``stimulus_z`` its height (one value, or (N,) per row); ``raw_columns`` the source
+    header and ``raw_texts`` each row's fields as text in that order (``time`` rebased); ``row_index`` the
+    source line of each row; ``repaired`` the repair reasons per row; ``scene`` a ``foxglove.SceneUpdate``.
     """
 
     meta: dict[str, Any]
@@ -99,7 +99,7 @@ class EpisodeData:
     xy: np.ndarray
     yaw: np.ndarray
     stimulus_xy: np.ndarray
-    stimulus_z: float
+    stimulus_z: float | np.ndarray
     raw_columns: tuple[str, ...]
     raw_texts: tuple[tuple[str, ...], ...]
     row_index: np.ndarray
@@ -124,9 +124,12 @@ class EpisodeData:
             msg = f"EpisodeData.t must start at 0 and strictly increase ({n} rows)"
             raise ValueError(msg)
         if not (
-            np.all(np.isfinite(self.xy)) and np.all(np.isfinite(self.yaw)) and np.isfinite(self.stimulus_z)
+            np.all(np.isfinite(self.xy))
+            and np.all(np.isfinite(self.yaw))
+            and np.all(np.isfinite(self.stimulus_z))
+            and np.shape(self.stimulus_z) in ((), (n,))
         ):
-            msg = "EpisodeData.xy/yaw/stimulus_z hold NaN or inf; drop such rows before writing"
+            msg = "EpisodeData.xy/yaw/stimulus_z hold NaN or inf, or stimulus_z is neither a value nor (N,)"
             raise ValueError(msg)
 
 
@@ -176,12 +179,13 @@ def encode_episode(data: EpisodeData) -> bytes:
         for s, n, (x, y), qz, qw in zip(secs, nsecs, data.xy.tolist(), qzs, qws, strict=True)
     ]
     raws = encode_raw_rows(ns, data.row_index.tolist(), data.raw_columns, data.raw_texts, data.repaired)
-    stim_z = float(data.stimulus_z)
+    stim_zs = np.broadcast_to(np.asarray(data.stimulus_z, dtype=np.float64), (len(ns),))
+    stim_zs = np.round(stim_zs, STIMULUS_DECIMALS).tolist()
     stimulus_xy = np.round(data.stimulus_xy, STIMULUS_DECIMALS)
     known = np.all(np.isfinite(stimulus_xy), axis=1).tolist()
     stims = [
-        (template % (s, n, x, y, stim_z, 0.0, 1.0)).encode() if ok else None
-        for s, n, (x, y), ok in zip(secs, nsecs, stimulus_xy.tolist(), known, strict=True)
+        (template % (s, n, x, y, z, 0.0, 1.0)).encode() if ok else None
+        for s, n, (x, y), z, ok in zip(secs, nsecs, stimulus_xy.tolist(), stim_zs, known, strict=True)
     ]
     schemas.validate("foxglove.PoseInFrame", json.loads(poses[0]), f"{where} {TOPIC_POSE}")
     schemas.validate("miracle.RawRow", json.loads(raws[0]), f"{where} {TOPIC_RAW}")

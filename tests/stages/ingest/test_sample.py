@@ -51,8 +51,14 @@ def test_sample_coordinates_and_stimulus(sample_dataset: Path, define_sample: Pa
     assert np.allclose(ep.xy, rows[:, 1:3])
     psi = np.radians(90.0 - rows[:, 3])
     assert np.allclose(np.cos(ep.yaw), np.cos(psi)) and np.allclose(np.sin(ep.yaw), np.sin(psi))
-    fly = np.column_stack((-4.0 + 1.5 * np.cos(rows[:, 0]), 3.0 + 1.5 * np.sin(rows[:, 0])))
-    assert np.allclose(ep.stimulus_xy, fly)
+    # DeFINE's circle (phase = fly_speed * Time.time) around the active goal, its radius jittered within
+    # fly_test_radius +- fly_offset (1.5 +- 0.5 m), and the jitter really there
+    rel = ep.stimulus_xy - np.array([-4.0, 3.0])
+    phase = np.arctan2(rel[:, 1], rel[:, 0])
+    assert np.allclose(np.angle(np.exp(1j * (phase - rows[:, 0]))), 0.0, atol=1e-5)
+    radius = np.hypot(rel[:, 0], rel[:, 1])
+    assert np.all((radius >= 1.0 - 1e-6) & (radius <= 2.0 + 1e-6)) and np.ptp(radius) > 0.1
+    assert ep.meta["stimulus"]["offset"] == 0.5 and ep.meta["stimulus"]["height_range"] == [0.75, 1.25]
     assert ep.meta["path_length_computed"] == pytest.approx(ep.meta["path_length"], abs=0.01)
 
 
@@ -60,7 +66,10 @@ def test_no_byte_of_the_sample_dataset_holds_personal_data(sample_dataset: Path)
     text = read_dataset_text(sample_dataset)
     everything = text.everything()
     for marker in FORBIDDEN:
-        assert marker not in everything, marker
+        if marker.isdigit():  # the id's digits as a token of their own, not the fraction of a coordinate
+            assert re.search(rf"(?<![0-9.]){marker}", everything) is None, marker
+        else:
+            assert marker not in everything, marker
     assert re.search(r"(?<![0-9A-Za-z.])32(?![0-9A-Za-z.])", text.summary_texts()) is None  # the exact age
     assert "32" not in text.message_strings()
     assert '"age"' not in everything and "Bachelor" not in everything and "Female" not in everything

@@ -10,7 +10,7 @@ import pytest
 from stages.ingest.goals import resolve_goal
 from stages.ingest.parse import RejectedFile, parse_settings, parse_trial_results
 from stages.ingest.settings import normalise_settings
-from stages.ingest.stimulus import reconstruct_fly
+from stages.ingest.stimulus import fly_spec, reconstruct_fly
 
 ENV = {
     "room_size": [10, 4, 10],
@@ -91,8 +91,38 @@ def test_goal_ambiguous_unresolved_and_single() -> None:
 
 
 def test_fly_follows_the_define_formula() -> None:
-    t = np.array([0.0, 1.0, 1767.109])
-    xy = reconstruct_fly(t, (3.0, -4.0), 1.5, 1.0)
-    assert np.allclose(xy[:, 0], 3.0 + 1.5 * np.cos(t)) and np.allclose(xy[:, 1], -4.0 + 1.5 * np.sin(t))
-    assert np.isnan(reconstruct_fly(t, None, 1.5, 1.0)).all()
-    assert np.isnan(reconstruct_fly(t, (0.0, 0.0), None, 1.0)).all()
+    """Without the jitter keys: the nominal circle at the nominal height; unknown centre or radius: NaN."""
+    t = np.array([1767.109, 1767.2, 1768.109, 1790.0])
+    settings = normalise_settings({"end_1": [3, -4]}, ENV)
+    fly = reconstruct_fly(t, (3.0, -4.0), fly_spec(settings, 1.5), ("scenario1", 1, 6, 0))
+    assert np.allclose(fly.xy[:, 0], 3.0 + 1.5 * np.cos(t)) and np.allclose(
+        fly.xy[:, 1], -4.0 + 1.5 * np.sin(t)
+    )
+    assert np.all(fly.height == 1.0)
+    assert np.isnan(reconstruct_fly(t, None, fly_spec(settings, 1.5), ("scenario1", 1, 6, 0)).xy).all()
+    assert fly_spec(settings, None) is None
+    assert np.isnan(reconstruct_fly(t, (0.0, 0.0), None, ("scenario1", 1, 6, 0)).xy).all()
+
+
+def test_fly_jitter_is_seeded_by_the_trial_not_the_run() -> None:
+    env = ENV | {"fly_offset": 0.5, "fly_offset_step_size": 0.005}
+    settings = normalise_settings({"end_1": [3, -4]}, env)
+    spec = fly_spec(settings, 0.75)
+    assert spec is not None and (spec.offset, spec.step, spec.min_height, spec.max_height) == (
+        0.5,
+        0.005,
+        0.75,
+        1.25,
+    )
+    t = 1767.109 + np.arange(0.0, 8.0, 0.01)
+    one = reconstruct_fly(t, (3.0, -4.0), spec, ("scenario1", 1, 6, 0))
+    again = reconstruct_fly(t, (3.0, -4.0), spec, ("scenario1", 1, 6, 0))
+    other = reconstruct_fly(t, (3.0, -4.0), spec, ("scenario1", 1, 7, 0))
+    np.testing.assert_array_equal(one.xy, again.xy)
+    radius = np.hypot(one.xy[:, 0] - 3.0, one.xy[:, 1] + 4.0)
+    assert np.all((radius >= 0.25 - 1e-9) & (radius <= 1.25 + 1e-9)) and np.ptp(radius) > 0.1
+    assert np.all((one.height >= 0.75) & (one.height <= 1.25)) and np.ptp(one.height) > 0.05
+    assert np.abs(one.xy - other.xy).max() > 0.05
+    # absurd settings or spans are not reconstructable: NaN rows, never an exception
+    long = reconstruct_fly(np.array([0.0, 1e8]), (3.0, -4.0), spec, ("scenario1", 1, 6, 0))
+    assert np.isnan(long.xy).all()
