@@ -101,6 +101,8 @@ def _kwargs(cls: type, f: dataclasses.Field[Any]) -> dict[str, Any]:
     meta = f.metadata
     help_text = str(meta["help"]).replace("%", "%%")
     kwargs: dict[str, Any] = {"dest": f.name}
+    kind: Callable[[str], Any] | None
+    choices: tuple[Any, ...] | None
     if "parse" in meta:
         kind, choices = _parser(f), None
     else:

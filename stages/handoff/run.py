@@ -23,7 +23,7 @@ from tqdm import tqdm
 
 from stages.common.io.atomic import atomic_write_json, atomic_write_text
 from stages.common.io.bagit import CHECKSUMS, check_checksums, write_checksums
-from stages.common.io.dataset import read_episode_meta
+from stages.common.io.dataset import ReaderError, read_episode_meta
 from stages.common.io.episode_io import read_manifest
 from stages.common.io.lock import output_lock
 from stages.common.runner.executor import ExecutorSpec, map_ordered
@@ -79,6 +79,14 @@ def _bundle_record(config: HandoffConfig, manifest: dict[str, Any], bags: int) -
     }  # fmt: skip
 
 
+def _metas(target: Path, entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The ``episode`` record of every copied (hash-checked) episode, in manifest order."""
+    try:
+        return [read_episode_meta(target / e["path"]) for e in entries]
+    except ReaderError as err:
+        raise HandoffInputError(str(err)) from err
+
+
 def _bag_job(job: tuple[Path, Path, int | str | None]) -> int:
     """One bag (a module-level function, so a process pool can run it); returns its message count."""
     return sum(write_bag(*job).messages.values())
@@ -90,7 +98,7 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     episode_bytes = copy_dataset_files(config.dataset, target, manifest, bar)
     write_schemas(target)
     atomic_write_text(target / "LICENSE.md", licence_text(config.licence, config.title, config.maintainer))
-    metas = [read_episode_meta(target / e["path"]) for e in entries]
+    metas = _metas(target, entries)
     extent = max((max(m["room_size"][0], m["room_size"][2]) for m in metas), default=10.0)
     atomic_write_json(target / "foxglove" / "layout.json", layout(extent))
     figure = write_paths_figure(target, manifest, metas)

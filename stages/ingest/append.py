@@ -29,7 +29,6 @@ from schemas.errors import ArtifactError
 from stages.common.io.atomic import atomic_write_bytes, canonical_json
 from stages.common.io.episode_io import MANIFEST_NAME, read_manifest, write_manifest
 from stages.common.io.hashing import sha256_bytes
-from stages.ingest.anonymise import pseudonym
 from stages.ingest.discover import SessionRef
 from stages.ingest.errors import KeyFileError, NothingIngestedError
 
@@ -68,12 +67,13 @@ def check_key(out: Path, key: bytes, key_path: Path) -> dict[str, Any]:
 
 
 def new_sessions(
-    refs: Sequence[SessionRef], key: bytes, manifest: dict[str, Any]
+    refs: Sequence[SessionRef], names: dict[str, str], manifest: dict[str, Any]
 ) -> tuple[list[SessionRef], int]:
-    """The sessions of ``refs`` the dataset does not hold yet, and how many it already holds."""
+    """The sessions of ``refs`` the dataset does not hold yet, and how many it already holds (``names``:
+    each ppid's pseudonym)."""
     held = {(e["participant"], e["session"]) for e in manifest["episodes"]}
     held |= {(m[1], int(m[2])) for r in manifest["rejected"] if (m := _SOURCE.match(r["source"]))}
-    fresh = [r for r in refs if (pseudonym(key, r.ppid), r.session) not in held]
+    fresh = [r for r in refs if (names[r.ppid], r.session) not in held]
     return fresh, len(refs) - len(fresh)
 
 

@@ -41,7 +41,10 @@ def build_report(outcomes: Sequence[SessionOutcome]) -> dict[str, Any]:
     rejected = [r for o in outcomes for r in o.rejected]
     report = {
         "format_version": FORMAT_VERSION,
-        "sessions": sorted((o.report for o in outcomes), key=lambda r: (r["participant"], r["session"])),
+        "sessions": [
+            o.report.as_json()
+            for o in sorted(outcomes, key=lambda o: (o.report.participant, o.report.session))
+        ],
         "rows": {
             "source": sum(m["rows"]["source"] for m in metas),
             "kept": sum(m["rows"]["kept"] for m in metas),
@@ -84,7 +87,7 @@ def build_manifest(
         "counts": {
             "sessions": len(outcomes),
             "participants": len({e["participant"] for e in episodes}),
-            "movement_files": sum(o.report["movement_files"] for o in outcomes),
+            "movement_files": sum(o.report.movement_files for o in outcomes),
             "episodes": len(episodes),
             "rejected": len(rejected),
             "source_rows": sum(e["source_rows"] for e in episodes),

@@ -8,8 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from schemas.errors import ArtifactError
-from stages.common.io.dataset import ACTION_NAMES, STATE_NAMES, open_dataset, step_features
+from stages.common.io.dataset import (
+    ACTION_NAMES,
+    FRAME_COLUMNS,
+    STATE_NAMES,
+    ReaderError,
+    open_dataset,
+    step_features,
+)
 from stages.common.io.episode_io import Episode, read_episode
 from stages.handoff import HandoffConfig, run
 from tests.stages.handoff.tiny_dataset import DT, PARTICIPANTS, ROWS, make_dataset
@@ -38,8 +44,17 @@ def test_episode_as_numpy_and_dataframe(dataset: Path) -> None:
     ep = ds.load(info)
     assert ep.xy.shape == (ROWS, 2) and ep.meta["tier"] == 1 and ep.meta["block_name"] == "training"
     df = ds.frame(info.episode_id)
-    assert list(df.columns) == ["t", "x", "y", "yaw", "stimulus_x", "stimulus_y"]
+    raw_columns = ["raw_time", "raw_pos_x", "raw_pos_z", "raw_rot_y", "raw_Sound On", "raw_Lights On"]
+    assert list(df.columns) == [*FRAME_COLUMNS, *raw_columns, "repaired"]
     np.testing.assert_allclose(df[["x", "y"]].to_numpy(), ep.xy)
+    strict = read_episode(dataset / info.path)  # the project's strict reader agrees on every array
+    np.testing.assert_array_equal(ep.xy, strict.xy)
+    np.testing.assert_array_equal(ep.stimulus_xy, strict.stimulus_xy)
+    np.testing.assert_allclose(ep.yaw, strict.yaw, atol=1e-12)
+    assert df["stimulus_reconstructed"].tolist() == np.isfinite(strict.stimulus_xy).all(axis=1).tolist()
+    assert df["raw_time"].iloc[3] == "0.150" and df["row_index"].iloc[3] == 4  # the source text, kept
+    np.testing.assert_allclose(df["raw_pos_x"].astype(float), ep.xy[:, 0], atol=5e-5)
+    assert (df["repaired"] == "").all()
     assert df.attrs["episode"]["participant"] == info.participant
     assert ds.meta(info) == ep.meta
     stacked = ds.frames(ds.episodes(block="test"))
@@ -88,9 +103,9 @@ def test_a_changed_episode_is_refused(dataset: Path, tmp_path: Path) -> None:
     data = bytearray(path.read_bytes())
     data[100] ^= 0xFF
     path.write_bytes(bytes(data))
-    with pytest.raises(ArtifactError, match=rf"{info.episode_id}.mcap: SHA-256 differs from manifest.json"):
+    with pytest.raises(ReaderError, match=rf"{info.episode_id}.mcap: SHA-256 differs from manifest.json"):
         ds.load(info)
-    with pytest.raises(ArtifactError, match=r"no episode 'nope' in manifest\.json"):
+    with pytest.raises(ReaderError, match=r"no episode 'nope' in manifest\.json"):
         ds.load("nope")
 
 

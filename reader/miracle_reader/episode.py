@@ -1,0 +1,266 @@
+"""One MIRACLE episode file (format version 2) decoded into numpy arrays and the raw DeFINE columns.
+
+The episode contract is the dataset's ``docs/FORMAT.md``: channels ``/tf``, ``/scene``,
+``/participant/pose`` (``foxglove.PoseInFrame``, one per kept row), ``/participant/raw``
+(``miracle.RawRow``, one per kept row, the original text of every column), ``/stimulus/pose`` (the
+*reconstructed* stimulus, on the rows where it could be reconstructed), ``/episode`` (the metadata as a
+message), and one metadata record ``episode`` whose values are JSON-encoded strings.
+
+What is checked here (no JSON Schema library needed): the MCAP's CRCs, the known channels with their
+schemas and ``json`` encoding, one metadata record ``episode`` of a supported format version, pose times
+starting at 0 and strictly increasing and equal to each message's own ``timestamp``, one raw row per pose
+at the same time, stimulus times a subset of the pose times, and the shape of every field read. The
+MIRACLE pipeline's ``miracle verify`` checks more (every message against its JSON Schema, personal data).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from miracle_reader.errors import ReaderError
+from miracle_reader.mcap_scan import McapScan, scan_mcap
+
+__all__ = ["CHANNELS", "FORMAT_VERSIONS", "METADATA_NAME", "Episode", "decode_episode", "decode_metadata"]
+
+#: Episode format versions this reader reads (docs/FORMAT.md, "Versions").
+FORMAT_VERSIONS = (2,)
+METADATA_NAME = "episode"
+#: topic -> (schema name, channel metadata): the channels of an episode of format 2.
+CHANNELS: dict[str, tuple[str, dict[str, str]]] = {
+    "/tf": ("foxglove.FrameTransform", {}),
+    "/scene": ("foxglove.SceneUpdate", {}),
+    "/participant/pose": ("foxglove.PoseInFrame", {"frame_id": "room"}),
+    "/participant/raw": ("miracle.RawRow", {}),
+    "/stimulus/pose": ("foxglove.PoseInFrame", {"frame_id": "room", "reconstructed": "true"}),
+    "/episode": ("miracle.Episode", {}),
+}
+_NS = 1_000_000_000
+_NUM = rb"(-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)"
+_INT = rb"(0|[1-9][0-9]*)"
+#: The exact bytes the episode writer gives a pose (``foxglove.PoseInFrame`` in frame ``room``, x and y
+#: of the quaternion 0): matched whole, one message per line, or the message goes the slow JSON way.
+_POSE = re.compile(
+    rb'^\{"timestamp":\{"sec":' + _INT + rb',"nsec":' + _INT + rb'\},"frame_id":"room","pose":\{"position":'
+    rb'\{"x":'
+    + _NUM
+    + rb',"y":'
+    + _NUM
+    + rb',"z":'
+    + _NUM
+    + rb'\},"orientation":\{"x":0\.0,"y":0\.0,"z":'
+    + _NUM
+    + rb',"w":'
+    + _NUM
+    + rb"\}\}\}$",
+    re.MULTILINE,
+)
+_TEXT = rb'"([A-Za-z0-9_.+\- ]*)"'
+_REPAIRED = rb'\[((?:"[a-z_]+"(?:,"[a-z_]+")*)?)\]'
+
+
+@dataclass(frozen=True)
+class Episode:
+    """A read episode.
+
+    ``t`` (N,) seconds from the first kept row; ``xy`` (N, 2) room-frame metres; ``yaw`` (N,) rad
+    (counter-clockwise from +x); ``stimulus_xy`` (N, 2) the reconstructed stimulus, NaN where it could not
+    be reconstructed (``stimulus_reconstructed`` is False there); ``row_index`` (N,) the 0-based data line
+    of the source file; ``raw`` the original text of every source column (``{column: [N texts]}``, in
+    the file's column order, ``time`` rebased to the episode start); ``repaired`` (N,) the repair reasons
+    of each row, comma-separated ("" when none); ``meta`` the decoded ``episode`` metadata record.
+    """
+
+    path: Path
+    meta: dict[str, Any]
+    t: np.ndarray
+    xy: np.ndarray
+    yaw: np.ndarray
+    stimulus_xy: np.ndarray
+    row_index: np.ndarray
+    raw: dict[str, list[str]]
+    repaired: list[str]
+
+    @property
+    def stimulus_reconstructed(self) -> np.ndarray:
+        """(N,) bool: whether the row has a (reconstructed, never measured) stimulus position."""
+        return np.all(np.isfinite(self.stimulus_xy), axis=1)
+
+
+def decode_metadata(records: list[tuple[str, dict[str, str]]], path: Path) -> dict[str, Any]:
+    """The ``episode`` metadata record (one, JSON-encoded values) decoded; its format version checked."""
+    found = [values for name, values in records if name == METADATA_NAME]
+    if len(found) != 1:
+        raise ReaderError(f"{path}: expected one metadata record {METADATA_NAME!r}, found {len(found)}")
+    try:
+        meta = {key: json.loads(value) for key, value in found[0].items()}
+    except (ValueError, RecursionError) as err:
+        raise ReaderError(
+            f"{path}: metadata {METADATA_NAME!r} holds a value that is not JSON ({err})"
+        ) from err
+    version = meta.get("format_version")
+    if version not in FORMAT_VERSIONS:
+        supported = ", ".join(map(str, FORMAT_VERSIONS))
+        raise ReaderError(
+            f"{path}: episode format version {version!r}; this miracle_reader reads {supported} "
+            "(use the reader shipped in the same bundle)"
+        )
+    return meta
+
+
+def _by_topic(scan: McapScan, path: Path) -> dict[str, list[tuple[int, bytes]]]:
+    out: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic in CHANNELS}
+    for cid, channel in scan.channels.items():
+        want = CHANNELS.get(channel.topic)
+        if want is None or want[0] != channel.schema_name or channel.message_encoding != "json":
+            raise ReaderError(f"{path}: unexpected channel {channel.topic!r} ({channel.schema_name})")
+        out[channel.topic] = scan.messages.get(cid, [])
+    if set(scan.messages) - set(scan.channels):
+        raise ReaderError(f"{path}: a message on an unknown channel; the file is damaged")
+    return out
+
+
+def _json_list(messages: list[tuple[int, bytes]], topic: str, path: Path) -> list[Any]:
+    """Every message of a topic decoded with one ``json.loads`` call (much cheaper than one per message)."""
+    try:
+        decoded = json.loads(b"[" + b",".join(data for _, data in messages) + b"]")
+    except (ValueError, RecursionError) as err:
+        raise ReaderError(f"{path}: a {topic} message is not JSON ({err}); the file is damaged") from err
+    return decoded if isinstance(decoded, list) else []
+
+
+def _stamps_equal(log_times: np.ndarray, stamps: np.ndarray, topic: str, path: Path) -> None:
+    if not np.array_equal(stamps[:, 0] * _NS + stamps[:, 1], log_times):
+        raise ReaderError(
+            f"{path}: a {topic} message's timestamp differs from its log time; the file is damaged"
+        )
+
+
+def _pose_rows(messages: list[tuple[int, bytes]], topic: str, path: Path) -> list[Any]:
+    """``(sec, nsec, x, y, z, q_z, q_w)`` per message: by one regular expression over all messages when
+    every one has the writer's exact form, else by JSON."""
+    joined = b"\n".join(data for _, data in messages)
+    if joined.count(b"\n") == len(messages) - 1:  # no message holds a line break of its own
+        rows = _POSE.findall(joined)
+        if len(rows) == len(messages):
+            return rows
+    try:
+        return [
+            (m["timestamp"]["sec"], m["timestamp"]["nsec"], p["x"], p["y"], p["z"], q["z"], q["w"])
+            for m in _json_list(messages, topic, path)
+            for p, q in ((m["pose"]["position"], m["pose"]["orientation"]),)
+        ]
+    except (KeyError, TypeError) as err:
+        raise ReaderError(f"{path}: a {topic} message is not a foxglove.PoseInFrame ({err!r})") from err
+
+
+def _poses(messages: list[tuple[int, bytes]], topic: str, path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """``(log_times (N,), values (N, 5): x, y, z, q_z, q_w)`` of a pose channel."""
+    log_times = np.fromiter((ns for ns, _ in messages), dtype=np.int64, count=len(messages))
+    rows = _pose_rows(messages, topic, path)
+    try:
+        values = np.array(rows, dtype=np.float64).reshape(-1, 7) if rows else np.zeros((0, 7))
+    except (TypeError, ValueError) as err:
+        raise ReaderError(f"{path}: a {topic} message is not a foxglove.PoseInFrame ({err!r})") from err
+    stamps = np.array([(int(r[0]), int(r[1])) for r in rows], dtype=np.int64).reshape(-1, 2)
+    _stamps_equal(log_times, stamps, topic, path)
+    return log_times, values[:, 2:]
+
+
+def _raw_template(first: bytes) -> re.Pattern[bytes] | None:
+    """The expression matching raw rows with the columns of ``first`` in the writer's exact form."""
+    try:
+        columns = list(json.loads(first)["fields"])
+    except (ValueError, KeyError, TypeError, RecursionError):
+        return None
+    if not all(re.fullmatch(r"[A-Za-z0-9_ ]+", c) for c in columns):
+        return None
+    fields = b",".join(b'"' + c.encode() + b'":' + _TEXT for c in columns)
+    return re.compile(
+        rb'^\{"timestamp":\{"sec":'
+        + _INT
+        + rb',"nsec":'
+        + _INT
+        + rb'\},"row_index":'
+        + _INT
+        + rb',"fields":\{'
+        + fields
+        + rb'\},"repaired":'
+        + _REPAIRED
+        + rb"\}$",
+        re.MULTILINE,
+    )
+
+
+def _raw_by_template(messages: list[tuple[int, bytes]]) -> tuple[list[str], list[Any]] | None:
+    template = _raw_template(messages[0][1]) if messages else None
+    if template is None:
+        return None
+    joined = b"\n".join(data for _, data in messages)
+    rows = template.findall(joined)
+    if len(rows) != len(messages) or joined.count(b"\n") != len(messages) - 1:
+        return None
+    return list(json.loads(messages[0][1])["fields"]), rows
+
+
+def _raw_rows(
+    messages: list[tuple[int, bytes]], path: Path
+) -> tuple[np.ndarray, np.ndarray, dict[str, list[str]], list[str]]:
+    log_times = np.fromiter((ns for ns, _ in messages), dtype=np.int64, count=len(messages))
+    fast = _raw_by_template(messages)
+    if fast is not None:
+        columns, rows = fast
+        index = np.array([int(r[2]) for r in rows], dtype=np.int64)
+        stamps = np.array([(int(r[0]), int(r[1])) for r in rows], dtype=np.int64).reshape(-1, 2)
+        texts = list(zip(*rows, strict=True)) if rows else []
+        raw = {c: [v.decode() for v in texts[3 + k]] for k, c in enumerate(columns)}
+        repaired = [r[-1].decode().replace('"', "") for r in rows]
+        _stamps_equal(log_times, stamps, "/participant/raw", path)
+        return log_times, index, raw, repaired
+    return _raw_rows_json(messages, log_times, path)
+
+
+def _raw_rows_json(
+    messages: list[tuple[int, bytes]], log_times: np.ndarray, path: Path
+) -> tuple[np.ndarray, np.ndarray, dict[str, list[str]], list[str]]:
+    rows = _json_list(messages, "/participant/raw", path)
+    try:
+        columns = list(rows[0]["fields"]) if rows else []
+        raw = {c: [str(r["fields"][c]) for r in rows] for c in columns}
+        index = np.array([r["row_index"] for r in rows], dtype=np.int64)
+        stamps = np.array([(r["timestamp"]["sec"], r["timestamp"]["nsec"]) for r in rows], dtype=np.int64)
+        repaired = [",".join(r["repaired"]) for r in rows]
+        same_columns = all(len(r["fields"]) == len(columns) for r in rows)
+    except (KeyError, TypeError, ValueError, IndexError) as err:
+        raise ReaderError(f"{path}: a /participant/raw message is not a miracle.RawRow ({err!r})") from err
+    if not same_columns:
+        raise ReaderError(f"{path}: /participant/raw rows do not all hold the same columns")
+    _stamps_equal(log_times, stamps.reshape(-1, 2), "/participant/raw", path)
+    return log_times, index, raw, repaired
+
+
+def decode_episode(data: bytes, path: Path) -> Episode:
+    """The :class:`Episode` held in the episode file's bytes ``data`` (see the module docstring)."""
+    scan = scan_mcap(data, path)
+    meta = decode_metadata(scan.metadata, path)
+    topics = _by_topic(scan, path)
+    times, pose = _poses(topics["/participant/pose"], "/participant/pose", path)
+    if len(times) == 0 or times[0] != 0 or np.any(np.diff(times) <= 0):
+        raise ReaderError(f"{path}: pose times do not start at 0 and strictly increase; the file is damaged")
+    raw_times, row_index, raw, repaired = _raw_rows(topics["/participant/raw"], path)
+    if not np.array_equal(raw_times, times):
+        raise ReaderError(f"{path}: /participant/raw is not one row per pose at the pose's time")
+    stim_times, stim = _poses(topics["/stimulus/pose"], "/stimulus/pose", path)
+    at = np.searchsorted(times, stim_times)
+    if np.any(at >= len(times)) or not np.array_equal(times[np.minimum(at, len(times) - 1)], stim_times):
+        raise ReaderError(f"{path}: a stimulus message has no participant pose at its time")
+    stimulus = np.full((len(times), 2), np.nan)
+    stimulus[at] = stim[:, :2]
+    yaw = 2.0 * np.arctan2(pose[:, 3], pose[:, 4])
+    yaw = np.arctan2(np.sin(yaw), np.cos(yaw))
+    return Episode(path, meta, times / 1e9, pose[:, :2].copy(), yaw, stimulus, row_index, raw, repaired)

@@ -1,0 +1,158 @@
+"""The standalone reader (``reader/miracle_reader``): the episode contract, strictness, no project imports."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import miracle_reader
+import numpy as np
+import pytest
+from mcap.writer import CompressionType, Writer
+from miracle_reader import ReaderError, decode_episode, open_dataset
+
+import schemas
+from stages.common.io.episode_io import CHANNELS, FORMAT_VERSION, encode_episode, read_episode, read_mcap
+from stages.common.io.splits_file import splits_record
+from tests.stages.common.io.test_episode_io import _data
+from tests.stages.handoff.tiny_dataset import PARTICIPANTS, make_dataset
+
+
+def test_reader_knows_this_format_and_its_channels() -> None:
+    assert FORMAT_VERSION in miracle_reader.FORMAT_VERSIONS
+    assert {t: (n, m) for t, n, m in CHANNELS} == miracle_reader.CHANNELS
+
+
+def test_decoded_like_the_strict_reader(tmp_path: Path) -> None:
+    data = _data()
+    blob = encode_episode(data)
+    ep = decode_episode(blob, tmp_path / "e.mcap")
+    (tmp_path / "e.mcap").write_bytes(blob)
+    strict = read_episode(tmp_path / "e.mcap")
+    np.testing.assert_array_equal(ep.t, strict.t)
+    np.testing.assert_array_equal(ep.xy, strict.xy)
+    np.testing.assert_array_equal(ep.stimulus_xy, strict.stimulus_xy)
+    np.testing.assert_allclose(ep.yaw, strict.yaw, atol=1e-12)
+    assert ep.meta == strict.meta and ep.stimulus_reconstructed.tolist() == [False] * 5 + [True] * 45
+    assert ep.raw == {c: [row[k] for row in data.raw_texts] for k, c in enumerate(data.raw_columns)}
+    assert ep.row_index.tolist() == data.row_index.tolist()
+    assert ep.repaired == [",".join(sorted(r)) for r in data.repaired]
+
+
+def _rewrite(blob: bytes, path: Path, change, meta_change=None) -> bytes:  # type: ignore[no-untyped-def]
+    """The episode's records written again by mcap's own Writer, each message's JSON passed to ``change``
+    and the metadata values updated with ``meta_change``."""
+    contents = read_mcap(_write(path, blob))
+    out = path.with_suffix(".b.mcap")
+    with out.open("wb") as handle:
+        writer = Writer(handle, compression=CompressionType.NONE)
+        writer.start()
+        ids = {s.id: writer.register_schema(s.name, s.encoding, s.data) for s in contents.schemas.values()}
+        chans = {
+            c.id: writer.register_channel(c.topic, c.message_encoding, ids[c.schema_id], c.metadata)
+            for c in contents.channels.values()
+        }
+        for m in contents.messages:
+            topic = contents.channels[m.channel_id].topic
+            writer.add_message(chans[m.channel_id], m.log_time, change(topic, m.data), m.publish_time)
+        for record in contents.metadata:
+            writer.add_metadata(record.name, {**record.metadata, **(meta_change or {})})
+        writer.finish()
+    return out.read_bytes()
+
+
+def _write(path: Path, blob: bytes) -> Path:
+    path.write_bytes(blob)
+    return path
+
+
+def test_other_json_spellings_and_mcap_layouts_read_the_same(tmp_path: Path) -> None:
+    blob = encode_episode(_data())
+    fast = decode_episode(blob, tmp_path / "a.mcap")
+
+    def spaced(topic: str, data: bytes) -> bytes:  # valid JSON, not the writer's exact bytes
+        return json.dumps(json.loads(data), indent=1).encode()
+
+    slow = decode_episode(_rewrite(blob, tmp_path / "a.mcap", spaced), tmp_path / "b.mcap")
+    np.testing.assert_array_equal(slow.xy, fast.xy)
+    np.testing.assert_array_equal(slow.stimulus_xy, fast.stimulus_xy)
+    assert slow.raw == fast.raw and slow.repaired == fast.repaired and slow.meta == fast.meta
+
+
+@pytest.mark.parametrize(
+    ("change", "error"),
+    [
+        (lambda t, d: d.replace(b'"sec":0,"nsec":20000000', b'"sec":0,"nsec":20000001'), "timestamp differs"),
+        (
+            lambda t, d: d.replace(b'"x":', b'"X":') if t == "/participant/pose" else d,
+            "not a foxglove.PoseInFrame",
+        ),
+        (
+            lambda t, d: d.replace(b'"fields"', b'"f"') if t == "/participant/raw" else d,
+            "not a miracle.RawRow",
+        ),
+        (lambda t, d: d[:-1] if t == "/participant/pose" else d, "not JSON"),
+    ],
+)
+def test_broken_messages_are_refused(tmp_path: Path, change, error: str) -> None:  # type: ignore[no-untyped-def]
+    blob = _rewrite(encode_episode(_data()), tmp_path / "a.mcap", change)
+    with pytest.raises(ReaderError, match=error):
+        decode_episode(blob, tmp_path / "b.mcap")
+
+
+def test_damaged_files_name_the_file(tmp_path: Path) -> None:
+    blob = encode_episode(_data())
+    flipped = bytearray(blob)
+    flipped[len(blob) // 3] ^= 0x40
+    for bad in (bytes(flipped), blob[: len(blob) // 2], b"not an mcap"):
+        with pytest.raises(ReaderError, match=r"e\.mcap: (damaged|not an) MCAP"):
+            decode_episode(bad, tmp_path / "e.mcap")
+    v1 = _rewrite(blob, tmp_path / "a.mcap", lambda t, d: d, {"format_version": "1"})
+    with pytest.raises(ReaderError, match=r"b\.mcap: episode format version 1; this miracle_reader reads 2"):
+        decode_episode(v1, tmp_path / "b.mcap")
+
+
+def test_reader_imports_nothing_of_the_project(tmp_path: Path) -> None:
+    dataset = make_dataset(tmp_path / "dataset", {"training": 1, "test": 2})
+    code = (
+        "import sys, miracle_reader as m\n"
+        f"ds = m.open_dataset({str(dataset)!r}); df = ds.frames(); assert len(df) > 0\n"
+        "bad = sorted(k for k in sys.modules if k.split('.')[0] in "
+        "{'jsonschema', 'schemas', 'stages', 'pipeline', 'torch'})\n"
+        "print(bad)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path
+    )
+    assert out.stdout.strip() == "[]"
+
+
+def test_splits_filter_episodes(tmp_path: Path) -> None:
+    dataset = make_dataset(tmp_path / "dataset", {"training": 1, "test": 2})
+    ds = open_dataset(dataset)
+    with pytest.raises(ReaderError, match=r"no splits\.json"):
+        ds.episodes(split="test")
+    record = splits_record(ds.manifest["episodes"], 5)
+    (dataset / "splits.json").write_text(json.dumps(record))
+    ds = open_dataset(dataset)
+    test, fold1 = ds.episodes(split="test"), ds.episodes(split=1)
+    assert {i.participant for i in test} == {sorted(PARTICIPANTS)[0]} and len(test) == 2
+    assert {i.participant for i in fold1} == {sorted(PARTICIPANTS)[1]}
+    assert ds.episodes(split="train") == []
+    with pytest.raises(ReaderError, match="choose one of"):
+        ds.episodes(split="holdout")
+
+
+def test_a_wrong_format_version_is_refused(tmp_path: Path) -> None:
+    dataset = make_dataset(tmp_path / "dataset")
+    manifest = json.loads((dataset / "manifest.json").read_text())
+    (dataset / "manifest.json").write_text(json.dumps({**manifest, "format_version": 1}))
+    with pytest.raises(ReaderError, match="dataset format version 1; this miracle_reader reads 2"):
+        open_dataset(dataset)
+    shutil.rmtree(dataset)
+    with pytest.raises(ReaderError, match="no manifest"):
+        open_dataset(dataset)
+    assert schemas.available()  # the schemas are the project's, not the reader's
