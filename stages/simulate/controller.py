@@ -8,7 +8,10 @@ turn key a little early to allow for the axis running down (``turn_anticipation`
 an Ornstein-Uhlenbeck heading noise (time constant 1 s), which makes paths wave. Phases: ``react`` ->
 ``scan`` (look around for the fly) -> ``nav`` (waypoints, then the believed goal; random pauses, some of
 them to look around) -> ``settle`` (key released, coasting to a stop) -> ``correct`` (turn and tap toward the
-believed goal, at most ``max_corrections`` times) -> ``hesitate`` -> end.
+believed goal, at most ``max_corrections`` times) -> ``hesitate`` -> end. The believed goal is not the
+controller's: :class:`~stages.simulate.mind.Mind` hands it over at every tick (:meth:`Controller.retarget`);
+the scan lasts until there is something to go for, and the plan's detours are laid out on the line from
+where the participant sets off to their first belief.
 """
 
 from __future__ import annotations
@@ -38,7 +41,11 @@ class Controller:
 
     def __init__(self, plan: TrialPlan, traits: Traits, t0: float, rng: np.random.Generator) -> None:
         self.plan, self.traits, self.rng = plan, traits, rng
-        self.targets: list[Point] = list(plan.waypoints)
+        self.targets: list[Point] = []
+        self.belief: Point | None = None
+        self.ready = False
+        self.provisional = False
+        self.laid_out = False
         self.phase = "react"
         self.until = t0 + plan.reaction_s
         self.noise = 0.0
@@ -49,11 +56,29 @@ class Controller:
         self.final_since: float | None = None
 
     # -- helpers ---------------------------------------------------------------------------------------
+    def retarget(self, belief: Point | None, ready: bool, body: Body, provisional: bool = False) -> None:
+        """The participant's current belief (None: nothing yet), whether they would set off now, and whether
+        it is only a place to look from (``provisional``: walked to, never stopped at)."""
+        self.belief, self.ready, self.provisional = belief, ready, provisional
+        if belief is not None and ready and not self.laid_out:
+            self.laid_out = True
+            dx, dz = belief[0] - body.x, belief[1] - body.z
+            length = math.hypot(dx, dz) or 1.0
+            ux, uz = dx / length, dz / length
+            lim = 4.2
+            for u, side in self.plan.detours if length > 2.5 else ():
+                px, pz = body.x + u * dx - uz * side, body.z + u * dz + ux * side
+                self.targets.append((min(lim, max(-lim, px)), min(lim, max(-lim, pz))))
+
     def _goal(self, body: Body) -> Point:
-        far = self.plan.belief_far
-        if math.hypot(far[0] - body.x, far[1] - body.z) < 2.0:
-            return self.plan.belief_near
-        return far
+        if self.belief is None:
+            return body.x, body.z
+        if self.plan.stop_short_m <= 0.0:
+            return self.belief
+        bx, bz = self.belief  # stopping short: the believed goal seems nearer than it is
+        d = math.hypot(bx - body.x, bz - body.z)
+        short = min(self.plan.stop_short_m, 0.8 * d)
+        return (bx - (bx - body.x) / d * short, bz - (bz - body.z) / d * short) if d > 0 else (bx, bz)
 
     def _steer(self, body: Body, err: float, dist: float, walk: int) -> Keys:
         tr = self.traits
@@ -81,7 +106,7 @@ class Controller:
                 return (1 if plan.eager else 0), 0, False
             self._set("scan", t, plan.scan_s)
         if self.phase == "scan":
-            if t < self.until:
+            if t < self.until or not self.ready:
                 return 0, plan.scan_dir, False
             self._set("nav", t)
         if self.phase == "pause":
@@ -90,29 +115,38 @@ class Controller:
             self._set("nav", t)
         if self.phase == "nav":
             return self._nav(t, body)
-        if self.phase == "settle":
-            if body.axis_v != 0.0:
-                return 0, 0, False
-            return self._after_stop(t, body)
-        if self.phase == "tap":
-            if t < self.until:
-                return 1, 0, False
-            self._set("settle", t)
-            return 0, 0, False
+        if self.phase in {"settle", "tap"}:
+            return self._stopping(t, body)
         if self.phase == "correct":
             return self._correct(t, body)
         if self.phase == "hesitate" and t < self.until:
             return 0, 0, False
         return 0, 0, True
 
+    def _stopping(self, t: float, body: Body) -> Keys:
+        """``settle``: coast to a stop, then decide; ``tap``: a short press toward the believed goal."""
+        if self.phase == "tap":
+            if t < self.until:
+                return 1, 0, False
+            self._set("settle", t)
+            return 0, 0, False
+        if body.axis_v != 0.0:
+            return 0, 0, False
+        return self._after_stop(t, body)
+
     def _nav(self, t: float, body: Body) -> Keys:
         plan, rng = self.plan, self.rng
         final = not self.targets
+        if final and self.belief is None:  # the belief was dropped: stop and look for the fly again
+            self._set("scan", t)
+            return 0, plan.scan_dir, False
         target = self._goal(body) if final else self.targets[0]
         dist, err = _bearing(body, target)
         if not final and dist < 0.8:
             self.targets.pop(0)
             return self._nav(t, body)
+        if final and self.provisional:  # only a place to look from: walk on, look around once there
+            return (0, plan.scan_dir, False) if dist < 0.8 else self._steer(body, err, dist, 1)
         if final and plan.end_while_moving and dist < plan.tolerance_m:
             return (1 if body.axis_v > 0 else 0), 0, True
         if final and self.final_since is None:
@@ -136,7 +170,10 @@ class Controller:
         return self._steer(body, err, dist, 1)
 
     def _after_stop(self, t: float, body: Body) -> Keys:
-        dist, _ = _bearing(body, self.plan.belief_near)
+        if self.belief is None:  # the belief was dropped (nothing where they looked): look again
+            self._set("scan", t)
+            return 0, 0, False
+        dist, _ = _bearing(body, self._goal(body))
         if dist <= self.plan.tolerance_m or self.corrections >= self.plan.max_corrections:
             self._set("hesitate", t, self.plan.hesitation_s)
             return 0, 0, False
@@ -145,7 +182,7 @@ class Controller:
         return 0, 0, False
 
     def _correct(self, t: float, body: Body) -> Keys:
-        dist, err = _bearing(body, self.plan.belief_near)
+        dist, err = _bearing(body, self._goal(body))
         if abs(err) > 12.0 or body.axis_h != 0.0:
             keys = self._steer(body, err - self.noise, dist, 0)
             return 0, keys[1], False

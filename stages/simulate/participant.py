@@ -1,13 +1,14 @@
 """Simulated participants: who they are (traits) and what they intend in each trial (a plan).
 
 A participant's progress after ``n`` earlier trials is ``p(n) = 1 - exp(-n / learn_tau)`` (0 = first
-trial, -> 1 with practice). Everything that makes an early trial worse shrinks with ``1 - p``: the error of
-the believed goal (a per-goal remembered bias ``b_g`` plus fresh noise), detours, the chance of a mistake
-(walking to the fly instead of the centre of its circle, heading for the other goal first, stopping
-short), pauses, hesitation and reaction time. Traits (skill, learning rate, steering noise, pause habits,
-how early they let go of the key before the goal, whether they press "end" while still walking) make the
-individual differences. The believed goal is where the participant stops: the centre of the fly's circle
-as they estimate it.
+trial, -> 1 with practice). Everything that makes an early trial worse shrinks with ``q = 1 - p``: how
+far their perception and interpretation of the fly are off (depth gain, pulls toward the fly and the
+arc's mean), detours, the chance of a mistake (following another fly first, stopping short), pauses,
+hesitation, how long they watch before setting off. Traits make the individual differences, among them
+how they see (field of view, noise, a depth gain that in the test block, without the walls' depth cues,
+may be far off), how often they re-think where the centre is and from how close they stop re-thinking
+(``commit_m``). The plan holds no belief: beliefs come from what the participant sees
+(:mod:`stages.simulate.perception`, :mod:`stages.simulate.mind`); the goal only places the fly.
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from stages.simulate.perception import BeliefBias, Eyes
 
 __all__ = ["Traits", "TrialContext", "TrialPlan", "plan_trial", "progress"]
 
@@ -40,29 +43,51 @@ class Traits:
     coast_anticipation_m: float
     tolerance_m: float
     end_while_moving: float
-    goal_bias: tuple[Point, ...]
+    fov_half_deg: float
+    bearing_sd_deg: float
+    range_sd: float
+    depth_gain: float
+    open_depth_gain: float
+    pull_latest: float
+    pull_mean: float
+    update_s: float
+    commit_m: float
+    watch_s: float
+    memory_trust: float
+    fog_m: float
 
     @classmethod
-    def draw(cls, rng: np.random.Generator, n_goals: int) -> Traits:
-        """A random participant; ``n_goals`` remembered-goal biases (metres, worse for low skill)."""
+    def draw(cls, rng: np.random.Generator) -> Traits:
+        """A random participant (the draw order is part of the simulator's reproducibility)."""
         skill = float(rng.beta(2.5, 2.5))
-        bias_sd = 0.55 * (1.3 - skill)
         return cls(
             skill=skill,
-            learn_tau=float(np.exp(rng.normal(math.log(8.0), 0.3)) * (1.3 - 0.6 * skill)),
-            heading_noise_deg=float(rng.uniform(2.0, 6.0)),
-            turn_in_place_deg=float(rng.uniform(35.0, 80.0)),
+            learn_tau=float(np.exp(rng.normal(math.log(6.0), 0.35)) * (1.3 - 0.6 * skill)),
+            heading_noise_deg=float(rng.uniform(1.5, 5.0)),
+            turn_in_place_deg=float(rng.uniform(40.0, 90.0)),
             walk_turn_deg=float(rng.uniform(8.0, 18.0)),
             turn_anticipation=float(rng.uniform(0.2, 1.0)),
-            pause_rate=float(rng.uniform(0.1, 0.4)),
+            pause_rate=float(rng.uniform(0.0, 0.25)),
             caution=float(rng.uniform(0.0, 1.0)),
-            wander=float(rng.uniform(0.6, 1.6)),
-            reaction_s=float(rng.uniform(0.25, 0.6)),
+            wander=float(rng.uniform(0.3, 1.4)),
+            reaction_s=float(rng.uniform(0.1, 0.4)),
             tick_s=float(rng.uniform(0.06, 0.13)),
             coast_anticipation_m=float(rng.uniform(0.25, 0.6)),
             tolerance_m=float(rng.uniform(0.12, 0.4)),
-            end_while_moving=float(rng.uniform(0.0, 0.9)),
-            goal_bias=tuple((float(a), float(b)) for a, b in rng.normal(0.0, bias_sd, (n_goals, 2))),
+            end_while_moving=float(rng.uniform(0.0, 1.0)),
+            fov_half_deg=float(rng.uniform(38.0, 55.0)),
+            bearing_sd_deg=float(rng.uniform(1.0, 4.0)),
+            range_sd=float(rng.uniform(0.04, 0.15)),
+            depth_gain=float(np.exp(rng.normal(0.0, 0.12))),
+            # without the walls' depth cues (test block) some misjudge depth badly, mostly as farther away
+            open_depth_gain=float(np.exp(rng.normal(0.2, 0.3))),
+            pull_latest=float(rng.uniform(0.0, 0.45)),
+            pull_mean=float(rng.uniform(0.0, 0.6)),
+            update_s=float(rng.uniform(0.2, 1.2)),
+            commit_m=float(rng.choice([rng.uniform(0.3, 1.5), rng.uniform(2.0, 6.0)], p=[0.6, 0.4])),
+            watch_s=float(rng.uniform(0.0, 0.8)),
+            memory_trust=float(rng.uniform(0.1, 0.8)),
+            fog_m=float(rng.uniform(3.0, 7.0)),
         )
 
 
@@ -73,7 +98,7 @@ def progress(trials_done: int, tau: float) -> float:
 
 @dataclass(frozen=True)
 class TrialContext:
-    """What the trial presents: start pose, goals, the true active goal, the block's fly and walls."""
+    """What the trial presents: start pose, goals, the active goal (it places the fly), the block's walls."""
 
     start: tuple[float, float, float]
     goals: tuple[Point, ...]
@@ -85,15 +110,21 @@ class TrialContext:
     walls: bool
     novelty: float = 0.0
     half: float = 5.0
+    fog: bool = False
 
 
 @dataclass(frozen=True)
 class TrialPlan:
-    """A participant's intentions for one trial (the controller turns them into key presses)."""
+    """A participant's intentions and ways of seeing for one trial (no belief: that comes from seeing)."""
 
-    waypoints: tuple[Point, ...]
-    belief_far: Point
-    belief_near: Point
+    detours: tuple[tuple[float, float], ...]
+    eyes: Eyes
+    bias: BeliefBias
+    watch_s: float
+    update_s: float
+    commit_m: float
+    other_fly_first: bool
+    stop_short_m: float
     reaction_s: float
     eager: bool
     scan_s: float
@@ -108,82 +139,36 @@ class TrialPlan:
     max_corrections: int
 
 
-def _inside(p: Point, half: float, margin: float) -> Point:
-    lim = half - margin
-    return (min(lim, max(-lim, p[0])), min(lim, max(-lim, p[1])))
+def _detours(q: float, traits: Traits, rng: np.random.Generator) -> list[tuple[float, float]]:
+    """Early wandering: ``(u, side)`` points off the line start -> first target (``u`` along it, ``side``
+    metres to its left), sorted by ``u``; a gentle bend when there is none."""
+    points = [
+        (float(rng.uniform(0.15, 0.85)), float(rng.normal(0.0, 2.2 * q + 0.4)))
+        for _ in range(int(rng.poisson(traits.wander * 2.2 * q**1.5)))
+    ]
+    if not points:
+        points.append((float(rng.uniform(0.35, 0.65)), float(rng.normal(0.0, 0.2 + 0.6 * q))))
+    return sorted(points)
 
 
-def _detours(
-    ctx: TrialContext, belief: Point, q: float, traits: Traits, rng: np.random.Generator
-) -> list[Point]:
-    """Early wandering: points off the line start -> belief, and a gentle bend in later trials."""
-    sx, sz = ctx.start[0], ctx.start[1]
-    dx, dz = belief[0] - sx, belief[1] - sz
-    length = math.hypot(dx, dz) or 1.0
-    ux, uz = dx / length, dz / length
-    points: list[tuple[float, Point]] = []
-    for _ in range(int(rng.poisson(traits.wander * 2.2 * q**1.5))):
-        u = float(rng.uniform(0.15, 0.85))
-        side = float(rng.normal(0.0, 2.2 * q + 0.4))
-        points.append((u, (sx + u * dx - uz * side, sz + u * dz + ux * side)))
-    if not points and length > 3.0:
-        u = float(rng.uniform(0.35, 0.65))
-        side = float(rng.normal(0.0, 0.25 + 0.6 * q))
-        points.append((u, (sx + u * dx - uz * side, sz + u * dz + ux * side)))
-    return [_inside(p, ctx.half, 0.8) for _, p in sorted(points)]
-
-
-def _beliefs(ctx: TrialContext, traits: Traits, q: float, rng: np.random.Generator) -> tuple[Point, Point]:
-    """Where the participant believes the goal is, seen from afar and from within 2 m.
-
-    ``belief = goal + b_g * (q + 0.2) + N(0, sigma^2)`` with ``sigma = (0.08 + 0.55 q)(1.3 - skill)
-    sqrt(r / 0.75)`` (a wider fly circle is harder to read); with probability ``0.35 q`` it is pulled
-    toward where the fly is at the start (``x = cos(t * fly_speed) * r``, ``z = sin(t * fly_speed) * r``
-    around the goal). From afar the error is up to 1.6 times larger.
-    """
-    gx, gz = ctx.goals[ctx.goal_index]
-    scale = (1.3 - traits.skill) * math.sqrt(ctx.fly_radius / 0.75)
-    bx, bz = traits.goal_bias[ctx.goal_index]
-    noise = (0.08 + 0.55 * q) * scale
-    err = (bx * (q + 0.2) + rng.normal(0.0, noise), bz * (q + 0.2) + rng.normal(0.0, noise))
-    if rng.random() < 0.35 * q:  # walks to where the fly is instead of the centre of its circle
-        t = ctx.start_time + traits.reaction_s
-        lam = float(rng.uniform(0.5, 1.0))
-        fx, fz = math.cos(t * ctx.fly_speed) * ctx.fly_radius, math.sin(t * ctx.fly_speed) * ctx.fly_radius
-        err = (err[0] + lam * fx, err[1] + lam * fz)
-    margin = _margin(ctx)
-    near = _inside((gx + err[0], gz + err[1]), ctx.half, margin)
-    refine = float(rng.uniform(1.0, 1.6))
-    return near, _inside((gx + err[0] * refine, gz + err[1] * refine), ctx.half, margin)
-
-
-def _margin(ctx: TrialContext) -> float:
-    """With walls nobody believes the goal lies beyond them; without, beliefs may leave the room a little."""
-    return 0.4 if ctx.walls else -1.0
-
-
-def _mistakes(
-    ctx: TrialContext,
-    q: float,
-    waypoints: list[Point],
-    beliefs: tuple[Point, Point],
-    rng: np.random.Generator,
-) -> tuple[list[Point], Point, Point]:
-    """Heading for the other goal first (``0.25 q + 0.02``), stopping short (``0.1 q + 0.015``).
-
-    ``beliefs`` is ``(near, far)``; stopping short means believing the goal 1-2.5 m nearer to the start.
-    """
-    near, far = beliefs
-    if len(ctx.goals) > 1 and rng.random() < 0.25 * q + 0.02:
-        other = ctx.goals[1 - ctx.goal_index] if len(ctx.goals) == 2 else ctx.goals[0]
-        waypoints = [(other[0] + rng.normal(0, 0.4), other[1] + rng.normal(0, 0.4)), *waypoints[-1:]]
-    if rng.random() < 0.1 * q + 0.015:
-        sx, sz = ctx.start[0], ctx.start[1]
-        d = math.hypot(near[0] - sx, near[1] - sz) or 1.0
-        short = float(rng.uniform(1.0, 2.5))
-        near = (near[0] - (near[0] - sx) / d * short, near[1] - (near[1] - sz) / d * short)
-        far = near = _inside(near, ctx.half, _margin(ctx))
-    return waypoints, near, far
+def _seeing(ctx: TrialContext, traits: Traits, q: float) -> tuple[Eyes, BeliefBias]:
+    """Perception and interpretation at this point of learning; depth is calibrated with practice only
+    where the walls give depth cues."""
+    learn = 0.3 + 0.7 * q
+    gain = 1.0 + (traits.depth_gain - 1.0) * learn if ctx.walls else traits.open_depth_gain
+    eyes = Eyes(
+        fov_half_deg=traits.fov_half_deg,
+        fog_m=traits.fog_m if ctx.fog else 40.0,
+        bearing_sd_deg=traits.bearing_sd_deg * (0.6 + 0.8 * q),
+        range_sd=traits.range_sd * (0.6 + 0.8 * q),
+        gain=gain,
+    )
+    bias = BeliefBias(
+        pull_latest=traits.pull_latest * learn,
+        pull_mean=traits.pull_mean * learn,
+        memory_weight=traits.memory_trust * (1.0 - q) * (1.0 if ctx.walls else 0.5),
+    )
+    return eyes, bias
 
 
 def plan_trial(ctx: TrialContext, traits: Traits, rng: np.random.Generator) -> TrialPlan:
@@ -191,25 +176,29 @@ def plan_trial(ctx: TrialContext, traits: Traits, rng: np.random.Generator) -> T
     p = progress(ctx.trials_done, traits.learn_tau)
     q = min(1.0, 1.0 - p + ctx.novelty)
     p = 1.0 - q
-    belief_near, belief_far = _beliefs(ctx, traits, q, rng)
-    waypoints = _detours(ctx, belief_far, q, traits, rng)
-    waypoints, belief_near, belief_far = _mistakes(ctx, q, waypoints, (belief_near, belief_far), rng)
+    eyes, bias = _seeing(ctx, traits, q)
     scan_s = 0.0
-    if rng.random() < 0.7 * q + 0.05:  # looks around for the fly before setting off
-        scan_s = float(rng.uniform(0.3, 1.0) + 1.5 * q * rng.random())
+    if rng.random() < 0.4 * q + 0.02:  # looks around for the fly before setting off
+        scan_s = float(rng.uniform(0.2, 0.8) + 1.2 * q * rng.random())
+    stop_short = float(rng.uniform(1.0, 2.5)) if rng.random() < 0.1 * q + 0.015 else 0.0
     return TrialPlan(
-        waypoints=tuple(waypoints),
-        belief_far=belief_far,
-        belief_near=belief_near,
-        reaction_s=traits.reaction_s * (1.0 + 2.0 * q) * float(rng.uniform(0.7, 1.3)),
-        eager=rng.random() < 0.5 * p * traits.end_while_moving,
+        detours=tuple(_detours(q, traits, rng)),
+        eyes=eyes,
+        bias=bias,
+        watch_s=traits.watch_s * (0.3 + q),
+        update_s=traits.update_s,
+        commit_m=traits.commit_m,
+        other_fly_first=len(ctx.goals) > 1 and ctx.walls and rng.random() < 0.25 * q + 0.02,
+        stop_short_m=stop_short,
+        reaction_s=traits.reaction_s * (1.0 + 1.5 * q) * float(rng.uniform(0.7, 1.3)),
+        eager=rng.random() < p * (0.3 + 0.6 * traits.end_while_moving),
         scan_s=scan_s,
         scan_dir=int(rng.choice([-1, 1])),
-        pause_hazard=traits.pause_rate * q**1.2 + 0.01,
+        pause_hazard=traits.pause_rate * q**1.2 + 0.005,
         long_pause_share=1.0 - traits.caution,
         release_m=traits.coast_anticipation_m * p + 0.05,
         tolerance_m=traits.tolerance_m * (1.6 - 0.6 * p),
-        hesitation_s=float(rng.uniform(0.05, 0.3) + 1.0 * q * rng.random()),
+        hesitation_s=float(rng.uniform(0.0, 0.2) + 0.6 * q * rng.random()),
         end_while_moving=rng.random() < traits.end_while_moving * (0.3 + 0.7 * p),
         heading_noise_deg=traits.heading_noise_deg * (0.5 + q),
         max_corrections=int(rng.integers(1, 4)),

@@ -4,21 +4,28 @@ Timeline (``Time.time``, seconds since the application started): the session sta
 hour after launch; in the legacy build a trial starts on the frame the previous one ended (as in the
 sample); the release build shows the scoreboard between trials (up to ``score_time``, skippable) and the
 block's form after the training block. Per trial: training -> start at random among ``start_N``, all goals
-shown, the participant picks one (the true goal), ``distance`` to the nearest goal; test -> walls removed,
-fly radius ``fly_test_radius``, one goal active at random, ``distance`` to it.
+shown (a fly circling each), the participant picks one (the true goal), ``distance`` to the nearest goal;
+test -> walls removed, fly radius ``fly_test_radius``, one goal active at random (only its fly), fog if
+``use_fog_in_test``, ``distance`` to it. Each fly moves as :mod:`stages.common.nav.fly` says, seeded as
+ingest seeds its reconstruction (scenario label, session, trial, goal index, the logged start time), so
+ingest writes the fly the participant saw. What the participant believed at the end of a trial is
+remembered (:class:`~stages.simulate.perception.Memory`) and shapes later beliefs.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from stages.common.nav.fly import FlyPath, FlySpec, fly_path, fly_seed
 from stages.simulate.motion import FrameClock, Locomotion
 from stages.simulate.participant import Point, Traits, TrialContext
 from stages.simulate.people import Operator
+from stages.simulate.perception import Memory
 from stages.simulate.scoring import final_distance, legacy_score, release_score
 from stages.simulate.settings import SessionSettings
 from stages.simulate.trial import TrialTrack, run_trial
@@ -117,6 +124,34 @@ def _goal_for(training: bool, previous: int, n_goals: int, rng: np.random.Genera
     return int(rng.integers(n_goals))
 
 
+def _scenario_label(experiment: str) -> str:
+    """The scenario as ingest names it (``scenarioN`` from ``<scenario>_<locomotion>``, else ``other``)."""
+    head = experiment.split("_", 1)[0]
+    return head if re.fullmatch(r"scenario[0-9]{1,3}", head) else "other"
+
+
+def _flies(
+    spec: SessionSpec, trial: int, t: float, radius: float, goals: tuple[int, ...]
+) -> tuple[FlyPath, ...]:
+    """The flies of ``goals`` over the trial's time limit, each walk seeded from the trial as logged."""
+    env = spec.settings.environment
+    fly = FlySpec(
+        radius=radius,
+        speed=float(env["fly_speed"]),
+        offset=float(env.get("fly_offset", 0.0)),
+        step=float(env.get("fly_offset_step_size", 0.0)),
+        min_height=float(env.get("fly_min_height", 1.0)),
+        max_height=float(env.get("fly_max_height", 1.0)),
+    )
+    t0 = float(f"{float(_f32(t)):.7g}")  # the start time as the movement file logs it (and ingest reads it)
+    label = _scenario_label(spec.experiment)
+    duration = float(spec.settings.scenario["trial_time"]) + 1.0
+    return tuple(
+        fly_path(t0, duration, spec.settings.goals[g], fly, fly_seed(label, spec.session_num, trial, g, t0))
+        for g in goals
+    )
+
+
 def _score(spec: SessionSpec, duration: float, distance: float) -> float:
     if spec.settings.score is None:
         return legacy_score(duration, distance, spec.settings.scenario)
@@ -134,23 +169,39 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
     log = _opening_log(spec, t, rng)
     trials: list[TrialResult] = []
     previous_goal = int(rng.integers(len(st.goals)))
+    memory = Memory()
     for i in range(spec.n_training + spec.n_testing):
         training = i < spec.n_training
         goal_index = previous_goal = _goal_for(training, previous_goal, len(st.goals), rng)
+        radius = float(env["fly_training_radius" if training else "fly_test_radius"])
+        shown = tuple(range(len(st.goals))) if training else (goal_index,)
+        flies = _flies(spec, i + 1, t, radius, shown)
         ctx = TrialContext(
             start=st.starts[int(rng.integers(len(st.starts)))],
             goals=st.goals,
             goal_index=goal_index,
             trials_done=i,
-            fly_radius=float(env["fly_training_radius" if training else "fly_test_radius"]),
+            fly_radius=radius,
             fly_speed=float(env["fly_speed"]),
             start_time=t,
             walls=training or not env["remove_walls_for_test"],
             novelty=0.0 if training else 0.25 * math.exp(-(i - spec.n_training) / 3.0),
+            fog=not training and bool(env.get("use_fog_in_test", False)),
         )
         track = run_trial(
-            ctx, traits, rng, clock=clock, loco=loco, trial_time=trial_time, start_block=training
+            ctx,
+            traits,
+            rng,
+            clock=clock,
+            loco=loco,
+            trial_time=trial_time,
+            start_block=training,
+            flies=flies,
+            own=shown.index(goal_index),
+            memory=memory,
         )
+        if track.belief is not None and track.observations:
+            memory.remember(track.belief)
         active = None if training else goal_index
         deadzone = float((st.score or st.scenario).get("distance_deadzone", 0))
         distance = final_distance(track.end_x, track.end_z, st.goals, active, deadzone)

@@ -77,5 +77,5 @@ def design_study(config: SimulateConfig) -> list[tuple[SessionSpec, Traits, np.r
             n_training=config.n_training,
             n_testing=config.n_testing,
         )
-        out.append((spec, Traits.draw(rng, len(goals)), rng))
+        out.append((spec, Traits.draw(rng), rng))
     return out

@@ -5,7 +5,9 @@ controller tick, moves the body (:func:`stages.simulate.motion.step_body`) and, 
 is pressed (or 120 s have passed), ends the trial: that frame's motion counts for the final distance but
 not for the movement file or the path length, as in DeFINE (the tracker writes in ``LateUpdate``, the path
 length accumulates at the start of the next ``Update``). Row 0 is the start frame at the start pose. In
-training the start block pushes the player out by 8-15 cm on the first frame.
+training the start block pushes the player out by 8-15 cm on the first frame. At every controller tick the
+participant's :class:`~stages.simulate.mind.Mind` looks at the fly (DeFINE's motion,
+:mod:`stages.common.nav.fly`) and hands its belief to the controller.
 """
 
 from __future__ import annotations
@@ -15,9 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stages.common.nav.fly import FlyPath
 from stages.simulate.controller import Controller
+from stages.simulate.mind import Mind
 from stages.simulate.motion import Body, FrameClock, Locomotion, step_body
-from stages.simulate.participant import Traits, TrialContext, plan_trial
+from stages.simulate.participant import Point, Traits, TrialContext, plan_trial
+from stages.simulate.perception import Memory
 
 __all__ = ["TrialTrack", "run_trial"]
 
@@ -35,6 +40,8 @@ class TrialTrack:
     end_time: float
     end_x: float
     end_z: float
+    belief: Point | None
+    observations: int
 
 
 def run_trial(
@@ -46,10 +53,17 @@ def run_trial(
     loco: Locomotion,
     trial_time: float,
     start_block: bool,
+    flies: tuple[FlyPath, ...],
+    own: int,
+    memory: Memory,
 ) -> TrialTrack:
-    """Simulate one trial from ``ctx.start_time``; deterministic for ``rng``."""
+    """Simulate one trial from ``ctx.start_time``; deterministic for ``rng``. ``flies`` are the flies in
+    the room, ``own`` the index of the one the participant goes for (another may be followed first)."""
     plan = plan_trial(ctx, traits, rng)
+    other = (own + 1) % len(flies)
+    follow = (other, own) if plan.other_fly_first and len(flies) > 1 else (own,)
     ctrl = Controller(plan, traits, ctx.start_time, rng)
+    mind = Mind(plan, flies=flies, follow=follow, memory=memory, t0=ctx.start_time, rng=rng, half=ctx.half)
     body = Body(float(ctx.start[0]), float(ctx.start[1]), float(ctx.start[2]) % 360.0)
     wall = ctx.half if ctx.walls else None
     t = ctx.start_time
@@ -64,6 +78,7 @@ def run_trial(
         dt = dts.pop()
         t += dt
         if t >= next_tick:
+            ctrl.retarget(mind.update(t, body), mind.ready(t), body, mind.provisional)
             fwd, turn, end = ctrl.decide(t, body)
             next_tick = t + traits.tick_s * float(rng.uniform(0.8, 1.25))
         if first and start_block:
@@ -78,4 +93,5 @@ def run_trial(
         xs.append(body.x)
         zs.append(body.z)
         yaws.append(body.yaw)
-    return TrialTrack(np.array(ts), np.array(xs), np.array(zs), np.array(yaws), t, body.x, body.z)
+    arrays = (np.array(ts), np.array(xs), np.array(zs), np.array(yaws))
+    return TrialTrack(*arrays, t, body.x, body.z, mind.belief, len(mind.ts))

@@ -1,4 +1,5 @@
-"""Simulated participants look human and improve: later tiers (thirds of the trials) are measurably better."""
+"""Simulated participants look human and improve with practice in training; the test block (wider fly circle,
+no walls) is harder, with a spread of outcomes that covers the real DeFINE participant's."""
 
 from __future__ import annotations
 
@@ -43,20 +44,34 @@ def _tier_means(trials: list[dict[str, float]], key: str) -> list[float]:
     return [statistics.fmean(t[key] for t in trials if (t["trial"] - 1) // 10 == tier) for tier in range(3)]
 
 
+def _mean(trials: list[dict[str, float]], key: str, first: int, last: int) -> float:
+    return statistics.fmean(t[key] for t in trials if first <= t["trial"] <= last)
+
+
 def test_default_study_size(default_study: SimulateResult) -> None:
     assert default_study.sessions == 15 and default_study.trials == 15 * 30
 
 
 @pytest.mark.parametrize("key", ["path", "detour", "distance", "time", "still"])
-def test_later_tiers_are_better(trials: list[dict[str, float]], key: str) -> None:
-    first, second, third = _tier_means(trials, key)
-    assert first > second > third, (key, first, second, third)
-    assert third < 0.85 * first, (key, first, third)
+def test_practice_improves_training_trials(trials: list[dict[str, float]], key: str) -> None:
+    first, last = _mean(trials, key, 1, 5), _mean(trials, key, 11, 15)
+    assert last < 0.85 * first, (key, first, last)
 
 
-def test_scores_rise(trials: list[dict[str, float]]) -> None:
-    first, second, third = _tier_means(trials, "score")
-    assert first < second < third
+def test_scores_rise_in_training(trials: list[dict[str, float]]) -> None:
+    assert _mean(trials, "score", 1, 5) < _mean(trials, "score", 6, 10) < _mean(trials, "score", 11, 15)
+
+
+def test_test_block_is_harder_and_its_spread_covers_the_real_participant(
+    trials: list[dict[str, float]],
+) -> None:
+    """The sample's participant ends 0.2-0.4 m from the goal in training, 2.8-3.0 m in every test trial."""
+    assert _mean(trials, "distance", 16, 30) > 2.0 * _mean(trials, "distance", 11, 15)
+    people = [trials[i * 30 : (i + 1) * 30] for i in range(15)]
+    train = [statistics.median(t["distance"] for t in p if t["block"] == 1) for p in people]
+    test = [statistics.median(t["distance"] for t in p if t["block"] == 2) for p in people]
+    assert min(train) < 0.3 and max(train) < 1.0
+    assert min(test) < 0.6 and max(test) > 2.9
 
 
 def test_durations_like_defines(trials: list[dict[str, float]]) -> None:
@@ -65,15 +80,14 @@ def test_durations_like_defines(trials: list[dict[str, float]]) -> None:
     assert 4.0 < median < 10.0
     assert sum(3.0 <= t <= 20.0 for t in times) / len(times) > 0.85
     assert all(t < 120.5 for t in times)
-    early = statistics.fmean(t["time"] for t in trials if t["trial"] <= 3)
-    assert early > 1.5 * statistics.fmean(t["time"] for t in trials if t["trial"] > 27)
+    assert _mean(trials, "time", 1, 3) > 1.5 * _mean(trials, "time", 13, 15)
 
 
 def test_locomotion_limits_and_walls(trials: list[dict[str, float]]) -> None:
     assert max(t["top_speed"] for t in trials) < 2.6  # 2 m/s, plus frame-time rounding of 1 ms
     assert statistics.fmean(t["top_speed"] for t in trials) > 1.7
     assert max(t["max_abs"] for t in trials if t["block"] == 1) <= 4.7 + 1e-4  # walls (body radius 0.3)
-    assert max(t["max_abs"] for t in trials if t["block"] == 2) < 6.5
+    assert max(t["max_abs"] for t in trials if t["block"] == 2) < 9.0  # no walls: some overshoot the goal
 
 
 def test_individual_differences(trials: list[dict[str, float]], default_study: SimulateResult) -> None:
