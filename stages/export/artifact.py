@@ -32,7 +32,9 @@ from stages.export.errors import RunError
 __all__ = ["export_policy", "policy_spec"]
 
 RUN_FILE, METRICS_FILE = "run.json", "metrics.json"
-_KEEP = ("reward/", "exit/", "move_cost")
+#: The ``miracle.run`` version this export reads (``stages.train.runfiles.RUN_FORMAT_VERSION``).
+RUN_FORMAT_VERSION = 2
+_KEEP = ("reward/", "reward_cell/", "exit/", "move_cost")
 
 
 def _read_json(path: Path, what: str) -> dict[str, Any]:
@@ -49,8 +51,9 @@ def _read_json(path: Path, what: str) -> dict[str, Any]:
 
 def _read_run(run_dir: Path) -> tuple[dict[str, Any], dict[str, np.ndarray], dict[str, Any]]:
     spec = _read_json(run_dir / RUN_FILE, "run description")
-    if spec.get("format") != "miracle.run" or spec.get("format_version") != 1:
-        raise RunError(f"{run_dir / RUN_FILE}: not a miracle.run version 1 file; re-run `miracle train`")
+    if spec.get("format") != "miracle.run" or spec.get("format_version") != RUN_FORMAT_VERSION:
+        msg = f"{run_dir / RUN_FILE}: not a miracle.run version {RUN_FORMAT_VERSION} file; re-run `miracle train`"
+        raise RunError(msg)
     weights = run_dir / spec["weights"]["file"]
     if not weights.is_file() or sha256_file(weights) != spec["weights"]["sha256"]:
         raise RunError(f"{weights}: missing or not the weights {RUN_FILE} records; re-run `miracle train`")
@@ -85,10 +88,17 @@ def policy_spec(run: dict[str, Any], metrics: dict[str, Any], files: dict[str, s
             "temperature": 0.0,
             "horizon": mdp["horizon"],
             "waypoints": "cell centres, room frame, metres, from the start cell to the exit cell",
-            "stimulus": run["features"]["stimulus"],
+            "cue": (
+                "Policy.plan(room, start, StimulusTrack | CueTrack | point, now=t): the cue seen up to now "
+                "held for every step of the plan; replan as more is seen"
+            ),
         },
         "training": run["training"],
-        "metrics": {"heldout": metrics.get("heldout", {}), "units": metrics.get("units", {})},
+        "metrics": {
+            "heldout": metrics.get("heldout", {}),
+            "cv": metrics.get("cv", {}),
+            "units": metrics.get("units", {}),
+        },
         "files": files,
     }
 

@@ -32,7 +32,7 @@ TierSpec = int | tuple[int, ...] | None
 AXES = ("tiers", "seeds", "curricula", "features")
 #: Curriculum orders as the metrics contract names them.
 CURRICULA: tuple[str, ...] = tuple(
-    load_schema("miracle.metrics")["properties"]["curriculum"]["items"]["properties"]["order"]["enum"]
+    load_schema("miracle.metrics")["properties"]["settings"]["properties"]["curriculum"]["enum"]
 )
 #: Training settings the sweep sets itself (per point or per run folder).
 RESERVED = ("dataset", "out", "seed", "curriculum", "features", "progress")

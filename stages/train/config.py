@@ -1,12 +1,17 @@
-"""The training stage's configuration."""
+"""The training stage's configuration, and the one factory of the settings its parts take."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from stages.common.io.splits import DEFAULT_FOLDS
+from stages.common.nav.features import STIMULUS_MODES
 from stages.common.nav.mdp import FEATURE_KINDS
+from stages.common.runner.executor import EXECUTORS
 from stages.train.errors import TrainConfigError
+from stages.train.evaluate import EvalSettings
+from stages.train.fit import FitSettings
 
 __all__ = ["CURRICULA", "TrainConfig"]
 
@@ -19,38 +24,89 @@ CURRICULA = ("best-first", "worst-first", "none")
 class TrainConfig:
     """What ``miracle train DATASET --out RUN`` does.
 
-    ``epochs`` per curriculum stage of the main order ``curriculum`` (30: the paper's 100 lower the held-out
-    NLL a little but make the greedy policy stop short, docs/TRAINING.md); the ablation (``ablation``:
-    every order in :data:`CURRICULA`, each trained from the same initial weights) uses ``ablation_epochs``
-    per stage (when equal to ``epochs`` the main order is its own ablation row). ``heldout_participants``
-    are drawn with ``seed`` and never trained on. ``horizon`` is the fixed planning cap in moves;
-    demonstrations with more moves are left out of training (counted in metrics.json).
-    ``sample_temperatures`` name the sampled rollouts beside the greedy one.
+    Cross-validation over participants in ``folds`` folds (``stages.train.cv``): per fold the main order
+    ``curriculum`` trains at most ``epochs`` epochs per stage and keeps each stage's best epoch on the
+    fold's validation participants (never the held-out ones); BC likewise within ``bc_epochs``. With
+    ``ablation`` every order of :data:`CURRICULA` is trained in every fold from the same initial weights
+    (``make evaluate``). ``stimulus``: ``causal`` (the cue as seen at each step) or ``centre`` (the oracle
+    reference: the whole track's circle centre, about the goal). ``horizon`` is the fixed planning cap in
+    moves; longer demonstrations are left out of training and of the NLL (counted in metrics.json).
+    Success: the end point within ``success_radius_m`` of the true goal. Folds run on ``executor``.
     """
 
-    dataset: Path
-    out: Path
-    curriculum: str = "best-first"
-    features: str = "relative"
-    epochs: int = 30
-    ablation: bool = True
-    ablation_epochs: int = 30
-    lr: float = 1e-3
-    cost_lr: float = 5e-2
-    batch_size: int = 32
+    dataset: Path = field(metadata={"help": "dataset folder (ingested and tiered)", "positional": True})
+    out: Path = field(metadata={"help": "run folder"})
+    curriculum: str = field(
+        default="best-first", metadata={"help": "main curriculum order", "choices": CURRICULA}
+    )
+    features: str = field(
+        default="relative",
+        metadata={
+            "help": "relative: cue offset + wall; full: + absolute position; position: the paper's (no cue)",
+            "choices": FEATURE_KINDS,
+        },
+    )
+    stimulus: str = field(
+        default="causal",
+        metadata={
+            "help": "causal: the cue as seen up to each step; centre: oracle reference, the whole track's "
+            "circle centre (about the goal)",
+            "choices": STIMULUS_MODES,
+        },
+    )
+    epochs: int = field(
+        default=30, metadata={"help": "most epochs per curriculum stage (the best on validation is kept)"}
+    )
+    ablation: bool = field(
+        default=False, metadata={"help": "also train every other curriculum order in every fold"}
+    )
+    folds: int = field(default=DEFAULT_FOLDS, metadata={"help": "cross-validation folds over participants"})
+    success_radius_m: float = field(
+        default=0.5,
+        metadata={
+            "help": "success: end point within this many metres of the goal",
+            "flag": "--success-radius",
+        },
+    )
+    lr: float = field(default=1e-3, metadata={"help": "Adam learning rate of the networks"})
+    cost_lr: float = field(default=5e-2, metadata={"help": "learning rate of the move costs"})
+    batch_size: int = field(default=32, metadata={"help": "episodes per Adam step"})
     hidden: tuple[int, ...] = (128, 128)
-    cell_size_m: float = 0.5
-    dt: float = 0.1
-    horizon: int = 48
-    heldout_participants: int = 3
-    seed: int = 0
-    sample_temperatures: tuple[float, ...] = (0.25, 1.0)
+    cell_size_m: float = field(
+        default=0.5, metadata={"help": "grid cell size in metres", "flag": "--cell-size"}
+    )
+    dt: float = field(default=0.1, metadata={"help": "resampling step in seconds"})
+    horizon: int = field(default=48, metadata={"help": "fixed horizon cap in moves"})
+    seed: int = field(default=0, metadata={"help": "seed of the weights, batch order and bootstrap"})
     samples_per_episode: int = 4
-    bc_epochs: int = 100
-    workers: int = 2
-    progress: bool = True
-    resume: bool = True
+    bc_epochs: int = field(
+        default=100, metadata={"help": "most epochs of behaviour cloning (best on validation kept)"}
+    )
+    executor: str = field(default="local", metadata={"help": "where the folds run", "choices": EXECUTORS})
+    workers: int = field(default=2, metadata={"help": "parallel jobs (folds x orders)"})
+    progress: bool = field(default=True, metadata={"help": "no progress bars"})
+    resume: bool = field(default=True, metadata={"help": "ignore checkpoints of an earlier run"})
     figure_episodes: int = 4
+
+    def fit_settings(self) -> FitSettings:
+        """The IRL optimiser settings of every stage (the one place they are built)."""
+        return FitSettings(
+            epochs=self.epochs,
+            lr=self.lr,
+            cost_lr=self.cost_lr,
+            batch_size=self.batch_size,
+            horizon=self.horizon,
+            seed=self.seed,
+        )
+
+    def eval_settings(self) -> EvalSettings:
+        """How held-out episodes are scored (the one place they are built)."""
+        return EvalSettings(
+            horizon=self.horizon,
+            success_radius_m=self.success_radius_m,
+            seed=self.seed,
+            samples=self.samples_per_episode,
+        )
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dataset", Path(self.dataset))
@@ -64,11 +120,17 @@ class TrainConfig:
                 self.features in FEATURE_KINDS,
                 f"--features {self.features!r}: use one of {', '.join(FEATURE_KINDS)}",
             ),
-            (1 <= self.epochs <= 100_000, f"--epochs {self.epochs}: must be 1-100000"),
             (
-                1 <= self.ablation_epochs <= 100_000,
-                f"--ablation-epochs {self.ablation_epochs}: must be 1-100000",
+                self.stimulus in STIMULUS_MODES,
+                f"--stimulus {self.stimulus!r}: use one of {', '.join(STIMULUS_MODES)}",
             ),
+            (1 <= self.epochs <= 100_000, f"--epochs {self.epochs}: must be 1-100000"),
+            (2 <= self.folds <= 100, f"--folds {self.folds}: must be 2-100"),
+            (
+                0 < self.success_radius_m <= 10,
+                f"--success-radius {self.success_radius_m}: must be in (0, 10] m",
+            ),
+            (self.executor in EXECUTORS, f"--executor {self.executor!r}: use one of {', '.join(EXECUTORS)}"),
             (
                 0 < self.lr < 1 and 0 < self.cost_lr < 10,
                 f"--lr {self.lr} / --cost-lr {self.cost_lr}: out of range",
@@ -81,9 +143,7 @@ class TrainConfig:
             (0.05 <= self.cell_size_m <= 5, f"--cell-size {self.cell_size_m}: must be 0.05-5 m"),
             (0.01 <= self.dt <= 5, f"--dt {self.dt}: must be 0.01-5 s"),
             (2 <= self.horizon <= 10_000, f"--horizon {self.horizon}: must be 2-10000 moves"),
-            (self.heldout_participants >= 1, f"--heldout {self.heldout_participants}: hold out at least one"),
             (self.seed >= 0, f"--seed {self.seed}: must be non-negative"),
-            (all(t > 0 for t in self.sample_temperatures), "sample temperatures must be positive"),
             (self.samples_per_episode >= 1, "samples per episode must be at least 1"),
             (self.bc_epochs >= 1, f"--bc-epochs {self.bc_epochs}: must be at least 1"),
             (1 <= self.workers <= 64, f"--workers {self.workers}: must be 1-64"),

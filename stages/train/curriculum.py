@@ -4,8 +4,9 @@
 reverse; ``none``: all tiers in one stage. Each stage warm-starts from the previous stage's weights with a
 fresh Adam state, so a stage depends only on its start weights and the seed: a run interrupted after stage
 ``k`` resumes from ``RUN/checkpoints/<order>/stage_<k>.npz`` and gives the same weights as an
-uninterrupted run. A checkpoint is used only when its ``fingerprint`` (config, data, held-out split,
-order and epochs) matches.
+uninterrupted run. A checkpoint is used only when its ``fingerprint`` (config, data, fold, order and
+epochs) matches. Each stage keeps the weights of its best epoch on the validation participants (inside
+the training set of the fold); the record says which epoch that was.
 """
 
 from __future__ import annotations
@@ -19,18 +20,19 @@ from typing import Any
 
 from stages.common.io.atomic import atomic_write_json
 from stages.common.io.hashing import sha256_file
+from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.nav.policy import read_weights
 from stages.train.data import DemoTensors, encode
 from stages.train.demos import Demo
-from stages.train.fit import FitSettings, episode_nll, fit_stage
+from stages.train.fit import FitSettings, fit_stage
 from stages.train.model import RewardModel
 from stages.train.runfiles import write_weights
 
 __all__ = ["CHECKPOINT_VERSION", "OrderResult", "curriculum_stages", "train_order"]
 
 #: Part of every checkpoint's fingerprint: bump it when a stage record or the training maths change.
-CHECKPOINT_VERSION = 2
+CHECKPOINT_VERSION = 3
 
 
 def curriculum_stages(order: str, tiers: Sequence[int]) -> list[tuple[int, ...]]:
@@ -72,18 +74,15 @@ def train_order(
     demos: Sequence[Demo],
     grid: Grid,
     *,
-    kind: str,
+    spec: FeatureSpec,
     init: RewardModel,
     settings: FitSettings,
     folder: Path,
     fingerprint: str,
+    validation: DemoTensors | None = None,
     progress: bool = True,
-    heldout: DemoTensors | None = None,
 ) -> OrderResult:
-    """Train ``order`` on ``demos`` from a copy of ``init``; checkpoints go to ``folder``.
-
-    With ``heldout`` each stage's record also holds the held-out NLL per move after the stage (reported,
-    never used to choose anything)."""
+    """Train ``order`` on ``demos`` from a copy of ``init``; checkpoints go to ``folder``."""
     model = copy.deepcopy(init)
     records, resumed = [], []
     stages = curriculum_stages(order, [d.tier for d in demos if d.tier is not None])
@@ -97,14 +96,18 @@ def train_order(
             resumed.append(k)
             continue
         chosen = [d for d in demos if d.tier in tiers]
-        data = encode(chosen, grid, kind)
+        data = encode(chosen, grid, spec, settings.horizon)
         desc = f"{order} stage {k}/{len(stages)} tiers {'-'.join(map(str, tiers))}"
-        losses = fit_stage(model, data, settings, stage=k, desc=desc, progress=progress)
-        record = {"stage": k, "tiers": list(tiers), "episodes": len(chosen), "epochs": settings.epochs}
-        record["train_nll_per_move"] = [round(x, 6) for x in losses]
-        if heldout is not None:
-            nll = episode_nll(model, heldout, settings.horizon).sum() / float(heldout.n_actions.sum())
-            record["heldout_nll_per_move"] = round(float(nll), 6)
+        fit = fit_stage(model, data, settings, stage=k, validation=validation, desc=desc, progress=progress)
+        record: dict[str, Any] = {
+            "stage": k,
+            "tiers": list(tiers),
+            "episodes": len(chosen),
+            "epochs": settings.epochs,
+        }
+        record["train_nll_per_move"] = [round(x, 6) for x in fit.losses]
+        record["validation_nll_per_move"] = [round(x, 6) for x in fit.validation]
+        record["best_epoch"] = fit.best_epoch
         sha = write_weights(folder / f"stage_{k}.npz", model.to_arrays())
         atomic_write_json(
             folder / f"stage_{k}.json", {"fingerprint": stage_fp, "weights_sha256": sha, "record": record}

@@ -1,4 +1,10 @@
-"""Demonstrations as tensors: per-episode feature maps, start states and demonstrated counts."""
+"""Demonstrations as tensors: the cue of every step as lattice indices, per-cell inputs, demonstrated steps.
+
+The cue networks are evaluated once per batch on the whole lattice of cue inputs
+(``stages.common.nav.features.lattice_inputs``) and gathered per (episode, step, cell): the index of cell
+``s`` at step ``t`` is ``cue_base[n, t] + cell_base[s]`` (the lattice index splits into a part of the
+snapped cue and a part of the cell). Steps are model steps (moves), at the wall times of the stay model.
+"""
 
 from __future__ import annotations
 
@@ -8,60 +14,108 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from stages.common.nav.mdp import MOVE_TYPE, Grid, exit_features, reward_features
+from stages.common.nav.cue import CueTrack
+from stages.common.nav.features import (
+    CueState,
+    FeatureSpec,
+    cell_inputs,
+    cue_state,
+    episode_cue,
+    lattice_index,
+    lattice_inputs,
+)
+from stages.common.nav.mdp import MOVE_TYPE, Grid
 from stages.train.demos import Demo
 from stages.train.errors import DemoError
 from stages.train.softvi import Visitations
 
-__all__ = ["DemoTensors", "encode", "stay_probability"]
+__all__ = ["DemoTensors", "demo_cue", "encode", "seconds_per_step", "stay_probability"]
 
 
 @dataclass(frozen=True)
 class DemoTensors:
-    """``N`` episodes on one grid: features ``(N, S, F)``, starts ``(N,)``, demo counts, action counts."""
+    """``N`` episodes on one grid with ``horizon`` steps each (see the module doc)."""
 
     grid: Grid
-    feats_r: torch.Tensor
-    feats_e: torch.Tensor
-    start: torch.Tensor
-    demo: Visitations
+    spec: FeatureSpec
+    horizon: int
+    lattice: torch.Tensor  # (L, 4) float32 cue inputs
+    cue_base: torch.Tensor  # (N, H) int64
+    cell_base: torch.Tensor  # (S,) int64
+    cells: dict[str, torch.Tensor]  # network -> (S, F) float32 per-cell inputs
+    start: torch.Tensor  # (N,)
+    steps: torch.Tensor  # (N, H) demonstrated state at each step, -1 after the exit
+    last: torch.Tensor  # (N,) step of the exit (clipped to H - 1)
+    moves: torch.Tensor  # (N, 2) demonstrated moves per type
     n_actions: torch.Tensor  # moves + the exit, per episode
 
+    def cue_index(self, idx: torch.Tensor) -> torch.Tensor:
+        """``(B, H, S)`` lattice rows of episodes ``idx``."""
+        return self.cue_base[idx][:, :, None] + self.cell_base[None, None, :]
+
     def demo_of(self, idx: torch.Tensor) -> Visitations:
-        return Visitations(self.demo.states[idx], self.demo.exits[idx], self.demo.moves[idx])
+        """Demonstrated counts of episodes ``idx`` per step: states, exits ``(H, B, ny, nx)``."""
+        b, (h, ny, nx, s) = idx.shape[0], (self.horizon, self.grid.ny, self.grid.nx, self.grid.n_states)
+        steps = self.steps[idx].T  # (H, B)
+        states = torch.zeros(h, b, s, dtype=torch.float64)
+        ok = steps >= 0
+        states[ok.nonzero(as_tuple=True) + (steps[ok],)] = 1.0
+        exits = torch.zeros(h, b, s, dtype=torch.float64)
+        last = self.last[idx]
+        exits[last, torch.arange(b), self.steps[idx, last]] = 1.0
+        return Visitations(states.reshape(h, b, ny, nx), exits.reshape(h, b, ny, nx), self.moves[idx])
 
     def __len__(self) -> int:
         return int(self.start.shape[0])
 
 
-def encode(demos: Sequence[Demo], grid: Grid, kind: str) -> DemoTensors:
+def seconds_per_step(demos: Sequence[Demo], dt: float) -> float:
+    """Mean wall seconds per model step (move or exit) of ``demos``: ``dt / (1 - p_stay)`` (stay model)."""
+    return float(dt / (1.0 - stay_probability(demos)))
+
+
+def demo_cue(d: Demo, spec: FeatureSpec, horizon: int) -> CueTrack:
+    """The cue of ``d`` at the wall time of each of ``horizon`` model steps."""
+    return episode_cue(d.stimulus, spec.step_times(d.t0, horizon), spec)
+
+
+def encode(demos: Sequence[Demo], grid: Grid, spec: FeatureSpec, horizon: int) -> DemoTensors:
     """Stack ``demos`` (all on ``grid``) into tensors for training and evaluation."""
     if not demos:
         raise DemoError("no demonstrations to encode; check the dataset has episodes in the chosen tiers")
-    n, (ny, nx) = len(demos), (grid.ny, grid.nx)
-    states = np.zeros((n, grid.n_states))
-    exits = np.zeros((n, grid.n_states))
+    n = len(demos)
+    steps = np.full((n, horizon), -1, dtype=np.int64)
     moves = np.zeros((n, 2))
+    base = np.zeros((n, horizon), dtype=np.int64)
+    zero = CueState(np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.int64))
+    cell_base = lattice_index(grid, zero, spec)[0]  # the cell's part of every lattice index
     for i, d in enumerate(demos):
         if d.states.max(initial=0) >= grid.n_states:
             raise DemoError(
-                f"{d.episode_id}: a state index lies outside the {nx} x {ny} grid; re-make the demo"
+                f"{d.episode_id}: a state index lies outside the {grid.nx} x {grid.ny} grid; re-make the demo"
             )
-        np.add.at(states[i], d.states, 1.0)
-        exits[i, d.states[-1]] = 1.0
-        np.add.at(moves[i], MOVE_TYPE[d.moves], 1.0)
-    feats_r = np.stack([reward_features(grid, d.stimulus_xy, kind) for d in demos])
-    feats_e = np.stack([exit_features(grid, d.stimulus_xy, kind) for d in demos])
+        k = min(len(d.states), horizon)
+        steps[i, :k] = d.states[:k]
+        np.add.at(moves[i], MOVE_TYPE[d.moves[: k - 1]], 1.0)
+        state = cue_state(grid, demo_cue(d, spec, horizon), spec)
+        base[i] = lattice_index(grid, state, spec)[:, 0] - cell_base[0]
+    cells = {
+        name: torch.as_tensor(cell_inputs(grid, spec.inputs(name)))
+        for name in ("reward", "reward_cell", "exit")
+        if spec.inputs(name) and not spec.is_cue_network(name)
+    }
     return DemoTensors(
         grid=grid,
-        feats_r=torch.as_tensor(feats_r, dtype=torch.float32),
-        feats_e=torch.as_tensor(feats_e, dtype=torch.float32),
+        spec=spec,
+        horizon=horizon,
+        lattice=torch.as_tensor(lattice_inputs(grid, spec)),
+        cue_base=torch.as_tensor(base),
+        cell_base=torch.as_tensor(cell_base),
+        cells=cells,
         start=torch.as_tensor([int(d.states[0]) for d in demos], dtype=torch.long),
-        demo=Visitations(
-            torch.as_tensor(states.reshape(n, ny, nx)),
-            torch.as_tensor(exits.reshape(n, ny, nx)),
-            torch.as_tensor(moves),
-        ),
+        steps=torch.as_tensor(steps),
+        last=torch.as_tensor([min(d.n_moves, horizon - 1) for d in demos], dtype=torch.long),
+        moves=torch.as_tensor(moves),
         n_actions=torch.as_tensor([d.n_moves + 1 for d in demos], dtype=torch.float64),
     )
 

@@ -6,9 +6,11 @@ cell are a *stay* (counted, not kept as a move); a change of cell is a move (a j
 in one step, e.g. a teleport, is filled by unit moves toward the new cell, diagonal first). The episode
 ends with one exit in its last cell.
 
-The episode's stimulus position is the mean of the reconstructed fly track over the episode: the fly
-circles its centre, so the mean estimates the circle's centre (the cue the human sees), never the goal read
-from the log. The Go1 stage feeds the sensed light position in the same role.
+The episode's stimulus is what the participant could see of it: the fly samples with their times
+(``stages.common.nav.cue.observe``: every finite sample is taken as seen), kept as a track. The cue at each
+model step is computed from it when the demonstrations are encoded (``stages.train.data``), causally:
+nothing after the step, nothing from the goal. An episode without a single finite stimulus sample (e.g. an
+``ambiguous`` goal, no fly track) raises :class:`NoCueError`; the loader leaves it out and counts it.
 
 Ground truth for evaluation: ``meta["true_goal"]`` (a simulator's) where present, else
 ``meta["active_goal"]`` (DeFINE's resolved goal), else none.
@@ -21,10 +23,11 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from stages.common.nav.cue import StimulusTrack, observe
 from stages.common.nav.mdp import MOVES, Grid
-from stages.train.errors import DemoError
+from stages.train.errors import DemoError, NoCueError
 
-__all__ = ["Demo", "EpisodeLike", "demo_from_episode", "demo_from_track", "resample"]
+__all__ = ["Demo", "EpisodeLike", "NoCueError", "demo_from_episode", "demo_from_track", "resample"]
 
 _MOVE_INDEX = {m: i for i, m in enumerate(MOVES)}
 
@@ -52,7 +55,8 @@ class Demo:
     participant: str
     states: np.ndarray
     moves: np.ndarray
-    stimulus_xy: np.ndarray
+    stimulus: StimulusTrack
+    t0: float
     n_steps: int
     n_stays: int
     track_xy: np.ndarray
@@ -76,6 +80,11 @@ class Demo:
     @property
     def n_moves(self) -> int:
         return int(self.moves.shape[0])
+
+    @property
+    def stimulus_xy(self) -> np.ndarray:
+        """The last stimulus position seen (for figures only; the model reads the cue per step)."""
+        return self.stimulus.xy[-1]
 
 
 def resample(t: np.ndarray, xy: np.ndarray, dt: float) -> np.ndarray:
@@ -124,19 +133,17 @@ def demo_from_track(
     track = resample(t, xy, dt)
     path, moves, stays = _cell_path(grid.cell_xy(track))
     states = np.array([y * grid.nx + x for x, y in path], dtype=np.int64)
-    stim = np.asarray(stimulus_track, dtype=np.float64).reshape(-1, 2)
-    stim = stim[np.all(np.isfinite(stim), axis=1)]
-    if stim.shape[0] == 0:
-        raise DemoError(
-            f"{episode_id}: no finite stimulus positions; the episode needs a /stimulus/pose track"
-        )
+    seen = observe(t, np.asarray(stimulus_track, dtype=np.float64).reshape(-1, 2))
+    if len(seen) == 0:
+        raise NoCueError(f"{episode_id}: no finite stimulus positions (no /stimulus/pose track to observe)")
     n_steps = stays + len(moves)
     return Demo(
         episode_id=episode_id,
         participant=participant,
         states=states,
         moves=np.array(moves, dtype=np.int64),
-        stimulus_xy=stim.mean(axis=0),
+        stimulus=seen,
+        t0=float(t[0]),
         n_steps=n_steps,
         n_stays=stays,
         track_xy=track,

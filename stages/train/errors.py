@@ -4,11 +4,15 @@ from __future__ import annotations
 
 from schemas.errors import ArtifactError, ConfigError, InputError
 
-__all__ = ["CheckpointError", "DemoError", "TrainConfigError"]
+__all__ = ["CheckpointError", "DemoError", "NoCueError", "TrainConfigError"]
 
 
 class DemoError(InputError):
     """An episode cannot be turned into a demonstration (too short, broken track, no stimulus)."""
+
+
+class NoCueError(DemoError):
+    """An episode has no stimulus sample an observer could see: it is left out of training and counted."""
 
 
 class TrainConfigError(ConfigError):

@@ -2,13 +2,18 @@
 
 Each epoch visits the stage's episodes once in minibatches, in an order drawn from
 ``np.random.default_rng([seed, stage, epoch])`` (so a resumed run repeats it exactly). For a minibatch:
-rewards from the networks, soft value iteration and forward visitations without autograd, then one Adam
-step on the surrogate whose gradient is the mean per-action NLL's (``stages.train.softvi``). The networks
-use ``lr``, the two move-type costs ``cost_lr``.
+rewards from the networks (one map per step: the cue of that step), soft value iteration and forward
+visitations without autograd, then one Adam step on the surrogate whose gradient is the mean per-action
+NLL's (``stages.train.softvi``). The networks use ``lr``, the two move-type costs ``cost_lr``.
+
+Epochs are chosen on validation data: with ``validation`` given (participants inside the training set,
+never the held-out fold), the validation NLL per move is computed after every epoch and the stage keeps
+the weights of its best epoch (``epochs`` is then the most a stage trains).
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -22,7 +27,7 @@ from stages.train.data import DemoTensors
 from stages.train.model import RewardModel
 from stages.train.softvi import demo_nll, forward_visitations, soft_values, surrogate_loss
 
-__all__ = ["FitSettings", "episode_nll", "fit_stage", "one_thread", "reward_maps"]
+__all__ = ["FitSettings", "StageFit", "episode_nll", "fit_stage", "nll_per_move", "one_thread"]
 
 
 @contextmanager
@@ -37,38 +42,43 @@ def one_thread() -> Iterator[None]:
         torch.set_num_threads(before)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class FitSettings:
-    """Optimiser and MDP settings of one stage."""
+    """Optimiser and MDP settings of one stage (built by keyword, from ``TrainConfig.fit_settings``)."""
 
-    epochs: int = 100
-    lr: float = 1e-3
-    cost_lr: float = 5e-2
-    batch_size: int = 32
-    horizon: int = 48
-    seed: int = 0
-
-
-def reward_maps(
-    model: RewardModel, data: DemoTensors, idx: torch.Tensor
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """``r, e (B, ny, nx)`` float64 of episodes ``idx`` (the networks run in float32)."""
-    shape = (idx.shape[0], data.grid.ny, data.grid.nx)
-    r = model.reward(data.feats_r[idx]).reshape(shape).double()
-    return r, model.exit(data.feats_e[idx]).reshape(shape).double()
+    epochs: int
+    lr: float
+    cost_lr: float
+    batch_size: int
+    horizon: int
+    seed: int
 
 
-def episode_nll(model: RewardModel, data: DemoTensors, horizon: int, batch_size: int = 64) -> np.ndarray:
+@dataclass(frozen=True)
+class StageFit:
+    """Per-epoch training NLL per move, validation NLL per move (empty without validation), best epoch."""
+
+    losses: list[float]
+    validation: list[float]
+    best_epoch: int
+
+
+def episode_nll(model: RewardModel, data: DemoTensors, batch_size: int = 64) -> np.ndarray:
     """``(N,)`` exact NLL (moves and exit) of every episode in ``data`` under the model's soft policy."""
     out = []
     with torch.no_grad(), one_thread():
         tc = model.type_cost
         for lo in range(0, len(data), batch_size):
             idx = torch.arange(lo, min(lo + batch_size, len(data)))
-            r, e = reward_maps(model, data, idx)
-            sv = soft_values(r, e, tc, horizon)
+            r, e = model.maps(data, idx)
+            sv = soft_values(r, e, tc, data.horizon)
             out.append(demo_nll(r, e, tc, sv, start=data.start[idx], demo=data.demo_of(idx)).numpy())
     return np.concatenate(out)
+
+
+def nll_per_move(model: RewardModel, data: DemoTensors) -> float:
+    """Summed NLL over summed actions (moves + exits) of ``data``."""
+    return float(episode_nll(model, data).sum() / float(data.n_actions.sum()))
 
 
 def _epoch(
@@ -79,10 +89,10 @@ def _epoch(
     total, count = 0.0, 0.0
     for lo in range(0, len(order), settings.batch_size):
         idx = torch.as_tensor(order[lo : lo + settings.batch_size])
-        r, e = reward_maps(model, data, idx)
+        r, e = model.maps(data, idx)
         tc = model.type_cost
         with torch.no_grad():
-            sv = soft_values(r.detach(), e.detach(), tc.detach(), settings.horizon)
+            sv = soft_values(r.detach(), e.detach(), tc.detach(), data.horizon)
             expected = forward_visitations(sv, e.detach(), data.start[idx])
             demo = data.demo_of(idx)
             total += float(demo_nll(r, e, tc, sv, start=data.start[idx], demo=demo).sum())
@@ -101,10 +111,12 @@ def fit_stage(
     settings: FitSettings,
     stage: int,
     *,
+    validation: DemoTensors | None = None,
     desc: str = "train",
     progress: bool = True,
-) -> list[float]:
-    """Train ``model`` in place on all of ``data`` with a fresh Adam; return each epoch's NLL per action."""
+) -> StageFit:
+    """Train ``model`` in place on all of ``data`` with a fresh Adam (module doc); with ``validation`` the
+    model ends with the weights of its best validation epoch."""
     opt = torch.optim.Adam(
         [
             {"params": model.network_parameters(), "lr": settings.lr},
@@ -112,9 +124,17 @@ def fit_stage(
         ]
     )
     losses: list[float] = []
+    val: list[float] = []
+    best: tuple[float, int, dict[str, torch.Tensor] | None] = (float("inf"), settings.epochs, None)
     bar = tqdm(range(settings.epochs), desc=desc, unit="epoch", disable=not progress, leave=False)
     with one_thread():
         for epoch in bar:
             losses.append(_epoch(model, data, settings, stage, epoch=epoch, opt=opt))
+            if validation is not None:
+                val.append(nll_per_move(model, validation))
+                if val[-1] < best[0]:
+                    best = (val[-1], epoch + 1, copy.deepcopy(model.state_dict()))
             bar.set_postfix(nll_per_action=f"{losses[-1]:.4f}")
-    return losses
+    if best[2] is not None:
+        model.load_state_dict(best[2])
+    return StageFit(losses, val, best[1])

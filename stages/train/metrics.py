@@ -1,39 +1,61 @@
-"""``RUN/metrics.json`` (schema ``miracle.metrics``): what the run measured, with its units and budget."""
+"""``RUN/metrics.json`` (schema ``miracle.metrics`` version 2): the cross-validated figures and the run's
+budget, data counts (with the episodes left out and why) and per-fold choices."""
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from stages.train.config import TrainConfig
 from stages.train.demos import Demo
+from stages.train.jobs import FoldOutcome
+from stages.train.loading import Excluded
 
-__all__ = ["PAPER_NOTE", "UNITS", "build_metrics", "curriculum_row"]
+__all__ = ["METRICS_VERSION", "UNITS", "build_metrics"]
 
+METRICS_VERSION = 2
 UNITS = {
-    "nll_per_step": "nats per 0.1 s step (a stay or a move, plus the end); stay probability fit on training",
-    "nll_per_move": "nats per decision (cell change or exit); uniform = ln 9",
-    "success_rate": "share of held-out episodes whose rollout exits within one cell of the true goal",
-    "evd": "V* - V under R* = 1[exit within one cell of the goal] - 0.01 per move (soft policy, T=1)",
-    "similarity_to_human_m": "greedy path vs the human's cell path, metres (DTW mean, discrete Frechet, ADE)",
-    "path_length_ratio": "path length / straight line from the start to the goal",
+    "success": "share of held-out episodes whose end point lies within success_radius_m of the true goal",
+    "final_distance_m": "distance from the end point (exit cell centre; humans: last position) to the goal",
+    "dtw_to_human_m": "DTW (mean matched distance) between the model's cell path and the human's, metres",
+    "frechet_to_human_m": "discrete Frechet distance between the model's cell path and the human's, metres",
+    "nll_per_move": "nats per decision (cell change or exit) of the held-out humans; uniform = ln 9",
+    "nll_per_step": "nats per 0.1 s step (a stay or a move, plus the end); stay model fit per fold",
+    "ci95": "95% bootstrap interval resampling participants (2000 draws)",
+    "heldout": "the cv means in the layout of metrics format 1 (read by miracle sweep)",
 }
-PAPER_NOTE = (
-    "MEL and AL are entropies of the learned policy at the humans' states; neither looks at the human's "
-    "move, so MEO measures how undecided the policy is, not how well it fits the demonstrations."
-)
-_ROW_KEYS = ("nll_per_step", "nll_per_move", "success_rate", "success_rate_sampled", "evd")
 
 
-def curriculum_row(
-    order: str, epochs: int, stages: list[dict[str, Any]], heldout: dict[str, Any]
-) -> dict[str, Any]:
-    """One ``curriculum`` entry: the order, its stages and its held-out figures."""
+def _mean(cv: dict[str, Any], model: str, metric: str) -> float | None:
+    fig = cv["models"].get(model, {}).get(metric)
+    return None if fig is None else fig["mean"]
+
+
+def _legacy(cv: dict[str, Any]) -> dict[str, Any]:
+    """The pooled means under format 1's ``heldout`` keys."""
+    trio = lambda m: {"irl": _mean(cv, "irl", m), "bc": _mean(cv, "bc", m), "uniform": float(np.log(9))}  # noqa: E731
     return {
-        "order": order,
-        "epochs_per_stage": epochs,
-        "stages": stages,
-        "heldout": {k: heldout[k] for k in _ROW_KEYS},
+        "episodes": cv["episodes"],
+        "nll_per_step": trio("nll_per_step"),
+        "nll_per_move": trio("nll_per_move"),
+        "success_rate": {m: _mean(cv, m, "success") for m in ("irl", "bc", "humans")},
+        "evd": {"irl": None},
+    }
+
+
+def _fold_record(o: FoldOutcome) -> dict[str, Any]:
+    return {
+        "fold": o.fold,
+        "order": o.order,
+        "test_participants": len({r.participant for r in o.results}),
+        "test_episodes": len(o.results),
+        "best_epochs": [s["best_epoch"] for s in o.stages],
+        "bc_best_epoch": o.bc_epoch,
+        "seconds_per_step": round(o.spec.seconds_per_step, 6),
+        "stay_probability": round(o.stay_probability, 6),
     }
 
 
@@ -41,50 +63,51 @@ def build_metrics(
     config: TrainConfig,
     *,
     manifest_sha: str | None,
-    counts: dict[str, int],
-    test: Sequence[Demo],
-    held: list[str],
-    stay_p: float,
-    type_cost: Sequence[float],
-    heldout: dict[str, Any],
-    rows: list[dict[str, Any]],
+    demos: Sequence[Demo],
+    excluded: Sequence[Excluded],
+    final: FoldOutcome,
+    folds: Sequence[FoldOutcome],
+    cv: dict[str, Any],
 ) -> dict[str, Any]:
     """The full metrics record."""
-    budget = f"main order {config.epochs} epochs per stage"
-    if config.ablation:
-        budget += (
-            f"; ablation rows {config.ablation_epochs} epochs per stage each, all from the same initial "
-            "weights (the rows compare orders at equal budget; the main order is trained apart)"
-        )
+    reasons = Counter(e.reason for e in excluded)
     return {
         "format": "miracle.metrics",
-        "format_version": 1,
+        "format_version": METRICS_VERSION,
         "units": UNITS,
-        "paper_objective_note": PAPER_NOTE,
         "dataset": {
             "manifest_sha256": manifest_sha,
-            **counts,
-            "heldout_episodes": len(test),
-            "heldout_participants": held,
-            "ground_truth": sorted({d.goal_source for d in test}),
+            "episodes": len(demos) + len(excluded),
+            "episodes_used": len(demos),
+            "heldout_episodes": cv["episodes"],
+            "longer_than_horizon": sum(d.n_moves >= config.horizon for d in demos),
+            "excluded": {
+                "count": len(excluded),
+                "by_reason": dict(sorted(reasons.items())),
+                "episodes": sorted(e.episode for e in excluded),
+            },
+            "ground_truth": sorted({d.goal_source for d in demos}),
         },
         "settings": {
             "features": config.features,
+            "stimulus": config.stimulus,
             "curriculum": config.curriculum,
-            "epochs_per_stage": config.epochs,
-            "ablation_epochs_per_stage": config.ablation_epochs if config.ablation else None,
+            "ablation": config.ablation,
+            "max_epochs_per_stage": config.epochs,
+            "bc_max_epochs": config.bc_epochs,
+            "folds": config.folds,
+            "success_radius_m": config.success_radius_m,
             "lr": config.lr,
             "cost_lr": config.cost_lr,
             "batch_size": config.batch_size,
             "horizon": config.horizon,
             "dt_s": config.dt,
             "cell_size_m": config.cell_size_m,
-            "stay_probability": stay_p,
             "seed": config.seed,
-            "sample_temperatures": list(config.sample_temperatures),
-            "budget": budget,
+            "epochs_chosen_on": "validation participants inside each fold's training set (best epoch)",
         },
-        "move_costs": {"straight": float(type_cost[0]), "diagonal": float(type_cost[1])},
-        "heldout": heldout,
-        "curriculum": rows,
+        "folds": [_fold_record(o) for o in folds],
+        "final_model": _fold_record(final) | {"move_costs": final.weights["type_cost"].round(6).tolist()},
+        "heldout": _legacy(cv),
+        "cv": cv,
     }

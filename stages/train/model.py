@@ -1,4 +1,6 @@
-"""The reward model: r(s) = MLP(features(s, stimulus)), an exit reward e(s), and a cost per move type.
+"""The reward model: r_t(s) = reward(cue inputs of s at t) + reward_cell(inputs of s), an exit reward
+e_t(s) = exit(cue inputs of s at t), and a cost per move type (``stages.common.nav.features`` lists which
+networks a feature kind has and their inputs).
 
 Both networks are the paper's: two hidden layers of 128 ReLU units and a linear output, in float32 (the
 value iteration downstream runs in float64). Weights are
@@ -6,21 +8,29 @@ initialised from a seeded ``torch.Generator`` (PyTorch's default ``nn.Linear`` s
 ``+-1/sqrt(fan_in)``), never from the global RNG. Move costs are one scalar per move type (straight,
 diagonal); they get their own, larger learning rate (Adam moves a scalar by about ``lr`` per step).
 
+A cue network runs once per batch on the lattice of cue inputs and is gathered per (episode, step,
+cell) (``stages.train.data``); a per-cell network runs on the grid's cells.
+
 Weights travel as plain arrays in the policy artifact's layout (``stages.common.nav.policy``):
-``reward/W{i}`` ``(in, out)``, ``reward/b{i}``, ``exit/W{i}``, ``exit/b{i}``, ``move_cost`` ``(8,)``,
-plus ``type_cost`` ``(2,)`` for resuming.
+``{network}/W{i}`` ``(in, out)``, ``{network}/b{i}``, ``move_cost`` ``(8,)``, plus ``type_cost`` ``(2,)``
+for resuming.
 """
 
 from __future__ import annotations
 
 import itertools
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 from torch import nn
 
+from stages.common.nav.features import NETWORKS, FeatureSpec
 from stages.common.nav.mdp import MOVE_TYPE
 from stages.train.errors import CheckpointError
+
+if TYPE_CHECKING:
+    from stages.train.data import DemoTensors
 
 __all__ = ["MLP", "RewardModel"]
 
@@ -52,13 +62,15 @@ class MLP(nn.Module):
 
 
 class RewardModel(nn.Module):
-    """State reward, exit reward and move-type costs."""
+    """The networks of a feature spec (module doc) and the move-type costs."""
 
-    def __init__(self, n_reward_in: int, n_exit_in: int, hidden: tuple[int, ...], seed: int) -> None:
+    def __init__(self, spec: FeatureSpec, hidden: tuple[int, ...], seed: int) -> None:
         super().__init__()
         gen = torch.Generator().manual_seed(seed)
-        self.reward = MLP(n_reward_in, hidden, gen)
-        self.exit = MLP(n_exit_in, hidden, gen)
+        self.spec = spec
+        self.nets = nn.ModuleDict(
+            {name: MLP(len(spec.inputs(name)), hidden, gen) for name in NETWORKS if spec.inputs(name)}
+        )
         self.type_cost = nn.Parameter(torch.zeros(2, dtype=torch.float64))
         self.move_type = torch.as_tensor(MOVE_TYPE)
 
@@ -67,12 +79,28 @@ class RewardModel(nn.Module):
         return self.type_cost[self.move_type]
 
     def network_parameters(self) -> list[nn.Parameter]:
-        return [*self.reward.parameters(), *self.exit.parameters()]
+        return list(self.nets.parameters())
+
+    def _part(self, name: str, data: DemoTensors, idx: torch.Tensor) -> torch.Tensor:
+        """``(H, B, S)`` float64 output of network ``name`` for episodes ``idx`` at every step and cell."""
+        net = self.nets[name]
+        b, h, s = idx.shape[0], data.horizon, data.grid.n_states
+        if self.spec.is_cue_network(name):
+            table = net(data.lattice)
+            return table[data.cue_index(idx)].transpose(0, 1).double()
+        return net(data.cells[name]).double().expand(h, b, s)
+
+    def maps(self, data: DemoTensors, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``r, e (H, B, ny, nx)`` float64 of episodes ``idx`` (the networks run in float32)."""
+        shape = (data.horizon, idx.shape[0], data.grid.ny, data.grid.nx)
+        r = sum(self._part(n, data, idx) for n in ("reward", "reward_cell") if n in self.nets)
+        e = self._part("exit", data, idx)
+        return torch.as_tensor(r).reshape(shape), e.reshape(shape)
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The weights in the artifact layout (module doc)."""
         out: dict[str, np.ndarray] = {}
-        for prefix, net in (("reward", self.reward), ("exit", self.exit)):
+        for prefix, net in self.nets.items():
             for i, layer in enumerate(net.linears):
                 out[f"{prefix}/W{i}"] = layer.weight.detach().numpy().T.copy()
                 out[f"{prefix}/b{i}"] = layer.bias.detach().numpy().copy()
@@ -84,7 +112,7 @@ class RewardModel(nn.Module):
         """Set the weights from :meth:`to_arrays` output; shapes must match."""
         with torch.no_grad():
             try:
-                for prefix, net in (("reward", self.reward), ("exit", self.exit)):
+                for prefix, net in self.nets.items():
                     for i, layer in enumerate(net.linears):
                         layer.weight.copy_(torch.as_tensor(arrays[f"{prefix}/W{i}"].T))
                         layer.bias.copy_(torch.as_tensor(arrays[f"{prefix}/b{i}"]))

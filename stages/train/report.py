@@ -1,11 +1,11 @@
-"""The run's figures (PNG) and ``report.html``: loss per curriculum stage, learned reward maps beside the
-true goal, human and policy paths, and the held-out metrics."""
+"""The run's figures (PNG) and ``report.html``: the models x metrics table with intervals, reward maps at a
+few moments of an episode with the cue as the observer saw it, every model's rollout beside the human
+path, and the training / validation loss of each curriculum stage."""
 
 from __future__ import annotations
 
 import html
 import io
-import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -17,48 +17,36 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from stages.common.io.atomic import atomic_write_bytes, atomic_write_text
+from stages.common.nav.features import CueState, cue_state
 from stages.common.nav.mdp import Grid
-from stages.train.curriculum import OrderResult
+from stages.train.cv import METRICS
+from stages.train.data import demo_cue
 from stages.train.demos import Demo
-from stages.train.evaluate import EpisodePlans
+from stages.train.evaluate import MODELS, EpisodeResult, as_policy
+from stages.train.jobs import FoldOutcome, new_model
 
-__all__ = ["write_report"]
+__all__ = ["FIGURES", "write_report"]
 
-FIGURES = ("loss_per_stage.png", "reward_maps.png", "paths.png")
+FIGURES = ("loss_per_stage.png", "reward_moments.png", "rollouts.png")
+LABELS = {
+    "irl": "IRL (causal cue)",
+    "bc": "BC (same inputs)",
+    "chase": "chase (fly now)",
+    "running_mean": "running mean",
+    "circle_fit": "circle fit so far",
+    "oracle_goal": "oracle: true goal",
+    "uniform": "uniform random",
+    "humans": "the humans",
+}
+_COLOURS = dict(zip(MODELS, plt.get_cmap("tab10").colors, strict=False))
 
 
 def _png(fig: Any) -> bytes:
     buf = io.BytesIO()
     fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
+    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
     plt.close(fig)
     return buf.getvalue()
-
-
-def _loss_figure(main: OrderResult, rows: Sequence[dict[str, Any]]) -> bytes:
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for ax, (title, curves) in zip(
-        axes,
-        [
-            ("main order", [(main.stages, "")]),
-            ("ablation (equal budget)", [(r["stages"], r["order"]) for r in rows]),
-        ],
-        strict=True,
-    ):
-        for stages, label in curves:
-            x0 = 0
-            for st in stages:
-                y = st["train_nll_per_move"]
-                name = f"{label} stage {st['stage']} (tiers {st['tiers']})".strip()
-                (line,) = ax.plot(range(x0, x0 + len(y)), y, label=name)
-                x0 += len(y)
-                if "heldout_nll_per_move" in st:
-                    ax.plot(x0 - 1, st["heldout_nll_per_move"], "D", color=line.get_color(), ms=5)
-        ax.set_xlabel("epoch (stages one after another)")
-        ax.set_ylabel("NLL per move (nats): training; held-out after the stage (diamond)")
-        ax.set_title(title)
-        ax.legend(fontsize=7)
-    return _png(fig)
 
 
 def _extent(grid: Grid) -> list[float]:
@@ -66,103 +54,170 @@ def _extent(grid: Grid) -> list[float]:
     return [-w / 2, w / 2, -h / 2, h / 2]
 
 
-def _reward_figure(demos: Sequence[Demo], plans: EpisodePlans, grid: Grid, picks: list[int]) -> bytes:
-    fig, axes = plt.subplots(len(picks), 2, figsize=(8, 3.6 * len(picks)), squeeze=False)
-    centres = grid.centres()
-    for row, i in enumerate(picks):
-        d = demos[i]
-        ax = axes[row][0]
-        im = ax.imshow(plans.reward[i], origin="lower", extent=_extent(grid), cmap="viridis")
-        fig.colorbar(im, ax=ax, fraction=0.046)
-        ax.plot(*d.stimulus_xy, "wo", mfc="none", label="stimulus")
-        ax.set_title(f"learned r(s)+e(s): {d.episode_id[-9:]}", fontsize=9)
-        truth = np.zeros(grid.n_states)
-        if d.goal_xy is not None:
-            truth = (grid.chebyshev(np.arange(grid.n_states), grid.state_of(d.goal_xy)) <= 1).astype(float)
-            for a in (ax, axes[row][1]):
-                a.plot(*d.goal_xy, "rx", ms=9, mew=2, label="true goal")
-        axes[row][1].imshow(
-            truth.reshape(grid.ny, grid.nx), origin="lower", extent=_extent(grid), cmap="Greys"
+def _loss_figure(final: FoldOutcome) -> bytes:
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    x0 = 0
+    for st in final.stages:
+        y, v = st["train_nll_per_move"], st.get("validation_nll_per_move", [])
+        (line,) = ax.plot(
+            range(x0, x0 + len(y)), y, label=f"stage {st['stage']} tiers {st['tiers']} (training)"
         )
-        axes[row][1].plot(*centres[d.states[0]], "bs", label="start")
-        axes[row][1].set_title(f"true goal ({d.goal_source}), success region", fontsize=9)
-        ax.legend(fontsize=7, loc="upper right")
+        if v:
+            ax.plot(range(x0, x0 + len(v)), v, "--", color=line.get_color(), label="validation")
+            ax.plot(x0 + st["best_epoch"] - 1, v[st["best_epoch"] - 1], "D", color=line.get_color())
+        x0 += len(y)
+    ax.set_xlabel("epoch (stages one after another); diamond: the epoch kept")
+    ax.set_ylabel("NLL per move (nats)")
+    ax.set_title("final model: training and validation loss per curriculum stage")
+    ax.legend(fontsize=7)
     return _png(fig)
 
 
-def _paths_figure(demos: Sequence[Demo], plans: EpisodePlans, grid: Grid, picks: list[int]) -> bytes:
-    cols = min(len(picks), 4)
-    rows = int(np.ceil(len(picks) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.6 * rows), squeeze=False)
-    for ax, i in zip(axes.ravel(), picks, strict=False):
-        d = demos[i]
-        ax.plot(d.track_xy[:, 0], d.track_xy[:, 1], color="0.4", lw=1, label="human")
-        path = plans.greedy[i]
-        ax.plot(path[:, 0], path[:, 1], "o-", color="tab:orange", ms=3, lw=1.5, label="policy (greedy)")
+def _reward_figure(
+    demo: Demo, outcome: FoldOutcome, grid: Grid, horizon: int, hidden: tuple[int, ...]
+) -> bytes:
+    """The learned r + e at three moments of ``demo``, with the stimulus samples seen by then."""
+    policy = as_policy(new_model(outcome.spec, outcome.weights, hidden), grid, horizon)
+    cue = demo_cue(demo, outcome.spec, horizon)
+    state = cue_state(grid, cue, outcome.spec)
+    last = min(demo.n_moves, horizon - 1)
+    steps = sorted({0, last // 2, last})
+    fig, axes = plt.subplots(1, len(steps), figsize=(4 * len(steps), 3.8), squeeze=False)
+    for ax, t in zip(axes[0], steps, strict=True):
+        r, e = policy.rewards(grid, CueState(state.u[t : t + 1], state.bin[t : t + 1]))
+        im = ax.imshow(
+            (r[0] + e[0]).reshape(grid.ny, grid.nx), origin="lower", extent=_extent(grid), cmap="viridis"
+        )
+        fig.colorbar(im, ax=ax, fraction=0.046)
+        wall = cue.times[t]
+        seen = demo.stimulus.xy[demo.stimulus.t <= wall]
+        ax.plot(seen[:, 0], seen[:, 1], ".", color="w", ms=2, label="fly seen so far")
+        ax.plot(*cue.point("centre")[t], "wo", mfc="none", ms=9, label="cue centre")
+        ax.plot(*grid.centres()[demo.states[min(t, len(demo.states) - 1)]], "bs", label="human now")
+        if demo.goal_xy is not None:
+            ax.plot(*demo.goal_xy, "rx", ms=9, mew=2, label="goal (not given)")
+        ax.set_title(f"step {t} ({wall - demo.t0:.1f} s): r(s)+e(s)", fontsize=9)
+    axes[0][0].legend(fontsize=6, loc="lower left")
+    return _png(fig)
+
+
+def _rollout_figure(picks: Sequence[tuple[Demo, EpisodeResult]], grid: Grid) -> bytes:
+    fig, axes = plt.subplots(1, len(picks), figsize=(4.2 * len(picks), 4.2), squeeze=False)
+    centres = grid.centres()
+    for ax, (d, res) in zip(axes[0], picks, strict=True):
+        ax.plot(d.track_xy[:, 0], d.track_xy[:, 1], color="0.3", lw=2, label="human")
+        for name, path in res.paths.items():
+            xy = centres[path] + (MODELS.index(name) - 3) * 0.03
+            ax.plot(xy[:, 0], xy[:, 1], "-", color=_COLOURS[name], lw=1.2, label=LABELS[name])
+            ax.plot(*xy[-1], "o", color=_COLOURS[name], ms=4)
         if d.goal_xy is not None:
-            ax.plot(*d.goal_xy, "rx", ms=9, mew=2, label="goal")
-        ax.plot(*d.stimulus_xy, "o", mfc="none", color="tab:blue", label="stimulus")
+            ax.add_patch(plt.Circle(tuple(d.goal_xy), 0.5, fill=False, color="r", ls="--"))
         ext = _extent(grid)
         ax.set_xlim(ext[0], ext[1])
         ax.set_ylim(ext[2], ext[3])
         ax.set_aspect("equal")
-        ax.set_title(d.episode_id[-9:], fontsize=9)
-    for ax in axes.ravel()[len(picks) :]:
-        ax.axis("off")
-    axes[0][0].legend(fontsize=7)
+        ax.set_title(f"{d.episode_id[-9:]} ({d.block_name})", fontsize=9)
+    axes[0][0].legend(fontsize=6, loc="lower left")
     return _png(fig)
 
 
-def _table(d: dict[str, Any]) -> str:
-    cells = "".join(
-        f"<tr><th>{html.escape(k)}</th><td><code>{html.escape(json.dumps(v))}</code></td></tr>"
-        for k, v in d.items()
+def _fmt(fig: dict[str, Any] | None, digits: int = 3) -> str:
+    if not fig or fig.get("mean") is None:
+        return "-"
+    lo, hi = fig["ci95"]
+    return f"{fig['mean']:.{digits}f} <small>[{lo:.{digits}f}, {hi:.{digits}f}]</small>"
+
+
+def _models_table(cv: dict[str, Any]) -> str:
+    head = "".join(f"<th>{html.escape(m)}</th>" for m in METRICS)
+    rows = "".join(
+        f"<tr><th>{html.escape(LABELS[m])}</th>"
+        + "".join(f"<td>{_fmt(figs.get(k))}</td>" for k in METRICS)
+        + "</tr>"
+        for m in MODELS
+        if (figs := cv["models"].get(m))
     )
-    return f"<table>{cells}</table>"
+    return f"<table><tr><th>model</th>{head}</tr>{rows}</table>"
+
+
+def _paired_table(cv: dict[str, Any]) -> str:
+    rows = "".join(
+        f"<tr><th>{html.escape(k)}</th>" + "".join(f"<td>{_fmt(v.get(m))}</td>" for m in METRICS) + "</tr>"
+        for k, v in cv["paired"].items()
+    )
+    return f"<table><tr><th>difference</th>{''.join(f'<th>{m}</th>' for m in METRICS)}</tr>{rows}</table>"
+
+
+def _curriculum_table(cv: dict[str, Any]) -> str:
+    rows = []
+    for order, c in cv["curriculum"].items():
+        groups = [("all", c["all"])] + [(f"block {k}", v) for k, v in c["by_block"].items()]
+        groups += [(f"tier {k}", v) for k, v in c["by_tier"].items()]
+        for name, g in groups:
+            rows.append(
+                f"<tr><td>{html.escape(order)}</td><td>{html.escape(name)}</td><td>{g['episodes']}</td>"
+                f"<td>{_fmt(g.get('success'))}</td><td>{_fmt(g.get('nll_per_move'))}</td></tr>"
+            )
+    head = "<tr><th>order</th><th>episodes</th><th>n</th><th>IRL success</th><th>IRL NLL/move</th></tr>"
+    return f"<table>{head}{''.join(rows)}</table>"
+
+
+def _picks(
+    demos: Sequence[Demo], folds: Sequence[FoldOutcome], n: int
+) -> list[tuple[Demo, EpisodeResult, FoldOutcome]]:
+    by_id = {d.episode_id: d for d in demos}
+    items = [(by_id[r.episode_id], r, o) for o in folds for r in o.results if r.episode_id in by_id]
+    items.sort(key=lambda x: x[1].episode_id)
+    if not items:
+        return []
+    idx = np.linspace(0, len(items) - 1, min(n, len(items))).round().astype(int)
+    return [items[i] for i in sorted(set(idx.tolist()))]
 
 
 def write_report(
     out: Path,
     *,
     metrics: dict[str, Any],
-    main: OrderResult,
-    rows: Sequence[dict[str, Any]],
+    final: FoldOutcome,
+    folds: Sequence[FoldOutcome],
     demos: Sequence[Demo],
-    plans: EpisodePlans,
     grid: Grid,
     n_episodes: int,
+    hidden: tuple[int, ...] = (128, 128),
 ) -> None:
     """Write ``out/figures/*.png`` and ``out/report.html``."""
-    picks = [int(i) for i in np.linspace(0, len(demos) - 1, min(n_episodes, len(demos))).round()]
-    figs = out / "figures"
-    atomic_write_bytes(figs / FIGURES[0], _loss_figure(main, rows))
-    atomic_write_bytes(figs / FIGURES[1], _reward_figure(demos, plans, grid, picks))
-    atomic_write_bytes(figs / FIGURES[2], _paths_figure(demos, plans, grid, picks))
-    h = metrics["heldout"]
-    ablation = "".join(
-        f"<tr><td>{html.escape(r['order'])}</td><td>{r['epochs_per_stage']}</td>"
-        f"<td>{_f(r['heldout']['nll_per_move']['irl'])}</td><td>{_f(r['heldout']['nll_per_step']['irl'])}</td>"
-        f"<td>{_f(r['heldout']['success_rate']['irl'])}</td><td>{_f(r['heldout']['evd']['irl'])}</td></tr>"
-        for r in rows
+    cv, figs = metrics["cv"], out / "figures"
+    horizon = int(metrics["settings"]["horizon"])
+    picks = _picks(demos, folds, n_episodes)
+    atomic_write_bytes(figs / FIGURES[0], _loss_figure(final))
+    if picks:
+        d, _, o = picks[len(picks) // 2]
+        atomic_write_bytes(figs / FIGURES[1], _reward_figure(d, o, grid, horizon, hidden))
+        atomic_write_bytes(figs / FIGURES[2], _rollout_figure([(d, r) for d, r, _ in picks], grid))
+    ex = metrics["dataset"]["excluded"]
+    given = (
+        "the cue as the participant saw it up to each step (causal)"
+        if cv["stimulus"] == "causal"
+        else "given the circle centre (about the goal): the oracle reference, not the hidden-goal task"
     )
     page = f"""<!doctype html><html><head><meta charset="utf-8"><title>MIRACLE training run</title>
-<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}
-table{{border-collapse:collapse;margin:1em 0}}img{{max-width:100%}}
+<style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto}}
+table{{border-collapse:collapse;margin:1em 0}}img{{max-width:100%}}small{{color:#666}}
 td,th{{border:1px solid #ccc;padding:3px 8px;text-align:left;font-size:13px}}</style></head><body>
-<h1>MIRACLE: deep maximum causal entropy IRL</h1>
-<p>Held-out participants: {len(metrics["dataset"]["heldout_participants"])} ({h["episodes"]} episodes).
-Units: {html.escape(json.dumps(metrics["units"]))}</p>
-<h2>Held-out figures</h2>{_table(h)}
-<h2>Curriculum ablation</h2><table><tr><th>order</th><th>epochs/stage</th><th>NLL/move</th><th>NLL/step</th>
-<th>success (greedy)</th><th>EVD</th></tr>{ablation}</table>
-<p>{html.escape(metrics["paper_objective_note"])}</p>
+<h1>MIRACLE: deep maximum causal entropy IRL, cross-validated over participants</h1>
+<p>{cv["folds"]} folds over {cv["participants"]} participants ({cv["episodes"]} held-out episodes, every
+participant held out once). The models were given {html.escape(given)}; never the goal. Success: the end
+point within {cv["success_radius_m"]} m of the true goal. Each figure: the pooled mean over all folds and
+its 95% bootstrap interval resampling participants. Epochs were chosen on validation participants inside
+each fold's training set. Episodes left out: {ex["count"]} {html.escape(str(ex["by_reason"]))}.</p>
+<h2>Models x metrics</h2>{_models_table(cv)}
+<h2>Paired differences (same episodes)</h2>{_paired_table(cv)}
+<h2>Curriculum (IRL), overall, per DeFINE block and per tier</h2>{_curriculum_table(cv)}
+<h2>Reward at three moments of one held-out episode, with the fly as seen so far</h2>
+<img src="figures/{FIGURES[1]}" alt="reward maps">
+<h2>Rollouts of each model beside the human path (dashed circle: the goal's success radius)</h2>
+<img src="figures/{FIGURES[2]}" alt="rollouts">
 <h2>Loss per curriculum stage</h2><img src="figures/{FIGURES[0]}" alt="loss per stage">
-<h2>Learned reward beside the true goal</h2><img src="figures/{FIGURES[1]}" alt="reward maps">
-<h2>Human and policy paths</h2><img src="figures/{FIGURES[2]}" alt="paths">
 </body></html>
 """
     atomic_write_text(out / "report.html", page)
-
-
-def _f(value: float | None) -> str:
-    return "-" if value is None else f"{value:.3f}"

@@ -1,9 +1,10 @@
-"""``run(config)``: train per curriculum stage, evaluate on held-out participants, write the run folder.
+"""``run(config)``: cross-validated training and evaluation over participants, and the final model.
 
-``RUN/`` receives ``run.json`` + ``model.npz`` (the main order's final model, what ``miracle export``
-reads), ``metrics.json`` (schema ``miracle.metrics``), ``checkpoints/<order>/stage_<k>.{npz,json}`` (and
-``checkpoints/ablation-<order>/``), ``figures/*.png``, ``report.html`` and ``timing.json`` (wall-clock
-seconds; not deterministic, so kept apart from the metrics).
+``RUN/`` receives ``run.json`` + ``model.npz`` (the final model: every participant but one validation
+fold, which chose its epochs; what ``miracle export`` reads), ``metrics.json`` (schema
+``miracle.metrics``: the ``cv`` section holds every figure with its interval), checkpoints per job under
+``checkpoints/<label>/stage_<k>.{npz,json}``, ``figures/*.png``, ``report.html`` and ``timing.json``
+(wall-clock seconds; not deterministic, so kept apart from the metrics).
 """
 
 from __future__ import annotations
@@ -14,29 +15,26 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from schemas import validate
 from stages.common.io.atomic import atomic_write_json, canonical_json
 from stages.common.io.hashing import sha256_bytes, sha256_file
 from stages.common.io.lock import output_lock
+from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.train.config import CURRICULA, TrainConfig
-from stages.train.curriculum import OrderResult
-from stages.train.data import encode, stay_probability
+from stages.train.cv import Fold, final_split, plan_folds, summarise
 from stages.train.demos import Demo
-from stages.train.errors import DemoError
-from stages.train.evaluate import EvalSettings
-from stages.train.fit import FitSettings
-from stages.train.jobs import OrderJob, OrderOutcome, new_model, run_order_job
-from stages.train.loading import load_demos
-from stages.train.metrics import build_metrics, curriculum_row
+from stages.train.jobs import FoldJob, FoldOutcome, run_fold_job
+from stages.train.loading import Excluded, load_demos
+from stages.train.metrics import build_metrics
 from stages.train.model import RewardModel
 from stages.train.report import write_report
 from stages.train.runfiles import WEIGHTS_NAME, run_spec, write_run, write_weights
 
-__all__ = ["TrainResult", "run", "split_participants", "train_on_demos"]
+__all__ = ["TrainResult", "run", "train_on_demos"]
+
+FINAL = "final"
 
 
 @dataclass(frozen=True)
@@ -45,141 +43,124 @@ class TrainResult:
     metrics: dict[str, Any]
 
 
-def split_participants(demos: Sequence[Demo], n_heldout: int, seed: int) -> tuple[list[str], list[str]]:
-    """(train, held-out) participant pseudonyms, the held-out drawn with ``seed``."""
-    people = sorted({d.participant for d in demos})
-    if len(people) <= n_heldout:
-        msg = f"{len(people)} participants cannot hold out {n_heldout}; lower --heldout or add participants"
-        raise DemoError(msg)
-    held = sorted(np.random.default_rng(seed).choice(people, size=n_heldout, replace=False).tolist())
-    return [p for p in people if p not in held], held
-
-
-def _fingerprint(config: TrainConfig, manifest_sha: str | None, held: list[str]) -> str:
-    skip = ("dataset", "out", "progress", "resume", "figure_episodes", "workers")
+def _fingerprint(config: TrainConfig, manifest_sha: str | None) -> str:
+    skip = ("dataset", "out", "progress", "resume", "figure_episodes", "workers", "executor")
     keep = {k: v for k, v in asdict(config).items() if k not in skip}
-    return sha256_bytes(canonical_json({"config": keep, "data": manifest_sha, "held": held}).encode())
+    return sha256_bytes(canonical_json({"config": keep, "data": manifest_sha}).encode())
 
 
-def _jobs(
-    config: TrainConfig, train: list[Demo], test: list[Demo], grid: Grid, *, fp: str, stay_p: float
-) -> list[OrderJob]:
-    init = RewardModel(*_dims(train, grid, config.features), config.hidden, config.seed).to_arrays()
-    ev = EvalSettings(
-        config.horizon, stay_p, config.seed, config.sample_temperatures, config.samples_per_episode
-    )
-    ckpt = config.out / "checkpoints"
+def _orders(config: TrainConfig) -> list[str]:
+    rest = [o for o in CURRICULA if o != config.curriculum] if config.ablation else []
+    return [config.curriculum, *rest]
 
-    def job(order: str, label: str, epochs: int, main: bool) -> OrderJob:
-        fit = FitSettings(epochs, config.lr, config.cost_lr, config.batch_size, config.horizon, config.seed)
-        return OrderJob(
-            order=order,
+
+def _plan_jobs(config: TrainConfig, demos: Sequence[Demo], grid: Grid, fp: str) -> list[FoldJob]:
+    """The final model's job, then one job per (order, fold), main order first."""
+    spec = FeatureSpec(kind=config.features, stimulus=config.stimulus)
+    init = RewardModel(spec, config.hidden, config.seed).to_arrays()
+    people = sorted({d.participant for d in demos})
+
+    def job(order: str, fold: Fold, label: str) -> FoldJob:
+        part = lambda names: [d for d in demos if d.participant in set(names)]  # noqa: E731
+        main = order == config.curriculum
+        return FoldJob(
             label=label,
-            train=train,
-            test=test,
+            order=order,
+            fold=None if fold.index < 0 else fold.index,
+            train=part(fold.train),
+            validation=part(fold.validation),
+            test=part(fold.test),
             grid=grid,
-            kind=config.features,
+            spec=spec,
             hidden=config.hidden,
             init=init,
-            fit=fit,
-            evaluation=ev,
-            folder=ckpt / label,
+            fit=config.fit_settings(),
+            evaluation=config.eval_settings(),
+            dt=config.dt,
+            folder=config.out / "checkpoints" / label,
             fingerprint=fp,
             with_bc=main,
             bc_epochs=config.bc_epochs,
-            progress=config.progress and main,
+            progress=config.progress and main and fold.index <= 0,
         )
 
-    jobs = [job(config.curriculum, config.curriculum, config.epochs, True)]
-    if config.ablation:
-        for order in CURRICULA:
-            if not (order == config.curriculum and config.ablation_epochs == config.epochs):
-                jobs.append(job(order, f"ablation-{order}", config.ablation_epochs, False))
+    jobs = [job(config.curriculum, final_split(people, config.folds), FINAL)]
+    for order in _orders(config):
+        jobs += [job(order, f, f"{order}/fold-{f.index}") for f in plan_folds(people, config.folds)]
     return jobs
 
 
-def _rows(config: TrainConfig, outcomes: list[OrderOutcome]) -> list[dict[str, Any]]:
-    main = outcomes[0]
-    if not config.ablation:
-        return [curriculum_row(main.order, config.epochs, main.stages, main.heldout)]
-    by_order = {o.order: o for o in outcomes[1:]}
-    rows = []
-    for order in CURRICULA:
-        o = by_order.get(order, main)
-        rows.append(curriculum_row(order, config.ablation_epochs, o.stages, o.heldout))
-    return rows
+def _run_jobs(config: TrainConfig, jobs: list[FoldJob]) -> list[FoldOutcome]:
+    engine = ExecutorSpec(config.executor, workers=config.workers, retries=0)
+    return map_ordered(run_fold_job, jobs, engine, describe=lambda j: j.label)
 
 
-def train_on_demos(
-    config: TrainConfig, demos: Sequence[Demo], grid: Grid, manifest_sha: str | None
-) -> TrainResult:
-    """Everything after loading: split, curriculum training, ablation, baselines, metrics, figures."""
-    train_people, held = split_participants(demos, config.heldout_participants, config.seed)
-    train_all = [d for d in demos if d.participant in train_people]
-    train = [d for d in train_all if d.n_moves < config.horizon]
-    test = [d for d in demos if d.participant in held]
-    fp = _fingerprint(config, manifest_sha, held)
-    if not config.resume:
-        shutil.rmtree(config.out / "checkpoints", ignore_errors=True)
-    stay_p = stay_probability(train)
-    jobs = _jobs(config, train, test, grid, fp=fp, stay_p=stay_p)
-    outcomes = map_ordered(
-        run_order_job,
-        jobs,
-        ExecutorSpec("local", workers=config.workers, retries=0),
-        describe=lambda j: j.label,
-    )
-    main = outcomes[0]
-    sha = write_weights(config.out / WEIGHTS_NAME, main.weights)
+def _write_model(
+    config: TrainConfig, final: FoldOutcome, grid: Grid, manifest_sha: str | None, people: int
+) -> None:
+    sha = write_weights(config.out / WEIGHTS_NAME, final.weights)
     training = {
         "dataset_manifest_sha256": manifest_sha,
         "curriculum": config.curriculum,
-        "epochs_per_stage": config.epochs,
+        "max_epochs_per_stage": config.epochs,
+        "best_epochs": [s["best_epoch"] for s in final.stages],
         "seed": config.seed,
-        "train_participants": len(train_people),
-        "heldout_participants": held,
+        "train_participants": people,
+        "validation": "participant fold 0 chose the epochs; every other participant trained",
     }
-    write_run(
-        config.out,
-        run_spec(
-            grid,
-            kind=config.features,
-            hidden=config.hidden,
-            horizon=config.horizon,
-            dt=config.dt,
-            stay_probability=stay_p,
-            weights_sha256=sha,
-            training=training,
-        ),
+    spec = run_spec(
+        grid,
+        spec=final.spec,
+        hidden=config.hidden,
+        horizon=config.horizon,
+        dt=config.dt,
+        stay_probability=final.stay_probability,
+        weights_sha256=sha,
+        training=training,
     )
-    rows = _rows(config, outcomes)
-    counts = {
-        "episodes": len(demos),
-        "train_episodes": len(train),
-        "train_episodes_left_out_too_long": len(train_all) - len(train),
-    }
+    write_run(config.out, spec)
+
+
+def train_on_demos(
+    config: TrainConfig,
+    demos: Sequence[Demo],
+    grid: Grid,
+    manifest_sha: str | None,
+    excluded: Sequence[Excluded] = (),
+) -> TrainResult:
+    """Everything after loading: folds, training, baselines, metrics, the final model, figures."""
+    if not config.resume:
+        shutil.rmtree(config.out / "checkpoints", ignore_errors=True)
+    fp = _fingerprint(config, manifest_sha)
+    jobs = _plan_jobs(config, demos, grid, fp)
+    outcomes = _run_jobs(config, jobs)
+    final, scored = outcomes[0], outcomes[1:]
+    _write_model(config, final, grid, manifest_sha, len(jobs[0].train))
+    by_order: dict[str, list[tuple[Any, float]]] = {}
+    for o in scored:
+        by_order.setdefault(o.order, []).extend((r, o.stay_probability) for r in o.results)
+    people = sorted({d.participant for d in demos})
+    cv = summarise(
+        by_order,
+        main=config.curriculum,
+        folds=config.folds,
+        participants=len(people),
+        stimulus=config.stimulus,
+        radius=config.success_radius_m,
+        seed=config.seed,
+    )
     metrics = build_metrics(
-        config,
-        manifest_sha=manifest_sha,
-        counts=counts,
-        test=test,
-        held=held,
-        stay_p=stay_p,
-        type_cost=main.weights["type_cost"].tolist(),
-        heldout=main.heldout,
-        rows=rows,
+        config, manifest_sha=manifest_sha, demos=demos, excluded=excluded, final=final, folds=scored, cv=cv
     )
     validate("miracle.metrics", metrics, str(config.out / "metrics.json"))
     atomic_write_json(config.out / "metrics.json", metrics)
-    model = new_model(main.weights, config.hidden)
-    assert main.plans is not None
+    main = [o for o in scored if o.order == config.curriculum]
     write_report(
         config.out,
         metrics=metrics,
-        main=OrderResult(model, main.stages),
-        rows=rows,
-        demos=test,
-        plans=main.plans,
+        final=final,
+        folds=main,
+        demos=demos,
         grid=grid,
         n_episodes=config.figure_episodes,
     )
@@ -188,15 +169,10 @@ def train_on_demos(
     return TrainResult(config.out, metrics)
 
 
-def _dims(demos: Sequence[Demo], grid: Grid, kind: str) -> tuple[int, int]:
-    data = encode(demos[:1], grid, kind)
-    return int(data.feats_r.shape[-1]), int(data.feats_e.shape[-1])
-
-
 def run(config: TrainConfig) -> TrainResult:
     """Train on ``config.dataset`` (tiers assigned) into ``config.out``."""
     with output_lock(config.out):
-        demos, grid = load_demos(
+        demos, grid, excluded = load_demos(
             config.dataset,
             cell_size_m=config.cell_size_m,
             dt=config.dt,
@@ -204,4 +180,4 @@ def run(config: TrainConfig) -> TrainResult:
             progress=config.progress,
         )
         manifest_sha = sha256_file(config.dataset / "manifest.json")
-        return train_on_demos(config, demos, grid, manifest_sha)
+        return train_on_demos(config, demos, grid, manifest_sha, excluded)

@@ -1,6 +1,7 @@
 """The run folder's files: ``run.json`` (what the export needs), ``model.npz`` (final weights), checkpoints.
 
-``RUN/run.json`` (``format: miracle.run``; read by ``stages.export``) holds the feature spec, the grid and
+``RUN/run.json`` (``format: miracle.run`` version 2; read by ``stages.export``) holds the feature spec
+(``stages.common.nav.features.FeatureSpec``: kind, stimulus mode, cue spec, seconds per step), the grid and
 MDP settings, the weights' file name and sha256, and the training data's fingerprint (the dataset
 manifest's sha256). Weights are
 plain arrays in a deterministic npz (``stages.common.nav.policy.weights_bytes``); nothing is ever unpickled.
@@ -15,19 +16,14 @@ import numpy as np
 
 from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
 from stages.common.io.hashing import sha256_bytes
-from stages.common.nav.mdp import (
-    ACTION_NAMES,
-    FEATURE_SCALE_M,
-    Grid,
-    exit_feature_names,
-    reward_feature_names,
-)
+from stages.common.nav.features import FeatureSpec
+from stages.common.nav.mdp import ACTION_NAMES, Grid
 from stages.common.nav.policy import weights_bytes
 
 __all__ = ["RUN_FILE", "RUN_FORMAT_VERSION", "WEIGHTS_NAME", "run_spec", "write_run", "write_weights"]
 
 RUN_FILE = "run.json"
-RUN_FORMAT_VERSION = 1
+RUN_FORMAT_VERSION = 2
 WEIGHTS_NAME = "model.npz"
 
 
@@ -41,7 +37,7 @@ def write_weights(path: Path, arrays: dict[str, np.ndarray]) -> str:
 def run_spec(
     grid: Grid,
     *,
-    kind: str,
+    spec: FeatureSpec,
     hidden: tuple[int, ...],
     horizon: int,
     dt: float,
@@ -53,13 +49,7 @@ def run_spec(
     return {
         "format": "miracle.run",
         "format_version": RUN_FORMAT_VERSION,
-        "features": {
-            "kind": kind,
-            "reward_inputs": reward_feature_names(kind),
-            "exit_inputs": exit_feature_names(kind),
-            "scale_m": FEATURE_SCALE_M,
-            "stimulus": "mean of the reconstructed stimulus track over the episode (the fly's circle centre)",
-        },
+        "features": spec.to_dict(),
         "grid": {**grid.spec(), "room_size_xy": list(grid.room_size_xy)},
         "mdp": {
             "actions": list(ACTION_NAMES),

@@ -6,17 +6,23 @@ Folder layout (schema ``miracle.policy``)::
                          and ``files``: {name: sha256} of every other file
     POLICY/reward.npz    the networks' weights (plain arrays, loaded with ``allow_pickle=False``)
 
-``reward.npz`` holds ``reward/W{i}``, ``reward/b{i}`` and ``exit/W{i}``, ``exit/b{i}`` (``W`` is
-``(in, out)``: ``h = relu(x @ W + b)`` for hidden layers, linear output) and ``move_cost`` ``(8,)``.
+``W`` is ``(in, out)``: ``h = relu(x @ W + b)`` for hidden layers, linear output.
 
 Planning is finite-horizon soft value iteration in log space on the grid of the room the policy is used in
-(``stages.common.nav.mdp``), with the stimulus position as the features' reference point:
+(``stages.common.nav.mdp``), with rewards from the observer's cue (``stages.common.nav.features``: the
+feature spec, the cue spec and the seconds per model step travel in ``policy.json``):
 
-    Q_t(s, a)    = r(s) + c_a + V_{t+1}(s')      for the 8 moves (walls block)
-    Q_t(s, exit) = r(s) + e(s)                   the absorbing end state is worth 0
+    Q_t(s, a)    = r_t(s) + c_a + V_{t+1}(s')    for the 8 moves (walls block)
+    Q_t(s, exit) = r_t(s) + e_t(s)               the absorbing end state is worth 0
     V_t(s)       = logsumexp_a Q_t(s, a),        V_H = -inf (every plan ends by the horizon H)
 
 and the policy is ``pi_t(a|s) = exp(Q_t(s, a) - V_t(s))``; temperature 0 takes the argmax (greedy).
+A robot knows the cue only up to now, so :meth:`Policy.plan` holds the cue seen so far for every future
+step (replan as more is seen); :meth:`Policy.causal_rollout` replays a whole episode that way, each
+step's decision from the cue at that step's wall time, as the training stage's evaluation does.
+
+``reward.npz`` holds one MLP per network of the feature spec (``reward``, ``reward_cell``, ``exit``:
+``{name}/W{i}``, ``{name}/b{i}``) and ``move_cost (8,)``; ``r = reward + reward_cell``, ``e = exit``.
 """
 
 from __future__ import annotations
@@ -34,21 +40,34 @@ import numpy as np
 from schemas import validate
 from schemas.errors import ArtifactError, ConfigError, SchemaError
 from stages.common.io.hashing import sha256_file
-from stages.common.nav.mdp import EXIT, N_ACTIONS, N_MOVES, Grid, exit_features, reward_features
+from stages.common.nav.cue import CueTrack, StimulusTrack, cue_at
+from stages.common.nav.features import (
+    NETWORKS,
+    CueState,
+    FeatureSpec,
+    cell_inputs,
+    cue_inputs,
+    cue_state,
+    episode_cue,
+)
+from stages.common.nav.mdp import EXIT, N_ACTIONS, N_MOVES, Grid
 
 __all__ = [
     "POLICY_FILE",
     "POLICY_FORMAT_VERSION",
     "WEIGHTS_FILE",
     "Policy",
+    "causal_rollout",
     "mlp_forward",
     "read_weights",
     "rollout",
     "soft_value_iteration",
+    "unique_states",
     "weights_bytes",
 ]
 
-POLICY_FORMAT_VERSION = 1
+#: 2: rewards from the observer's cue per step (feature spec, cue spec, seconds per step in policy.json)
+POLICY_FORMAT_VERSION = 2
 POLICY_FILE = "policy.json"
 WEIGHTS_FILE = "reward.npz"
 
@@ -114,15 +133,20 @@ def mlp_forward(layers: Layers, x: np.ndarray) -> np.ndarray:
 def soft_value_iteration(
     reward: np.ndarray, exit_reward: np.ndarray, move_cost: np.ndarray, next_states: np.ndarray, horizon: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``Q (H, S, 9)`` and ``V (H + 1, S)`` of the module doc's recursion (``-inf`` where a wall blocks)."""
-    n_states = reward.shape[0]
+    """``Q (H, S, 9)`` and ``V (H + 1, S)`` of the module doc's recursion (``-inf`` where a wall blocks).
+
+    ``reward`` and ``exit_reward`` are ``(S,)`` (the same at every step) or ``(H, S)`` (one row per step).
+    """
+    r_all = np.broadcast_to(reward, (horizon, reward.shape[-1]))
+    e_all = np.broadcast_to(exit_reward, (horizon, exit_reward.shape[-1]))
+    n_states = r_all.shape[1]
     blocked = next_states < 0
     q = np.empty((horizon, n_states, N_ACTIONS))
     v = np.full((horizon + 1, n_states), -np.inf)
     for t in range(horizon - 1, -1, -1):
         nv = np.where(blocked, -np.inf, v[t + 1][np.where(blocked, 0, next_states)])
-        q[t, :, :N_MOVES] = reward[:, None] + move_cost[None, :] + nv
-        q[t, :, EXIT] = reward + exit_reward
+        q[t, :, :N_MOVES] = r_all[t][:, None] + move_cost[None, :] + nv
+        q[t, :, EXIT] = r_all[t] + e_all[t]
         top = q[t].max(axis=1)
         safe = np.where(np.isfinite(top), top, 0.0)  # a state with no finite option keeps V = -inf
         with np.errstate(divide="ignore"):
@@ -181,63 +205,92 @@ def _layers(weights: Any, prefix: str, n_inputs: int, folder: Path) -> Layers:
     return layers
 
 
+def _choose(q_row: np.ndarray, temperature: float, rng: np.random.Generator | None) -> int:
+    if temperature == 0:
+        return int(np.argmax(q_row))
+    z = q_row / temperature
+    p = np.exp(z - z.max())
+    return int(rng.choice(N_ACTIONS, p=p / p.sum()))  # type: ignore[union-attr]
+
+
+def causal_rollout(
+    q_of: Any,
+    keys: np.ndarray,
+    next_states: np.ndarray,
+    start: int,
+    temperature: float = 0.0,
+    rng: np.random.Generator | None = None,
+) -> np.ndarray:
+    """States from ``start`` where step ``t`` decides with ``q_of(keys[t])[t]``: the Q of a plan that holds
+    the cue of step ``t`` for every later step (what an observer knows at ``t``), at the plan's step ``t``.
+
+    ``q_of`` maps a cue key to its ``Q (H, S, 9)`` (callers cache it); ``keys (H,)`` one per step.
+    """
+    if temperature > 0 and rng is None:
+        raise ConfigError("rollout: temperature > 0 samples actions; pass rng=np.random.default_rng(seed)")
+    s, path = int(start), [int(start)]
+    for t in range(len(keys)):
+        a = _choose(q_of(int(keys[t]))[t, s], temperature, rng)
+        if a == EXIT:
+            break
+        s = int(next_states[s, a])
+        path.append(s)
+    return np.asarray(path, dtype=np.int64)
+
+
+def unique_states(state: CueState) -> tuple[CueState, np.ndarray]:
+    """The distinct snapped cues of ``state`` (first-seen order) and the key ``(T,)`` of each step."""
+    rows = np.concatenate([state.u, state.bin[:, None]], axis=1)
+    _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    picks = first[order]
+    return CueState(state.u[picks], state.bin[picks]), rank[inverse.reshape(-1)]
+
+
 @dataclass(frozen=True)
 class Policy:
-    """A loaded policy: reward and exit networks, move costs, and the MDP settings they were trained on."""
+    """A loaded policy: its networks (by name), move costs, the feature spec and the MDP settings."""
 
     meta: dict[str, Any]
-    reward_layers: Layers
-    exit_layers: Layers
+    networks: dict[str, Layers]
     move_cost: np.ndarray
 
     @classmethod
     def load(cls, folder: Path) -> Policy:
         """Load and check ``folder``; a wrong version, missing file, hash mismatch or bad shape is refused."""
         folder = Path(folder)
-        spec = folder / POLICY_FILE
-        if not spec.is_file():
-            raise _fail(folder, f"no {POLICY_FILE} (not a policy artifact)")
-        try:
-            meta = json.loads(spec.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as err:
-            raise _fail(folder, f"{POLICY_FILE} is not readable JSON ({err})") from err
-        version = meta.get("format_version") if isinstance(meta, dict) else None
-        if version != POLICY_FORMAT_VERSION:
-            msg = f"{POLICY_FILE} has format_version {version!r}, this code reads {POLICY_FORMAT_VERSION}"
-            raise _fail(folder, msg)
-        try:
-            validate("miracle.policy", meta, str(spec))
-        except SchemaError as err:
-            raise ArtifactError(f"{err}; re-export the policy") from err
-        for name, digest in meta["files"].items():
-            path = folder / name
-            if Path(name).name != name or name in {".", ".."}:  # never read outside the artifact
-                raise _fail(folder, f"{POLICY_FILE} lists {name!r}, which is not a file of this folder")
-            if not path.is_file():
-                raise _fail(folder, f"{name} listed in {POLICY_FILE} is missing")
-            if sha256_file(path) != digest:
-                raise _fail(
-                    folder, f"{name} does not match its sha256 in {POLICY_FILE} (modified or corrupt)"
-                )
-        if WEIGHTS_FILE not in meta["files"]:
-            raise _fail(folder, f"{POLICY_FILE} does not list {WEIGHTS_FILE}")
+        meta = _read_meta(folder)
         weights = read_weights(folder / WEIGHTS_FILE)
-        feats = meta["features"]
         move_cost = weights.get("move_cost", np.zeros(0))
         if move_cost.shape != (N_MOVES,):
             raise _fail(
                 folder, f"{WEIGHTS_FILE} move_cost has shape {move_cost.shape}, expected ({N_MOVES},)"
             )
-        return cls(
-            meta=meta,
-            reward_layers=_layers(weights, "reward", len(feats["reward_inputs"]), folder),
-            exit_layers=_layers(weights, "exit", len(feats["exit_inputs"]), folder),
-            move_cost=move_cost.astype(np.float64),
-        )
+        try:
+            spec = FeatureSpec.from_dict(meta["features"])
+        except (KeyError, TypeError, ValueError, ConfigError) as err:
+            raise _fail(folder, f"{POLICY_FILE} features are not a valid feature spec ({err})") from err
+        networks = {
+            name: _layers(weights, name, len(spec.inputs(name)), folder)
+            for name in NETWORKS
+            if spec.inputs(name)
+        }
+        return cls(meta=meta, networks=networks, move_cost=move_cost.astype(np.float64))
+
+    @property
+    def features(self) -> FeatureSpec:
+        return FeatureSpec.from_dict(self.meta["features"])
 
     @property
     def feature_kind(self) -> str:
         return str(self.meta["features"]["kind"])
+
+    @property
+    def seconds_per_step(self) -> float:
+        """Wall seconds per model step (move), from the stay model of the training data."""
+        return float(self.meta["features"]["seconds_per_step"])
 
     @property
     def horizon(self) -> int:
@@ -247,39 +300,128 @@ class Policy:
         """The planning grid for a room of ``room_size_xy`` metres at the trained cell size."""
         return Grid((float(room_size_xy[0]), float(room_size_xy[1])), float(self.meta["grid"]["cell_size_m"]))
 
-    def rewards(self, grid: Grid, stimulus_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """State reward ``r (S,)`` and exit reward ``e (S,)`` for a stimulus at ``stimulus_xy``."""
-        stim = np.asarray(stimulus_xy, dtype=np.float64).reshape(2)
-        r = mlp_forward(self.reward_layers, reward_features(grid, stim, self.feature_kind))
-        e = mlp_forward(self.exit_layers, exit_features(grid, stim, self.feature_kind))
-        return r, e
+    def cue_of(self, cue: CueTrack | StimulusTrack | np.ndarray, now: float | None = None) -> CueTrack:
+        """A :class:`CueTrack` from what the caller has: a cue track as is; a stimulus track's cue at
+        ``now`` (default: its last sample); a point ``(2,)`` as a fully trusted centre (top spread bin)."""
+        if isinstance(cue, CueTrack):
+            return cue
+        if isinstance(cue, StimulusTrack):
+            t = float(cue.t[-1]) if now is None and len(cue) else float(now or 0.0)
+            return cue_at(cue, t, self.features.cue)
+        point = np.asarray(cue, dtype=np.float64).reshape(1, 2)
+        spread = self.features.spread_edges_m[-1]
+        return CueTrack(np.zeros(1), np.repeat(point[:, None, :], 3, axis=1), np.array([[0.0, spread, 1.0]]))
 
-    def reward_map(self, room_size_xy: tuple[float, float], stimulus_xy: np.ndarray) -> np.ndarray:
-        """``(ny, nx)`` reward of ending the episode in each cell, ``r(s) + e(s)`` (row = y index)."""
+    def rewards(self, grid: Grid, state: CueState) -> tuple[np.ndarray, np.ndarray]:
+        """``r, e (T, S)``: state and exit reward of every cell at each of ``state``'s snapped cues."""
+        spec = self.features
+        out = {}
+        for name, layers in self.networks.items():
+            if spec.is_cue_network(name):
+                x = cue_inputs(grid, state, spec)
+                out[name] = mlp_forward(layers, x.reshape(-1, x.shape[-1])).reshape(x.shape[:2])
+            else:
+                out[name] = np.broadcast_to(
+                    mlp_forward(layers, cell_inputs(grid, spec.inputs(name))), (len(state.bin), grid.n_states)
+                )
+        r = out.get("reward", 0.0) + out.get("reward_cell", 0.0)
+        return np.asarray(r), np.asarray(out["exit"])
+
+    def reward_map(
+        self, room_size_xy: tuple[float, float], cue: CueTrack | StimulusTrack | np.ndarray
+    ) -> np.ndarray:
+        """``(ny, nx)`` reward of ending the episode in each cell, ``r(s) + e(s)``, at the cue (first row)."""
         grid = self.grid(room_size_xy)
-        r, e = self.rewards(grid, stimulus_xy)
-        return (r + e).reshape(grid.ny, grid.nx)
+        state = cue_state(grid, self.cue_of(cue), self.features)
+        r, e = self.rewards(grid, CueState(state.u[:1], state.bin[:1]))
+        return (r[0] + e[0]).reshape(grid.ny, grid.nx)
 
     def plan(
         self,
         room_size_xy: tuple[float, float],
         start_xy: np.ndarray,
-        stimulus_xy: np.ndarray,
+        cue: CueTrack | StimulusTrack | np.ndarray,
         *,
+        now: float | None = None,
         temperature: float = 0.0,
         rng: np.random.Generator | None = None,
         max_steps: int | None = None,
     ) -> np.ndarray:
         """``(K, 2)`` cell-centre waypoints (room frame, metres) from the start cell until the policy exits.
 
-        ``max_steps`` is the planning horizon in moves (default: the policy's trained horizon).
+        ``cue``: a :class:`StimulusTrack` of what the robot saw (its cue at ``now``, default the last
+        sample), a one-row :class:`CueTrack`, or a point ``(2,)`` taken as a known centre; the cue is held
+        for every step of the plan (replan when more is seen). A :class:`CueTrack` with one row per step
+        gives the time-varying reward of training instead. ``max_steps`` is the horizon in moves (default:
+        the policy's trained horizon).
         """
         grid = self.grid(room_size_xy)
         horizon = self.horizon if max_steps is None else int(max_steps)
         if horizon < 1:
             raise ConfigError(f"plan: max_steps must be at least 1, got {max_steps}")
-        r, e = self.rewards(grid, stimulus_xy)
+        track = self.cue_of(cue, now)
+        state = cue_state(grid, track, self.features)
+        r, e = self.rewards(grid, state)
+        if len(state.bin) >= horizon:
+            r, e = r[:horizon], e[:horizon]
+        else:
+            r, e = r[-1], e[-1]
         nxt = grid.next_states()
         q, _ = soft_value_iteration(r, e, self.move_cost, nxt, horizon)
         start = int(grid.state_of(np.asarray(start_xy, dtype=np.float64).reshape(2)))
         return grid.centres()[rollout(q, nxt, start, temperature, rng)]
+
+    def causal_rollout(
+        self,
+        grid: Grid,
+        start: int,
+        track: StimulusTrack,
+        t0: float,
+        *,
+        temperature: float = 0.0,
+        rng: np.random.Generator | None = None,
+    ) -> np.ndarray:
+        """States of a replay from ``start`` (state index) with the cue as seen at each step's wall time
+        (``t0 + t * seconds_per_step``), each step planned with that cue held (:func:`causal_rollout`)."""
+        spec = self.features
+        cue = episode_cue(track, spec.step_times(t0, self.horizon), spec)
+        distinct, keys = unique_states(cue_state(grid, cue, spec))
+        r, e = self.rewards(grid, distinct)
+        nxt = grid.next_states()
+        cache: dict[int, np.ndarray] = {}
+
+        def q_of(k: int) -> np.ndarray:
+            if k not in cache:
+                cache[k] = soft_value_iteration(r[k], e[k], self.move_cost, nxt, self.horizon)[0]
+            return cache[k]
+
+        return causal_rollout(q_of, keys, nxt, start, temperature, rng)
+
+
+def _read_meta(folder: Path) -> dict[str, Any]:
+    spec = folder / POLICY_FILE
+    if not spec.is_file():
+        raise _fail(folder, f"no {POLICY_FILE} (not a policy artifact)")
+    try:
+        meta = json.loads(spec.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as err:
+        raise _fail(folder, f"{POLICY_FILE} is not readable JSON ({err})") from err
+    version = meta.get("format_version") if isinstance(meta, dict) else None
+    if version != POLICY_FORMAT_VERSION:
+        msg = f"{POLICY_FILE} has format_version {version!r}, this code reads {POLICY_FORMAT_VERSION}"
+        raise _fail(folder, msg)
+    try:
+        validate("miracle.policy", meta, str(spec))
+    except SchemaError as err:
+        raise ArtifactError(f"{err}; re-export the policy") from err
+    for name, digest in meta["files"].items():
+        path = folder / name
+        if Path(name).name != name or name in {".", ".."}:  # never read outside the artifact
+            raise _fail(folder, f"{POLICY_FILE} lists {name!r}, which is not a file of this folder")
+        if not path.is_file():
+            raise _fail(folder, f"{name} listed in {POLICY_FILE} is missing")
+        if sha256_file(path) != digest:
+            raise _fail(folder, f"{name} does not match its sha256 in {POLICY_FILE} (modified or corrupt)")
+    if WEIGHTS_FILE not in meta["files"]:
+        raise _fail(folder, f"{POLICY_FILE} does not list {WEIGHTS_FILE}")
+    return meta

@@ -5,7 +5,7 @@
     policy = Policy.load(policy_dir)
 
 Training: 40 synthetic goal-seeking walkers (``stages.train.synthetic``) in a 10 x 10 m room, the default
-features, ``epochs`` epochs of maximum causal entropy IRL; the run goes to ``tmp_path/run`` and is exported
+features (causal cue), ``epochs`` epochs of maximum causal entropy IRL; the run goes to ``tmp_path/run`` and is exported
 with ``stages.export.artifact.export_policy`` exactly as ``miracle export`` does. Greedy plans of the result
 reach the stimulus in most held-out cases after ~30 epochs (``tests/stages/common/test_policy.py``).
 """
@@ -18,10 +18,11 @@ import numpy as np
 import torch
 
 from stages.common.io.atomic import atomic_write_json
+from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.export.artifact import export_policy
-from stages.train.data import encode, stay_probability
-from stages.train.fit import FitSettings, episode_nll, fit_stage
+from stages.train.data import encode, seconds_per_step, stay_probability
+from stages.train.fit import FitSettings, fit_stage, nll_per_move
 from stages.train.model import RewardModel
 from stages.train.runfiles import WEIGHTS_NAME, run_spec, write_run, write_weights
 from stages.train.synthetic import synthetic_demos
@@ -37,10 +38,11 @@ def make_run(tmp_path: Path, *, epochs: int = 30, seed: int = 0, n_episodes: int
     grid = Grid((10.0, 10.0), 0.5)
     demos = synthetic_demos(np.random.default_rng(seed), n_episodes, grid)
     train, held = demos[: n_episodes * 3 // 4], demos[n_episodes * 3 // 4 :]
-    data, held_data = encode(train, grid, "full"), encode(held, grid, "full")
-    model = RewardModel(data.feats_r.shape[-1], data.feats_e.shape[-1], (128, 128), seed)
-    settings = FitSettings(epochs=epochs, horizon=HORIZON, seed=seed, batch_size=16)
-    losses = fit_stage(model, data, settings, stage=1, progress=False)
+    spec = FeatureSpec(seconds_per_step=seconds_per_step(train, 0.1))
+    data, held_data = encode(train, grid, spec, HORIZON), encode(held, grid, spec, HORIZON)
+    model = RewardModel(spec, (128, 128), seed)
+    settings = FitSettings(epochs=epochs, lr=1e-3, cost_lr=5e-2, horizon=HORIZON, seed=seed, batch_size=16)
+    losses = fit_stage(model, data, settings, stage=1, progress=False).losses
     run = tmp_path / "run"
     sha = write_weights(run / WEIGHTS_NAME, model.to_arrays())
     training = {"dataset_manifest_sha256": None, "source": "synthetic walkers (tests)", "epochs": epochs}
@@ -48,7 +50,7 @@ def make_run(tmp_path: Path, *, epochs: int = 30, seed: int = 0, n_episodes: int
         run,
         run_spec(
             grid,
-            kind="full",
+            spec=spec,
             hidden=(128, 128),
             horizon=HORIZON,
             dt=0.1,
@@ -57,7 +59,7 @@ def make_run(tmp_path: Path, *, epochs: int = 30, seed: int = 0, n_episodes: int
             training=training,
         ),
     )
-    nll = float(episode_nll(model, held_data, HORIZON).sum() / held_data.n_actions.sum())
+    nll = nll_per_move(model, held_data)
     metrics = {"heldout": {"nll_per_move": {"irl": nll, "uniform": float(np.log(9))}}, "train_loss": losses}
     atomic_write_json(run / "metrics.json", metrics)
     return run
