@@ -9,6 +9,8 @@ MIRACLE    := $(VENV)/bin/miracle
 STAMP      := $(VENV)/.setup-stamp
 RAY_STAMP  := $(VENV)/.ray-stamp
 TORCH_SPEC ?= torch==2.13.0
+# Debian's headless Chromium: `miracle collect --bots` and its tests drive it (installed by setup when missing).
+CHROMIUM   ?= /usr/bin/chromium
 
 OUT          ?= out
 DEFAULT_RAW  := $(OUT)/raw
@@ -37,7 +39,7 @@ TRUTH_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),--truth $(TRUTH))
 # A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
 KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
 
-.PHONY: help setup demo simulate ingest verify tiers train export validate-go1 handoff sweep test lint format bench soak clean
+.PHONY: help setup chromium collect demo simulate ingest verify tiers train export validate-go1 handoff sweep test lint format bench soak clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -49,7 +51,14 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
-setup: $(STAMP)  ## create .venv and install the project with its test extras
+setup: $(STAMP) chromium  ## create .venv and install the project with its test extras (and Chromium)
+
+# Idempotent: does nothing when Chromium is there; otherwise apt-get (as root, or through sudo).
+chromium:  ## install Debian's chromium if it is missing (for miracle collect --bots and its tests)
+	@test -x $(CHROMIUM) || { echo "installing Debian's chromium (apt-get)"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq chromium >/dev/null; }
+	@test -x $(CHROMIUM) || { echo "chromium: $(CHROMIUM) still missing; install Debian's chromium"; exit 1; }
 
 # The optional Ray extra (pyarrow-free: plain `ray`, no ray[data]/[tune]); needed by EXECUTOR=ray and the Ray tests.
 $(RAY_STAMP): $(STAMP)
@@ -66,6 +75,11 @@ $(DEFAULT_RAW)/.simulated: $(STAMP)
 	touch $@
 
 simulate: $(DEFAULT_RAW)/.simulated  ## write the simulated default study in DeFINE's format (out/raw)
+
+COLLECT ?= $(OUT)/collected
+BOTS    ?= 0
+collect: $(STAMP) chromium  ## DeFINE's task as a browser game -> COLLECT (BOTS=N: N simulated players, then exit)
+	$(MIRACLE) collect --out $(COLLECT) $(if $(filter-out 0,$(BOTS)),--bots $(BOTS))
 
 ingest: $(STAMP) $(RAY_IF_NEEDED) $(if $(filter $(DEFAULT_RAW),$(RAW)),$(DEFAULT_RAW)/.simulated)  ## raw DeFINE logs -> anonymised MCAP episodes
 	$(MIRACLE) ingest $(RAW) --out $(DATASET) $(KEY_ARG) $(TRUTH_ARG) --executor $(EXECUTOR) --workers $(WORKERS)
@@ -95,7 +109,7 @@ sweep: $(STAMP) $(RAY_IF_NEEDED)  ## grid of training runs on EXECUTOR (local|ra
 	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
 	$(MIRACLE) sweep $(DATASET) --out $(SWEEP) --grid '$(GRID)' --executor $(EXECUTOR) --workers $(WORKERS)
 
-test: $(STAMP) $(RAY_STAMP)  ## lint and all tests (the Ray ones too)
+test: $(STAMP) $(RAY_STAMP) chromium  ## lint and all tests (the Ray ones too)
 	$(MAKE) --no-print-directory lint
 	$(PY) -m pytest -n 2 -q
 
