@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from stages.common.io.episode_io import read_episode, read_manifest
+from stages.common.nav.fly import FlySpec, fly_path, fly_seed
 from stages.ingest import IngestConfig, run
 from stages.simulate import SimulateConfig
 from stages.simulate import run as simulate
@@ -38,3 +41,42 @@ def test_simulated_mixed_study_round_trip(tmp_path: Path) -> None:
     assert len(resolved) >= 15
     assert all(m["active_goal"] == m["true_goal"] for m in resolved)
     assert verify_dataset(tmp_path / "ds").findings == ()
+
+
+def test_ingest_writes_the_fly_the_simulated_participant_saw(tmp_path: Path) -> None:
+    """Same seed on both sides: the episode's stimulus is the simulator's fly at the logged row times;
+    no row of the simulator's files is dropped or repaired."""
+    raw, truth = tmp_path / "raw", tmp_path / "truth.json"
+    simulate(
+        SimulateConfig(
+            out=raw, truth_out=truth, participants=2, seed=5, n_training=2, n_testing=2, progress=False
+        )
+    )
+    (tmp_path / "key").write_text("b" * 64)
+    run(IngestConfig(raw=raw, out=tmp_path / "ds", key=tmp_path / "key", progress=False))
+    manifest = read_manifest(tmp_path / "ds")
+    assert manifest["rejected"] == [] and len(manifest["episodes"]) == 8
+    for entry in manifest["episodes"]:
+        ep = read_episode(tmp_path / "ds" / entry["path"])
+        meta = ep.meta
+        assert meta["rows"]["dropped"] == {} and meta["rows"]["repaired"] == {}
+        assert meta["rows"]["kept"] == meta["rows"]["source"] == meta["stimulus"]["rows"] == len(ep.t)
+        t_raw = _raw_times(raw, meta["trial"], ep.xy)
+        stim = meta["stimulus"]
+        spec = FlySpec(
+            stim["radius"], stim["speed"], stim["offset"], stim["offset_step"], *stim["height_range"]
+        )
+        seed = fly_seed(
+            meta["scenario"], meta["session"], meta["trial"], meta["active_goal_index"], float(t_raw[0])
+        )
+        seen = fly_path(float(t_raw[0]), 121.0, tuple(meta["active_goal"]), spec, seed).at(t_raw)
+        np.testing.assert_allclose(ep.stimulus_xy, seen.xy, atol=1e-6)
+
+
+def _raw_times(raw: Path, trial: int, xy: np.ndarray) -> np.ndarray:
+    """The raw ``time`` column of the movement file this episode came from (matched by its positions)."""
+    for movement in sorted(raw.glob(f"*_keyboard/*/S001/player_movement_T{trial:03d}.csv")):
+        rows = np.loadtxt(movement, delimiter=",", skiprows=1, usecols=(0, 1, 2), ndmin=2)
+        if rows.shape[0] == xy.shape[0] and np.allclose(rows[:, 1:], xy):
+            return rows[:, 0]
+    raise AssertionError(f"no movement file of trial {trial} matches the episode")
