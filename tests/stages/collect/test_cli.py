@@ -1,0 +1,81 @@
+"""``miracle collect`` as a user runs it: the printed URL serves; Ctrl-C stops, finished trials on disk."""
+
+from __future__ import annotations
+
+import json
+import re
+import signal
+import subprocess
+import sys
+import urllib.request
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from pipeline.cli import main
+from tests.stages.collect.helpers import session_body, walk
+
+REPO = Path(__file__).resolve().parents[3]
+
+
+def _post(url: str, body: dict[str, Any]) -> dict[str, Any]:
+    request = urllib.request.Request(
+        url, data=json.dumps(body).encode(), headers={"Content-Type": "application/json"}, method="POST"
+    )
+    with urllib.request.urlopen(request, timeout=10) as reply:
+        result: dict[str, Any] = json.loads(reply.read())
+        return result
+
+
+def test_ctrl_c_stops_cleanly_with_finished_trials_on_disk(tmp_path: Path) -> None:
+    raw = tmp_path / "raw"
+    command = [sys.executable, "-m", "pipeline", "collect", "--out", str(raw), "--port", "0"]
+    proc = subprocess.Popen(
+        [*command, "--trials-per-block", "2", "--seed", "3"],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        match = re.search(r"open (http://127\.0\.0\.1:\d+/) in a browser", line)
+        assert match, line
+        url = match.group(1)
+        with urllib.request.urlopen(url, timeout=10) as page:
+            assert page.status == 200 and b'src="/static/app.js"' in page.read()
+        session = _post(url + "api/sessions", session_body("P_240303101010"))
+        spec = session["trials"][0]
+        trial = {"ppid": "P_240303101010", **walk(spec, (3.0, -4.0), 13.0)}
+        assert _post(f"{url}api/sessions/{session['session']}/trials/1", trial)["trial"] == 1
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "1 sessions (0 complete), 1 trials" in out
+    folder = raw / "scenario1_keyboard" / "P_240303101010" / "S001"
+    assert (folder / "player_movement_T001.csv").is_file() and (folder / "trial_results.csv").is_file()
+    assert not list(raw.rglob(".tmp-*"))
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--host", "0.0.0.0"], "needs --token"),
+        (["--host", "0.0.0.0", "--token", "short"], "at least 16"),
+        (["--locomotion", "walking"], "keyboard"),
+        (["--scenario", "../../etc/passwd"], "not a path"),
+        (["--scenario", "scenario9"], "scenario9.json: cannot read"),
+        (["--trials-per-block", "0"], "between 1 and 1000"),
+    ],
+)
+def test_bad_options_are_one_line_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str
+) -> None:
+    assert main(["collect", "--out", str(tmp_path / "raw"), "--port", "0", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
