@@ -14,6 +14,7 @@ tampered, inconsistent) or :class:`SchemaError` (a record breaks its schema), na
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 from io import BytesIO
@@ -146,6 +147,21 @@ def _scene_ok(encoded: bytes) -> bool:
     return bool(schemas.validator("foxglove.SceneUpdate").is_valid(json.loads(encoded)))
 
 
+def _row_messages(
+    ids: tuple[int, int, int], ns: list[int], poses: list[bytes], raws: list[bytes], stims: list[bytes | None]
+) -> Iterator[tuple[int, int, bytes, int, int]]:
+    """Each row's pose, raw row and (when reconstructed) fly, as ``(channel, log time, data, publish time,
+    sequence)`` in file order; sequences count per channel."""
+    pose_id, raw_id, stim_id = ids
+    stim_seq = 0
+    for i, (n, pose, raw, stim) in enumerate(zip(ns, poses, raws, stims, strict=True)):
+        yield pose_id, n, pose, n, i
+        yield raw_id, n, raw, n, i
+        if stim is not None:
+            yield stim_id, n, stim, n, stim_seq
+            stim_seq += 1
+
+
 def encode_episode(data: EpisodeData) -> bytes:
     """The MCAP bytes of ``data`` (deterministic). The metadata, the scene and the first message of each
     per-row channel are schema-validated here; the per-row encoders are fixed templates."""
@@ -189,14 +205,7 @@ def encode_episode(data: EpisodeData) -> bytes:
     ]
     schemas.validate("foxglove.PoseInFrame", json.loads(poses[0]), f"{where} {TOPIC_POSE}")
     schemas.validate("miracle.RawRow", json.loads(raws[0]), f"{where} {TOPIC_RAW}")
-    add = writer.add_message
-    stim_seq = 0
-    for i, (n, pose, raw, stim) in enumerate(zip(ns, poses, raws, stims, strict=True)):
-        add(pose_id, n, pose, n, i)
-        add(raw_id, n, raw, n, i)
-        if stim is not None:
-            add(stim_id, n, stim, n, stim_seq)
-            stim_seq += 1
+    writer.add_messages(_row_messages((pose_id, raw_id, stim_id), ns, poses, raws, stims))
     writer.add_metadata(METADATA_NAME, record)
     writer.finish()
     return buf.getvalue()

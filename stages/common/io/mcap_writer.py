@@ -17,6 +17,7 @@ import struct
 import sys
 import zlib
 from array import array
+from collections.abc import Iterable
 from typing import IO
 
 import zstandard
@@ -43,6 +44,7 @@ __all__ = ["McapWriter"]
 #: opcode, record length, channel id, sequence, log time, publish time (the message data follows)
 _MESSAGE = struct.Struct("<BQHIQQ")
 _MESSAGE_HEAD = _MESSAGE.size - 9  # the record's own fields before the data
+_OPCODE = int(Opcode.MESSAGE)
 #: opcode, record length, channel id, byte length of the (log time, offset) pairs
 _INDEX = struct.Struct("<BQHI")
 
@@ -127,30 +129,46 @@ class McapWriter:
         self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0
     ) -> None:
         """Add a message record to the current chunk (closed once it is larger than ``chunk_size``)."""
+        self.add_messages(((channel_id, log_time, data, publish_time, sequence),))
+
+    def add_messages(self, messages: Iterable[tuple[int, int, bytes, int, int]]) -> None:
+        """:meth:`add_message` of each ``(channel_id, log_time, data, publish_time, sequence)`` in order; the
+        per-message bookkeeping runs on local variables, written back when a chunk closes and at the end."""
+        pack, limit, counts = _MESSAGE.pack, self._chunk_size, self._counts
+        total, start, end = self._messages, self._start, self._end
+        chunk, size, in_chunk = self._chunk, self._chunk_len, self._chunk_messages
+        chunk_start, chunk_end, index = self._chunk_start, self._chunk_end, self._index
         # plain comparisons: cheaper than min()/max() calls, once per message
-        if self._messages == 0 or log_time < self._start:
-            self._start = log_time
-        if log_time > self._end:  # noqa: PLR1730
-            self._end = log_time
-        self._counts[channel_id] = self._counts.get(channel_id, 0) + 1
-        self._messages += 1
-        if self._chunk_messages == 0 or log_time < self._chunk_start:
-            self._chunk_start = log_time
-        if log_time > self._chunk_end:  # noqa: PLR1730
-            self._chunk_end = log_time
-        index = self._index.get(channel_id)
-        if index is None:
-            index = self._index[channel_id] = []
-        index += (log_time, self._chunk_len)
-        self._chunk_messages += 1
-        size = len(data)
-        self._chunk.append(
-            _MESSAGE.pack(Opcode.MESSAGE, _MESSAGE_HEAD + size, channel_id, sequence, log_time, publish_time)
-        )
-        self._chunk.append(data)
-        self._chunk_len += _MESSAGE.size + size
-        if self._chunk_len > self._chunk_size:
-            self._finish_chunk()
+        for channel_id, log_time, data, publish_time, sequence in messages:
+            if total == 0 or log_time < start:
+                start = log_time
+            if log_time > end:  # noqa: PLR1730
+                end = log_time
+            if in_chunk == 0 or log_time < chunk_start:
+                chunk_start = log_time
+            if log_time > chunk_end:  # noqa: PLR1730
+                chunk_end = log_time
+            total += 1
+            in_chunk += 1
+            counts[channel_id] = counts.get(channel_id, 0) + 1
+            pairs = index.get(channel_id)
+            if pairs is None:
+                pairs = index[channel_id] = []
+            pairs.append(log_time)
+            pairs.append(size)
+            length = len(data)
+            chunk.append(pack(_OPCODE, _MESSAGE_HEAD + length, channel_id, sequence, log_time, publish_time))
+            chunk.append(data)
+            size += _MESSAGE.size + length
+            if size > limit:
+                self._messages, self._start, self._end = total, start, end
+                self._chunk_len, self._chunk_messages = size, in_chunk
+                self._chunk_start, self._chunk_end = chunk_start, chunk_end
+                self._finish_chunk()
+                chunk, size, in_chunk, chunk_start, chunk_end, index = self._chunk, 0, 0, 0, 0, self._index
+        self._messages, self._start, self._end = total, start, end
+        self._chunk_len, self._chunk_messages = size, in_chunk
+        self._chunk_start, self._chunk_end = chunk_start, chunk_end
 
     def _finish_chunk(self) -> None:
         if self._chunk_messages == 0:

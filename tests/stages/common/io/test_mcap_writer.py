@@ -23,8 +23,15 @@ def _write(writer: Writer | McapWriter, messages: Messages, topics: int, metadat
         writer.register_channel(f"/topic{n}", "json", schema if n % 2 else other, {"n": str(n)})
         for n in range(topics)
     ]
-    for channel, log_time, data, sequence in messages:
-        writer.add_message(ids[channel % topics], log_time, data, log_time + 1, sequence)
+    records = [(ids[channel % topics], t, data, t + 1, sequence) for channel, t, data, sequence in messages]
+    half = len(records) // 2
+    for record in records[:half]:
+        writer.add_message(*record)
+    if isinstance(writer, McapWriter):  # ours: the rest in one batch
+        writer.add_messages(records[half:])
+    else:
+        for record in records[half:]:
+            writer.add_message(*record)
     if metadata:
         writer.add_metadata("episode", metadata)
     writer.finish()
