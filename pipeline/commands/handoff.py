@@ -22,8 +22,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="bundle a dataset for other labs (episodes, schemas, licence, dataset card, checksums)",
         description=(
             "Write BUNDLE: the dataset's episodes, manifest and reports, the schemas, LICENSE.md, a "
-            "dataset card (README.md and index.html, datasheet form, with a figure of every path), a "
-            "Foxglove layout, optionally rosbag2 bags, and manifest-sha256.txt. Check a copy with `miracle "
+            "dataset card (README.md and index.html, datasheet form, with a figure of every path), "
+            "CITATION.cff and CHANGELOG.md, splits.json, info.json and stats.json, the standalone reader "
+            "(reader/), Foxglove layouts, optionally rosbag2 bags, and manifest-sha256.txt. Check a copy "
+            "with `miracle "
             "verify BUNDLE`; see docs/HANDOFF.md."
         ),
     )
@@ -59,6 +61,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--workers", type=int, default=1, metavar="N", help="processes writing rosbag2 bags (default 1)"
     )
+    parser.add_argument(
+        "--dataset-version",
+        default="",
+        metavar="X.Y.Z",
+        help="the dataset's semantic version (default: <format version>.<ingest batches - 1>.0)",
+    )
+    parser.add_argument(
+        "--simulation",
+        type=Path,
+        metavar="FILE",
+        help="simulated data: RAW/.miracle-simulate.json, whose seed and settings the card states",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.set_defaults(func=_run)
 
@@ -76,6 +90,8 @@ def _run(args: argparse.Namespace) -> int:
         ethics=args.ethics,
         funding=args.funding,
         workers=args.workers,
+        dataset_version=args.dataset_version,
+        simulation=args.simulation,
         progress=not args.no_progress,
     )
     result = run(config)

@@ -39,12 +39,17 @@ _RESOLUTION = {
 
 @dataclass(frozen=True)
 class BundleFacts:
-    """What the bundle holds besides the dataset: its formats' file counts and sizes."""
+    """What the bundle holds besides the dataset: its formats' file counts and sizes, its version, the
+    participant splits, the simulator's record (simulated data) and the frames' sampling."""
 
     episode_bytes: int
     bags: int
     ros_distro: str
     figure: str | None = None
+    version: str = "0.0.0"
+    splits: dict[str, Any] | None = None
+    simulation: dict[str, Any] | None = None
+    median_interval_s: float | None = None
 
 
 def _n(count: int, word: str, plural: str | None = None) -> str:
@@ -108,7 +113,7 @@ def _composition(f: CardFacts, config: HandoffConfig) -> list[str]:
         "for a hidden goal helped by a stimulus (a fly circling the goal). It is one MCAP file holding the "
         "participant's pose per rendered frame, the raw logged row, the reconstructed stimulus, the room "
         "(walls, goals, start) and a metadata record.",
-        "| | |\n| --- | --- |\n"
+        "| property | value |\n| --- | --- |\n"
         f"| episodes | {f.episodes:,} |\n"
         f"| participants | {f.participants:,} ({lo if lo == hi else f'{lo}-{hi}'} episodes each) |\n"
         f"| sessions | {f.sessions:,} |\n"
@@ -144,15 +149,39 @@ def _figure(b: BundleFacts) -> list[str]:
     return [f"![Every participant path, training and test block]({b.figure})"]
 
 
-def _collection(f: CardFacts, config: HandoffConfig) -> list[str]:
+def _simulation(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[str]:
+    if not _simulated(f, config):
+        return []
+    s = b.simulation
+    if s is None:
+        return [
+            "**Simulator settings.** Not given to the handoff (`miracle handoff --simulation "
+            "RAW/.miracle-simulate.json`), so this card cannot say which seed made the data."
+        ]
+    experiments = ", ".join(f"`{e}`" for e in s.get("experiments", []))
+    return [
+        f"**Simulator settings.** `miracle simulate --participants {s['participants']} --seed {s['seed']}` "
+        f"(DeFINE build `{s.get('build', 'release')}`, experiments {experiments}); the same command and "
+        "MIRACLE version write the same raw bytes, and ingest with the same key the same episodes."
+    ]
+
+
+def _collection(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[str]:
     ethics = config.ethics or (
         "Not applicable: no people took part." if _simulated(f, config) else "Not stated; ask the maintainer."
+    )
+    rate = (
+        f" The interval varies (median {b.median_interval_s * 1000:.1f} ms; `info.json` has its "
+        "distribution)."
+        if b.median_interval_s
+        else ""
     )
     return [
         "**How was it collected?** With DeFINE, a Unity framework for VR navigation studies: per rendered "
         "frame it logs time, position and heading (`player_movement_T<ttt>.csv`), and per session the "
         "trial results, participant details and the settings used. Source formats: "
-        f"{_listing(f.source_formats)}.",
+        f"{_listing(f.source_formats)}.{rate}",
+        *_simulation(f, config, b),
         "**Over what time frame?** Not part of the data: every date and absolute time was removed; times are "
         "seconds from each episode's start.",
         f"**Ethical review.** {ethics}",
@@ -164,12 +193,23 @@ def _cleaning(f: CardFacts) -> str:
         text = f"Rows dropped, by reason: {_listing(f.dropped)}; rows repaired: {_listing(f.repaired)}."
     else:
         text = "No logged row needed dropping or repair."
-    names = ", ".join(f"`{Path(r).name}`" for r in f.reports)
+    names = ", ".join(f"`{Path(r).name}`" for r in f.reports if r.startswith("reports/"))
     where = f"; `reports/` holds {names}." if f.reports else "."
     return f"**Cleaning.** {text} Each episode's metadata holds its own counts{where}"
 
 
-def _anonymisation(f: CardFacts) -> list[str]:
+def _raw_available(f: CardFacts, config: HandoffConfig) -> str:
+    if _simulated(f, config):
+        return (
+            "**Is the raw data available?** It is simulated too (DeFINE's on-disk format, written by "
+            "`miracle simulate`): regenerate it with the simulator settings above instead of asking for it. "
+            "Its participant ids are simulated as well; the pseudonym key stays with whoever ran the "
+            "ingest."
+        )
+    return "**Is the raw data available?** No: raw logs hold personal data and stay with the study."
+
+
+def _anonymisation(f: CardFacts, config: HandoffConfig) -> list[str]:
     a = f.anonymisation
     qis = ", ".join(a["quasi_identifiers"])
     if a["age_band_years_used"] is None:
@@ -188,7 +228,7 @@ def _anonymisation(f: CardFacts) -> list[str]:
         f"The quasi-identifiers ({qis}) were generalised to {a['k']}-anonymity; "
         f"{_n(a['suppressed_participants'], 'participant')} had them withheld. Free text was "
         f"{a['free_text']}; no path, user name, date or absolute time survives. Steps taken:{steps}",
-        "**Is the raw data available?** No: raw logs hold personal data and stay with the study.",
+        _raw_available(f, config),
     ]
 
 
@@ -227,7 +267,29 @@ def _tiers(f: CardFacts) -> list[str]:
     return parts
 
 
-def _uses(f: CardFacts, config: HandoffConfig) -> list[str]:
+def _splits(b: BundleFacts) -> list[str]:
+    block = (
+        "**Blocks are not splits.** DeFINE's training and test blocks are parts of every session (each "
+        "participant does the training trials, then the test trials): the same people are in both, so "
+        "`block_name` is not a train/test split for machine learning."
+    )
+    s = b.splits
+    if s is None:
+        return [block + " This dataset has too few participants for participant splits."]
+    rec = s["recommended"]
+    counts = " / ".join(
+        f"{len(rec[k])} participants ({rec['episodes'][k]:,} episodes)"
+        for k in ("train", "validation", "test")
+    )
+    return [
+        block
+        + f" `splits.json` holds {s['k']} cross-validation folds over participants, the folds MIRACLE's "
+        f"training cross-validates over, and a recommended split ({rec['rule']}): train / validation / "
+        f'test = {counts}. In Python: `ds.episodes(split="test")`, or `split=0` for a fold.'
+    ]
+
+
+def _uses(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[str]:
     caution = (
         " Being simulated, it is not evidence about how people navigate."
         if _simulated(f, config)
@@ -237,6 +299,7 @@ def _uses(f: CardFacts, config: HandoffConfig) -> list[str]:
         "**Intended uses.** Learning navigation rewards and policies from demonstrations (inverse RL, "
         "imitation), curriculum learning by tier, and analysing search behaviour near a stimulus.",
         *_tiers(f),
+        *_splits(b),
         "**Not suited for** clinical or individual assessment, or anything needing the unlogged variables "
         "(gaze, the fly's jitter)." + caution,
     ]
@@ -250,31 +313,49 @@ def _distribution(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[s
         if b.bags
         else ""
     )
+    layouts = "`foxglove/layout-mcap.json`" + (" and `foxglove/layout-rosbag2.json`" if b.bags else "")
     return [
         f"**Formats.** {_n(f.episodes, 'MCAP episode')} ({b.episode_bytes / 2**20:.1f} MiB, `episodes/`, "
-        f"format version {f.format_version}, JSON Schemas in `schemas/`){bags}. `foxglove/layout.json` "
-        "opens an episode in Foxglove (room, path and stimulus in 3D, metadata beside).",
+        f"format version {f.format_version}, JSON Schemas in `schemas/`){bags}. {layouts} open an episode "
+        "of that form in Foxglove (room, path and stimulus in 3D, the metadata and the raw row beside).",
+        "**Fields.** `info.json` lists every feature of a frame (dtype, shape, unit, frame of reference, "
+        "description), the counts and the sampling interval; `stats.json` their mean, std, min, max and "
+        "quantiles over the dataset. An episode's `episode` metadata record stores every value as a "
+        "JSON-encoded string (MCAP metadata values are strings): decode each with `json.loads` (the reader "
+        "does); the `/episode` message carries the same record as `metadata_json`.",
         f"**Licence.** {lic.name} (`{lic.spdx}`): see `LICENSE.md`.",
         "**Checking a copy.** `miracle verify BUNDLE` re-hashes every file against `manifest-sha256.txt`, "
         "validates every message against its schema and scans all text for personal data; "
         "`sha256sum -c manifest-sha256.txt` checks the hashes alone.",
-        "**Reading it.** In Python: `from stages.common.io.dataset import open_dataset` "
-        "(the MIRACLE package; "
-        "it needs `mcap`, `numpy`, `pandas`, and `torch` only for training steps). Any MCAP reader works "
-        "too.",
+        "**Reading it.** In Python: `pip install ./reader`, then `from miracle_reader import open_dataset` "
+        "(`reader/README.md`; it needs `mcap`, `numpy` and `pandas`, `torch` only for training steps, and "
+        "nothing else of MIRACLE). Any MCAP reader works too.",
     ]
 
 
-def _maintenance(f: CardFacts, config: HandoffConfig) -> list[str]:
-    contact = f" Contact: {config.contact}." if config.contact else ""
+def _contact(f: CardFacts, config: HandoffConfig) -> str:
+    if config.contact:
+        return f"Contact: {config.contact}."
+    if _simulated(f, config):
+        return (
+            "No contact was given (`miracle handoff --contact`): this is simulated demonstration data, with "
+            "no study team behind it; the pipeline that made it is cited in `CITATION.cff`."
+        )
+    return "No contact was given (`miracle handoff --contact`); ask whoever sent you this bundle."
+
+
+def _maintenance(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[str]:
     return [
-        f"**Who maintains it?** Maintained by {config.maintainer}.{contact}",
+        f"**Who maintains it?** Maintained by {config.maintainer}. {_contact(f, config)}",
         "**Will it be updated?** New sessions are added with the study's pseudonym key (`miracle ingest "
         "--add`): earlier pseudonyms and episode files stay byte-identical, new episodes are appended and "
         "the manifest is refreshed, so a new bundle supersedes this one. Compare `manifest.json` to see "
         "what changed.",
-        f"**Versions.** Dataset format {f.format_version}, written by MIRACLE {f.tool_version}; a format "
-        "change gets a new `format_version`.",
+        f"**Versions.** Dataset version {b.version} (semantic: see `CHANGELOG.md`), episode format "
+        f"{f.format_version}, written by MIRACLE {f.tool_version}; a format change gets a new "
+        "`format_version` and a new major version.",
+        "**Citing it.** `CITATION.cff` cites this dataset and the paper it follows (MIRACLE, Gunukula, "
+        "Tiwari and Bera, arXiv:2312.03651), and DeFINE (Tiwari et al. 2021), which recorded it.",
     ]
 
 
@@ -285,17 +366,18 @@ def render_card(facts: CardFacts, config: HandoffConfig, bundle: BundleFacts) ->
     sections: dict[str, list[str]] = {
         "Motivation": _motivation(f, config),
         "Composition": _composition(f, config) + _figure(bundle),
-        "Collection process": _collection(f, config),
-        "Preprocessing and anonymisation": _anonymisation(f),
-        "Uses": _uses(f, config),
+        "Collection process": _collection(f, config, bundle),
+        "Preprocessing and anonymisation": _anonymisation(f, config),
+        "Uses": _uses(f, config, bundle),
         "Distribution": _distribution(f, config, bundle),
-        "Maintenance": _maintenance(f, config),
+        "Maintenance": _maintenance(f, config, bundle),
     }
     head = (
         f"# {config.title}\n\n"
         f"{_n(f.episodes, 'episode')} of {_n(f.participants, 'participant')} ({kind}) searching a virtual "
-        f"room for a hidden goal in DeFINE, anonymised and ready to load. This card follows *Datasheets for "
-        f"Datasets* (Gebru et al.); every number in it is computed from `manifest.json` and the episodes.\n"
+        f"room for a hidden goal in DeFINE, anonymised and ready to load (dataset version {bundle.version}). "
+        f"This card follows *Datasheets for Datasets* (Gebru et al.); every number in it is computed from "
+        f"`manifest.json` and the episodes.\n"
     )
     body = "".join(f"\n## {name}\n\n" + "\n\n".join(sections[name]) + "\n" for name in SECTIONS)
     return head + body

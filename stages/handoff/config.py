@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from stages.handoff.citation import SEMVER
 from stages.handoff.errors import HandoffConfigError
 from stages.handoff.licence import LICENCES
 
@@ -26,7 +27,10 @@ class HandoffConfig:
     ``title``, ``maintainer``, ``contact``, ``ethics`` (the study's ethical review) and ``funding`` go into
     the dataset card; leave ``contact`` empty rather than naming a person who did not agree to it. ``origin``
     is ``simulated``, ``recorded`` or ``auto`` (simulated when the manifest carries simulator ground truth).
-    ``workers`` processes write the rosbag2 bags (the output does not depend on it).
+    ``workers`` processes write the rosbag2 bags (the output does not depend on it). ``dataset_version``
+    (semver) overrides the derived version (:mod:`stages.handoff.citation`); ``simulation`` is the marker
+    ``miracle simulate`` writes into its output (``RAW/.miracle-simulate.json``), whose seed and settings
+    the card of simulated data states.
     """
 
     dataset: Path
@@ -40,6 +44,8 @@ class HandoffConfig:
     ethics: str = ""
     funding: str = ""
     workers: int = 1
+    dataset_version: str = ""
+    simulation: Path | None = None
     progress: bool = field(default=True, compare=False)
 
     def __post_init__(self) -> None:
@@ -63,6 +69,11 @@ class HandoffConfig:
         if not 1 <= self.workers <= 256:
             msg = f"--workers {self.workers}: must be between 1 and 256"
             raise HandoffConfigError(msg)
+        if self.dataset_version and not SEMVER.match(self.dataset_version):
+            msg = f"--dataset-version {self.dataset_version!r}: give MAJOR.MINOR.PATCH, e.g. 2.0.1"
+            raise HandoffConfigError(msg)
+        if self.simulation is not None:
+            object.__setattr__(self, "simulation", Path(self.simulation))
         if self.origin not in ORIGINS:
             msg = f"unknown origin {self.origin!r}; choose from {', '.join(ORIGINS)}"
             raise HandoffConfigError(msg)

@@ -1,43 +1,57 @@
-"""A Foxglove layout (``foxglove/layout.json``) that opens an episode, MCAP or rosbag2 form alike.
+"""Foxglove layouts: ``foxglove/layout-mcap.json`` for MCAP episodes, ``layout-rosbag2.json`` for the bags.
 
 Left, a 3D panel in frame ``room``: the room (``/scene``: walls, goals, start), the participant's pose and the
 reconstructed stimulus (``/stimulus/pose``), each with its path so far, drawn by two user scripts that turn
 the pose streams into ``foxglove.PosesInFrame`` lines (``/miracle/participant_path``,
-``/miracle/stimulus_path``; a seek backwards restarts them). Right, the episode metadata (``/episode``, the
-rosbag2 form's metadata topic; the MCAP form keeps it in the ``episode`` metadata record, listed in the
-app's data source info) above the current raw DeFINE row (``/participant/raw``). Import it in Foxglove with
-Layouts > Import from file.
+``/miracle/stimulus_path``; a seek backwards restarts them). Right, the episode metadata (``/episode``:
+``miracle.Episode`` in the MCAP form, ``miracle_msgs/msg/Episode`` with the tier in the rosbag2 form) above
+the current raw DeFINE row (``/participant/raw``). The two forms differ in the pose messages the scripts
+read: ``foxglove.PoseInFrame`` (``timestamp``, ``frame_id``, ``pose``) in the MCAP episodes,
+``geometry_msgs/msg/PoseStamped`` (``header.stamp``, ``header.frame_id``, ``pose``) in the bags. Import a
+layout in Foxglove with Layouts > Import from file.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["PATH_SCRIPTS", "layout"]
+__all__ = ["FORMS", "LAYOUT_FILES", "PATH_SCRIPTS", "layout"]
+
+#: episode form -> the layout file in the bundle
+LAYOUT_FILES = {"mcap": "foxglove/layout-mcap.json", "rosbag2": "foxglove/layout-rosbag2.json"}
+FORMS = tuple(LAYOUT_FILES)
 
 #: script output topic -> input pose topic
 PATH_SCRIPTS = {"/miracle/participant_path": "/participant/pose", "/miracle/stimulus_path": "/stimulus/pose"}
 
-_SCRIPT = """// MIRACLE: draws the path of {source} so far as a line (written by miracle handoff).
+_SCRIPT = """// MIRACLE: draws the path of {source} so far as a line (miracle handoff, {form} form).
 import {{ Input, Message }} from "./types";
 
 export const inputs = ["{source}"];
 export const output = "{output}";
 
-let poses: Message<"foxglove.PosesInFrame">["poses"] = [];
+type Pose = Message<"foxglove.PosesInFrame">["poses"][number];
+let poses: Pose[] = [];
 let last = -1;
 
 export default function script(event: Input<"{source}">): Message<"foxglove.PosesInFrame"> {{
-  const stamp = event.message.timestamp;
+  const message = event.message;
+  const stamp = {stamp};
+  const frameId = {frame};
   const t = stamp.sec + stamp.nsec * 1e-9;
   if (t < last) {{
     poses = [];
   }}
   last = t;
-  poses.push(event.message.pose);
-  return {{ timestamp: stamp, frame_id: event.message.frame_id, poses }};
+  poses.push(message.pose);
+  return {{ timestamp: stamp, frame_id: frameId, poses }};
 }}
 """
+#: form -> (how a pose message's stamp and frame are read by the script)
+_ACCESS = {
+    "mcap": ("message.timestamp", "message.frame_id"),
+    "rosbag2": ("message.header.stamp", "message.header.frame_id"),
+}
 
 PARTICIPANT_COLOUR, STIMULUS_COLOUR = "#3b82f6", "#f59e0b"
 
@@ -96,12 +110,14 @@ def _three_d(room_extent_m: float) -> dict[str, Any]:
     }
 
 
-def layout(room_extent_m: float) -> dict[str, Any]:
-    """The layout document; ``room_extent_m`` (the largest room side) sizes the floor grid and camera."""
+def layout(room_extent_m: float, form: str = "mcap") -> dict[str, Any]:
+    """The layout document of one episode ``form`` (``mcap`` or ``rosbag2``); ``room_extent_m`` (the largest
+    room side) sizes the floor grid and camera."""
+    stamp, frame = _ACCESS[form]
     scripts = {
         f"miracle-{output.rsplit('/', 1)[1]}": {
             "name": output.rsplit("/", 1)[1],
-            "sourceCode": _SCRIPT.format(source=source, output=output),
+            "sourceCode": _SCRIPT.format(source=source, output=output, form=form, stamp=stamp, frame=frame),
         }
         for output, source in PATH_SCRIPTS.items()
     }
@@ -112,7 +128,7 @@ def layout(room_extent_m: float) -> dict[str, Any]:
                 "topicPath": "/episode",
                 "diffEnabled": False,
                 "expansion": "all",
-                "foxglovePanelTitle": "Episode metadata",
+                "foxglovePanelTitle": "Episode metadata" + (" and tier" if form == "rosbag2" else ""),
             },
             "RawMessages!raw": {
                 "topicPath": "/participant/raw",

@@ -5,14 +5,17 @@ use) and moved into place only when complete and self-verified, so ``out`` is al
 bundle or the new one. An existing ``out`` is replaced only if it is a bundle (it has
 ``manifest-sha256.txt``) or empty; anything else is refused. Layout of a bundle::
 
-    README.md  index.html  LICENSE.md  bundle.json  manifest.json  manifest-sha256.txt
-    episodes/*.mcap  reports/*  schemas/json/*.json  schemas/msg/*.msg  foxglove/layout.json
+    README.md  index.html  LICENSE.md  CITATION.cff  CHANGELOG.md  bundle.json  manifest.json
+    splits.json  info.json  stats.json  manifest-sha256.txt
+    episodes/*.mcap  reports/*  schemas/json/*.json  schemas/msg/*.msg  reader/  foxglove/layout-mcap.json
     figures/paths.png
     rosbag2/<episode_id>/{metadata.yaml, <episode_id>.mcap}  ros2/miracle_msgs/...   (--format rosbag2)
+    foxglove/layout-rosbag2.json                                                   (--format rosbag2)
 """
 
 from __future__ import annotations
 
+import json
 import shutil
 from dataclasses import dataclass
 from importlib import metadata
@@ -23,25 +26,31 @@ from tqdm import tqdm
 
 from stages.common.io.atomic import atomic_write_json, atomic_write_text
 from stages.common.io.bagit import CHECKSUMS, check_checksums, write_checksums
-from stages.common.io.dataset import ReaderError, read_episode_meta
+from stages.common.io.dataset import ReaderError, open_dataset, read_episode_meta
 from stages.common.io.episode_io import read_manifest
 from stages.common.io.lock import output_lock
+from stages.common.io.splits import DEFAULT_FOLDS
+from stages.common.io.splits_file import SPLITS_FILE, splits_record
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.handoff.bundle import copy_dataset_files, write_ros_package, write_schemas
 from stages.handoff.card import BundleFacts, render_card
 from stages.handoff.card_facts import card_facts
 from stages.handoff.card_html import card_html
+from stages.handoff.citation import changelog, citation_cff, dataset_version, ingest_batches
 from stages.handoff.config import HandoffConfig
+from stages.handoff.dataset_info import dataset_info, dataset_stats
 from stages.handoff.errors import BundleError, HandoffInputError
 from stages.handoff.figures import write_paths_figure
-from stages.handoff.foxglove_layout import layout
+from stages.handoff.foxglove_layout import LAYOUT_FILES, layout
 from stages.handoff.licence import licence_text
+from stages.handoff.reader_copy import copy_reader
 from stages.handoff.rosbag2 import write_bag
 from stages.handoff.rosmsgs import ROS_DISTRO
 
 __all__ = ["BUNDLE_FORMAT", "HandoffResult", "run"]
 
-BUNDLE_FORMAT = 1
+BUNDLE_FORMAT = 2
+SIMULATION_FORMAT = "miracle.simulate_marker/1"
 
 
 @dataclass(frozen=True)
@@ -62,21 +71,27 @@ def _version(package: str) -> str:
         return "unknown"
 
 
-def _bundle_record(config: HandoffConfig, manifest: dict[str, Any], bags: int) -> dict[str, Any]:
-    """``bundle.json``: how the bundle was made. No path, host or time (it must be safe to publish)."""
+def _bundle_record(
+    config: HandoffConfig, manifest: dict[str, Any], bags: int, facts: BundleFacts
+) -> dict[str, Any]:
+    """``bundle.json``: how the bundle was made. No path, host or time (it must be safe to publish); card
+    fields that were not given are left out rather than written empty."""
+    card = {"title": config.title, "maintainer": config.maintainer, "contact": config.contact,
+            "origin": config.origin, "ethics": config.ethics, "funding": config.funding}  # fmt: skip
     return {
         "bundle_format": BUNDLE_FORMAT,
+        "dataset_version": facts.version,
         "dataset_format_version": manifest["format_version"],
         "dataset_tool_version": manifest["tool_version"],
         "handoff_tool_version": _version("miracle-nav"),
         "formats": list(config.formats),
         "licence": config.licence,
         "episodes": len(manifest["episodes"]),
-        "rosbag2": {"bags": bags, "storage": "mcap", "ros_distro": ROS_DISTRO} if bags else None,
-        "card": {"title": config.title, "maintainer": config.maintainer, "contact": config.contact,
-                 "origin": config.origin, "ethics": config.ethics, "funding": config.funding},
-        "versions": {name: _version(name) for name in ("mcap", "rosbags")},
-    }  # fmt: skip
+        **({"rosbag2": {"bags": bags, "storage": "mcap", "ros_distro": ROS_DISTRO}} if bags else {}),
+        **({"simulation": facts.simulation} if facts.simulation else {}),
+        "card": {k: v for k, v in card.items() if v},
+        "versions": {name: _version(name) for name in ("mcap", "rosbags", "miracle-reader")},
+    }
 
 
 def _metas(target: Path, entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -92,29 +107,100 @@ def _bag_job(job: tuple[Path, Path, int | str | None]) -> int:
     return sum(write_bag(*job).messages.values())
 
 
+def _simulation(config: HandoffConfig) -> dict[str, Any] | None:
+    """The simulator's marker (seed, participants, build, experiments), when ``--simulation`` names it."""
+    if config.simulation is None:
+        return None
+    try:
+        marker = json.loads(config.simulation.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise HandoffInputError(f"{config.simulation}: unreadable simulator marker ({err})") from err
+    keys = ("participants", "seed", "build", "experiments")
+    if (
+        not isinstance(marker, dict)
+        or marker.get("format") != SIMULATION_FORMAT
+        or not all(k in marker for k in keys)
+    ):
+        msg = (
+            f"{config.simulation}: not a `miracle simulate` marker ({SIMULATION_FORMAT}); "
+            "pass RAW/.miracle-simulate.json"
+        )
+        raise HandoffInputError(msg)
+    return {k: marker[k] for k in keys}
+
+
+def _splits(target: Path, manifest: dict[str, Any]) -> dict[str, Any] | None:
+    """``splits.json``: the dataset's (copied with its reports), else computed the same way here."""
+    if any(r["path"] == SPLITS_FILE for r in manifest.get("reports", [])):
+        loaded: dict[str, Any] = json.loads((target / SPLITS_FILE).read_text(encoding="utf-8"))
+        return loaded
+    record = splits_record(manifest["episodes"], DEFAULT_FOLDS)
+    if record is not None:
+        atomic_write_json(target / SPLITS_FILE, record)
+    return record
+
+
+def _write_bags(config: HandoffConfig, entries: list[dict[str, Any]], target: Path) -> int:
+    (target / "rosbag2").mkdir()
+    jobs = [(target / e["path"], target / "rosbag2" / Path(e["path"]).stem, e["tier"]) for e in entries]
+    spec = ExecutorSpec(kind="local", workers=config.workers)
+    with tqdm(total=len(jobs), desc="handoff: rosbag2", unit="bag", disable=not config.progress) as bar:
+        bags = len(map_ordered(_bag_job, jobs, spec, progress=bar.update, describe=lambda j: j[1].name))
+    write_ros_package(target, _version("miracle-nav"), config.maintainer)
+    return bags
+
+
+def _describe(target: Path, version: str) -> float | None:
+    """``info.json`` and ``stats.json``, from the bundle's episodes read by the bundle's reader; returns
+    the median frame interval (s)."""
+    try:
+        ds = open_dataset(target)
+        frames = ds.frames()
+    except ReaderError as err:
+        raise HandoffInputError(str(err)) from err
+    info = dataset_info(ds, frames, version)
+    atomic_write_json(target / "info.json", info)
+    atomic_write_json(target / "stats.json", dataset_stats(frames))
+    median = info["sampling"]["interval_s"].get("quantiles", {}).get("q50")
+    return None if median is None else float(median)
+
+
 def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> HandoffResult:
     entries = manifest["episodes"]
     bar = tqdm(entries, desc="handoff: episodes", unit="ep", disable=not config.progress)
     episode_bytes = copy_dataset_files(config.dataset, target, manifest, bar)
     write_schemas(target)
+    copy_reader(target)
     atomic_write_text(target / "LICENSE.md", licence_text(config.licence, config.title, config.maintainer))
     metas = _metas(target, entries)
     extent = max((max(m["room_size"][0], m["room_size"][2]) for m in metas), default=10.0)
-    atomic_write_json(target / "foxglove" / "layout.json", layout(extent))
+    atomic_write_json(target / LAYOUT_FILES["mcap"], layout(extent, "mcap"))
     figure = write_paths_figure(target, manifest, metas)
     bags = 0
     if "rosbag2" in config.formats:
-        (target / "rosbag2").mkdir()
-        jobs = [(target / e["path"], target / "rosbag2" / Path(e["path"]).stem, e["tier"]) for e in entries]
-        spec = ExecutorSpec(kind="local", workers=config.workers)
-        with tqdm(total=len(jobs), desc="handoff: rosbag2", unit="bag", disable=not config.progress) as bar:
-            bags = len(map_ordered(_bag_job, jobs, spec, progress=bar.update, describe=lambda j: j[1].name))
-        write_ros_package(target, _version("miracle-nav"), config.maintainer)
-    facts = card_facts(manifest, metas)
-    card = render_card(facts, config, BundleFacts(episode_bytes, bags, ROS_DISTRO, figure))
+        bags = _write_bags(config, entries, target)
+        atomic_write_json(target / LAYOUT_FILES["rosbag2"], layout(extent, "rosbag2"))
+    batches = ingest_batches(target, manifest)
+    version = dataset_version(manifest, batches, config.dataset_version)
+    median_dt = _describe(target, version)
+    facts_bundle = BundleFacts(
+        episode_bytes,
+        bags,
+        ROS_DISTRO,
+        figure,
+        version,
+        _splits(target, manifest),
+        _simulation(config),
+        median_dt,
+    )
+    card = render_card(card_facts(manifest, metas), config, facts_bundle)
     atomic_write_text(target / "README.md", card)
     atomic_write_text(target / "index.html", card_html(card, config.title))
-    atomic_write_json(target / "bundle.json", _bundle_record(config, manifest, bags))
+    tool = _version("miracle-nav")
+    atomic_write_text(target / "CHANGELOG.md", changelog(version, manifest, batches, tool))
+    cff = citation_cff(config.title, config.maintainer, version, config.licence, config.contact)
+    atomic_write_text(target / "CITATION.cff", cff)
+    atomic_write_json(target / "bundle.json", _bundle_record(config, manifest, bags, facts_bundle))
     files = len(write_checksums(target))
     findings = check_checksums(target)
     if findings:  # pragma: no cover - would mean the file system changed the bundle under us
