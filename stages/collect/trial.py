@@ -47,6 +47,7 @@ class TrialRecord:
     x: np.ndarray
     z: np.ndarray
     yaw: np.ndarray
+    sound: np.ndarray
     end_time: float
     end_x: float
     end_z: float
@@ -127,8 +128,11 @@ def check_trial(body: dict[str, Any], spec: TrialSpec, st: StudySettings, after:
     _check_motion((t, x, z), (end_t, end_x, end_z), spec, st)
     if ((yaw < 0) | (yaw >= 360)).any():
         raise Refused(422, f"trial {spec.trial_num}: yaw must lie in [0, 360) degrees")
+    sound = np.asarray(body["frames"].get("sound", [False] * t.size), dtype=bool)
+    if sound.size != t.size:
+        raise Refused(422, "frames: sound must have one value per frame")
     deadzone = float(st.score.get("distance_deadzone", 0) or 0)
     distance = final_distance(end_x, end_z, st.goals, spec.active_goal, deadzone)
-    record = TrialRecord(spec, t, x, z, yaw, end_t, end_x, end_z, distance, 0.0)
-    score = release_score(record.duration, distance, st.score)
-    return TrialRecord(spec, t, x, z, yaw, end_t, end_x, end_z, distance, score)
+    duration = float_duration(float(t[0]), end_t)
+    score = release_score(duration, distance, st.score)
+    return TrialRecord(spec, t, x, z, yaw, sound, end_t, end_x, end_z, distance, score)

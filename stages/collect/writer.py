@@ -83,11 +83,10 @@ class SessionWriter:
     def add_trial(self, record: TrialRecord) -> None:
         """Write the trial's movement file, then the results and the log with every finished trial."""
         rows = [RELEASE_MOVEMENT_HEADER]
+        columns = (record.t.tolist(), record.x.tolist(), record.z.tolist(), record.yaw.tolist())
         rows += [
-            f"{_time(t)},{format_pos(x)},{format_pos(z)},{format_pos(yaw)},False,True"
-            for t, x, z, yaw in zip(
-                record.t.tolist(), record.x.tolist(), record.z.tolist(), record.yaw.tolist(), strict=True
-            )
+            f"{_time(t)},{format_pos(x)},{format_pos(z)},{format_pos(yaw)},{bool(sound)},True"
+            for t, x, z, yaw, sound in zip(*columns, record.sound.tolist(), strict=True)
         ]
         name = f"player_movement_T{record.spec.trial_num:03d}.csv"
         atomic_write_text(self.folder / name, "".join(f"{r}\n" for r in rows))

@@ -89,11 +89,16 @@ class Page:
         """One CDP command on this tab."""
         return await self.browser.send(method, params, session_id=self.session_id)
 
-    async def evaluate(self, expression: str) -> Any:
-        """The JSON value of a JavaScript expression (awaited if it is a promise)."""
-        reply = await self.send(
-            "Runtime.evaluate", {"expression": expression, "returnByValue": True, "awaitPromise": True}
-        )
+    async def evaluate(self, expression: str, *, user_gesture: bool = False) -> Any:
+        """The JSON value of a JavaScript expression (awaited if it is a promise); ``user_gesture``: run it
+        as if the user had clicked (what a page needs to start sound, for instance)."""
+        params = {
+            "expression": expression,
+            "returnByValue": True,
+            "awaitPromise": True,
+            "userGesture": user_gesture,
+        }
+        reply = await self.send("Runtime.evaluate", params)
         if "exceptionDetails" in reply:
             detail = reply["exceptionDetails"]
             text = detail.get("exception", {}).get("description") or detail.get("text")

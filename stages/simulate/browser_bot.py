@@ -240,7 +240,7 @@ _FILL = """(() => {{
 async def _fill_form(page: Page, ppid: str, rng: np.random.Generator) -> None:
     details = participant_details(ppid, rng)
     values = {"ppid": ppid, **{k: details[k] for k in ("age", "gender", "degree", "background")}}
-    await page.evaluate(_FILL.format(values=json.dumps(values)))
+    await page.evaluate(_FILL.format(values=json.dumps(values)), user_gesture=True)
 
 
 async def _session(browser: Any, config: BotConfig, index: int, ppid: str, rng: np.random.Generator) -> int:

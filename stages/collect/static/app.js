@@ -14,6 +14,7 @@ const state = {
   screen: 'loading', config: null, session: null, trials: [], index: 0, ppid: null,
   body: { x: 0, z: 0, yaw: 0, axisV: 0, axisH: 0 }, keys: new Set(), endPressed: false,
   frames: null, trialStart: 0, lastT: 0, appTime: 0, flies: [], continueAction: null, seq: 0,
+  audio: null, soundOn: true,
 };
 
 // ---- keyboard ---------------------------------------------------------------------------------------
@@ -23,6 +24,7 @@ window.addEventListener('keydown', (ev) => {
   if (ev.target instanceof HTMLInputElement || ev.target instanceof HTMLTextAreaElement) return;
   const k = KEYMAP[ev.code];
   if (k) { state.keys.add(k); ev.preventDefault(); return; }
+  if (ev.code === 'KeyM') { state.soundOn = !state.soundOn; return; } // DeFINE's sound button
   if (ev.code === 'Space' || ev.code === 'Enter') {
     ev.preventDefault();
     if (ev.repeat) return;
@@ -85,6 +87,51 @@ class Fly {
     const r = this.radius + this.offset;
     return { x: this.goal[0] + Math.cos(t * this.speed) * r, z: this.goal[1] + Math.sin(t * this.speed) * r, y: this.height };
   }
+}
+
+// ---- the fly's buzz: spatial audio from each fly (DeFINE's "Sound On" column says whether it played) -----
+function startAudio() {
+  try {
+    const ctx = new AudioContext();
+    const master = ctx.createGain(); master.gain.value = 0; master.connect(ctx.destination);
+    state.audio = { ctx, master, voices: [] };
+  } catch (err) { state.audio = null; state.soundOn = false; }
+}
+
+function buzzVoice(audio) {
+  const { ctx, master } = audio;
+  const osc = ctx.createOscillator(); osc.type = 'sawtooth'; osc.frequency.value = 190 + Math.random() * 40;
+  const wobble = ctx.createOscillator(); wobble.frequency.value = 23;
+  const depth = ctx.createGain(); depth.gain.value = 12; wobble.connect(depth); depth.connect(osc.frequency);
+  const filter = ctx.createBiquadFilter(); filter.type = 'bandpass'; filter.frequency.value = 600; filter.Q.value = 0.8;
+  const panner = ctx.createPanner(); panner.panningModel = 'HRTF'; panner.distanceModel = 'inverse'; panner.refDistance = 0.5;
+  osc.connect(filter); filter.connect(panner); panner.connect(master);
+  osc.start(); wobble.start();
+  return { osc, wobble, panner };
+}
+
+function setVoices(n) {
+  const audio = state.audio;
+  if (!audio) return;
+  for (const v of audio.voices) { v.osc.stop(); v.wobble.stop(); v.panner.disconnect(); }
+  audio.voices = Array.from({ length: n }, () => buzzVoice(audio));
+}
+
+function soundFrame(positions) {
+  const audio = state.audio;
+  if (!audio) return;
+  const playing = state.soundOn && (state.screen === 'trial' || state.screen === 'message');
+  audio.master.gain.value = playing ? 0.12 : 0;
+  const b = state.body, rad = b.yaw * Math.PI / 180, l = audio.ctx.listener;
+  if (l.positionX) {
+    l.positionX.value = b.x; l.positionY.value = EYE_HEIGHT; l.positionZ.value = -b.z;
+    l.forwardX.value = Math.sin(rad); l.forwardY.value = 0; l.forwardZ.value = -Math.cos(rad);
+    l.upX.value = 0; l.upY.value = 1; l.upZ.value = 0;
+  }
+  positions.forEach((p, i) => {
+    const v = audio.voices[i];
+    if (v && v.panner.positionX) { v.panner.positionX.value = p.x; v.panner.positionY.value = p.y; v.panner.positionZ.value = -p.z; }
+  });
 }
 
 // ---- the scene ----------------------------------------------------------------------------------------
@@ -161,6 +208,7 @@ function setupTrialScene(spec) {
   for (const m of flyMeshes) scene.remove(m);
   state.flies = goals.map((g) => new Fly(g, cfg.fly, spec.fly_radius));
   flyMeshes = state.flies.map(() => makeFlyMesh());
+  setVoices(state.flies.length);
 }
 
 // ---- frames: one row per rendered frame, as DeFINE's tracker logs them ---------------------------------
@@ -168,8 +216,10 @@ function frame(ts) {
   const t = Math.round(ts * 10) / 10000; // Time.time in s, at most 4 decimals
   state.appTime = t;
   if (state.screen === 'trial') trialFrame(t);
+  const positions = state.flies.map((fly) => fly.at(t));
+  soundFrame(positions);
   state.flies.forEach((fly, i) => {
-    const p = fly.at(t);
+    const p = positions[i];
     flyMeshes[i].position.set(p.x, p.y, -p.z);
     flyMeshes[i].rotation.y = -t * fly.speed;
     flyMeshes[i].children[1].rotation.x = flyMeshes[i].children[2].rotation.x = Math.sin(t * 90) * 0.8;
@@ -178,11 +228,13 @@ function frame(ts) {
   requestAnimationFrame(frame);
 }
 
+function soundPlaying() { return state.audio !== null && state.soundOn && state.audio.ctx.state === 'running'; }
+
 function trialFrame(t) {
   const spec = state.trials[state.index];
   const f = state.frames;
   if (f === null) { // the trial's first frame: row 0 at the start pose
-    state.frames = { t: [t], x: [state.body.x], z: [state.body.z], yaw: [state.body.yaw] };
+    state.frames = { t: [t], x: [state.body.x], z: [state.body.z], yaw: [state.body.yaw], sound: [soundPlaying()] };
     state.trialStart = state.lastT = t;
     return;
   }
@@ -195,7 +247,7 @@ function trialFrame(t) {
     endTrial({ t, x: state.body.x, z: state.body.z, by: state.endPressed ? 'participant' : 'time_limit' });
     return;
   }
-  f.t.push(t); f.x.push(state.body.x); f.z.push(state.body.z); f.yaw.push(state.body.yaw);
+  f.t.push(t); f.x.push(state.body.x); f.z.push(state.body.z); f.yaw.push(state.body.yaw); f.sound.push(soundPlaying());
   const left = Math.max(0, state.config.trial_time - (t - state.trialStart));
   $('hud-time').textContent = `${Math.ceil(left)} s`;
 }
@@ -278,7 +330,7 @@ function showBlockScores(reply, next) {
 
 async function finish(reply) {
   state.screen = 'final';
-  state.flies = []; for (const m of flyMeshes) scene.remove(m); flyMeshes = [];
+  state.flies = []; for (const m of flyMeshes) scene.remove(m); flyMeshes = []; setVoices(0);
   $('final-scores').innerHTML = `<p>Your total score: <strong>${scoreText(reply.total_score)}</strong></p>`;
   show('final');
   await refreshBoard();
@@ -289,6 +341,7 @@ async function refreshBoard(entries) {
     const res = await fetch('/api/leaderboard');
     entries = (await res.json()).leaderboard || [];
   }
+  $('board-title').classList.toggle('hidden', entries.length === 0);
   $('leaderboard').innerHTML = entries.map((e) => `<li>${escapeHtml(e.nickname)}: ${e.score}</li>`).join('');
 }
 
@@ -308,6 +361,7 @@ function fillForm(cfg) {
 $('details').addEventListener('submit', async (ev) => {
   ev.preventDefault();
   if (!$('agree').checked) { $('form-error').textContent = 'Please tick the consent box to take part.'; return; }
+  if (!state.audio) startAudio(); // browsers allow sound only after a click
   const body = {
     consent: true,
     ppid: $('ppid').value.trim(),

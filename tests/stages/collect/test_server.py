@@ -29,6 +29,8 @@ async def _play(out: Path, ppid: str = "P_240102093000") -> list[dict]:
         for spec in session["trials"]:
             goal = goals[0] if spec["fly_goals"] is None else goals[spec["fly_goals"][0]]
             body = {"ppid": ppid, **walk(spec, goal, t + 0.5)}
+            n = len(body["frames"]["t"])
+            body["frames"]["sound"] = [i < n // 2 for i in range(n)]  # switched off half-way
             reply = await client.post(
                 f"/api/sessions/{session['session']}/trials/{spec['trial_num']}", json=body
             )
@@ -72,11 +74,15 @@ def test_a_session_is_written_in_define_format(tmp_path: Path) -> None:
     assert (folder / "scenarioSettings.json").read_text().startswith('{\n        "n_training_trials": 2,')
     lines = (folder / "player_movement_T001.csv").read_text().splitlines()
     assert lines[0] == "time,pos_x,pos_z,rot_y,Sound On,Lights On"
-    assert lines[1] == "13,-4.5,-4.5,45,False,True"  # row 0: the start pose at the trial's start time
+    assert lines[1] == "13,-4.5,-4.5,45,True,True"  # row 0: the start pose at the trial's start time
+    rows_sound = []
     for line in lines[1:]:
         t, x, z, yaw, sound, lights = line.split(",")
         assert all(NUMBER_4.match(v) for v in (t, x, z, yaw)), line
-        assert (sound, lights) == ("False", "True")
+        assert lights == "True"
+        rows_sound.append(sound)
+    half = len(rows_sound) // 2
+    assert rows_sound == ["True"] * half + ["False"] * (len(rows_sound) - half)
     rows = list(csv.DictReader((folder / "trial_results.csv").open()))
     assert [r["block_num"] for r in rows] == ["1", "1", "2", "2"]
     assert all(r["scoring_method"] == "accuracy" for r in rows)
