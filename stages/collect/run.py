@@ -71,7 +71,11 @@ class CollectServer:
 
     async def start(self) -> str:
         """Bind and serve; return the URL."""
-        self.config.out.mkdir(parents=True, exist_ok=True)
+        try:
+            self.config.out.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            msg = f"--out {self.config.out}: cannot create the study folder ({err.strerror or err})"
+            raise CollectConfigError(msg) from err
         app = build_app(self.study, self.config.token)
         runner = web.AppRunner(app, access_log=None, shutdown_timeout=_SHUTDOWN_S)
         await runner.setup()

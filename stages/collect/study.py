@@ -11,12 +11,15 @@ from __future__ import annotations
 import asyncio
 import json
 import secrets
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from schemas.errors import InputError
 from stages.collect.plan import TrialSpec, draw_plan
 from stages.collect.settings import StudySettings
 from stages.collect.trial import Refused, check_trial
@@ -31,6 +34,14 @@ _MAX_LIVE = 256
 _BOARD_SIZE = 10
 
 
+async def _write(fn: Callable[..., Any], *args: Any) -> Any:
+    """Run a blocking write off the event loop; a failed write (disk full, read-only) is a 507."""
+    try:
+        return await asyncio.to_thread(fn, *args)
+    except (InputError, OSError) as err:
+        raise Refused(507, f"the server could not write: {str(err)[:200]}") from err
+
+
 @dataclass
 class LiveSession:
     """A session in progress (the server's memory; the disk holds only DeFINE's files)."""
@@ -42,6 +53,7 @@ class LiveSession:
     app_time: float
     lock: asyncio.Lock = field(default_factory=asyncio.Lock)
     nickname: str | None = None
+    seen: float = field(default_factory=time.monotonic)
 
     @property
     def done(self) -> int:
@@ -76,6 +88,13 @@ class Study:
         self.sessions: dict[str, LiveSession] = {}
         self.counts = Counts()
 
+    def _forget_idle(self) -> None:
+        """Drop sessions untouched for longer than two trials could last (closed tabs); their files stay."""
+        idle = 2 * self.settings.trial_time + 600.0
+        now = time.monotonic()
+        for sid in [sid for sid, s in self.sessions.items() if now - s.seen > idle]:
+            del self.sessions[sid]
+
     def _session(self, sid: str) -> LiveSession:
         live = self.sessions.get(sid)
         if live is None:
@@ -84,12 +103,13 @@ class Study:
 
     async def start(self, body: dict[str, Any]) -> dict[str, Any]:
         """Create a session for ``body`` (schema-checked): its folder, its start files and its trial plan."""
+        self._forget_idle()
         if len([s for s in self.sessions.values() if not s.finished]) >= _MAX_LIVE:
             raise Refused(503, "too many sessions in progress")
         ppid, st = body["ppid"], self.settings
-        folder, number = await asyncio.to_thread(allocate_session, self.out, st.experiment, ppid)
+        folder, number = await _write(allocate_session, self.out, st.experiment, ppid)
         writer = SessionWriter(folder, st, ppid, number)
-        await asyncio.to_thread(writer.start, body["details"])
+        await _write(writer.start, body["details"])
         rng = np.random.default_rng(self.seed.spawn(1)[0])
         live = LiveSession(
             secrets.token_urlsafe(18), ppid, writer, draw_plan(st, rng), float(body["app_time"])
@@ -114,7 +134,8 @@ class Study:
                 raise Refused(409, f"trial {number} posted, {expected} expected")
             spec = live.plan[number - 1]
             record = check_trial(body, spec, self.settings, live.last_end)
-            await asyncio.to_thread(live.writer.add_trial, record)
+            await _write(live.writer.add_trial, record)
+            live.seen = time.monotonic()
         self.counts.trials += 1
         reply: dict[str, Any] = {"trial": number, "session_complete": live.finished}
         block = [r for r in live.writer.trials if r.spec.block_num == spec.block_num]
@@ -146,7 +167,7 @@ class Study:
             }
         )
         path = self.out / _STATE_DIR / "leaderboard.json"
-        await asyncio.to_thread(atomic_write_json, path, {"format": LEADERBOARD_FORMAT, "entries": entries})
+        await _write(atomic_write_json, path, {"format": LEADERBOARD_FORMAT, "entries": entries})
         return {"leaderboard": self.leaderboard()}
 
     def _board(self) -> list[dict[str, Any]]:

@@ -81,7 +81,10 @@ class SessionWriter:
             atomic_write_text(self.folder / f"{name}.json", minijson(obj))
 
     def add_trial(self, record: TrialRecord) -> None:
-        """Write the trial's movement file, then the results and the log with every finished trial."""
+        """Write the trial's movement file, then the results and the log with every finished trial.
+
+        The trial counts as written only when all three are on disk; if a write fails (disk full), posting
+        the same trial again rewrites all three."""
         rows = [RELEASE_MOVEMENT_HEADER]
         columns = (record.t.tolist(), record.x.tolist(), record.z.tolist(), record.yaw.tolist())
         rows += [
@@ -89,15 +92,16 @@ class SessionWriter:
             for t, x, z, yaw, sound in zip(*columns, record.sound.tolist(), strict=True)
         ]
         name = f"player_movement_T{record.spec.trial_num:03d}.csv"
+        trials = [*self.trials, record]
         atomic_write_text(self.folder / name, "".join(f"{r}\n" for r in rows))
-        self.trials.append(record)
-        atomic_write_text(self.folder / "trial_results.csv", self._results())
-        atomic_write_text(self.folder / "log.csv", self._log())
+        atomic_write_text(self.folder / "trial_results.csv", self._results(trials))
+        atomic_write_text(self.folder / "log.csv", self._log(trials))
+        self.trials = trials
 
-    def _results(self) -> str:
+    def _results(self, trials: list[TrialRecord]) -> str:
         keyword = str(self.settings.score["keyword"])
         rows = [RELEASE_RESULT_COLUMNS]
-        for tr in self.trials:
+        for tr in trials:
             spec = tr.spec
             fields = [
                 self.directory,
@@ -119,7 +123,7 @@ class SessionWriter:
             rows.append(",".join(fields))
         return "".join(f"{r}\n" for r in rows)
 
-    def _log(self) -> str:
+    def _log(self, trials: list[TrialRecord]) -> str:
         rows = ["timestamp,log_type,message"]
-        rows += [f"{_time(tr.end_time)},Log,Ending trial" for tr in self.trials]
+        rows += [f"{_time(tr.end_time)},Log,Ending trial" for tr in trials]
         return "".join(f"{r}\n" for r in rows)

@@ -8,6 +8,10 @@ import json
 import re
 from pathlib import Path
 
+import pytest
+
+import stages.collect.writer as writer_module
+from schemas.errors import InputError
 from stages.collect.writer import allocate_session
 from stages.common.define.format import parse_minijson
 from stages.ingest import IngestConfig
@@ -143,3 +147,38 @@ def test_session_numbers_follow_define(tmp_path: Path) -> None:
     first, n1 = allocate_session(tmp_path, "scenario1_keyboard", "P_1")
     second, n2 = allocate_session(tmp_path, "scenario1_keyboard", "P_1")
     assert (n1, n2) == (1, 2) and first.name == "S001" and second.name == "S002"
+
+
+def test_a_failed_write_is_a_507_and_the_same_post_then_completes(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Disk full between the movement file and the results: refused, nothing counted; the retry writes all."""
+    real = writer_module.atomic_write_text
+    failures = {"trial_results.csv": 1}
+
+    def flaky(path: Path, text: str) -> None:
+        if failures.get(path.name, 0) > 0:
+            failures[path.name] -= 1
+            raise InputError(f"{path}: write failed (No space left on device)")
+        real(path, text)
+
+    monkeypatch.setattr(writer_module, "atomic_write_text", flaky)
+    out = tmp_path / "raw"
+
+    async def run() -> tuple[int, str, int, int]:
+        async with study_client(out) as (client, study):
+            session = await (await client.post("/api/sessions", json=session_body())).json()
+            spec = session["trials"][0]
+            body = {"ppid": "P_240102093000", **walk(spec, study.settings.goals[0], 13.0)}
+            url = f"/api/sessions/{session['session']}/trials/1"
+            first = await client.post(url, json=body)
+            reason = (await first.json())["error"]
+            second = await client.post(url, json=body)
+            third = await client.post(url, json=body)
+            return first.status, reason, second.status, third.status
+
+    first, reason, second, third = asyncio.run(run())
+    assert (first, second, third) == (507, 201, 409) and "No space left" in reason
+    folder = out / "scenario1_keyboard" / "P_240102093000" / "S001"
+    assert len(list(csv.DictReader((folder / "trial_results.csv").open()))) == 1
+    assert sorted(p.name for p in folder.glob("player_movement_*")) == ["player_movement_T001.csv"]
