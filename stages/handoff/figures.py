@@ -23,7 +23,7 @@ from mcap.reader import make_reader
 
 from stages.common.io.atomic import atomic_write_bytes
 
-__all__ = ["PATHS_FIGURE", "write_paths_figure"]
+__all__ = ["PATHS_FIGURE", "clipped_texts", "paths_figure", "write_paths_figure"]
 
 PATHS_FIGURE = "figures/paths.png"
 _BLOCKS = ("training", "test")
@@ -43,13 +43,13 @@ def _colour_keys(entries: list[dict[str, Any]]) -> tuple[str, list[str]]:
     return "participant", sorted({e["participant"] for e in entries})
 
 
-def write_paths_figure(bundle: Path, manifest: dict[str, Any], metas: list[dict[str, Any]]) -> str:
-    """Draw the figure into ``bundle/figures/paths.png``; return its relative path."""
+def paths_figure(bundle: Path, manifest: dict[str, Any], metas: list[dict[str, Any]]) -> Figure:
+    """The figure (a constrained layout, so no title, label or legend is cut at the canvas edge)."""
     entries = manifest["episodes"]
     by, keys = _colour_keys(entries)
     palette = colormaps["viridis" if by == "tier" else "tab20"].resampled(max(len(keys), 2))
     colour = {k: palette(i) for i, k in enumerate(keys)}
-    fig = Figure(figsize=(10, 5), dpi=110)
+    fig = Figure(figsize=(10, 5.2), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, 2, sharex=True, sharey=True)
     for ax, block in zip(axes, _BLOCKS, strict=True):
@@ -74,6 +74,35 @@ def write_paths_figure(bundle: Path, manifest: dict[str, Any], metas: list[dict[
             axes[1].plot([], [], color=colour[key], label=f"tier {key}")
     axes[1].legend(loc="upper right", fontsize=8)
     fig.suptitle("Participant paths in the room frame (coloured by " + by + ")")
+    return fig
+
+
+def clipped_texts(fig: Figure) -> list[str]:
+    """The visible texts of ``fig`` (titles, labels, ticks, legend) that reach past its canvas, drawn."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    width, height = fig.canvas.get_width_height()
+    texts = [t for t in (fig._suptitle,) if t is not None]
+    for ax in fig.axes:
+        texts += [ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label]
+        legend = ax.get_legend()
+        texts += list(legend.get_texts()) if legend is not None else []
+        for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+            low, high = min(lo, hi), max(lo, hi)
+            texts += [tick.label1 for tick in axis.get_major_ticks() if low <= tick.get_loc() <= high]
+    clipped = []
+    for text in texts:
+        if not text.get_visible() or not text.get_text():
+            continue
+        box = text.get_window_extent(renderer)
+        if box.x0 < -0.5 or box.y0 < -0.5 or box.x1 > width + 0.5 or box.y1 > height + 0.5:
+            clipped.append(text.get_text())
+    return clipped
+
+
+def write_paths_figure(bundle: Path, manifest: dict[str, Any], metas: list[dict[str, Any]]) -> str:
+    """Draw the figure into ``bundle/figures/paths.png``; return its relative path."""
+    fig = paths_figure(bundle, manifest, metas)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
     atomic_write_bytes(bundle / PATHS_FIGURE, buf.getvalue())
