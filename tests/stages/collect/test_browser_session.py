@@ -63,11 +63,19 @@ def _check_trials(played: Played) -> None:
         ("2", "1"),
         ("2", "2"),
     ]
+    speeds, turn_rates = [], []
     for row in rows:
         movement = (folder / row["player_movement_filename"]).read_text().splitlines()
         assert len(movement) > 30  # one row per rendered frame over seconds of walking
         assert float(row["path_length"]) > 1.0  # the keys moved the body
         assert float(row["time"]) < 120.0
+        t, x, z, yaw = np.array([line.split(",")[:4] for line in movement[1:]], dtype=float).T
+        ahead = np.searchsorted(t, t + 0.5)  # speed over half-second windows
+        i = np.nonzero(ahead < t.size)[0]
+        speeds.append(np.max(np.hypot(x[ahead[i]] - x[i], z[ahead[i]] - z[i]) / (t[ahead[i]] - t[i])))
+        turn_rates.append(np.max(np.abs((np.diff(yaw) + 180) % 360 - 180) / np.diff(t)))
+    # DeFINE's keyboard locomotion: at most (and, held long enough, exactly) 2 m/s and 85 degrees per second
+    assert 1.95 < max(speeds) <= 2.001 and 80.0 < max(turn_rates) <= 85.01
 
 
 def _check_ingest(played: Played) -> None:
