@@ -64,6 +64,10 @@ class CollectConfig:
     trials_per_block: int | None = field(
         default=None, metadata={"help": "trials in each block instead of the scenario's", "metavar": "K"}
     )
+    consent: Path | None = field(
+        default=None,
+        metadata={"help": "your information and consent text (plain text, blank lines between paragraphs)"},
+    )
     seed: int | None = field(
         default=None, metadata={"help": "seed for starts, active goals and bots (default: fresh entropy)"}
     )

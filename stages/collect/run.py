@@ -8,6 +8,7 @@ participant was still playing is lost, as when DeFINE is closed mid-trial. ``ser
 from __future__ import annotations
 
 import asyncio
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from stages.collect.study import Study
 __all__ = ["CollectResult", "CollectServer", "serve"]
 
 _SHUTDOWN_S = 10.0
+_MAX_CONSENT_BYTES = 64 * 1024
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,26 @@ class CollectResult:
             f"collect: {self.sessions} sessions ({self.complete} complete), {self.trials} trials in "
             f"{self.out / self.experiment}"
         )
+
+
+def read_consent(path: Path | None) -> tuple[str, ...] | None:
+    """The paragraphs of a lab's consent text (blank lines separate them), or None for the page's own."""
+    if path is None:
+        return None
+    try:
+        data = Path(path).read_bytes()
+        text = data.decode("utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        msg = f"--consent {path}: cannot read it as UTF-8 text ({err})"
+        raise CollectConfigError(msg) from err
+    if len(data) > _MAX_CONSENT_BYTES:
+        msg = f"--consent {path}: {len(data)} bytes; keep the consent text under {_MAX_CONSENT_BYTES} bytes"
+        raise CollectConfigError(msg)
+    paragraphs = tuple(" ".join(p.split()) for p in re.split(r"\n\s*\n", text) if p.strip())
+    if not paragraphs:
+        msg = f"--consent {path}: the file is empty"
+        raise CollectConfigError(msg)
+    return paragraphs
 
 
 class CollectServer:
@@ -76,7 +98,7 @@ class CollectServer:
         except OSError as err:
             msg = f"--out {self.config.out}: cannot create the study folder ({err.strerror or err})"
             raise CollectConfigError(msg) from err
-        app = build_app(self.study, self.config.token)
+        app = build_app(self.study, self.config.token, read_consent(self.config.consent))
         runner = web.AppRunner(app, access_log=None, shutdown_timeout=_SHUTDOWN_S)
         await runner.setup()
         site = web.TCPSite(runner, self.config.host, self.config.port)

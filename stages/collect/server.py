@@ -105,8 +105,8 @@ def _suggested_ppid() -> str:
     return "P_" + time.strftime("%y%m%d%H%M%S", time.localtime())
 
 
-def build_app(study: Study, token: str | None) -> web.Application:
-    """The aiohttp application serving one study."""
+def build_app(study: Study, token: str | None, consent: tuple[str, ...] | None = None) -> web.Application:
+    """The aiohttp application serving one study (``consent``: the lab's paragraphs instead of the page's)."""
     limit = trial_limit(study.settings.trial_time)
     app = web.Application(middlewares=[_guard(token)], client_max_size=limit + 1024)  # type: ignore[list-item]
 
@@ -115,7 +115,8 @@ def build_app(study: Study, token: str | None) -> web.Application:
 
     async def config(_request: web.Request) -> web.Response:
         page = study.settings.page_config()
-        return web.json_response({**page, "form": _FORM, "ppid": _suggested_ppid()})
+        extra = {"form": _FORM, "ppid": _suggested_ppid(), "consent": list(consent) if consent else None}
+        return web.json_response({**page, **extra})
 
     async def start(request: web.Request) -> web.Response:
         body = await _json_body(request, _SESSION_LIMIT, "miracle.collect_session")

@@ -240,6 +240,8 @@ _FILL = """(() => {{
 async def _fill_form(page: Page, ppid: str, rng: np.random.Generator) -> None:
     details = participant_details(ppid, rng)
     values = {"ppid": ppid, **{k: details[k] for k in ("age", "gender", "degree", "background")}}
+    for key in ("gender", "degree"):  # the form's "Prefer not to say", which the page stores as ""
+        values[key] = values[key] or "prefer-not"
     await page.evaluate(_FILL.format(values=json.dumps(values)), user_gesture=True)
 
 

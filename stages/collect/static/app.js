@@ -350,12 +350,20 @@ function escapeHtml(text) {
 }
 
 // ---- consent and participant details ------------------------------------------------------------------
+const PREFER_NOT = 'prefer-not';
+const formValue = (id) => ($(id).value === PREFER_NOT ? '' : $(id).value);
+
 function fillForm(cfg) {
-  const labels = { '': 'Prefer not to say' };
+  // "Prefer not to say" is stored as "" (as DeFINE's form leaves a field empty); nothing is preselected.
   for (const [id, values] of [['gender', cfg.form.genders], ['degree', cfg.form.degrees]]) {
-    $(id).innerHTML = values.map((v) => `<option value="${escapeHtml(v)}">${escapeHtml(labels[v] ?? v)}</option>`).join('');
+    const options = values.map((v) => `<option value="${v === '' ? PREFER_NOT : escapeHtml(v)}">${v === '' ? 'Prefer not to say' : escapeHtml(v)}</option>`);
+    $(id).innerHTML = ['<option value="" disabled selected>Please choose</option>', ...options].join('');
   }
   $('ppid').value = cfg.ppid;
+  if (cfg.consent) { // the lab's own information and consent text (miracle collect --consent FILE)
+    const box = $('consent-text');
+    box.replaceChildren(...cfg.consent.map((para) => { const p = document.createElement('p'); p.textContent = para; return p; }));
+  }
 }
 
 $('details').addEventListener('submit', async (ev) => {
@@ -365,7 +373,7 @@ $('details').addEventListener('submit', async (ev) => {
   const body = {
     consent: true,
     ppid: $('ppid').value.trim(),
-    details: { age: Number($('age').value), gender: $('gender').value, degree: $('degree').value, background: $('background').value },
+    details: { age: Number($('age').value), gender: formValue('gender'), degree: formValue('degree'), background: $('background').value },
     app_time: state.appTime,
   };
   try {

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import json
 import re
 import signal
@@ -14,6 +15,9 @@ from typing import Any
 import pytest
 
 from pipeline.cli import main
+from stages.collect import CollectConfig, CollectServer
+from stages.collect.errors import CollectConfigError
+from stages.collect.run import read_consent
 from tests.stages.collect.helpers import session_body, walk
 
 REPO = Path(__file__).resolve().parents[3]
@@ -79,3 +83,29 @@ def test_bad_options_are_one_line_errors(
     assert main(["collect", "--out", str(tmp_path / "raw"), "--port", "0", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1
+
+
+def test_a_lab_consent_text_replaces_the_page_text(tmp_path: Path) -> None:
+    consent = tmp_path / "consent.txt"
+    consent.write_text("Study 42 of the Lab.\nApproved by board X.\n\n  \nYou may stop at any time.\n")
+    paragraphs = read_consent(consent)
+    assert paragraphs == ("Study 42 of the Lab. Approved by board X.", "You may stop at any time.")
+
+    async def run() -> dict[str, Any]:
+        server = CollectServer(CollectConfig(out=tmp_path / "raw", port=0, consent=consent))
+        url = await server.start()
+        try:
+            return await asyncio.to_thread(_get_json, url + "api/config")
+        finally:
+            await server.stop()
+
+    assert asyncio.run(run())["consent"] == list(paragraphs)
+    (tmp_path / "empty.txt").write_text("\n\n")
+    with pytest.raises(CollectConfigError, match="empty"):
+        read_consent(tmp_path / "empty.txt")
+
+
+def _get_json(url: str) -> dict[str, Any]:
+    with urllib.request.urlopen(url, timeout=10) as reply:
+        result: dict[str, Any] = json.loads(reply.read())
+        return result
