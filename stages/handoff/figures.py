@@ -82,9 +82,9 @@ def clipped_texts(fig: Figure) -> list[str]:
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     width, height = fig.canvas.get_width_height()
-    texts = [t for t in (fig._suptitle,) if t is not None]
+    texts = [t for t in (getattr(fig, "_suptitle", None), *fig.texts) if t is not None]
     for ax in fig.axes:
-        texts += [ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label]
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label]
         legend = ax.get_legend()
         texts += list(legend.get_texts()) if legend is not None else []
         for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):

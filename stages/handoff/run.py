@@ -22,6 +22,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import miracle_reader
 from tqdm import tqdm
 
 from stages.common.io.atomic import atomic_write_json, atomic_write_text
@@ -90,7 +91,10 @@ def _bundle_record(
         **({"rosbag2": {"bags": bags, "storage": "mcap", "ros_distro": ROS_DISTRO}} if bags else {}),
         **({"simulation": facts.simulation} if facts.simulation else {}),
         "card": {k: v for k, v in card.items() if v},
-        "versions": {name: _version(name) for name in ("mcap", "rosbags", "miracle-reader")},
+        "versions": {
+            **{name: _version(name) for name in ("mcap", "rosbags")},
+            "miracle-reader": miracle_reader.__version__,
+        },
     }
 
 
