@@ -36,6 +36,9 @@ export MENAGERIE_ROOT
 
 # Ground truth is only known for simulated data: pass it when RAW is the default simulated study.
 TRUTH_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),--truth $(TRUTH))
+# ... and the simulator's marker (seed and settings), which the bundle's card states.
+SIMULATION_MARKER = $(DEFAULT_RAW)/.miracle-simulate.json
+SIMULATION_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),$$(test -f $(SIMULATION_MARKER) && echo --simulation $(SIMULATION_MARKER)))
 # A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
 KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
 
@@ -103,7 +106,7 @@ validate-go1: $(STAMP)  ## MuJoCo Unitree Go1 validation of the policy artifact
 	$(MIRACLE) validate-go1 $(POLICY) --out $(GO1) $(if $(SCENARIOS),--scenarios $(SCENARIOS))
 
 handoff: $(STAMP)  ## bundle the dataset for other labs
-	$(MIRACLE) handoff $(DATASET) --out $(BUNDLE) --format $(FORMAT)
+	$(MIRACLE) handoff $(DATASET) --out $(BUNDLE) --format $(FORMAT) $(SIMULATION_ARG)
 
 sweep: $(STAMP) $(RAY_IF_NEEDED)  ## grid of training runs on EXECUTOR (local|ray) -> SWEEP/table.{csv,md}, comparison.png
 	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
