@@ -100,6 +100,13 @@ def _guard(token: str | None) -> Middleware:
     return guard
 
 
+def _trial_number(request: web.Request) -> int:
+    number = request.match_info["n"]
+    if not number.isascii() or not number.isdigit() or not 1 <= int(number) <= 100_000:
+        raise Refused(404, "trial numbers are 1, 2, ...")
+    return int(number)
+
+
 def _suggested_ppid() -> str:
     """DeFINE's participant id style: ``P_`` + the local date and time (yymmddHHMMSS)."""
     return "P_" + time.strftime("%y%m%d%H%M%S", time.localtime())
@@ -123,11 +130,14 @@ def build_app(study: Study, token: str | None, consent: tuple[str, ...] | None =
         return web.json_response(await study.start(body), status=201)
 
     async def trial(request: web.Request) -> web.Response:
-        number = request.match_info["n"]
-        if not number.isdigit() or not 1 <= int(number) <= 100_000:
-            raise Refused(404, "trial numbers are 1, 2, ...")
+        number = _trial_number(request)
         body = await _json_body(request, limit, "miracle.collect_trial")
-        return web.json_response(await study.trial(request.match_info["sid"], int(number), body), status=201)
+        return web.json_response(await study.trial(request.match_info["sid"], number, body), status=201)
+
+    async def fly(request: web.Request) -> web.Response:
+        body = await _json_body(request, _NICKNAME_LIMIT, "miracle.collect_fly")
+        walks = await study.fly(request.match_info["sid"], _trial_number(request), float(body["t0"]))
+        return web.json_response(walks)
 
     async def nickname(request: web.Request) -> web.Response:
         body = await _json_body(request, _NICKNAME_LIMIT, "miracle.collect_nickname")
@@ -140,6 +150,7 @@ def build_app(study: Study, token: str | None, consent: tuple[str, ...] | None =
     app.router.add_get("/api/config", config)
     app.router.add_post("/api/sessions", start)
     app.router.add_post("/api/sessions/{sid}/trials/{n}", trial)
+    app.router.add_post("/api/sessions/{sid}/trials/{n}/fly", fly)
     app.router.add_post("/api/sessions/{sid}/nickname", nickname)
     app.router.add_get("/api/leaderboard", leaderboard)
     app.router.add_static("/static/", STATIC, follow_symlinks=False, show_index=False)

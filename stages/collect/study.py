@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from schemas.errors import InputError
+from stages.collect.fly import fly_walks, logged_time
 from stages.collect.plan import TrialSpec, draw_plan
 from stages.collect.settings import StudySettings
 from stages.collect.trial import Refused, check_trial
@@ -54,6 +55,7 @@ class LiveSession:
     lock: asyncio.Lock = field(default_factory=asyncio.Lock)
     nickname: str | None = None
     seen: float = field(default_factory=time.monotonic)
+    fly_starts: dict[int, float] = field(default_factory=dict)
 
     @property
     def done(self) -> int:
@@ -123,17 +125,35 @@ class Study:
             "trials": [spec.for_page() for spec in live.plan],
         }
 
+    def _next(self, live: LiveSession, number: int) -> TrialSpec:
+        if number != live.done + 1:
+            expected = "no more trials" if live.finished else f"trial {live.done + 1}"
+            raise Refused(409, f"trial {number} posted, {expected} expected")
+        return live.plan[number - 1]
+
+    async def fly(self, sid: str, number: int, t0: float) -> dict[str, Any]:
+        """Trial ``number``'s fly walks from its first frame at ``t0`` (:mod:`stages.collect.fly`)."""
+        live = self._session(sid)
+        spec = self._next(live, number)
+        start = logged_time(t0)
+        if start < live.last_end:
+            raise Refused(422, f"trial {number}: t0 {t0:.4f} s lies before the previous trial ended")
+        if live.fly_starts.setdefault(number, start) != start:
+            raise Refused(409, f"trial {number}: its fly already started at {live.fly_starts[number]:g} s")
+        live.seen = time.monotonic()
+        return await asyncio.to_thread(fly_walks, self.settings, live.writer.session_num, spec, start)
+
     async def trial(self, sid: str, number: int, body: dict[str, Any]) -> dict[str, Any]:
         """Check and write trial ``number`` of session ``sid``; the scores only when a block is complete."""
         live = self._session(sid)
         if body["ppid"] != live.ppid:
             raise Refused(409, "this session belongs to another participant: a session folder holds one ppid")
         async with live.lock:
-            if number != live.done + 1:
-                expected = "no more trials" if live.finished else f"trial {live.done + 1}"
-                raise Refused(409, f"trial {number} posted, {expected} expected")
-            spec = live.plan[number - 1]
+            spec = self._next(live, number)
             record = check_trial(body, spec, self.settings, live.last_end)
+            started = live.fly_starts.get(number)
+            if started is not None and logged_time(record.start_time) != started:
+                raise Refused(422, f"trial {number}: row 0 is not at {started:g} s, where its fly started")
             await _write(live.writer.add_trial, record)
             live.seen = time.monotonic()
         self.counts.trials += 1

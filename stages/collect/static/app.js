@@ -4,7 +4,6 @@
 import * as THREE from './vendor/three.module.js';
 
 const $ = (id) => document.getElementById(id);
-const FIXED_DT = 0.02; // Unity's fixed step: the fly moves once per step
 const AXIS_SENSITIVITY = 3; // Unity's Input Manager defaults for keyboard axes
 const AXIS_GRAVITY = 3;
 const BODY_RADIUS = 0.3;
@@ -62,31 +61,35 @@ function stepBody(body, dt, walls) {
 }
 
 // ---- the fly: DeFINE's FlyController, one per active goal ----------------------------------------------
+// x = g_x + (r + o) cos(s T), z = g_z + (r + o) sin(s T) at Unity time T, with the radial offset o and the
+// height from the trial's walks (one value per fixed step from the trial's first frame). The server draws
+// the walks from the seed ingest uses, so the stimulus track of the episode is this very fly. Until they
+// arrive (a few milliseconds) the fly flies the nominal circle.
 class Fly {
   constructor(goal, fly, radius) {
-    this.goal = goal; this.radius = radius; this.speed = fly.fly_speed; this.cfg = fly;
-    this.offset = 0; this.offsetTarget = this.draw(-fly.fly_offset, fly.fly_offset);
-    this.height = (fly.fly_min_height + fly.fly_max_height) / 2; this.heightTarget = this.draw(fly.fly_min_height, fly.fly_max_height);
-    this.clock = null;
+    this.goal = goal; this.radius = radius; this.speed = fly.fly_speed;
+    this.midHeight = (fly.fly_min_height + fly.fly_max_height) / 2;
+    this.walk = null;
   }
-  draw(lo, hi) { return lo + Math.random() * (hi - lo); }
-  walk(value, target, lo, hi) {
-    const step = this.cfg.fly_offset_step_size;
-    if (Math.abs(target - value) <= step) return [target, this.draw(lo, hi)];
-    return [value + Math.sign(target - value) * step, target];
-  }
-  // Position at application time t (s); the offset and height walks advance once per fixed step.
+  setWalk(t0, dt, walk) { this.walk = { t0, dt, offset: walk.offset, height: walk.height }; }
   at(t) {
-    if (this.clock === null) this.clock = t;
-    const c = this.cfg;
-    while (this.clock + FIXED_DT <= t) {
-      this.clock += FIXED_DT;
-      [this.offset, this.offsetTarget] = this.walk(this.offset, this.offsetTarget, -c.fly_offset, c.fly_offset);
-      [this.height, this.heightTarget] = this.walk(this.height, this.heightTarget, c.fly_min_height, c.fly_max_height);
+    let offset = 0, height = this.midHeight;
+    const w = this.walk;
+    if (w) {
+      const k = Math.min(Math.floor(Math.max(t - w.t0, 0) / w.dt + 1e-9), w.offset.length - 1);
+      offset = w.offset[k]; height = w.height[k];
     }
-    const r = this.radius + this.offset;
-    return { x: this.goal[0] + Math.cos(t * this.speed) * r, z: this.goal[1] + Math.sin(t * this.speed) * r, y: this.height };
+    const r = Math.max(this.radius + offset, 0);
+    return { x: this.goal[0] + Math.cos(t * this.speed) * r, z: this.goal[1] + Math.sin(t * this.speed) * r, y: height };
   }
+}
+
+async function fetchWalks(spec, t0) {
+  try {
+    const walks = await post(`/api/sessions/${state.session}/trials/${spec.trial_num}/fly`, { t0 });
+    if (state.trials[state.index] !== spec) return;
+    walks.flies.forEach((walk, i) => state.flies[i] && state.flies[i].setWalk(walks.t0, walks.dt, walk));
+  } catch (err) { /* the nominal circle stays; ingest then reconstructs a plausible walk, as for DeFINE */ }
 }
 
 // ---- the fly's buzz: spatial audio from each fly (DeFINE's "Sound On" column says whether it played) -----
@@ -236,6 +239,7 @@ function trialFrame(t) {
   if (f === null) { // the trial's first frame: row 0 at the start pose
     state.frames = { t: [t], x: [state.body.x], z: [state.body.z], yaw: [state.body.yaw], sound: [soundPlaying()] };
     state.trialStart = state.lastT = t;
+    fetchWalks(spec, t);
     return;
   }
   const dt = t - state.lastT;

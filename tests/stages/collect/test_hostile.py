@@ -135,7 +135,23 @@ def _nickname_markup(client: Any, s: dict, _st: Any) -> Any:
     return client.post(f"/api/sessions/{s['session']}/nickname", json={"nickname": "<script>"})
 
 
+def _fly_out_of_order(client: Any, s: dict, _st: Any) -> Any:
+    return client.post(_url(s, 2) + "/fly", json={"t0": 13.0})
+
+
+def _fly_bad_time(client: Any, s: dict, _st: Any) -> Any:
+    return client.post(_url(s) + "/fly", json={"t0": -1})
+
+
+async def _row0_not_at_fly_start(client: Any, s: dict, st: Any) -> Any:
+    assert (await client.post(_url(s) + "/fly", json={"t0": 12.9})).status == 200
+    return await client.post(_url(s), json=_trial(s, st))
+
+
 CASES = {
+    "fly walks for a later trial": (_fly_out_of_order, 409, "trial 1 expected"),
+    "fly walks before the session": (_fly_bad_time, 422, "t0"),
+    "row 0 not where the fly started": (_row0_not_at_fly_start, 422, "where its fly started"),
     "ppid with path traversal": (_traversal_session, 422, "ppid"),
     "ppid starting with a dot": (_dotted_session, 422, "ppid"),
     "no consent": (_no_consent, 422, "consent"),

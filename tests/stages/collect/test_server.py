@@ -8,12 +8,14 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import stages.collect.writer as writer_module
 from schemas.errors import InputError
 from stages.collect.writer import allocate_session
 from stages.common.define.format import parse_minijson
+from stages.common.io.episode_io import read_episode
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
 from tests.stages.collect.helpers import session_body, study_client, walk
@@ -182,3 +184,50 @@ def test_a_failed_write_is_a_507_and_the_same_post_then_completes(
     folder = out / "scenario1_keyboard" / "P_240102093000" / "S001"
     assert len(list(csv.DictReader((folder / "trial_results.csv").open()))) == 1
     assert sorted(p.name for p in folder.glob("player_movement_*")) == ["player_movement_T001.csv"]
+
+
+def _fly_at(walks: dict, index: int, goal: tuple[float, float], radius: float, t: np.ndarray) -> np.ndarray:
+    """The page's Fly.at(t) (app.js) for the served walk ``index``."""
+    walk = walks["flies"][index]
+    k = np.minimum(
+        np.floor(np.maximum(t - walks["t0"], 0) / walks["dt"] + 1e-9).astype(int), len(walk["offset"]) - 1
+    )
+    r = np.maximum(radius + np.asarray(walk["offset"])[k], 0)
+    return np.column_stack((goal[0] + np.cos(t) * r, goal[1] + np.sin(t) * r))  # fly_speed 1
+
+
+def test_the_fly_the_page_draws_is_the_stimulus_ingest_writes(tmp_path: Path) -> None:
+    out = tmp_path / "raw"
+
+    async def run() -> list[tuple[dict, dict]]:
+        served = []
+        async with study_client(out) as (client, study):
+            session = await (await client.post("/api/sessions", json=session_body())).json()
+            t = 12.5
+            for spec in session["trials"]:
+                body = {"ppid": "P_240102093000", **walk(spec, study.settings.goals[0], t + 0.5)}
+                base = f"/api/sessions/{session['session']}/trials/{spec['trial_num']}"
+                walks = await client.post(base + "/fly", json={"t0": body["frames"]["t"][0]})
+                assert walks.status == 200
+                served.append((spec, await walks.json()))
+                late = await client.post(base + "/fly", json={"t0": body["frames"]["t"][0] + 1.0})
+                assert late.status == 409  # one fly start per trial
+                assert (await client.post(base, json=body)).status == 201
+                t = body["end"]["t"]
+        return served
+
+    served = asyncio.run(run())
+    dataset = tmp_path / "dataset"
+    ingest(IngestConfig(raw=out, out=dataset, key=tmp_path / "k.key", new_key=True, progress=False))
+    manifest = json.loads((dataset / "manifest.json").read_text())
+    folder = out / "scenario1_keyboard" / "P_240102093000" / "S001"
+    goals = [(3.0, -4.0), (-4.0, 3.0)]
+    for entry in manifest["episodes"]:
+        spec, walks = served[entry["trial"] - 1]
+        episode = read_episode(dataset / entry["path"])
+        resolved = goals.index(tuple(episode.meta["active_goal"]))
+        shown = list(range(2)) if spec["fly_goals"] is None else spec["fly_goals"]
+        movement = (folder / f"player_movement_T{entry['trial']:03d}.csv").read_text().splitlines()[1:]
+        t_raw = np.array([float(line.split(",")[0]) for line in movement])
+        drawn = _fly_at(walks, shown.index(resolved), goals[resolved], spec["fly_radius"], t_raw)
+        assert np.nanmax(np.abs(drawn - episode.stimulus_xy)) < 1e-3
