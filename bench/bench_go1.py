@@ -1,9 +1,10 @@
 """Go1 validation speed: simulated seconds per wall second of a validation episode, next to bare
 ``mj_step`` on the same compiled model, in one process.
 
-The episode is the default suite's first scenario under the policy navigator (gait at 100 Hz, light
-sensing and navigation at 10 Hz, recording at 20 Hz, contact checks), with the policy artifact at
-``$POLICY`` or ``out/policy`` when present, else the straight-to-the-light navigator (named in the row).
+The episode is the default suite's first hidden-goal scenario (the light circling the goal) under the
+policy navigator (gait at 100 Hz, light sensing, cue and planning at 10 Hz, recording at 20 Hz, contact
+checks), with the policy artifact at ``$POLICY`` or ``out/policy`` when present, else the circle-fit
+baseline (named in the row).
 
 Two peers, both plain ``mujoco.mj_step`` on the same model:
 
@@ -28,15 +29,15 @@ import numpy as np
 
 from bench.rows import Row
 from stages.common.nav.policy import Policy
-from stages.validate_go1.baselines import straight_to_light
+from stages.validate_go1.baselines import make_controller
 from stages.validate_go1.episode import run_episode
 from stages.validate_go1.gait import GaitController
 from stages.validate_go1.go1_constants import HOME_JOINTS
 from stages.validate_go1.model import resolve_go1
-from stages.validate_go1.navigator import Navigator
-from stages.validate_go1.scenarios import Scenario, default_suite
+from stages.validate_go1.scenarios import Scenario
 from stages.validate_go1.scene import Scene, SceneSpec, build_scene
 from stages.validate_go1.sensing import LightSensor
+from stages.validate_go1.suite import default_suite
 
 STANDING_STEPS = 20_000
 EPISODE_S = 20.0
@@ -63,29 +64,29 @@ def _episode_rates(scene: Scene, scenario: Scenario, policy: Policy | None) -> t
         spent[0] += time.perf_counter() - t0
 
     data = mujoco.MjData(scene.model)
-    nav = Navigator(scenario.room_size, policy) if policy else straight_to_light(scenario.room_size)
-    result, _ = run_episode(
+    rng = np.random.default_rng(0)
+    nav = make_controller("policy" if policy else "circle_fit", scenario, policy, rng)  # type: ignore[arg-type]
+    trace = run_episode(
         scene,
         data,
         scenario,
         nav,
-        controller_name="policy" if policy else "straight",
         gait=GaitController(),
-        sensor=LightSensor(scene, np.random.default_rng(0)),
+        sensor=LightSensor(scene, rng),
         timeout_s=EPISODE_S,
         step=timed_step,
     )
-    return result.real_time_factor, result.sim_time_s / spent[0], result.outcome
+    return trace.end_s / trace.wall_s, trace.end_s / spent[0], trace.outcome.value
 
 
 def run() -> list[Row]:
     folder = Path(os.environ.get("POLICY", "out/policy"))
     policy = Policy.load(folder) if (folder / "policy.json").is_file() else None
-    scenario = default_suite(0)[0]
+    scenario = default_suite(0, n_static=0, n_hidden=1)[0]
     root = os.environ.get("MENAGERIE_ROOT")
     robot = resolve_go1("auto", Path(root) if root else None)
     scene = build_scene(
-        robot, SceneSpec(scenario.room_size, scenario.light, scenario.goal, scenario.goal_radius)
+        robot, SceneSpec(scenario.room_size, scenario.light_at(0.0), scenario.goal, scenario.goal_radius)
     )
     ours = physics = standing = 0.0
     outcome = ""
@@ -94,7 +95,7 @@ def run() -> list[Row]:
         rate, bare, outcome = _episode_rates(scene, scenario, policy)
         if rate > ours:
             ours, physics = rate, bare
-    who = f"policy {folder}" if policy else "straight-to-light (no policy artifact found)"
+    who = f"policy {folder}" if policy else "circle-fit baseline (no policy artifact found)"
     note = f"{robot.source} Go1, {who}, episode {outcome}"
     return [
         Row("go1", "episode sim rate", "sim s/wall s", ours, "bare mj_step, same states", physics, target=0.5,

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 
 from pipeline.runrecord import record_run
-from stages.validate_go1 import Go1Config, run
+from stages.validate_go1 import BASELINES, Go1Config, run
 
 __all__ = ["register"]
 
@@ -33,7 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="validate a policy artifact on a simulated Unitree Go1 walking to a light",
         description=(
             "Run the policy on a MuJoCo Go1 (trot gait, light sensing, planning on the policy's grid) over "
-            "a suite of scenarios, beside a straight-to-the-light and a random-walk baseline."
+            "a suite of scenarios (a light hanging by the goal, and a hidden goal the light circles), beside "
+            "chase, running-mean, circle-fit, oracle and random-walk baselines."
         ),
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -47,10 +48,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--model", choices=("auto", "menagerie", "builtin"), default="auto", help="Go1 model")
     parser.add_argument("--seed", type=int, default=0, help="draws the default suite and the sensor noise")
-    parser.add_argument("--suite-size", type=int, default=24, help="scenarios in the default suite")
+    parser.add_argument("--suite-size", type=int, default=24, help="static-light scenarios in the default suite")
+    parser.add_argument("--hidden-size", type=int, default=24, help="hidden-goal scenarios in the default suite")
     parser.add_argument("--timeout", type=float, default=60.0, help="simulated seconds per episode")
     parser.add_argument(
-        "--baselines", default="straight,random", help="comma-separated baselines (straight, random) or ''"
+        "--baselines",
+        default=",".join(BASELINES),
+        help=f"comma-separated baselines ({', '.join(BASELINES)}) or ''",
     )
     parser.add_argument("--executor", choices=("serial", "local", "ray"), default="local")
     parser.add_argument("--workers", type=int, default=2, help="scenarios simulated at once")
@@ -75,6 +79,7 @@ def _run(args: argparse.Namespace) -> int:
         menagerie_cache=_env_path("MENAGERIE_CACHE_DIR"),
         seed=args.seed,
         suite_size=args.suite_size,
+        hidden_size=args.hidden_size,
         timeout_s=args.timeout,
         baselines=tuple(b.strip() for b in args.baselines.split(",") if b.strip()),
         executor=args.executor,

@@ -93,7 +93,8 @@ def _keeping(jobs: list[SessionJob]) -> set[str]:
 
 def _process(jobs: list[SessionJob], config: IngestConfig) -> list[SessionOutcome]:
     """Every session on the executor; the bar counts finished sessions, in whatever order they finish."""
-    spec = ExecutorSpec(kind=config.executor, workers=config.workers)
+    # this process takes sessions too: pool processes still importing never make a run slower than one
+    spec = ExecutorSpec(kind=config.executor, workers=config.workers, parent_works=True)
     with tqdm(
         total=len(jobs), unit="session", desc="ingest", disable=not config.progress, leave=False
     ) as bar:

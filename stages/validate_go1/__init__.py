@@ -1,11 +1,13 @@
 """MuJoCo Unitree Go1 validation of a policy artifact: ``miracle validate-go1 POLICY --out REPORT``.
 
-The robot senses a light, builds the artifact's reward map for it, plans on the grid, and walks the
-planned cells with a trot gait in a walled room; every run is recorded as an MCAP and summarised
+The robot senses a light (hanging by the goal, or circling a hidden goal like DeFINE's fly), builds its
+cue from what it saw with the training's observation model, plans with the artifact on the room's map,
+and walks the plan with a trot gait; every episode is recorded as an MCAP and summarised
 (``REPORT/summary.json``, ``REPORT/paths.png``, ``REPORT/index.html``). See docs/GO1.md.
 """
 
+from stages.validate_go1.baselines import BASELINES, CONTROLLERS
 from stages.validate_go1.config import Go1Config
 from stages.validate_go1.run import Result, run
 
-__all__ = ["Go1Config", "Result", "run"]
+__all__ = ["BASELINES", "CONTROLLERS", "Go1Config", "Result", "run"]

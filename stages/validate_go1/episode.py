@@ -1,17 +1,23 @@
 """One validation episode: the Go1 walks under a controller until success, a fall or the timeout.
 
-The loop runs the physics at the model's step (2 ms), the gait every ``control_dt`` (10 ms, 5 steps per
-``mj_step(..., nstep=5)`` call) and the controller with a fresh light reading every ``decide_dt``
-(100 ms). It ends on
+The loop (:func:`run_episode`) runs the physics at the model's step (2 ms), the gait every
+``control_dt`` (10 ms, 5 steps per ``mj_step(..., nstep=5)`` call) and the controller with a fresh light
+reading every ``decide_dt`` (100 ms). Around it, each with one job:
 
-- success: the trunk's planar position within ``goal_radius`` of the goal centre;
-- fall: the trunk below ``FALL_HEIGHT`` or its up axis tilted more than ``FALL_TILT`` from vertical;
-- timeout: ``timeout_s`` simulated seconds.
-
-Metrics: ``spl = success * l_opt / max(l_opt, l)`` with ``l_opt = max(0, |goal - start| - goal_radius)``
-(the straight line to the goal circle) and ``l`` the trunk's planar path length; wall contacts are the
-number of times a robot geom starts touching a wall or obstacle; the real-time factor is simulated
-seconds per wall-clock second of the loop.
+- the light moves along the scenario's orbit (its mocap body; no effect on the physics) and the pushes
+  act on the trunk (:class:`Disturbances`);
+- :class:`Monitor` judges every control tick, falls first: a **fall** is the trunk below ``FALL_HEIGHT``
+  or its up axis tilted more than ``FALL_TILT``; **success** is the trunk's planar position inside the
+  goal circle while its planar speed stays under ``STOP_SPEED`` and its yaw rate under ``STOP_TURN`` for
+  ``HOLD_S`` (the robot stopped there
+  and so declared its arrival; passing through does not count); otherwise the episode **times out**. It
+  also counts wall contacts: the times a robot geom starts touching a wall or box;
+- :class:`Trace` records poses (20 Hz), the body's links, commands, readings and the light;
+- :func:`score` turns a trace into the metrics, from the trace alone:
+  ``spl = success * l_opt / max(l_opt, l)`` with ``l_opt`` the shortest free path from the start to the
+  goal circle (the straight line in an empty room) and ``l`` the trunk's planar path length (from the
+  20 Hz poses); ``approach_fraction`` the share of ``l`` walked in ``approach`` mode; the real-time factor
+  is simulated seconds per wall-clock second of the loop.
 """
 
 from __future__ import annotations
@@ -20,44 +26,77 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Protocol
 
 import mujoco
 import numpy as np
 
 from stages.validate_go1.gait import GaitController, Measurement, Twist
+from stages.validate_go1.go1_constants import FEET, LEGS
+from stages.validate_go1.navigator import Mode
+from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.scenarios import Scenario
 from stages.validate_go1.scene import Scene
 from stages.validate_go1.sensing import LightReading, LightSensor
 
-__all__ = ["FALL_HEIGHT", "FALL_TILT", "Controller", "EpisodeResult", "Trace", "run_episode"]
+__all__ = [
+    "FALL_HEIGHT",
+    "FALL_TILT",
+    "HOLD_S",
+    "STOP_DRIFT",
+    "STOP_TURN",
+    "Controller",
+    "EpisodeResult",
+    "Monitor",
+    "Outcome",
+    "Trace",
+    "run_episode",
+    "score",
+]
 
 FALL_HEIGHT = 0.15  # m
 FALL_TILT = 0.8  # rad
+STOP_DRIFT = 0.1  # m: the trunk counts as stopped while it stays this close to where it stopped
+STOP_TURN = 0.3  # rad: and turns less than this
+HOLD_S = 1.0  # s stopped inside the goal circle for a success
 _COS_FALL = math.cos(FALL_TILT)
 
 
-class Controller(Protocol):
-    """Turns a pose and a light reading into a velocity command (called every ``decide_dt``)."""
+class Outcome(StrEnum):
+    SUCCESS = "success"
+    FALL = "fall"
+    TIMEOUT = "timeout"
 
-    mode: str
+
+class Controller(Protocol):
+    """Turns time, a pose and a light reading into a velocity command (called every ``decide_dt``)."""
+
+    mode: Mode
     plans: list[np.ndarray]
 
-    def command(self, x: float, y: float, yaw: float, reading: LightReading) -> Twist: ...
+    def command(self, t: float, x: float, y: float, yaw: float, reading: LightReading) -> Twist: ...
 
 
 @dataclass
 class Trace:
-    """What the recorder writes: poses at ``record_dt``, commands and readings at ``decide_dt``."""
+    """What an episode leaves: the recorder's input and :func:`score`'s."""
 
     pose: list[tuple[float, float, float, float, float]] = field(default_factory=list)  # t, x, y, z, yaw
+    body: list[tuple[float, list[float]]] = field(default_factory=list)  # t, trunk quat + 12 link points
     commands: list[tuple[float, float, float, float, str]] = field(
         default_factory=list
     )  # t, vx, vy, wz, mode
     readings: list[tuple[float, bool, float, float]] = field(
         default_factory=list
     )  # t, visible, bearing, range
+    light: list[tuple[float, float, float, float, bool]] = field(default_factory=list)  # t, x, y, z, lit
     plan_times: list[float] = field(default_factory=list)  # when each of the controller's plans was made
+    outcome: Outcome = Outcome.TIMEOUT
+    end_s: float = 0.0
+    goal_s: float | None = None  # when the robot stopped inside the goal circle, for a success
+    wall_contacts: int = 0
+    wall_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -84,7 +123,8 @@ class EpisodeResult:
         return self.outcome == "success"
 
 
-def _measure(data: mujoco.MjData) -> tuple[Measurement, float]:
+def measure(data: mujoco.MjData) -> tuple[Measurement, float]:
+    """What the gait reads (trunk yaw frame) and the trunk's yaw."""
     w, x, y, z = data.qpos[3:7].tolist()
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
@@ -97,20 +137,102 @@ def _measure(data: mujoco.MjData) -> tuple[Measurement, float]:
     return meas, yaw
 
 
+@dataclass
+class Disturbances:
+    """What the scenario does to the world: the light's motion and the pushes."""
+
+    scene: Scene
+    scenario: Scenario
+
+    def apply(self, data: mujoco.MjData, t: float) -> None:
+        data.mocap_pos[self.scene.light_mocap] = self.scenario.light_at(t)
+        force = [0.0, 0.0]
+        for p in self.scenario.pushes:
+            if p.active(t):
+                force[0] += p.force[0]
+                force[1] += p.force[1]
+        data.xfrc_applied[self.scene.trunk, :2] = force
+
+
+@dataclass
+class Monitor:
+    """Judges the episode every tick (module doc): falls first, then success; counts wall contacts."""
+
+    scene: Scene
+    scenario: Scenario
+    tick_dt: float
+    stop: tuple[float, float, float, float] | None = None  # (t, x, y, yaw) where the current stop began
+    touching: bool = False
+    contacts: int = 0
+
+    def __post_init__(self) -> None:
+        s = self.scenario
+        self._near = (s.room_size[0] / 2 - 0.6, s.room_size[1] / 2 - 0.6)
+        self._r2 = s.goal_radius**2
+
+    def check(self, data: mujoco.MjData, yaw: float, declared: bool) -> Outcome | None:
+        """The outcome if the episode ends now (``yaw``: the trunk's, after the step; ``declared``: the
+        controller says it has arrived), else None."""
+        qpos = data.qpos
+        up = 1.0 - 2.0 * (qpos[4] ** 2 + qpos[5] ** 2)
+        if qpos[2] < FALL_HEIGHT or up < _COS_FALL:
+            return Outcome.FALL
+        x, y = float(qpos[0]), float(qpos[1])
+        if abs(x) > self._near[0] or abs(y) > self._near[1] or self.scenario.obstacles:
+            now = _touching(data, self.scene.walls, self.scene.robot_geoms)
+            self.contacts += int(now and not self.touching)
+            self.touching = now
+        gx, gy = self.scenario.goal
+        if not declared or (x - gx) ** 2 + (y - gy) ** 2 >= self._r2:
+            self.stop = None
+            return None
+        t = float(data.time)
+        s = self.stop
+        if s is None or math.hypot(x - s[1], y - s[2]) > STOP_DRIFT or abs(_wrap(yaw - s[3])) > STOP_TURN:
+            self.stop = (t, x, y, yaw)
+            return None
+        return Outcome.SUCCESS if t - s[0] >= HOLD_S - 1e-9 else None
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def _yaw(data: mujoco.MjData) -> float:
+    w, x, y, z = data.qpos[3:7].tolist()
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def _links(model: mujoco.MjModel) -> list[tuple[int, bool]]:
+    """(id, is_geom) of each leg's hip joint (thigh body), knee (calf body) and foot, legs FR, FL, RR, RL."""
+    out: list[tuple[int, bool]] = []
+    for leg, foot in zip(LEGS, FEET, strict=True):
+        out.append((mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{leg}_thigh"), False))
+        out.append((mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{leg}_calf"), False))
+        out.append((mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, foot), True))
+    return out
+
+
+def _record_body(trace: Trace, t: float, data: mujoco.MjData, links: list[tuple[int, bool]]) -> None:
+    points: list[float] = data.qpos[3:7].tolist()
+    for i, is_geom in links:
+        points.extend((data.geom_xpos[i] if is_geom else data.xpos[i]).tolist())
+    trace.body.append((t, [round(v, 4) for v in points]))
+
+
 def run_episode(
     scene: Scene,
     data: mujoco.MjData,
     scenario: Scenario,
     controller: Controller,
     *,
-    controller_name: str,
     gait: GaitController,
     sensor: LightSensor,
     timeout_s: float,
     record_dt: float = 0.05,
     decide_dt: float = 0.1,
     step: Callable[..., None] = mujoco.mj_step,
-) -> tuple[EpisodeResult, Trace]:
+) -> Trace:
     """Run one episode from the scenario's start (the caller randomised the model). ``step`` advances
     the physics, ``step(model, data, nstep=k)``: the benchmark passes a timed ``mujoco.mj_step``."""
     model = scene.model
@@ -120,78 +242,91 @@ def run_episode(
     tick_dt = nstep * model.opt.timestep
     decide_every = max(1, round(decide_dt / tick_dt))
     record_every = max(1, round(record_dt / tick_dt))
-    gx, gy = scenario.goal
-    r2 = scenario.goal_radius**2
-    hx, hy = scenario.room_size[0] / 2 - 0.6, scenario.room_size[1] / 2 - 0.6
-    walls, robot = scene.walls, scene.robot_geoms
-    push = scenario.push
+    world = Disturbances(scene, scenario)
+    monitor = Monitor(scene, scenario, tick_dt)
+    links = _links(model)
     trace = Trace()
-    x0, y0 = scenario.start[0], scenario.start[1]
-    px, py = x0, y0
-    path = approach_path = 0.0
-    touching, contacts = False, 0
     command: Twist = (0.0, 0.0, 0.0)
-    outcome, t_goal = "timeout", None
-    n_ticks = math.ceil(timeout_s / tick_dt)
     wall0 = time.perf_counter()
-    for tick in range(n_ticks):
-        meas, yaw = _measure(data)
+    for tick in range(math.ceil(timeout_s / tick_dt)):
         t = tick * tick_dt
+        world.apply(data, t)
+        meas, yaw = measure(data)
         x, y = float(data.qpos[0]), float(data.qpos[1])
         if tick % decide_every == 0:
-            reading = sensor.read(data, x, y, yaw)
-            command = controller.command(x, y, yaw, reading)
+            lit = scenario.light_on(t)
+            reading = sensor.read(data, x, y, yaw, lit=lit)
+            command = controller.command(t, x, y, yaw, reading)
             if len(controller.plans) > len(trace.plan_times):
                 trace.plan_times.append(t)
-            trace.commands.append((t, *command, controller.mode))
+            trace.commands.append((t, *command, controller.mode.value))
             trace.readings.append((t, reading.visible, reading.bearing, reading.range))
+            trace.light.append((t, *scenario.light_at(t), lit))
         if tick % record_every == 0:
             trace.pose.append((t, x, y, meas.height, yaw))
-        if push is not None:
-            active = push.time_s <= t < push.time_s + push.duration_s
-            data.xfrc_applied[scene.trunk, :2] = push.force if active else (0.0, 0.0)
+            _record_body(trace, t, data, links)
         data.ctrl[:12] = gait.step(command, meas)
         step(model, data, nstep=nstep)
-        qx, qy = float(data.qpos[0]), float(data.qpos[1])
-        step_len = math.hypot(qx - px, qy - py)
-        path += step_len
-        if controller.mode == "approach":
-            approach_path += step_len
-        px, py = qx, qy
-        if abs(qx) > hx or abs(qy) > hy or scenario.obstacles:
-            now = _touching(data, walls, robot)
-            contacts += int(now and not touching)
-            touching = now
-        if (qx - gx) ** 2 + (qy - gy) ** 2 < r2:
-            outcome, t_goal = "success", (tick + 1) * tick_dt
+        outcome = monitor.check(data, _yaw(data), controller.mode is Mode.ARRIVED)
+        if outcome is not None:
+            trace.outcome = outcome
             break
-        up = 1.0 - 2.0 * (data.qpos[4] ** 2 + data.qpos[5] ** 2)
-        if data.qpos[2] < FALL_HEIGHT or up < _COS_FALL:
-            outcome = "fall"
-            break
-    wall_s = time.perf_counter() - wall0
-    sim_s = float(data.time)
-    meas, yaw = _measure(data)
-    trace.pose.append((sim_s, float(data.qpos[0]), float(data.qpos[1]), meas.height, yaw))
-    shortest = max(0.0, math.dist((x0, y0), (gx, gy)) - scenario.goal_radius)
-    spl = shortest / max(shortest, path, 1e-9) if outcome == "success" else 0.0
-    result = EpisodeResult(
+    trace.wall_s = time.perf_counter() - wall0
+    trace.end_s = float(data.time)
+    if trace.outcome is Outcome.SUCCESS:
+        trace.goal_s = trace.end_s - HOLD_S
+    trace.wall_contacts = monitor.contacts
+    meas, yaw = measure(data)
+    trace.pose.append((trace.end_s, float(data.qpos[0]), float(data.qpos[1]), meas.height, yaw))
+    _record_body(trace, trace.end_s, data, links)
+    return trace
+
+
+def _approach_path(trace: Trace) -> float:
+    times = np.asarray([c[0] for c in trace.commands])
+    modes = [c[4] for c in trace.commands]
+    total = 0.0
+    for (t0, x0, y0, _, _), (_, x1, y1, _, _) in zip(trace.pose, trace.pose[1:], strict=False):
+        k = int(np.searchsorted(times, t0, side="right")) - 1
+        if k >= 0 and modes[k] == Mode.APPROACH.value:
+            total += math.hypot(x1 - x0, y1 - y0)
+    return total
+
+
+def shortest_path(scenario: Scenario) -> float:
+    """``l_opt``: the shortest free path from the start to the goal circle (module doc)."""
+    occ = Occupancy(scenario.room_size, scenario.obstacles)
+    start = (scenario.start[0], scenario.start[1])
+    length = occ.path_length(start, occ.nearest_free(*scenario.goal))
+    if not math.isfinite(length):
+        length = math.dist(start, scenario.goal)
+    return max(0.0, length - scenario.goal_radius)
+
+
+def score(trace: Trace, scenario: Scenario, controller: str, plans: int) -> EpisodeResult:
+    """The metrics of one episode from its trace (module doc)."""
+    xy = np.asarray([(x, y) for _, x, y, _, _ in trace.pose])
+    path = float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(xy) > 1 else 0.0
+    shortest = shortest_path(scenario)
+    success = trace.outcome is Outcome.SUCCESS
+    spl = shortest / max(shortest, path, 1e-9) if success else 0.0
+    approach = _approach_path(trace)
+    return EpisodeResult(
         scenario=scenario.name,
-        controller=controller_name,
-        outcome=outcome,
-        sim_time_s=round(sim_s, 4),
-        time_to_goal_s=None if t_goal is None else round(t_goal, 4),
+        controller=controller,
+        outcome=trace.outcome.value,
+        sim_time_s=round(trace.end_s, 4),
+        time_to_goal_s=None if trace.goal_s is None else round(trace.goal_s, 4),
         path_length_m=round(path, 4),
         shortest_m=round(shortest, 4),
         spl=round(spl, 4),
-        final_distance_m=round(math.dist((px, py), (gx, gy)), 4),
-        wall_contacts=contacts,
-        approach_fraction=round(approach_path / path, 4) if path > 0 else 0.0,
-        plans=len(controller.plans),
-        wall_time_s=round(wall_s, 4),
-        real_time_factor=round(sim_s / wall_s, 3) if wall_s > 0 else 0.0,
+        final_distance_m=round(math.dist(tuple(xy[-1]), scenario.goal), 4),
+        wall_contacts=trace.wall_contacts,
+        approach_fraction=round(min(1.0, approach / path), 4) if path > 0 else 0.0,
+        plans=plans,
+        wall_time_s=round(trace.wall_s, 4),
+        real_time_factor=round(trace.end_s / trace.wall_s, 3) if trace.wall_s > 0 else 0.0,
     )
-    return result, trace
 
 
 def _touching(data: mujoco.MjData, walls: frozenset[int], robot: frozenset[int]) -> bool:

@@ -90,14 +90,14 @@ class GaitController:
     """Stateful trot controller; call :meth:`step` every ``params.control_dt`` seconds."""
 
     params: GaitParams = field(default_factory=GaitParams)
-    phase: float = 0.0
-    command: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    phase: float = field(init=False, default=0.0)  # state, not settings: reset() owns them
+    command: list[float] = field(init=False, default_factory=lambda: [0.0, 0.0, 0.0])
 
     def __post_init__(self) -> None:
         self.reset()
 
     def reset(self) -> None:
-        """Back to standing at the nominal stance with a zero command."""
+        """Back to standing at the nominal stance with a zero command (the state only; ``params`` is kept)."""
         p = self.params
         self.phase = 0.0
         self.command = [0.0, 0.0, 0.0]

@@ -1,182 +1,235 @@
-"""From light readings to velocity commands: the policy's plan as waypoints, then a close-in on the light.
+"""From light readings to velocity commands: the robot's cue, its target, a route there, and arrival.
 
-At every decision tick (10 Hz) the navigator
+Every decision tick (10 Hz) the :class:`Navigator`
 
-1. folds a visible reading into its estimate of the stimulus (the light) position, an exponential mean
-   ``s <- s + alpha (z - s)`` (the first reading initialises it);
-2. with no estimate yet, searches: a full turn in place, then walks to the next viewpoint (the room's
-   centre, then its four quadrant centres) and turns there, so a light hidden behind an obstacle from the
-   start is still found;
-3. plans with the policy when it has no plan, or the estimate moved more than ``replan_distance`` since the
-   last plan: ``policy.plan(room, here, s)`` returns the cells the learned (soft value iteration) policy
-   visits until it exits, and those cell centres become waypoints (kept ``wall_margin`` from the walls);
-4. follows the waypoints by pure pursuit: the target is the first waypoint beyond ``lookahead`` from the
-   robot, counting from the nearest remaining one;
-5. after the last waypoint, closes in on the estimated light with the same pursuit law, slowing down as
-   ``v = min(cruise, k_v * distance)``. This last part is a local controller, not the policy: the time and
-   path spent in it are reported apart (``approach_fraction``). While closing in from farther than
-   ``replan_far``, the policy is asked again every ``replan_every`` metres walked (a policy may exit early
-   from some cells and go on from others).
-
-:func:`pursue` is the steering law: heading error ``e``, ``yaw_rate = clip(k_w e)``,
-``vx = cruise * max(0, cos e)^2`` (zero while ``|e| > turn_in_place``).
+1. adds a visible reading's light estimate to its track and computes its cue with the ONE observation
+   model the policy was trained with (``stages.common.nav.cue``: ``observe`` then ``cue_at``: the latest
+   sighting, the running mean, the least-squares circle centre, seen time, spread, fit flag);
+2. with nothing seen yet, searches (:class:`Search`);
+3. picks its target by its ``rule``: ``chase`` the latest sighting, ``running_mean`` the mean of the
+   sightings, ``circle_fit`` the circle centre, ``oracle`` the true goal (it is told), ``policy`` the
+   circle centre as well, reached along the policy's plan; the target is moved to the nearest place the
+   body fits (:class:`~stages.validate_go1.occupancy.Occupancy`);
+4. with a planner (the policy), plans when it has no plan or its cue point moved more than
+   ``replan_distance`` since the last plan, and, while closing in from farther than ``replan_far``, every
+   ``replan_every`` metres walked; the plan's cells (a soft value iteration on the policy's grid, obstacles
+   blocked) become a route through free space (``Mode.FOLLOW``). After the plan's last cell a local
+   controller closes in on the target (``Mode.APPROACH``; the share of the path it walks is reported as
+   ``approach_fraction``). Without a planner the route is the shortest free path to the target;
+5. stops and declares arrival (``Mode.ARRIVED``) within ``arrive`` of the target, and walks again only
+   when the target moves ``rearm`` away;
+6. shapes the command (:class:`~stages.validate_go1.steering.CommandShaper`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from enum import StrEnum
+from typing import Literal, Protocol
 
 import numpy as np
 
+from stages.common.nav.cue import CueSpec, CueTrack, cue_at, observe
 from stages.validate_go1.gait import Twist
+from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.sensing import LightReading
+from stages.validate_go1.steering import CommandShaper, FollowParams, RouteFollower, pursue
 
-__all__ = ["FollowParams", "Navigator", "Planner", "pursue"]
+__all__ = ["LightMemory", "Mode", "Navigator", "Planner", "Rule", "Search"]
+
+Point = tuple[float, float]
+Rule = Literal["chase", "running_mean", "circle_fit", "oracle", "policy"]
+_CUE_POINT: dict[str, str] = {
+    "chase": "latest",
+    "running_mean": "mean",
+    "circle_fit": "centre",
+    "policy": "centre",
+}
+
+
+class Mode(StrEnum):
+    """What a controller is doing (recorded with every command)."""
+
+    SEARCH = "search"
+    FOLLOW = "follow"
+    APPROACH = "approach"
+    ARRIVED = "arrived"
+    RANDOM = "random"
 
 
 class Planner(Protocol):
-    """What the navigator needs of a policy (``stages.common.nav.policy.Policy`` satisfies it)."""
+    """What the navigator needs of a policy: its cue settings, and waypoints from a start given the cue."""
 
-    def plan(
-        self,
-        room_size_xy: tuple[float, float],
-        start_xy: np.ndarray,
-        stimulus_xy: np.ndarray,
-        *,
-        temperature: float = 0.0,
-        rng: np.random.Generator | None = None,
-        max_steps: int | None = None,
-    ) -> np.ndarray: ...
+    @property
+    def cue_spec(self) -> CueSpec: ...
+
+    def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray: ...
 
 
-@dataclass(frozen=True)
-class FollowParams:
-    """Steering settings (SI units)."""
+@dataclass
+class LightMemory:
+    """The light sightings so far, and the cue they give (``stages.common.nav.cue``, with ``spec``)."""
 
-    cruise: float = 0.5  # m/s
-    turn_gain: float = 1.5  # 1/s
-    max_turn: float = 1.0  # rad/s
-    turn_in_place: float = 1.0  # rad: larger heading errors stop forward motion
-    lookahead: float = 0.6  # m
-    speed_gain: float = 0.8  # 1/s, close-in slow-down
-    alpha: float = 0.2  # estimate smoothing
-    replan_distance: float = 0.5  # m
-    replan_far: float = 1.5  # m
-    replan_every: float = 1.0  # m
-    wall_margin: float = 0.45  # m, waypoints and targets stay this far inside the walls
-    search_turn: float = 0.6  # rad/s while nothing has been seen
-    decide_dt: float = 0.1  # s between calls of Navigator.command
+    spec: CueSpec = field(default_factory=CueSpec)
+    t: list[float] = field(default_factory=list)
+    xy: list[Point] = field(default_factory=list)
+    _cue: CueTrack | None = None
+    _cue_t: float = -1.0
+
+    def add(self, t: float, reading: LightReading) -> None:
+        if reading.visible:
+            self.t.append(t)
+            self.xy.append(reading.estimate)
+            self._cue = None
+
+    @property
+    def seen(self) -> bool:
+        return bool(self.t)
+
+    def cue(self, t: float) -> CueTrack:
+        """The cue at ``t`` (one row), recomputed only after a new sighting."""
+        if self._cue is None or self._cue_t != t:
+            track = observe(np.asarray(self.t), np.asarray(self.xy).reshape(-1, 2))
+            self._cue, self._cue_t = cue_at(track, t, self.spec), t
+        return self._cue
 
 
-def _wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
+@dataclass
+class Search:
+    """Until the light is seen: dwell ``dwell_s`` turning at each viewpoint, then walk to the next.
 
+    Viewpoints are the room's centre and its four quadrant centres, each moved to where the body fits,
+    those unreachable from the start dropped, and visited in a greedy nearest-by-path order from the
+    start (cycling)."""
 
-def pursue(
-    x: float, y: float, yaw: float, target: tuple[float, float], p: FollowParams, *, final: bool
-) -> Twist:
-    """Velocity command steering the robot at ``(x, y, yaw)`` towards ``target`` (see module doc)."""
-    dx, dy = target[0] - x, target[1] - y
-    dist = math.hypot(dx, dy)
-    err = _wrap(math.atan2(dy, dx) - yaw)
-    wz = max(-p.max_turn, min(p.max_turn, p.turn_gain * err))
-    vx = 0.0 if abs(err) > p.turn_in_place else p.cruise * max(0.0, math.cos(err)) ** 2
-    if final:
-        vx = min(vx, p.speed_gain * dist)
-        if dist < 0.05:
-            return (0.0, 0.0, 0.0)
-    return (vx, 0.0, wz)
+    occupancy: Occupancy
+    start: Point
+    params: FollowParams = field(default_factory=FollowParams)
+    dwell_s: float = 3.0
+    turn: float = 0.6  # rad/s while dwelling
+
+    def __post_init__(self) -> None:
+        w, h = self.occupancy.room_size
+        spots = [(0.0, 0.0), (w / 4, h / 4), (-w / 4, h / 4), (-w / 4, -h / 4), (w / 4, -h / 4)]
+        free = [self.occupancy.nearest_free(*s) for s in spots]
+        reachable = [s for s in free if math.isfinite(self.occupancy.path_length(self.start, s))]
+        order: list[Point] = []
+        here = self.start
+        while reachable:
+            nxt = min(reachable, key=lambda s: self.occupancy.path_length(here, s))
+            reachable.remove(nxt)
+            order.append(nxt)
+            here = nxt
+        self.viewpoints = order
+        self._dwelt = 0.0
+        self._follower = RouteFollower(self.occupancy, self.params)
+        self._heading_to: Point | None = None
+
+    def step(self, x: float, y: float, yaw: float) -> Twist:
+        if self._dwelt < self.dwell_s or not self.viewpoints:
+            self._dwelt += self.params.decide_dt
+            return (0.0, 0.0, self.turn)
+        target = self.viewpoints[0]
+        if math.dist((x, y), target) < 0.3:
+            self.viewpoints.append(self.viewpoints.pop(0))
+            self._dwelt, self._heading_to = 0.0, None
+            return (0.0, 0.0, self.turn)
+        if self._heading_to != target:
+            self._follower.set_route(self.occupancy.path((x, y), target) or [target])
+            self._heading_to = target
+        return self._follower.step(x, y, yaw, final=True)
 
 
 @dataclass
 class Navigator:
-    """Policy-driven (``planner`` given) or straight-to-the-light (``planner`` None) navigation."""
+    """Cue-driven navigation by one of the rules (module doc)."""
 
-    room_size: tuple[float, float]
-    planner: Planner | None
+    occupancy: Occupancy
+    start: Point
+    rule: Rule
+    planner: Planner | None = None
+    goal: Point | None = None  # the oracle's
     params: FollowParams = field(default_factory=FollowParams)
-    estimate: tuple[float, float] | None = None
-    waypoints: np.ndarray | None = None
-    mode: str = "search"
+    replan_distance: float = 0.5  # m
+    replan_far: float = 1.5  # m
+    replan_every: float = 1.0  # m
+    mode: Mode = Mode.SEARCH
     plans: list[np.ndarray] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self._index = 0
-        self._planned_for: tuple[float, float] | None = None
-        self._planned_at = (math.inf, math.inf)
-        w, h = self.room_size
-        self._viewpoints = [(0.0, 0.0), (w / 4, h / 4), (-w / 4, h / 4), (-w / 4, -h / 4), (w / 4, -h / 4)]
-        self._turned = 0.0  # rad turned in place at the current search spot
-        half = np.asarray(self.room_size, dtype=float) / 2 - self.params.wall_margin
-        self._half = np.maximum(half, 0.0)
+        if (self.rule == "policy") != (self.planner is not None) or (self.rule == "oracle") != (
+            self.goal is not None
+        ):
+            raise ValueError(
+                f"navigator: rule {self.rule!r} needs a planner only for 'policy', a goal only for 'oracle'"
+            )
+        self.memory = LightMemory(self.planner.cue_spec if self.planner is not None else CueSpec())
+        self.search = Search(self.occupancy, self.start, self.params)
+        self.follower = RouteFollower(self.occupancy, self.params)
+        self.shaper = CommandShaper(self.params)
+        self._target: Point | None = None
+        self._routed_to: Point | None = None
+        self._planned_for: Point | None = None
+        self._planned_at: Point = (math.inf, math.inf)
+        self._on_plan = False
 
-    def _inside(self, xy: np.ndarray) -> np.ndarray:
-        return np.clip(xy, -self._half, self._half)
+    def _cue_target(self, t: float) -> tuple[Point | None, CueTrack | None]:
+        if self.goal is not None:
+            return self.goal, None
+        if not self.memory.seen:
+            return None, None
+        cue = self.memory.cue(t)
+        point = cue.point(_CUE_POINT[self.rule])[0]
+        return (float(point[0]), float(point[1])), cue
 
-    def _observe(self, reading: LightReading) -> None:
-        if not reading.visible:
-            return
-        if self.estimate is None:
-            self.estimate = reading.estimate
-            return
-        a = self.params.alpha
-        ex, ey = self.estimate
-        self.estimate = (ex + a * (reading.estimate[0] - ex), ey + a * (reading.estimate[1] - ey))
-
-    def _replan(self, x: float, y: float) -> None:
-        assert self.estimate is not None
-        self._planned_for = self.estimate
-        self._planned_at = (x, y)
-        if self.planner is None:
-            self.waypoints = np.zeros((0, 2))
-        else:
-            cells = self.planner.plan(self.room_size, np.array([x, y]), np.asarray(self.estimate))
-            self.waypoints = self._inside(np.asarray(cells, dtype=float).reshape(-1, 2))
-            self.plans.append(self.waypoints.copy())
-        self._index = 0
-
-    def command(self, x: float, y: float, yaw: float, reading: LightReading) -> Twist:
-        """The velocity command for the robot at ``(x, y, yaw)`` given this tick's reading."""
-        p = self.params
-        self._observe(reading)
-        if self.estimate is None:
-            self.mode = "search"
-            return self._search(x, y, yaw)
-        moved = self._planned_for is None or math.dist(self.estimate, self._planned_for) > p.replan_distance
-        retry = (
-            self.planner is not None
-            and self.mode == "approach"
-            and math.dist((x, y), self.estimate) > p.replan_far
-            and math.dist((x, y), self._planned_at) > p.replan_every
+    def command(self, t: float, x: float, y: float, yaw: float, reading: LightReading) -> Twist:
+        """The velocity command for the robot at ``(x, y, yaw)`` at time ``t`` given this tick's reading."""
+        self.memory.add(t, reading)
+        raw, cue = self._cue_target(t)
+        if raw is None:
+            self.mode = Mode.SEARCH
+            return self.shaper(self.search.step(x, y, yaw))
+        target = self.occupancy.nearest_free(*raw)
+        self._target = target
+        d = math.dist((x, y), target)
+        if self.mode == Mode.ARRIVED and d < self.params.rearm:
+            return self.shaper((0.0, 0.0, 0.0))
+        if d < self.params.arrive:
+            self.mode = Mode.ARRIVED
+            self._routed_to = None
+            return self.shaper((0.0, 0.0, 0.0))
+        if self.planner is not None and cue is not None:
+            self._maybe_plan(x, y, raw, cue)
+        if not self._on_plan and (self._routed_to is None or math.dist(self._routed_to, target) > 0.1):
+            self.follower.set_route(self.occupancy.path((x, y), target) or [target])
+            self._routed_to = target
+        twist = self.follower.step(x, y, yaw, final=not self._on_plan)
+        if self._on_plan and self.follower.done:
+            self._on_plan, self._routed_to = False, None
+        self.mode = Mode.FOLLOW if self._on_plan else Mode.APPROACH
+        return self.shaper(
+            twist if self.follower.route else pursue(x, y, yaw, target, self.params, final=True)
         )
-        if self.waypoints is None or moved or retry:
-            self._replan(x, y)
-        wps = self.waypoints
-        assert wps is not None
-        if self._index < len(wps):  # skip to the nearest remaining waypoint (after a push or a shortcut)
-            rest = wps[self._index :]
-            self._index += int(np.argmin((rest[:, 0] - x) ** 2 + (rest[:, 1] - y) ** 2))
-        while self._index < len(wps) and math.dist((x, y), wps[self._index]) < p.lookahead:
-            self._index += 1
-        if self._index < len(wps):
-            self.mode = "follow"
-            tx, ty = wps[self._index]
-            return pursue(x, y, yaw, (float(tx), float(ty)), p, final=False)
-        self.mode = "approach"
-        tx, ty = self._inside(np.asarray(self.estimate))
-        return pursue(x, y, yaw, (float(tx), float(ty)), p, final=True)
 
-    def _search(self, x: float, y: float, yaw: float) -> Twist:
-        """Turn a full circle here, then walk to the next viewpoint and turn again (cycling)."""
-        p = self.params
-        if self._turned < 2.0 * math.pi:
-            self._turned += p.search_turn * p.decide_dt
-            return (0.0, 0.0, p.search_turn)
-        target = self._viewpoints[0]
-        if math.dist((x, y), target) < 0.3:
-            self._viewpoints.append(self._viewpoints.pop(0))
-            self._turned = 0.0
-            return (0.0, 0.0, p.search_turn)
-        return pursue(x, y, yaw, target, p, final=True)
+    def _maybe_plan(self, x: float, y: float, point: Point, cue: CueTrack) -> None:
+        moved = self._planned_for is None or math.dist(point, self._planned_for) > self.replan_distance
+        retry = (
+            not self._on_plan
+            and math.dist((x, y), point) > self.replan_far
+            and math.dist((x, y), self._planned_at) > self.replan_every
+        )
+        if not (moved or retry):
+            return
+        assert self.planner is not None
+        cells = np.asarray(self.planner.plan(np.array([x, y]), cue), dtype=float).reshape(-1, 2)
+        waypoints = [self.occupancy.nearest_free(float(cx), float(cy)) for cx, cy in cells[1:]]
+        self.plans.append(np.asarray([(x, y), *waypoints], dtype=float))
+        self._planned_for, self._planned_at = point, (x, y)
+        route: list[Point] = [(x, y)]
+        for wp in waypoints:
+            leg = self.occupancy.path(route[-1], wp)
+            route.extend(leg[1:] if leg else [wp])
+        self.follower.set_route(route[1:])
+        self._on_plan = len(route) > 1
+        self._routed_to = None

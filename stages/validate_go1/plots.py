@@ -1,5 +1,7 @@
-"""The PNG of the paths: one panel per scenario, the room, goal circle, light, start and each controller's
-trunk path, with the policy's planned waypoints."""
+"""The PNG of the paths: one panel per scenario with the room, its boxes, the goal circle (green, dashed
+edge), the light (a yellow star where it hangs, or its circle, dotted, with a star where it starts), the
+start, every controller's trunk path, every plan of the policy (thin dotted), and each controller's outcome
+in the panel's title (S success, F fall, T timeout)."""
 
 from __future__ import annotations
 
@@ -18,51 +20,88 @@ from stages.common.io.atomic import atomic_write_bytes
 
 __all__ = ["COLOURS", "plot_paths"]
 
-COLOURS = {"policy": "#d62728", "straight": "#1f77b4", "random": "#9a9a9a"}
+COLOURS = {
+    "policy": "#d62728",
+    "chase": "#ff7f0e",
+    "running_mean": "#1f77b4",
+    "circle_fit": "#17becf",
+    "oracle": "#2ca02c",
+    "random": "#9a9a9a",
+    "human": "#000000",
+}
+_SHORT = {"success": "S", "fall": "F", "timeout": "T"}
 
 
-def _panel(ax: Any, record: dict[str, Any]) -> None:
-    s = record["scenario"]
+def _room(ax: Any, s: dict[str, Any]) -> None:
     w, h = s["room_size"]
     ax.add_patch(Rectangle((-w / 2, -h / 2), w, h, fill=False, lw=1.5, ec="#444"))
     for o in s.get("obstacles", []):
         (cx, cy), (hx, hy) = o["center"], o["half_size"]
         ax.add_patch(Rectangle((cx - hx, cy - hy), 2 * hx, 2 * hy, color="#8c6d4f"))
-    ax.add_patch(Circle(tuple(s["goal"]), s.get("goal_radius", 0.3), color="#2ca02c", alpha=0.5))
-    ax.plot(*s["light"][:2], marker="*", ms=11, color="#ffbf00", mec="k", mew=0.5, zorder=5)
+    goal, radius = tuple(s["goal"]), s.get("goal_radius", 0.3)
+    ax.add_patch(Circle(goal, radius, color="#2ca02c", alpha=0.25, zorder=1))
+    ax.add_patch(Circle(goal, radius, fill=False, ec="#1a7a1a", ls="--", lw=1.0, zorder=6))
+    star = {"marker": "*", "ms": 9, "color": "#ffbf00", "mec": "k", "mew": 0.5, "zorder": 7, "ls": ""}
+    orbit = s.get("light_orbit")
+    if orbit:
+        ax.add_patch(Circle(goal, orbit["radius_m"], fill=False, ec="#c89600", ls=":", lw=1.0, zorder=6))
+        a = orbit.get("phase_rad", 0.0)
+        ax.plot(goal[0] + orbit["radius_m"] * math.cos(a), goal[1] + orbit["radius_m"] * math.sin(a), **star)
+    else:
+        ax.plot(*s["light"][:2], **star)
     x, y, yaw = s["start"]
     ax.arrow(x, y, 0.5 * math.cos(yaw), 0.5 * math.sin(yaw), width=0.08, color="#1f3f9f", zorder=4)
-    for plan in record.get("plans", [])[:1]:
+
+
+def _panel(ax: Any, record: dict[str, Any]) -> None:
+    s = record["scenario"]
+    _room(ax, s)
+    for plan in record.get("plans", []):
         if plan:
             px, py = zip(*plan, strict=True)
-            ax.plot(px, py, ls=":", marker=".", ms=3, color=COLOURS["policy"], alpha=0.6)
+            ax.plot(px, py, ls=":", lw=0.7, color=COLOURS["policy"], alpha=0.45)
+    human = record.get("human_path")
+    if human:
+        hx, hy = zip(*human, strict=True)
+        ax.plot(hx, hy, lw=1.0, ls="--", color=COLOURS["human"], label="human")
     for name, path in record["paths"].items():
         if path:
             xs, ys = zip(*path, strict=True)
-            ax.plot(xs, ys, lw=1.2, color=COLOURS.get(name, "k"), label=name)
-    outcome = record["results"]["policy"]["outcome"]
-    ax.set_title(f"{record['name']}{' (novel)' if s.get('novel') else ''}: {outcome}", fontsize=8)
+            ax.plot(xs, ys, lw=1.1, color=COLOURS.get(name, "k"), label=name)
+    outcomes = " ".join(f"{c[:2]}:{_SHORT[r['outcome']]}" for c, r in record["results"].items())
+    ax.set_title(f"{record['name']} ({s.get('group', 'novel')})\n{outcomes}", fontsize=6.5)
+    w, h = s["room_size"]
     ax.set_xlim(-w / 2 - 0.3, w / 2 + 0.3)
     ax.set_ylim(-h / 2 - 0.3, h / 2 + 0.3)
     ax.set_aspect("equal")
-    ax.tick_params(labelsize=6)
+    ax.tick_params(labelsize=5)
 
 
 def plot_paths(path: Path, records: list[dict[str, Any]]) -> None:
     """Write the paths figure to ``path`` (PNG, atomically)."""
     n = max(1, len(records))
-    cols = min(6, n)
+    cols = min(8, n)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.7 * rows + 0.4), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.5 * rows + 0.4), squeeze=False)
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax, record in zip(axes.flat, records, strict=False):
         _panel(ax, record)
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    if handles:
-        fig.legend(handles, labels, loc="upper center", ncol=len(labels), fontsize=9, frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (2.7 * rows + 0.4)))
+    labels: dict[str, Any] = {}
+    for ax in axes.flat[:n]:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            labels.setdefault(label, handle)
+    if labels:
+        fig.legend(
+            list(labels.values()),
+            list(labels),
+            loc="upper center",
+            ncol=len(labels),
+            fontsize=9,
+            frameon=False,
+        )
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (2.5 * rows + 0.4)))
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
+    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
     plt.close(fig)
     atomic_write_bytes(path, buf.getvalue())

@@ -1,15 +1,19 @@
-"""Each validation episode as an MCAP in the human episodes' conventions (docs/FORMAT.md).
+"""Each validation episode as an MCAP in the human episodes' conventions (docs/FORMAT.md), under its own
+namespace: every topic starts with ``/robot/`` and every scene entity id with ``robot_``, so a robot
+episode and a human one opened together in Foxglove show side by side instead of colliding.
 
 Channels (``json`` messages, ``jsonschema`` schemas from ``schemas/json``), frame ``room``:
 
-- ``/tf`` (``foxglove.FrameTransform``, t=0): ``world`` -> ``room``, identity;
-- ``/scene`` (``foxglove.SceneUpdate``, t=0): ``walls`` (cubes), ``obstacles``, ``goals`` (the goal
-  circle), ``light`` (a sphere), ``start`` (an arrow);
+- ``/robot/tf`` (``foxglove.FrameTransform``, t=0): ``world`` -> ``room``, identity;
+- ``/robot/scene`` (``foxglove.SceneUpdate``, t=0): ``robot_walls`` (cubes), ``robot_obstacles``,
+  ``robot_goal`` (the goal circle), ``robot_start`` (an arrow);
 - ``/robot/pose`` (``foxglove.PoseInFrame``, 20 Hz): the trunk, ``(x, y, z)``, orientation from yaw;
+- ``/robot/body`` (``foxglove.SceneUpdate``, 10 Hz): ``robot_body``, the trunk as a box in its full
+  orientation and each leg as two segments (hip-knee-foot), from the simulation's link positions;
 - ``/robot/command`` (``miracle.VelocityCommand``, 10 Hz): the navigator's command, its mode, and
   whether the light was seen;
-- ``/robot/plan`` (``foxglove.SceneUpdate``, per plan): the policy's waypoints as a line strip;
-- ``/stimulus/pose`` (``foxglove.PoseInFrame``, t=0): the light's true position.
+- ``/robot/plan`` (``foxglove.SceneUpdate``, per plan): ``robot_plan``, the policy's waypoints;
+- ``/robot/light`` (``foxglove.PoseInFrame``, 10 Hz while lit): the light's true position.
 
 Metadata record ``go1_episode``: ``scenario`` and ``result``, each a JSON-encoded string. Nothing depends
 on the clock: the same episode gives the same bytes.
@@ -45,19 +49,36 @@ from stages.validate_go1.scene import WALL_HEIGHT, WALL_THICKNESS
 __all__ = ["CHANNELS", "encode_run", "scene_update", "write_run"]
 
 CHANNELS: tuple[tuple[str, str], ...] = (
-    ("/tf", "foxglove.FrameTransform"),
-    ("/scene", "foxglove.SceneUpdate"),
+    ("/robot/tf", "foxglove.FrameTransform"),
+    ("/robot/scene", "foxglove.SceneUpdate"),
     ("/robot/pose", "foxglove.PoseInFrame"),
+    ("/robot/body", "foxglove.SceneUpdate"),
     ("/robot/command", "miracle.VelocityCommand"),
     ("/robot/plan", "foxglove.SceneUpdate"),
-    ("/stimulus/pose", "foxglove.PoseInFrame"),
+    ("/robot/light", "foxglove.PoseInFrame"),
 )
+TRUNK_SIZE = (0.376, 0.094, 0.114)  # m, the trunk box drawn (Menagerie's collision box, 2 x half sizes)
 _EMPTY = ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models")
 
 
 def _pose(x: float, y: float, z: float, yaw: float = 0.0) -> dict[str, Any]:
     qx, qy, qz, qw = yaw_quaternion(yaw)
     return {"position": {"x": x, "y": y, "z": z}, "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}}
+
+
+def _line(
+    kind: int, points: list[tuple[float, float, float]], color: dict[str, float], width: float
+) -> dict[str, Any]:
+    return {
+        "type": kind,
+        "pose": _pose(0.0, 0.0, 0.0),
+        "thickness": width,
+        "scale_invariant": False,
+        "points": [{"x": float(x), "y": float(y), "z": float(z)} for x, y, z in points],
+        "color": color,
+        "colors": [],
+        "indices": [],
+    }
 
 
 def _color(r: float, g: float, b: float, a: float = 1.0) -> dict[str, float]:
@@ -86,7 +107,7 @@ def _cube(x: float, y: float, sx: float, sy: float, color: dict[str, float]) -> 
 
 
 def scene_update(s: Scenario) -> dict[str, Any]:
-    """The ``/scene`` message: walls, obstacles, goal circle, light and start."""
+    """The ``/robot/scene`` message: walls, obstacles, goal circle and start."""
     w, h, t = s.room_size[0], s.room_size[1], WALL_THICKNESS
     grey = _color(0.7, 0.72, 0.75)
     walls = [
@@ -104,11 +125,6 @@ def scene_update(s: Scenario) -> dict[str, Any]:
         "top_scale": 1.0,
         "color": _color(0.2, 0.8, 0.3, 0.8),
     }
-    light = {
-        "pose": _pose(*s.light),
-        "size": {"x": 0.12, "y": 0.12, "z": 0.12},
-        "color": _color(1.0, 0.9, 0.4),
-    }
     start = {
         "pose": _pose(s.start[0], s.start[1], 0.05, s.start[2]),
         "shaft_length": 0.3,
@@ -118,28 +134,38 @@ def scene_update(s: Scenario) -> dict[str, Any]:
         "color": _color(0.2, 0.4, 0.9),
     }
     entities = [
-        _entity(0, "walls", cubes=walls),
-        _entity(0, "goals", cylinders=[goal]),
-        _entity(0, "light", spheres=[light]),
-        _entity(0, "start", arrows=[start]),
+        _entity(0, "robot_walls", cubes=walls),
+        _entity(0, "robot_goal", cylinders=[goal]),
+        _entity(0, "robot_start", arrows=[start]),
     ]
     if obstacles:
-        entities.insert(1, _entity(0, "obstacles", cubes=obstacles))
+        entities.insert(1, _entity(0, "robot_obstacles", cubes=obstacles))
     return {"deletions": [], "entities": entities}
 
 
 def _plan_update(ns: int, waypoints: np.ndarray) -> dict[str, Any]:
-    line = {
-        "type": 0,
-        "pose": _pose(0.0, 0.0, 0.0),
-        "thickness": 0.04,
-        "scale_invariant": False,
-        "points": [{"x": float(x), "y": float(y), "z": 0.02} for x, y in waypoints],
-        "color": _color(0.9, 0.3, 0.2),
-        "colors": [],
-        "indices": [],
+    line = _line(0, [(float(x), float(y), 0.02) for x, y in waypoints], _color(0.9, 0.3, 0.2), 0.04)
+    return {"deletions": [], "entities": [_entity(ns, "robot_plan", lines=[line])]}
+
+
+def body_update(ns: int, xyz: tuple[float, float, float], links: list[float]) -> dict[str, Any]:
+    """The ``/robot/body`` message: the trunk box at ``xyz`` oriented by ``links[:4]`` (w, x, y, z), and
+    the legs as segments hip-knee and knee-foot from the 12 points in ``links[4:]`` (FR, FL, RR, RL)."""
+    w, qx, qy, qz = links[:4]
+    trunk = {
+        "pose": {
+            "position": dict(zip("xyz", xyz, strict=True)),
+            "orientation": {"x": qx, "y": qy, "z": qz, "w": w},
+        },
+        "size": dict(zip("xyz", TRUNK_SIZE, strict=True)),
+        "color": _color(0.25, 0.25, 0.3),
     }
-    return {"deletions": [], "entities": [_entity(ns, "plan", lines=[line])]}
+    pts = [tuple(links[4 + 3 * k : 7 + 3 * k]) for k in range(12)]
+    segments = [
+        p for leg in range(4) for p in (pts[3 * leg], pts[3 * leg + 1], pts[3 * leg + 1], pts[3 * leg + 2])
+    ]
+    legs = _line(2, segments, _color(0.85, 0.5, 0.1), 0.03)  # type: ignore[arg-type]
+    return {"deletions": [], "entities": [_entity(ns, "robot_body", cubes=[trunk], lines=[legs])]}
 
 
 def _command(ns: int, twist: tuple[float, float, float], mode: str, visible: bool) -> bytes:
@@ -175,9 +201,8 @@ def encode_run(scenario: Scenario, result: EpisodeResult, trace: Trace, plans: l
         writer.add_message(ids[topic], ns, payload, ns, seq[topic])
         seq[topic] += 1
 
-    add("/tf", 0, encode_transform(0, WORLD_FRAME, ROOM_FRAME))
-    add("/scene", 0, encode_json(scene_update(scenario)))
-    add("/stimulus/pose", 0, encode_pose(0, ROOM_FRAME, scenario.light, 0.0))
+    add("/robot/tf", 0, encode_transform(0, WORLD_FRAME, ROOM_FRAME))
+    add("/robot/scene", 0, encode_json(scene_update(scenario)))
     for t, waypoints in zip(trace.plan_times, plans, strict=True):
         ns = seconds_to_ns(t)
         add("/robot/plan", ns, encode_json(_plan_update(ns, waypoints)))
@@ -188,6 +213,12 @@ def encode_run(scenario: Scenario, result: EpisodeResult, trace: Trace, plans: l
             continue
         last = ns
         add("/robot/pose", ns, encode_pose(ns, ROOM_FRAME, (x, y, z), yaw))
+    _add_body(add, trace)
+    for t, lx, ly, lz, lit in trace.light:
+        if lit:
+            add(
+                "/robot/light", seconds_to_ns(t), encode_pose(seconds_to_ns(t), ROOM_FRAME, (lx, ly, lz), 0.0)
+            )
     for (t, vx, vy, wz, mode), (_, visible, _, _) in zip(trace.commands, trace.readings, strict=True):
         add("/robot/command", seconds_to_ns(t), _command(seconds_to_ns(t), (vx, vy, wz), mode, visible))
     writer.add_metadata(
@@ -199,6 +230,15 @@ def encode_run(scenario: Scenario, result: EpisodeResult, trace: Trace, plans: l
     )
     writer.finish()
     return buf.getvalue()
+
+
+def _add_body(add: Any, trace: Trace) -> None:
+    last = -1
+    for (t, x, y, z, _), (_, links) in zip(trace.pose[::2], trace.body[::2], strict=False):
+        ns = seconds_to_ns(t)
+        if ns > last:
+            add("/robot/body", ns, encode_json(body_update(ns, (x, y, z), links)))
+            last = ns
 
 
 def result_record(result: EpisodeResult) -> dict[str, Any]:

@@ -1,16 +1,24 @@
 """The validation report: ``REPORT/summary.json`` (schema ``miracle.go1_summary``), ``REPORT/paths.png``
 and ``REPORT/index.html``.
 
-Aggregates over a set of episodes: ``success_rate = successes / episodes``; ``spl`` the mean of each
-episode's SPL; ``time_to_goal_s`` the mean over successful episodes (null when none); ``falls``,
-``timeouts`` and ``wall_contacts`` summed; ``real_time_factor = sum(sim time) / sum(wall time)``.
+Aggregates over a set of episodes: ``success_rate = successes / episodes`` with ``success_ci95``, the
+2.5 and 97.5 percentiles of the success rate over ``BOOTSTRAP`` resamples of the scenarios (with
+replacement, ``default_rng(0)``); ``spl`` the mean of each episode's SPL; ``time_to_goal_s`` the mean over
+successful episodes (null when none); ``falls``, ``timeouts`` and ``wall_contacts`` summed;
+``real_time_factor = sum(sim time) / sum(wall time)``.
+
+Groups: every scenario ``group`` value, and ``with_push`` / ``with_obstacles`` across groups, for the
+policy (``groups``) and for each baseline (``baselines_by_group``). ``comparisons[group][baseline]`` is the
+policy's success rate minus the baseline's on the same scenarios, with a paired bootstrap 95% interval.
 """
 
 from __future__ import annotations
 
-import html
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 import schemas
 from stages.common.io.atomic import atomic_write_json, atomic_write_text
@@ -18,12 +26,25 @@ from stages.common.io.hashing import sha256_file
 from stages.common.nav.policy import POLICY_FILE, Policy
 from stages.validate_go1.model import RobotModel
 from stages.validate_go1.plots import plot_paths
+from stages.validate_go1.report_html import report_html
 
-__all__ = ["aggregate", "build_summary", "write_report"]
+__all__ = ["BOOTSTRAP", "aggregate", "bootstrap_ci", "build_summary", "write_report"]
+
+BOOTSTRAP = 2000
 
 
 def _mean(values: list[float]) -> float:
     return sum(values) / len(values) if values else 0.0
+
+
+def bootstrap_ci(values: list[float], n: int = BOOTSTRAP) -> list[float]:
+    """The 2.5 and 97.5 percentiles of the mean of ``values`` over ``n`` resamples (``default_rng(0)``)."""
+    if not values:
+        return [0.0, 0.0]
+    v = np.asarray(values, dtype=np.float64)
+    idx = np.random.default_rng(0).integers(0, len(v), size=(n, len(v)))
+    means = v[idx].mean(axis=1)
+    return [round(float(np.percentile(means, 2.5)), 4), round(float(np.percentile(means, 97.5)), 4)]
 
 
 def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
@@ -34,6 +55,7 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
         "episodes": len(results),
         "successes": len(wins),
         "success_rate": round(len(wins) / len(results), 4) if results else 0.0,
+        "success_ci95": bootstrap_ci([float(r["outcome"] == "success") for r in results]),
         "spl": round(_mean([r["spl"] for r in results]), 4),
         "falls": sum(r["outcome"] == "fall" for r in results),
         "timeouts": sum(r["outcome"] == "timeout" for r in results),
@@ -47,92 +69,101 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+_GROUP_TESTS: dict[str, Callable[[dict[str, Any]], bool]] = {
+    "with_push": lambda sc: bool(sc.get("pushes")),
+    "with_obstacles": lambda sc: bool(sc.get("obstacles")),
+}
+
+
+def _groups(records: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """Scenario records per group name (module doc), in first-seen order."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    for r in records:
+        out.setdefault(str(r["scenario"].get("group", "novel")), []).append(r)
+    for name, test in _GROUP_TESTS.items():
+        chosen = [r for r in records if test(r["scenario"])]
+        if chosen:
+            out[name] = chosen
+    return out
+
+
+def _comparisons(groups: dict[str, list[dict[str, Any]]], baselines: list[str]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name, recs in groups.items():
+        win = np.asarray(
+            [[r["results"][c]["outcome"] == "success" for c in ["policy", *baselines]] for r in recs]
+        )
+        per: dict[str, Any] = {}
+        for k, b in enumerate(baselines, start=1):
+            diff = (win[:, 0].astype(float) - win[:, k].astype(float)).tolist()
+            per[b] = {"success_difference": round(_mean(diff), 4), "ci95": bootstrap_ci(diff)}
+        out[name] = per
+    return out
+
+
+def _scenario_row(r: dict[str, Any], baselines: list[str]) -> dict[str, Any]:
+    sc = r["scenario"]
+    return {
+        "name": r["name"],
+        "group": sc.get("group", "novel"),
+        "novel": bool(sc.get("novel", True)),
+        "hidden_goal": "light_orbit" in sc,
+        "friction_scale": sc.get("friction_scale", 1.0),
+        "trunk_mass_delta": sc.get("trunk_mass_delta", 0.0),
+        "pushes": len(sc.get("pushes", [])),
+        "obstacles": len(sc.get("obstacles", [])),
+        "policy": r["results"]["policy"],
+        "baselines": {c: r["results"][c] for c in baselines},
+        **({"likeness": r["likeness"]} if "likeness" in r else {}),
+    }
+
+
 def build_summary(
     records: list[dict[str, Any]], policy: Policy, digest: str, robot: RobotModel, settings: dict[str, Any]
 ) -> dict[str, Any]:
     """The summary document of a run (validated against ``miracle.go1_summary`` by the writer)."""
     controllers = list(records[0]["results"]) if records else ["policy"]
+    baselines = [c for c in controllers if c != "policy"]
     by = {c: [r["results"][c] for r in records] for c in controllers}
-    groups = {
-        "define_layout": aggregate(
-            [r["results"]["policy"] for r in records if not r["scenario"].get("novel")]
-        ),
-        "novel": aggregate([r["results"]["policy"] for r in records if r["scenario"].get("novel")]),
-        "with_push": aggregate([r["results"]["policy"] for r in records if r["scenario"].get("push")]),
-    }
-    return {
-        "format_version": 1,
+    groups = _groups(records)
+    summary = {
+        "format_version": 2,
         **aggregate(by["policy"]),
         "policy": {"sha256": digest, "features": policy.feature_kind},
         "model": {"source": robot.source, "note": robot.note},
         "settings": settings,
-        "groups": groups,
-        "baselines": {c: aggregate(by[c]) for c in controllers if c != "policy"},
-        "scenarios": [
-            {
-                "name": r["name"],
-                "novel": bool(r["scenario"].get("novel", False)),
-                "friction_scale": r["scenario"].get("friction_scale", 1.0),
-                "trunk_mass_delta": r["scenario"].get("trunk_mass_delta", 0.0),
-                "push": r["scenario"].get("push") is not None,
-                "policy": r["results"]["policy"],
-                "baselines": {c: r["results"][c] for c in controllers if c != "policy"},
-            }
-            for r in records
-        ],
+        "groups": {g: aggregate([r["results"]["policy"] for r in recs]) for g, recs in groups.items()},
+        "baselines": {c: aggregate(by[c]) for c in baselines},
+        "baselines_by_group": {
+            c: {g: aggregate([r["results"][c] for r in recs]) for g, recs in groups.items()}
+            for c in baselines
+        },
+        "comparisons": _comparisons(groups, baselines),
+        "scenarios": [_scenario_row(r, baselines) for r in records],
     }
+    likeness = human_likeness(records, controllers)
+    if likeness:
+        summary["likeness"] = likeness
+    return summary
 
 
-_ROW_KEYS = (
-    "success_rate",
-    "spl",
-    "falls",
-    "timeouts",
-    "wall_contacts",
-    "time_to_goal_s",
-    "approach_fraction",
-    "real_time_factor",
-)
-
-
-def _row(name: str, agg: dict[str, Any]) -> str:
-    cells = "".join(f"<td>{html.escape(str(agg[k]))}</td>" for k in ("episodes", *_ROW_KEYS))
-    return f"<tr><th>{html.escape(name)}</th>{cells}</tr>"
-
-
-def _html(summary: dict[str, Any], recorded: bool) -> str:
-    head = "".join(f"<th>{k}</th>" for k in ("", "episodes", *_ROW_KEYS))
-    overall = _row("policy", summary) + "".join(_row(k, v) for k, v in summary["baselines"].items())
-    groups = "".join(_row(f"policy, {k}", v) for k, v in summary["groups"].items())
-    rows = []
-    for s in summary["scenarios"]:
-        eps = {"policy": s["policy"], **s["baselines"]}
-        cells = "".join(
-            f"<td>{html.escape(e['outcome'])} ({e['time_to_goal_s'] or '-'} s, SPL {e['spl']})"
-            + (f' <a href="episodes/{html.escape(s["name"])}__{c}.mcap">mcap</a>' if recorded else "")
-            + "</td>"
-            for c, e in eps.items()
-        )
-        rows.append(f"<tr><th>{html.escape(s['name'])}{' *' if s['novel'] else ''}</th>{cells}</tr>")
-    ctrl_head = "".join(f"<th>{c}</th>" for c in ("policy", *summary["baselines"]))
-    model = html.escape(summary["model"]["note"])
-    return f"""<!doctype html>
-<html><head><meta charset="utf-8"><title>MIRACLE Go1 validation</title>
-<style>body{{font-family:sans-serif;margin:2em;max-width:1400px}}
-table{{border-collapse:collapse;margin:1em 0}}
-td,th{{border:1px solid #ccc;padding:4px 8px;font-size:13px;text-align:left}}img{{max-width:100%}}</style>
-</head><body>
-<h1>MIRACLE: Unitree Go1 validation</h1>
-<p>Policy <code>{summary["policy"]["sha256"][:16]}</code>; robot: {model}.
-Success = trunk within the goal circle;
-SPL = success &times; straight-line distance to the circle / path length.</p>
-<h2>Overall</h2><table><tr>{head}</tr>{overall}</table>
-<h2>Policy by scenario group</h2><table><tr>{head}</tr>{groups}</table>
-<h2>Paths</h2><img src="paths.png" alt="trunk paths per scenario">
-<h2>Scenarios</h2><p>* = goal or start absent from DeFINE's layouts (the training data).</p>
-<table><tr><th>scenario</th>{ctrl_head}</tr>{"".join(rows)}</table>
-</body></html>
-"""
+def human_likeness(records: list[dict[str, Any]], controllers: list[str]) -> dict[str, Any]:
+    """Per controller, the mean DTW and discrete Frechet distance (m) to the human paths, with their
+    bootstrap 95% intervals, over the scenarios built from human trials."""
+    rows = [r["likeness"] for r in records if "likeness" in r]
+    out: dict[str, Any] = {}
+    for c in controllers:
+        dtw = [row[c]["dtw_m"] for row in rows if c in row]
+        fre = [row[c]["frechet_m"] for row in rows if c in row]
+        if dtw:
+            out[c] = {
+                "episodes": len(dtw),
+                "dtw_m": round(_mean(dtw), 4),
+                "dtw_ci95": bootstrap_ci(dtw),
+                "frechet_m": round(_mean(fre), 4),
+                "frechet_ci95": bootstrap_ci(fre),
+            }
+    return out
 
 
 def write_report(
@@ -143,6 +174,7 @@ def write_report(
         "seed": config.seed,
         "suite": "file" if config.scenarios else "default",
         "scenarios": len(records),
+        "groups": sorted({str(r["scenario"].get("group", "novel")) for r in records}),
         "timeout_s": config.timeout_s,
         "controllers": list(config.controllers),
     }
@@ -150,5 +182,5 @@ def write_report(
     schemas.validate("miracle.go1_summary", summary, str(out / "summary.json"))
     atomic_write_json(out / "summary.json", summary)
     plot_paths(out / "paths.png", records)
-    atomic_write_text(out / "index.html", _html(summary, config.record))
+    atomic_write_text(out / "index.html", report_html(summary, config.record))
     return summary

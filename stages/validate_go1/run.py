@@ -25,21 +25,21 @@ from stages.common.io.hashing import sha256_bytes, sha256_file
 from stages.common.io.lock import output_lock
 from stages.common.nav.policy import POLICY_FILE, Policy
 from stages.common.runner.executor import ExecutorSpec, map_ordered
-from stages.validate_go1.baselines import RandomWalk, straight_to_light
+from stages.validate_go1.baselines import make_controller
 from stages.validate_go1.config import Go1Config
-from stages.validate_go1.episode import Controller, run_episode
+from stages.validate_go1.episode import run_episode, score
 from stages.validate_go1.gait import GaitController
 from stages.validate_go1.model import RobotModel, resolve_go1
-from stages.validate_go1.navigator import Navigator
 from stages.validate_go1.recorder import write_run
 from stages.validate_go1.report import write_report
-from stages.validate_go1.scenarios import Scenario, default_suite, load_scenarios
+from stages.validate_go1.scenarios import Scenario, load_scenarios
 from stages.validate_go1.scene import SceneSpec, build_scene
 from stages.validate_go1.sensing import LightSensor
+from stages.validate_go1.suite import default_suite
 
 __all__ = ["CODE_VERSION", "Result", "run"]
 
-CODE_VERSION = "go1-validation/1"  # bump when results of the same inputs change
+CODE_VERSION = "go1-validation/2"  # bump when results of the same inputs change
 
 
 @dataclass(frozen=True)
@@ -66,19 +66,13 @@ class _Job:
     fingerprint: str
 
 
-def _controller(name: str, room: tuple[float, float], policy: Policy, rng: np.random.Generator) -> Controller:
-    if name == "policy":
-        return Navigator(room, policy)
-    if name == "straight":
-        return straight_to_light(room)
-    return RandomWalk(room, rng)
-
-
 def _run_job(job: _Job) -> dict[str, Any]:
     """Simulate one scenario under every controller and write its record (runs in a worker)."""
     s = job.scenario
     policy = Policy.load(job.policy)
-    scene = build_scene(job.robot, SceneSpec(s.room_size, s.light, s.goal, s.goal_radius, s.obstacles))
+    scene = build_scene(
+        job.robot, SceneSpec(s.room_size, s.light_at(0.0), s.goal, s.goal_radius, s.obstacles)
+    )
     scene.randomise(s.friction_scale, s.trunk_mass_delta)
     data = mujoco.MjData(scene.model)
     record: dict[str, Any] = {
@@ -91,23 +85,24 @@ def _run_job(job: _Job) -> dict[str, Any]:
     }
     for k, name in enumerate(job.controllers):
         rng = np.random.default_rng([job.seed, job.index, k])
-        controller = _controller(name, s.room_size, policy, rng)
-        result, trace = run_episode(
+        controller = make_controller(name, s, policy, rng)
+        trace = run_episode(
             scene,
             data,
             s,
             controller,
-            controller_name=name,
             gait=GaitController(),
             sensor=LightSensor(scene, rng),
             timeout_s=s.timeout_s or job.timeout_s,
         )
+        result = score(trace, s, name, len(controller.plans))
         if job.record:
             write_run(job.out / "episodes" / f"{s.name}__{name}.mcap", s, result, trace, controller.plans)
         record["results"][name] = asdict(result)
         record["paths"][name] = [[round(x, 3), round(y, 3)] for _, x, y, _, _ in trace.pose[::4]]
         if name == "policy":
             record["plans"] = [np.round(p, 3).tolist() for p in controller.plans]
+            record["plan_times"] = [round(t, 3) for t in trace.plan_times]
     atomic_write_json(job.out / "scenarios" / f"{s.name}.json", record)
     return record
 
@@ -151,7 +146,7 @@ def run(config: Go1Config) -> Result:
     scenarios = (
         load_scenarios(config.scenarios)
         if config.scenarios
-        else default_suite(config.seed, config.suite_size)
+        else default_suite(config.seed, config.suite_size, config.hidden_size)
     )
     robot = resolve_go1(config.model, config.menagerie_root, config.menagerie_cache)
     with output_lock(config.out):

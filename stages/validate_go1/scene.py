@@ -1,12 +1,13 @@
-"""The validation scene: a walled room like DeFINE's, a light near the goal, the Go1 at its start.
+"""The validation scene: a walled room like DeFINE's, a light, the goal, the Go1 at its start.
 
 Frame ``room`` as in docs/FORMAT.md: z up, origin at the room centre. The room is ``size_x`` by
 ``size_y`` metres of floor with four 1 m high walls just outside it (their inner faces at ``+-size/2``),
-optional box obstacles, a MuJoCo point light with a glowing (emissive) sphere at the light position, and
-a flat disc marking the goal circle. Walls, obstacles and the floor are the only geoms in group 0 (the
-robot's are in groups 1-3), so a sensing ray restricted to group 0 sees exactly what can occlude the
-light. The light sphere and the goal disc do not collide. Randomisation (friction, trunk mass) edits the
-compiled model; it never moves the robot.
+optional box obstacles, a MuJoCo point light with a glowing (emissive) sphere on a mocap body (``light``:
+the episode moves it along the scenario's orbit; a mocap body has no effect on the physics), and a flat
+disc marking the goal circle (for the viewer: the robot senses only the light). Walls, obstacles and the
+floor are the only geoms in group 0 (the robot's are in groups 1-3), so a sensing ray restricted to
+group 0 sees exactly what can occlude the light. The light sphere and the goal disc do not collide.
+Randomisation (friction, trunk mass) edits the compiled model; it never moves the robot.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ class SceneSpec:
     """What the scene holds (metres, radians)."""
 
     room_size: tuple[float, float]
-    light: tuple[float, float, float]
+    light: tuple[float, float, float]  # where the light starts
     goal: tuple[float, float]
     goal_radius: float
     obstacles: tuple[tuple[float, float, float, float], ...] = ()  # (cx, cy, half_x, half_y) boxes
@@ -50,6 +51,7 @@ class Scene:
     head: int  # site id: where the light sensor sits
     feet: tuple[int, ...]  # foot geom ids
     floor: int
+    light_mocap: int  # mocap index of the light's body
     walls: frozenset[int]  # wall and obstacle geom ids
     robot_geoms: frozenset[int]
     nominal_mass: float
@@ -58,6 +60,7 @@ class Scene:
     def reset(self, data: mujoco.MjData, start: tuple[float, float, float], height: float = 0.28) -> None:
         """Put the Go1 standing at ``start`` = (x, y, yaw), at rest, joints at the home pose."""
         mujoco.mj_resetData(self.model, data)
+        data.mocap_pos[self.light_mocap] = self.spec.light
         x, y, yaw = start
         data.qpos[:3] = (x, y, height)
         data.qpos[3:7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
@@ -107,15 +110,14 @@ def build_scene(robot: RobotModel, spec: SceneSpec) -> Scene:
     _add_box(world, "wall_south", [0, -sy / 2 - t, h], [sx / 2, t, h], grey)
     for k, (cx, cy, hx, hy) in enumerate(spec.obstacles):
         _add_box(world, f"obstacle_{k}", [cx, cy, h], [hx, hy, h], [0.5, 0.35, 0.25, 1])
-    lx, ly, lz = spec.light
-    world.add_light(name="stimulus", pos=[lx, ly, lz], diffuse=[1, 0.95, 0.7], castshadow=False)
+    lamp = world.add_body(name="light", mocap=True, pos=list(spec.light))
+    lamp.add_light(name="stimulus", pos=[0, 0, 0], diffuse=[1, 0.95, 0.7], castshadow=False)
     s.add_material(name="glow", rgba=[1, 0.9, 0.4, 1], emission=1.0)
     marker = {"contype": 0, "conaffinity": 0, "group": _MARKER_GROUP}
-    world.add_geom(
+    lamp.add_geom(
         name="light_bulb",
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
         size=[LIGHT_RADIUS, 0, 0],
-        pos=[lx, ly, lz],
         material="glow",
         **marker,
     )
@@ -136,6 +138,7 @@ def _index(model: mujoco.MjModel, spec: SceneSpec) -> Scene:
         return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
 
     trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ROOT_BODY)
+    lamp = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "light")
     feet = tuple(gid(f) for f in FEET)
     walls = frozenset(i for i in range(model.ngeom) if model.geom_group[i] == OCCLUDER_GROUP) - {gid("floor")}
     robot_geoms = frozenset(i for i in range(model.ngeom) if model.body_rootid[model.geom_bodyid[i]] == trunk)
@@ -147,6 +150,7 @@ def _index(model: mujoco.MjModel, spec: SceneSpec) -> Scene:
         head=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "head"),
         feet=feet,
         floor=gid("floor"),
+        light_mocap=int(model.body_mocapid[lamp]),
         walls=walls,
         robot_geoms=robot_geoms,
         nominal_mass=float(model.body_mass[trunk]),

@@ -2,8 +2,10 @@
 
 The sensor sits at the trunk's ``head`` site and sees all around (a 360-degree light sensor, as a ring of
 photodiodes or an omnidirectional camera would). A reading is taken by casting a ray (``mj_ray``) from
-the sensor to the light, restricted to the occluder geom group (walls and obstacles): if anything is hit
-before the light, or the light is farther than ``max_range``, nothing is seen. Otherwise
+the sensor to the light's current position, restricted to the occluder geom group (walls and obstacles):
+if anything is hit more than the bulb's radius before the light (so a light flush on a wall, whose ray
+meets the wall at the light itself, stays in view), if the light is dark, or farther than ``max_range``,
+nothing is seen. Otherwise
 
     bearing = atan2(dy, dx) - yaw + N(0, sigma_b^2)          (robot frame, rad)
     range   = |d_xy| * (1 + N(0, sigma_r^2))                 (metres, horizontal)
@@ -20,7 +22,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from stages.validate_go1.scene import OCCLUDER_GROUP, Scene
+from stages.validate_go1.scene import LIGHT_RADIUS, OCCLUDER_GROUP, Scene
 
 __all__ = ["LightReading", "LightSensor"]
 
@@ -50,23 +52,27 @@ class LightSensor:
         groups[OCCLUDER_GROUP] = 1
         self._groups = groups
         self._hit = np.zeros(1, dtype=np.int32)
-        self._light = np.asarray(self.scene.spec.light, dtype=float)
+
+    def light(self, data: mujoco.MjData) -> np.ndarray:
+        """The light's current position (its mocap body's)."""
+        return np.asarray(data.mocap_pos[self.scene.light_mocap], dtype=float)
 
     def line_of_sight(self, data: mujoco.MjData) -> bool:
-        """Whether the ray from the sensor to the light reaches it unblocked."""
+        """Whether the ray from the sensor reaches the light's bulb unblocked."""
         origin = data.site_xpos[self.scene.head].copy()
-        delta = self._light - origin
+        delta = self.light(data) - origin
         dist = float(np.linalg.norm(delta))
         if dist < 1e-6:
             return True
         hit = mujoco.mj_ray(self.scene.model, data, origin, delta / dist, self._groups, 1, -1, self._hit)
-        return hit < 0 or hit >= dist
+        return hit < 0 or hit >= dist - LIGHT_RADIUS
 
-    def read(self, data: mujoco.MjData, x: float, y: float, yaw: float) -> LightReading:
-        """A reading for the robot at planar pose ``(x, y, yaw)``."""
-        dx, dy = float(self._light[0] - x), float(self._light[1] - y)
+    def read(self, data: mujoco.MjData, x: float, y: float, yaw: float, *, lit: bool = True) -> LightReading:
+        """A reading for the robot at planar pose ``(x, y, yaw)``; ``lit`` False: the light is dark."""
+        light = self.light(data)
+        dx, dy = float(light[0] - x), float(light[1] - y)
         dist = math.hypot(dx, dy)
-        if dist > self.max_range or not self.line_of_sight(data):
+        if not lit or dist > self.max_range or not self.line_of_sight(data):
             return LightReading(False)
         noise_b, noise_r = self.rng.standard_normal(2)
         bearing = math.atan2(dy, dx) - yaw + self.bearing_sigma * noise_b

@@ -14,10 +14,10 @@ tampered, inconsistent) or :class:`SchemaError` (a record breaks its schema), na
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 from io import BytesIO
+from itertools import chain, count, repeat
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +45,7 @@ from stages.common.io.episode_messages import (
     encode_json,
     encode_raw_rows,
     encode_transform,
+    format_rows,
     pose_template,
     yaw_from_quaternion,
 )
@@ -147,19 +148,45 @@ def _scene_ok(encoded: bytes) -> bool:
     return bool(schemas.validator("foxglove.SceneUpdate").is_valid(json.loads(encoded)))
 
 
-def _row_messages(
-    ids: tuple[int, int, int], ns: list[int], poses: list[bytes], raws: list[bytes], stims: list[bytes | None]
-) -> Iterator[tuple[int, int, bytes, int, int]]:
+Message = tuple[int, int, bytes, int, int]
+
+
+def _row_messages(data: EpisodeData, ids: tuple[int, int, int]) -> list[Message]:
     """Each row's pose, raw row and (when reconstructed) fly, as ``(channel, log time, data, publish time,
-    sequence)`` in file order; sequences count per channel."""
+    sequence)`` in file order; sequences count per channel. Every channel's rows are formatted at once."""
     pose_id, raw_id, stim_id = ids
-    stim_seq = 0
-    for i, (n, pose, raw, stim) in enumerate(zip(ns, poses, raws, stims, strict=True)):
-        yield pose_id, n, pose, n, i
-        yield raw_id, n, raw, n, i
-        if stim is not None:
-            yield stim_id, n, stim, n, stim_seq
-            stim_seq += 1
+    template = pose_template(ROOM_FRAME)
+    times = np.round(data.t * 1e6).astype(np.int64) * 1000
+    n, ns = len(times), times.tolist()
+    # rounded (FORMAT.md): short decimals are several times cheaper to write than full doubles
+    qzs = np.round(np.sin(data.yaw / 2.0), QUATERNION_DECIMALS).tolist()
+    qws = np.round(np.cos(data.yaw / 2.0), QUATERNION_DECIMALS).tolist()
+    secs, nsecs = (times // 1_000_000_000).tolist(), (times % 1_000_000_000).tolist()
+    xs, ys = data.xy[:, 0].tolist(), data.xy[:, 1].tolist()
+    poses = format_rows(template, zip(secs, nsecs, xs, ys, repeat(0.0), qzs, qws), n)
+    raws = encode_raw_rows(ns, data.row_index.tolist(), data.raw_columns, data.raw_texts, data.repaired)
+    stim_z = np.broadcast_to(np.asarray(data.stimulus_z, dtype=np.float64), (n,))
+    stim_xy = np.column_stack(
+        (np.round(data.stimulus_xy, STIMULUS_DECIMALS), np.round(stim_z, STIMULUS_DECIMALS))
+    )
+    known = np.flatnonzero(np.all(np.isfinite(stim_xy[:, :2]), axis=1))
+    at = times[known]
+    x, y, z = (stim_xy[known, c].tolist() for c in range(3))
+    stim_rows = zip(
+        (at // 1_000_000_000).tolist(), (at % 1_000_000_000).tolist(), x, y, z, repeat(0.0), repeat(1.0)
+    )
+    stims = format_rows(template, stim_rows, len(known))
+    poses_out = zip(repeat(pose_id), ns, poses, ns, range(n))
+    raws_out = zip(repeat(raw_id), ns, raws, ns, range(n))
+    stims_out = zip(repeat(stim_id), at.tolist(), stims, at.tolist(), count())
+    if len(known) == n:
+        return list(chain.from_iterable(zip(poses_out, raws_out, stims_out, strict=True)))
+    out: list[Message] = []
+    for pose, raw, has_stimulus in zip(
+        poses_out, raws_out, np.isin(np.arange(n), known).tolist(), strict=True
+    ):
+        out += (pose, raw, next(stims_out)) if has_stimulus else (pose, raw)
+    return out
 
 
 def encode_episode(data: EpisodeData) -> bytes:
@@ -182,30 +209,11 @@ def encode_episode(data: EpisodeData) -> bytes:
     writer.add_message(channel_ids[TOPIC_TF], 0, encode_transform(0, WORLD_FRAME, ROOM_FRAME), 0, 0)
     writer.add_message(channel_ids[TOPIC_SCENE], 0, scene, 0, 0)
     pose_id, raw_id, stim_id = channel_ids[TOPIC_POSE], channel_ids[TOPIC_RAW], channel_ids[TOPIC_STIMULUS]
-    template = pose_template(ROOM_FRAME)
-    ns = (np.round(data.t * 1e6).astype(np.int64) * 1000).tolist()
     writer.add_message(channel_ids[TOPIC_EPISODE], 0, encode_json(episode_message(data.meta)), 0, 0)
-    secs = [n // 1_000_000_000 for n in ns]
-    nsecs = [n % 1_000_000_000 for n in ns]
-    # rounded (FORMAT.md): short decimals are several times cheaper to write than full doubles
-    qzs = np.round(np.sin(data.yaw / 2.0), QUATERNION_DECIMALS).tolist()
-    qws = np.round(np.cos(data.yaw / 2.0), QUATERNION_DECIMALS).tolist()
-    poses = [
-        (template % (s, n, x, y, 0.0, qz, qw)).encode()
-        for s, n, (x, y), qz, qw in zip(secs, nsecs, data.xy.tolist(), qzs, qws, strict=True)
-    ]
-    raws = encode_raw_rows(ns, data.row_index.tolist(), data.raw_columns, data.raw_texts, data.repaired)
-    stim_zs = np.broadcast_to(np.asarray(data.stimulus_z, dtype=np.float64), (len(ns),))
-    stim_zs = np.round(stim_zs, STIMULUS_DECIMALS).tolist()
-    stimulus_xy = np.round(data.stimulus_xy, STIMULUS_DECIMALS)
-    known = np.all(np.isfinite(stimulus_xy), axis=1).tolist()
-    stims = [
-        (template % (s, n, x, y, z, 0.0, 1.0)).encode() if ok else None
-        for s, n, (x, y), z, ok in zip(secs, nsecs, stimulus_xy.tolist(), stim_zs, known, strict=True)
-    ]
-    schemas.validate("foxglove.PoseInFrame", json.loads(poses[0]), f"{where} {TOPIC_POSE}")
-    schemas.validate("miracle.RawRow", json.loads(raws[0]), f"{where} {TOPIC_RAW}")
-    writer.add_messages(_row_messages((pose_id, raw_id, stim_id), ns, poses, raws, stims))
+    rows = _row_messages(data, (pose_id, raw_id, stim_id))
+    schemas.validate("foxglove.PoseInFrame", json.loads(rows[0][2]), f"{where} {TOPIC_POSE}")
+    schemas.validate("miracle.RawRow", json.loads(rows[1][2]), f"{where} {TOPIC_RAW}")
+    writer.add_messages(rows)
     writer.add_metadata(METADATA_NAME, record)
     writer.finish()
     return buf.getvalue()

@@ -16,7 +16,7 @@ import json
 import json.encoder
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 __all__ = [
@@ -27,6 +27,7 @@ __all__ = [
     "encode_raw_row",
     "encode_raw_rows",
     "encode_transform",
+    "format_rows",
     "ns_to_stamp",
     "pose_template",
     "seconds_to_ns",
@@ -98,6 +99,15 @@ def encode_raw_row(ns: int, row_index: int, fields: Mapping[str, str], repaired:
     ).encode()
 
 
+def format_rows(template: str, rows: Iterable[Sequence[object]], n: int) -> list[bytes]:
+    """``[(template % row).encode() for row in rows]`` (``n`` rows) in one formatting call: the templates are
+    joined by newlines, which no compact JSON text holds, and the result split again."""
+    if n == 0:
+        return []
+    flat = tuple(itertools.chain.from_iterable(rows))
+    return ("\n".join(itertools.repeat(template, n)) % flat).encode().split(b"\n")
+
+
 def encode_raw_rows(
     ns: Sequence[int],
     row_index: Sequence[int],
@@ -118,13 +128,14 @@ def encode_raw_rows(
         + '},"repaired":[%s]}'
     )
     fix_text: dict[tuple[str, ...], str] = {}
-    out = []
-    for n, r, row, fix in zip(ns, row_index, texts, repaired, strict=True):
+    for fix in repaired:
         key = tuple(fix)
         if key not in fix_text:
             fix_text[key] = ",".join(_encode_string(f) for f in sorted(key))
-        out.append((template % (n // _NS, n % _NS, r, *row, fix_text[key])).encode())
-    return out
+    fixes = [fix_text[tuple(fix)] for fix in repaired]
+    columns_text = list(zip(*texts, strict=True)) if texts else [() for _ in columns]
+    secs, nsecs = [n // _NS for n in ns], [n % _NS for n in ns]
+    return format_rows(template, zip(secs, nsecs, row_index, *columns_text, fixes, strict=True), len(ns))
 
 
 def encode_transform(ns: int, parent: str, child: str) -> bytes:

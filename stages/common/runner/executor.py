@@ -17,8 +17,9 @@ once without retry; any other exception is retried, then reported as a :class:`T
 from __future__ import annotations
 
 import multiprocessing
+from collections import deque
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import TypeVar
@@ -45,6 +46,8 @@ class ExecutorSpec:
     workers: int = 2
     retries: int = 2
     address: str | None = None  # Ray cluster address; default: RAY_ADDRESS, else a local instance
+    #: ``local`` only: this process takes items too, beside ``workers - 1`` processes (see _map_shared)
+    parent_works: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in EXECUTORS:
@@ -74,6 +77,8 @@ def map_ordered(
         return _map_ray(fn, work, spec, progress, describe)
     if spec.kind == "serial" or spec.workers == 1 or len(work) == 1:
         return _map_serial(fn, work, spec, progress, describe)
+    if spec.parent_works:
+        return _map_shared(fn, work, spec, progress, describe)
     return _map_local(fn, work, spec, progress, describe)
 
 
@@ -147,6 +152,52 @@ def _map_local(
             assert broken is not None
             raise _failed(describe(work[pending[0]]), spec.retries + 1, broken) from broken
     raise AssertionError("unreachable")
+
+
+def _map_shared(
+    fn: Callable[[T], R],
+    work: list[T],
+    spec: ExecutorSpec,
+    progress: Callable[[int], None] | None,
+    describe: Callable[[T], str],
+) -> list[R]:
+    """``workers - 1`` processes take items from the front while this process takes them from the back, so
+    pool processes that are still starting (importing) never make the run slower than one process. Each
+    process has at most two items waiting. If a pool process dies, the items left go to :func:`_map_local`
+    (fresh pools, ``retries`` times)."""
+    ctx = multiprocessing.get_context("spawn")
+    results: dict[int, R] = {}
+    queue = deque(range(len(work)))
+    children = min(spec.workers, len(work)) - 1
+    broken = False
+    with ProcessPoolExecutor(max_workers=children, mp_context=ctx) as pool:
+        flying: dict[int, Future[R]] = {}
+        while (queue or flying) and not broken:
+            for index in [i for i, f in flying.items() if f.done()]:
+                try:
+                    results[index] = flying.pop(index).result()
+                except BrokenProcessPool:
+                    broken = True
+                    continue
+                _tick(progress)
+            while queue and len(flying) < 2 * children and not broken:
+                index = queue.popleft()
+                flying[index] = pool.submit(
+                    _call_with_retries, fn, work[index], spec.retries, describe(work[index])
+                )
+            if queue and not broken:
+                index = queue.pop()
+                results[index] = _call_with_retries(fn, work[index], spec.retries, describe(work[index]))
+                _tick(progress)
+            elif flying and not broken:
+                wait(list(flying.values()), return_when=FIRST_COMPLETED)
+    left = [i for i in range(len(work)) if i not in results]
+    if left:
+        for index, result in zip(
+            left, _map_local(fn, [work[i] for i in left], spec, progress, describe), strict=True
+        ):
+            results[index] = result
+    return [results[i] for i in range(len(work))]
 
 
 def _map_ray(

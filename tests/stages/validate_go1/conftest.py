@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from stages.common.nav.cue import CueSpec, CueTrack
 from stages.validate_go1.model import RobotModel, resolve_go1
 from stages.validate_go1.scenarios import Scenario
 from stages.validate_go1.scene import Scene, SceneSpec, build_scene
@@ -23,7 +24,7 @@ def builtin_robot() -> RobotModel:
 def make_scene(builtin_robot: RobotModel) -> Callable[[Scenario], tuple[Scene, mujoco.MjData]]:
     def make(s: Scenario) -> tuple[Scene, mujoco.MjData]:
         scene = build_scene(
-            builtin_robot, SceneSpec(s.room_size, s.light, s.goal, s.goal_radius, s.obstacles)
+            builtin_robot, SceneSpec(s.room_size, s.light_at(0.0), s.goal, s.goal_radius, s.obstacles)
         )
         scene.randomise(s.friction_scale, s.trunk_mass_delta)
         return scene, mujoco.MjData(scene.model)
@@ -32,20 +33,23 @@ def make_scene(builtin_robot: RobotModel) -> Callable[[Scenario], tuple[Scene, m
 
 
 def scenario(name: str = "t", start=(0.0, 0.0, 0.0), goal=(2.5, 0.0), **kw) -> Scenario:
-    """A small test scenario: the light 0.15 m beside the goal, 0.6 m up."""
-    light = kw.pop("light", (goal[0], goal[1] + 0.15, 0.6))
-    return Scenario(name, kw.pop("room_size", (10.0, 10.0)), tuple(start), light, tuple(goal), **kw)
+    """A small test scenario: by default the light 0.15 m beside the goal, 0.6 m up."""
+    if "orbit" not in kw:
+        kw.setdefault("light", (goal[0], goal[1] + 0.15, 0.6))
+    return Scenario(name, kw.pop("room_size", (10.0, 10.0)), tuple(start), tuple(goal), **kw)
 
 
 class LinePlanner:
-    """Stand-in for the policy: cells on the straight line from the start to the stimulus, every 0.5 m."""
+    """Stand-in for the policy: cells on the straight line from the start to the cue's centre, every 0.5 m."""
+
+    cue_spec = CueSpec()
 
     def __init__(self) -> None:
         self.calls = 0
 
-    def plan(self, room_size_xy, start_xy, stimulus_xy, *, temperature=0.0, rng=None, max_steps=None):
+    def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray:
         self.calls += 1
-        start, goal = np.asarray(start_xy, float), np.asarray(stimulus_xy, float)
+        start, goal = np.asarray(start_xy, float), cue.point("centre")[0]
         n = max(1, int(np.linalg.norm(goal - start) / 0.5))
         return start + (goal - start) * (np.arange(n + 1)[:, None] / n)
 

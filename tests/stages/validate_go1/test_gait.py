@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from stages.validate_go1.episode import _measure
+from stages.validate_go1.episode import measure
 from stages.validate_go1.gait import GaitController, GaitParams
 from stages.validate_go1.model import RobotModel
 from stages.validate_go1.scene import SceneSpec, build_scene
@@ -23,7 +23,7 @@ def _walk(robot: RobotModel, command: tuple[float, float, float], seconds: float
     ticks = round(seconds / gait.params.control_dt)
     vx, vy, wz, low, tilt = [], [], [], math.inf, 0.0
     for k in range(ticks):
-        meas, _ = _measure(data)
+        meas, _ = measure(data)
         data.ctrl[:12] = gait.step(command, meas)
         mujoco.mj_step(scene.model, data, nstep=5)
         low = min(low, float(data.qpos[2]))
@@ -78,3 +78,13 @@ def test_trot_alternates_diagonal_pairs() -> None:
 def test_bad_gait_params_are_refused() -> None:
     with pytest.raises(ValueError, match="duty"):
         GaitParams(duty=0.95)
+
+
+def test_reset_keeps_the_settings_and_clears_the_state() -> None:
+    params = GaitParams(period=0.5, height=0.27)
+    gait = GaitController(params)
+    gait.phase, gait.command[:] = 0.7, [0.3, 0.0, 0.2]
+    gait.reset()
+    assert gait.params is params and gait.phase == 0.0 and gait.command == [0.0, 0.0, 0.0]
+    with pytest.raises(TypeError):
+        GaitController(params, phase=0.5)  # type: ignore[call-arg]  # state is not a constructor field

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from stages.validate_go1.report import aggregate
+from stages.validate_go1.report import aggregate, bootstrap_ci
 
 
 def _ep(outcome: str, spl: float, t: float | None, sim: float, wall: float, contacts: int = 0) -> dict:
@@ -30,3 +30,12 @@ def test_aggregate_of_nothing_and_of_failures() -> None:
     assert aggregate([])["episodes"] == 0
     agg = aggregate([_ep("timeout", 0.0, None, 60.0, 2.0)])
     assert agg["success_rate"] == 0.0 and agg["time_to_goal_s"] is None
+
+
+def test_bootstrap_interval_brackets_the_rate_and_narrows_with_more_scenarios() -> None:
+    few = bootstrap_ci([1.0, 0.0, 1.0, 1.0])
+    many = bootstrap_ci([1.0, 0.0, 1.0, 1.0] * 25)
+    assert few[0] <= 0.75 <= few[1] and many[0] <= 0.75 <= many[1]
+    assert many[1] - many[0] < few[1] - few[0]
+    assert bootstrap_ci([1.0] * 10) == [1.0, 1.0] and bootstrap_ci([]) == [0.0, 0.0]
+    assert bootstrap_ci([0.0, 1.0] * 5) == bootstrap_ci([0.0, 1.0] * 5)  # seeded

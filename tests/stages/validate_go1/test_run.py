@@ -12,7 +12,7 @@ from mcap.reader import make_reader
 import schemas
 from pipeline.cli import main
 from schemas.errors import ArtifactError
-from stages.validate_go1 import Go1Config, run
+from stages.validate_go1 import BASELINES, Go1Config, run
 from stages.validate_go1.recorder import CHANNELS
 
 
@@ -20,8 +20,9 @@ def _scenarios_file(tmp_path: Path) -> Path:
     scenarios = [
         {"name": "near", "room_size": [10, 10], "start": [-1.5, -1.0, 0.3], "light": [1.0, 1.15, 0.6],
          "goal": [1.0, 1.0], "push": {"time_s": 2.0, "force": [0.0, 40.0], "duration_s": 0.1}},
-        {"name": "small-room", "room_size": [6, 5], "start": [2.0, -1.5, 3.0], "light": [-1.0, 1.0],
-         "goal": [-1.1, 1.0], "friction_scale": 0.8, "trunk_mass_delta": 1.0, "novel": True},
+        {"name": "small-room", "room_size": [6, 5], "start": [2.0, -1.5, 3.0], "goal": [-1.1, 0.6],
+         "light_orbit": {"radius_m": 0.75, "phase_rad": 2.0}, "goal_radius": 0.5, "friction_scale": 0.8,
+         "trunk_mass_delta": 1.0, "group": "hidden"},
     ]  # fmt: skip
     path = tmp_path / "scenarios.json"
     path.write_text(json.dumps({"format_version": 1, "scenarios": scenarios}))
@@ -43,9 +44,16 @@ def test_validation_runs_headless_and_resumes(
     s = result.summary
     assert result.ran == 2 and result.kept == 0
     schemas.validate("miracle.go1_summary", json.loads((out / "summary.json").read_text()), "summary")
-    assert s["episodes"] == 2 and s["falls"] == 0
-    assert set(s["baselines"]) == {"straight", "random"}
-    assert s["baselines"]["straight"]["success_rate"] == 1.0
+    assert s["episodes"] == 2 and s["falls"] == 0 and s["success_rate"] == 1.0
+    assert set(s["baselines"]) == set(BASELINES)
+    assert (
+        s["baselines"]["running_mean"]["success_rate"] == 1.0
+        and s["baselines"]["oracle"]["success_rate"] == 1.0
+    )
+    assert set(s["groups"]) == {"novel", "hidden", "with_push"} and s["groups"]["hidden"]["episodes"] == 1
+    assert s["comparisons"]["hidden"]["random"]["success_difference"] == 1.0
+    lo, hi = s["success_ci95"]
+    assert lo <= s["success_rate"] <= hi
     assert s["real_time_factor"] > 1.0 and s["model"]["source"] == "builtin"
     assert [x["name"] for x in s["scenarios"]] == ["near", "small-room"]
     assert (out / "paths.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -54,13 +62,15 @@ def test_validation_runs_headless_and_resumes(
     with mcap.open("rb") as f:
         reader = make_reader(f)
         topics = {c.topic: c for c in reader.get_summary().channels.values()}
-        assert set(topics) == {t for t, _ in CHANNELS}
+        assert set(topics) == {t for t, _ in CHANNELS} and all(t.startswith("/robot/") for t in topics)
         f.seek(0)
-        n_pose = 0
+        n_pose, ids = 0, set()
         for schema, channel, message in make_reader(f).iter_messages():
-            schemas.validate(schema.name, json.loads(message.data), channel.topic)
+            doc = json.loads(message.data)
+            schemas.validate(schema.name, doc, channel.topic)
             n_pose += channel.topic == "/robot/pose"
-        assert n_pose > 20
+            ids |= {e["id"] for e in doc.get("entities", [])}
+        assert n_pose > 20 and "robot_body" in ids and all(i.startswith("robot_") for i in ids)
     again = run(_config(small_policy, out, _scenarios_file(tmp_path)))
     assert again.ran == 0 and again.kept == 2
     assert again.summary["scenarios"] == s["scenarios"]
@@ -74,7 +84,7 @@ def test_changed_settings_rerun_only_what_changed(small_policy: Path, tmp_path: 
     path = _scenarios_file(tmp_path)
     run(_config(small_policy, out, path, baselines=()))
     doc = json.loads(path.read_text())
-    doc["scenarios"][1]["goal"] = [-1.0, 1.1]
+    doc["scenarios"][1]["goal"] = [-1.0, 0.7]
     path.write_text(json.dumps(doc))
     result = run(_config(small_policy, out, path, baselines=()))
     assert result.ran == 1 and result.kept == 1 and result.summary["baselines"] == {}
@@ -113,7 +123,7 @@ def test_cli_reports_and_refuses(small_policy: Path, tmp_path: Path, capsys: pyt
     out = tmp_path / "cli"
     scen = _scenarios_file(tmp_path)
     argv = ["validate-go1", str(small_policy), "--out", str(out), "--scenarios", str(scen),
-            "--model", "builtin", "--executor", "serial", "--baselines", "straight", "--timeout", "30",
+            "--model", "builtin", "--executor", "serial", "--baselines", "circle_fit", "--timeout", "30",
             "--no-progress"]  # fmt: skip
     assert main(argv) == 0
     assert "validate-go1: success" in capsys.readouterr().out

@@ -1,4 +1,4 @@
-"""Light readings: noisy bearing and range, blocked by walls and obstacles."""
+"""Light readings: noisy bearing and range to where the light is now, blocked by walls and obstacles."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from stages.validate_go1.scenarios import LightOrbit
 from stages.validate_go1.sensing import LightSensor
 from tests.stages.validate_go1.conftest import scenario
 
@@ -23,6 +24,29 @@ def test_reading_is_noisy_but_unbiased(make_scene, rng: np.random.Generator) -> 
     assert 0.02 < bearings.std() < 0.04  # sigma 0.03 rad
     estimates = np.array([r.estimate for r in readings])
     np.testing.assert_allclose(estimates.mean(axis=0), [3.0, 1.0], atol=0.05)
+
+
+def test_it_reads_where_the_moving_light_is_and_not_when_dark(make_scene, rng: np.random.Generator) -> None:
+    s = scenario(start=(0.0, 0.0, 0.0), goal=(2.0, 0.0), orbit=LightOrbit(1.0))
+    scene, data = make_scene(s)
+    scene.reset(data, s.start)
+    sensor = LightSensor(scene, rng, bearing_sigma=0.0, range_sigma=0.0)
+    for t in (0.0, 1.0, 2.5):
+        data.mocap_pos[scene.light_mocap] = s.light_at(t)
+        np.testing.assert_allclose(sensor.read(data, 0.0, 0.0, 0.0).estimate, s.light_at(t)[:2], atol=1e-9)
+    assert not sensor.read(data, 0.0, 0.0, 0.0, lit=False).visible
+
+
+def test_a_light_flush_on_a_wall_stays_in_view(make_scene, rng: np.random.Generator) -> None:
+    s = scenario(start=(0.0, 0.0, 0.0), goal=(4.8, 1.0), light=(5.0, 1.0, 0.6))  # on the east wall's face
+    scene, data = make_scene(s)
+    scene.reset(data, s.start)
+    sensor = LightSensor(scene, rng)
+    seen = []
+    for k in range(60):  # walking along: the ray meets the wall at the light itself, from every angle
+        scene.reset(data, (-2.0 + 0.1 * k, -2.0 + 0.05 * k, 0.0))
+        seen.append(sensor.line_of_sight(data))
+    assert all(seen)
 
 
 def test_obstacle_between_robot_and_light_occludes(make_scene, rng: np.random.Generator) -> None:

@@ -120,7 +120,7 @@ def test_schemas_embedded_in_an_episode_parse() -> None:
 
 
 def test_schemas_embedded_in_a_go1_recording_parse() -> None:
-    scenario = Scenario("t", (10.0, 10.0), (0.0, 0.0, 0.0), (2.5, 0.15, 0.6), (2.5, 0.0))
+    scenario = Scenario("t", (10.0, 10.0), (0.0, 0.0, 0.0), goal=(2.5, 0.0), light=(2.5, 0.15, 0.6))
     result = EpisodeResult("t", "policy", "success", 1.0, 1.0, 2.5, 2.5, 1.0, 0.1, 0, 0.1, 1, 0.5, 2.0)
     trace = Trace(
         pose=[(0.0, 0.0, 0.0, 0.3, 0.0), (0.05, 0.01, 0.0, 0.3, 0.0)],

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import pytest
@@ -92,3 +93,38 @@ def test_dead_worker_is_retried_in_a_fresh_pool(tmp_path: Path) -> None:
 def test_worker_that_always_dies_is_reported() -> None:
     with pytest.raises(TaskError, match=r"failed after 2 tries: BrokenProcessPool"):
         map_ordered(always_dies, [1, 2], ExecutorSpec("local", workers=2, retries=1))
+
+
+def which_process(item: tuple[int, int]) -> tuple[int, int]:
+    x, parent = item
+    if os.getpid() == parent:
+        time.sleep(0.5)  # slow here, so that the pool (still starting) gets items
+    return x, os.getpid()
+
+
+def test_parent_works_beside_the_pool() -> None:
+    """``parent_works``: results in input order, this process takes part, and so does the pool."""
+    ticks: list[int] = []
+    spec = ExecutorSpec("local", workers=2, parent_works=True)
+    out = map_ordered(which_process, [(x, os.getpid()) for x in range(12)], spec, progress=ticks.append)
+    assert [x for x, _ in out] == list(range(12)) and len(ticks) == 12
+    pids = {pid for _, pid in out}
+    assert os.getpid() in pids and len(pids) == 2
+    assert map_ordered(square, range(12), spec) == [x * x for x in range(12)]
+
+
+def dies_once_in_a_child(item: tuple[str, int]) -> str:
+    """``dies_once`` in a pool process; in the process ``item[1]`` (the test's) it just answers."""
+    path, parent = item
+    if os.getpid() == parent:
+        time.sleep(1.0)  # slow here, so that the pool (still starting) gets items
+        return "parent"
+    return dies_once(path)
+
+
+def test_parent_works_pool_death_is_retried(tmp_path: Path) -> None:
+    """A pool process that dies hands its items to fresh pools, which finish them."""
+    items = [(str(tmp_path / "marker"), os.getpid())] * 6  # the first item a pool process takes kills it
+    spec = ExecutorSpec("local", workers=2, retries=1, parent_works=True)
+    out = map_ordered(dies_once_in_a_child, items, spec)
+    assert "died" in out and "parent" in out and set(out) == {"died", "parent"}
