@@ -6,8 +6,9 @@ At every decision (controller tick) the participant looks: if the fly they follo
 (:func:`~stages.simulate.perception.believe`), blended with a remembered place near it; once the belief
 lies within ``commit_m`` of them they stop re-thinking and walk to it (a participant with a large
 ``commit_m`` keeps the belief they formed from afar). Before the fly is seen they head for a remembered
-place (test block, fog), or look around and then explore. A participant who follows another fly first
-switches to theirs when that belief is within 2 m. Only the fly's seen positions reach the belief.
+place if they have one (once there with nothing in sight, they give it up), else look around and then
+explore. A participant who follows another fly first switches to theirs when that belief is within 2 m.
+Only the fly's seen positions reach the belief.
 """
 
 from __future__ import annotations
