@@ -6,6 +6,8 @@ optional rosbag2 bags and ``manifest-sha256.txt``. :func:`check_bundle` returns 
 - fixity: every file listed in ``manifest-sha256.txt`` present and unchanged, no file unlisted
   (:func:`stages.common.io.bagit.check_checksums`);
 - schemas: ``schemas/json`` of the bundle equal to this version's (the episodes are validated against them);
+- reader: ``reader/`` (sources and the wheel in ``reader/dist``) equal to this version's
+  :mod:`miracle_reader`, the reader the episodes were tested with;
 - rosbag2: one bag per manifest episode, each opened with ``rosbags`` and holding one pose per kept row;
 - text: every text file the bundle adds (card, licence, layout, bag metadata, ROS package) passed to
   ``scan_text`` (the dataset verifier's personal-data scan) with the bundle's own topic names
@@ -20,8 +22,11 @@ from __future__ import annotations
 
 import json
 import re
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
+
+import miracle_reader
 
 import schemas
 from schemas.errors import ArtifactError
@@ -72,7 +77,7 @@ _PUBLISHED = ("contact", "maintainer", "title", "ethics", "funding")
 PLACEHOLDER_EMAIL = "nobody@example.invalid"
 _TOPIC_RE = re.compile("|".join(re.escape(t) + r"(?![\w/])" for t in KNOWN_TOPICS))
 
-_TEXT_SUFFIXES = (".md", ".html", ".json", ".txt", ".yaml", ".msg", ".xml")
+_TEXT_SUFFIXES = (".md", ".html", ".json", ".txt", ".yaml", ".msg", ".xml", ".cff")
 _POSE_TOPIC = "/participant/pose"
 
 
@@ -90,6 +95,50 @@ def _schema_findings(folder: Path) -> list[str]:
                 f"{path}: differs from this MIRACLE version's schema {name!r}; verify with the version named "
                 "in bundle.json (handoff_tool_version)"
             )
+    return findings
+
+
+def _reader_sources() -> dict[str, bytes]:
+    """``{path inside reader/: bytes}`` of this version's reader (its source tree beside the package)."""
+    package = Path(miracle_reader.__file__).parent
+    files = {
+        f"{package.name}/{p.name}": p for p in package.iterdir() if p.suffix == ".py" or p.name == "py.typed"
+    }
+    files.update({name: package.parent / name for name in ("pyproject.toml", "README.md")})
+    return {rel: path.read_bytes() for rel, path in files.items() if path.is_file()}
+
+
+def _reader_findings(folder: Path) -> list[str]:
+    root = folder / "reader"
+    if not root.is_dir():
+        return [f"{root}: no reader; rebuild the bundle with this MIRACLE version"]
+    expected = _reader_sources()
+    shipped = {p.relative_to(root).as_posix(): p for p in root.rglob("*") if p.is_file()}
+    wheels = [rel for rel in shipped if rel.startswith("dist/") and rel.endswith(".whl")]
+    findings = [
+        f"{root / rel}: differs from this MIRACLE version's reader; rebuild the bundle"
+        for rel, data in sorted(expected.items())
+        if rel not in shipped or shipped[rel].read_bytes() != data
+    ]
+    findings += [
+        f"{root / rel}: not part of the reader" for rel in sorted(set(shipped) - set(expected) - set(wheels))
+    ]
+    for rel in wheels:
+        try:
+            with zipfile.ZipFile(shipped[rel]) as wheel:
+                packed = {
+                    n: wheel.read(n) for n in wheel.namelist() if not n.split("/")[0].endswith(".dist-info")
+                }
+        except (OSError, zipfile.BadZipFile) as err:
+            findings.append(f"{root / rel}: not a readable wheel ({err})")
+            continue
+        code = {k: v for k, v in expected.items() if "/" in k}
+        if packed != code:
+            findings.append(
+                f"{root / rel}: the wheel's files differ from the reader's sources; rebuild the bundle"
+            )
+    if not wheels:
+        findings.append(f"{root / 'dist'}: no wheel of the reader; rebuild the bundle")
     return findings
 
 
@@ -135,7 +184,7 @@ def _require_bundle(folder: Path) -> None:
 
 def _bundle_findings(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
     """Schemas, bags and the masked text scan (the fixity check has passed)."""
-    findings = _schema_findings(folder)
+    findings = _schema_findings(folder) + _reader_findings(folder)
     published = _published(folder)
     for rel in listed_files(folder):
         if rel.endswith(_TEXT_SUFFIXES) and not rel.startswith(("schemas/json/", "manifest.json")):

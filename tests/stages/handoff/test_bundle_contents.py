@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +14,7 @@ from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 from ruamel.yaml import YAML
 
+from stages.common.io.bagit import write_checksums
 from stages.common.io.dataset import FRAME_COLUMNS, open_dataset, read_episode_meta, step_features
 from stages.common.io.episode_io import read_manifest
 from stages.common.io.splits_file import splits_record
@@ -20,6 +22,7 @@ from stages.handoff import HandoffConfig, run
 from stages.handoff.errors import HandoffConfigError, HandoffInputError
 from stages.handoff.figures import clipped_texts, paths_figure
 from stages.handoff.rosmsgs import ROS_DISTRO
+from stages.verify.bundle import check_bundle
 from tests.stages.handoff.tiny_dataset import make_dataset
 
 
@@ -169,3 +172,21 @@ def test_no_text_of_the_paths_figure_is_cut_off(tiered_bundle: Path) -> None:
     assert clipped_texts(fig) == []
     fig.axes[0].set_ylabel("a label far too long to fit beside the panel " * 4)  # the check can fail
     assert clipped_texts(fig)
+
+
+def test_verify_checks_the_shipped_reader_against_this_version(tiered_bundle: Path, tmp_path: Path) -> None:
+    copy = Path(shutil.copytree(tiered_bundle, tmp_path / "copy"))
+    assert check_bundle(copy, lambda _text: []) == []
+    source = copy / "reader" / "miracle_reader" / "episode.py"
+    source.write_text(source.read_text() + "# changed\n")
+    write_checksums(copy)  # fixity alone would now pass
+    assert check_bundle(copy, lambda _text: []) == [
+        f"{source}: differs from this MIRACLE version's reader; rebuild the bundle"
+    ]
+    source.write_bytes((tiered_bundle / "reader" / "miracle_reader" / "episode.py").read_bytes())
+    (wheel,) = (copy / "reader" / "dist").iterdir()
+    wheel.write_bytes(b"not a zip")
+    write_checksums(copy)
+    assert [f.split(": ", 1)[1][:22] for f in check_bundle(copy, lambda _text: [])] == [
+        "not a readable wheel ("
+    ]

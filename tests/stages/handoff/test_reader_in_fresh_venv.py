@@ -21,6 +21,7 @@ _DECLARED = ("mcap", "numpy", "pandas")
 _LOAD = """
 import json, sys
 import miracle_reader
+PROJECT = ("stages", "schemas", "pipeline", "jsonschema")
 ds = miracle_reader.open_dataset(sys.argv[1])
 assert ds.check() == [], ds.check()
 frames = ds.frames()
@@ -29,7 +30,7 @@ print(json.dumps({
     "reader": miracle_reader.__file__,
     "episodes": len(loaded), "frames": len(frames), "rows": sum(loaded),
     "columns": list(frames.columns),
-    "project": sorted(m for m in sys.modules if m.split(".")[0] in ("stages", "schemas", "pipeline", "jsonschema")),
+    "project": sorted(m for m in sys.modules if m.split(".")[0] in PROJECT),
 }))
 """
 
@@ -83,9 +84,11 @@ def test_bundle_reader_installs_offline_and_loads_every_episode(rosbag_bundle: P
     (wheel,) = sorted((bundle / "reader" / "dist").glob("miracle_reader-*-py3-none-any.whl"))
     install = [python, "-m", "pip", "install", "--no-index", "--no-deps", "-q", str(wheel)]
     environ = {"PATH": os.environ.get("PATH", ""), "HOME": str(tmp_path), "PIP_CONFIG_FILE": os.devnull}
-    done = subprocess.run(install, capture_output=True, text=True, cwd=tmp_path, env=environ)
+    done = subprocess.run(install, check=False, capture_output=True, text=True, cwd=tmp_path, env=environ)
     assert done.returncode == 0, done.stdout + done.stderr
-    out = subprocess.run([python, "-c", _LOAD, str(bundle)], capture_output=True, text=True, cwd=tmp_path)
+    out = subprocess.run(
+        [python, "-c", _LOAD, str(bundle)], check=False, capture_output=True, text=True, cwd=tmp_path
+    )
     assert out.returncode == 0, out.stderr[-3000:]
     result = json.loads(out.stdout)
     manifest = json.loads((bundle / "manifest.json").read_text())
