@@ -137,6 +137,13 @@ def _splits(target: Path, manifest: dict[str, Any]) -> dict[str, Any] | None:
     """``splits.json``: the dataset's (copied with its reports), else computed the same way here."""
     if any(r["path"] == SPLITS_FILE for r in manifest.get("reports", [])):
         loaded: dict[str, Any] = json.loads((target / SPLITS_FILE).read_text(encoding="utf-8"))
+        listed = sorted(p for fold in loaded.get("folds", []) for p in fold.get("participants", []))
+        if listed != sorted({e["participant"] for e in manifest["episodes"]}):
+            msg = (
+                f"{SPLITS_FILE}: its folds do not hold exactly the dataset's "
+                "participants (sessions were added since); run `miracle tiers` on the dataset again"
+            )
+            raise HandoffInputError(msg)
         return loaded
     record = splits_record(manifest["episodes"], DEFAULT_FOLDS)
     if record is not None:

@@ -17,6 +17,7 @@ from ruamel.yaml import YAML
 from stages.common.io.bagit import write_checksums
 from stages.common.io.dataset import FRAME_COLUMNS, open_dataset, read_episode_meta, step_features
 from stages.common.io.episode_io import read_manifest
+from stages.common.io.hashing import sha256_file
 from stages.common.io.splits_file import splits_record
 from stages.handoff import HandoffConfig, run
 from stages.handoff.errors import HandoffConfigError, HandoffInputError
@@ -190,3 +191,17 @@ def test_verify_checks_the_shipped_reader_against_this_version(tiered_bundle: Pa
     assert [f.split(": ", 1)[1][:22] for f in check_bundle(copy, lambda _text: [])] == [
         "not a readable wheel ("
     ]
+
+
+def test_stale_splits_are_refused(tiered_bundle: Path, tmp_path: Path) -> None:
+    dataset = Path(shutil.copytree(tiered_bundle.parent / "dataset", tmp_path / "dataset"))
+    record = _json(dataset / "splits.json")
+    record["folds"][0]["participants"] = ["p-000000000000"]  # as if sessions had been added since
+    (dataset / "splits.json").write_text(json.dumps(record))
+    manifest = _json(dataset / "manifest.json")
+    for report in manifest["reports"]:
+        if report["path"] == "splits.json":
+            report["sha256"] = sha256_file(dataset / "splits.json")
+    (dataset / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(HandoffInputError, match=r"splits\.json: its folds do not hold exactly"):
+        run(HandoffConfig(dataset, tmp_path / "b", progress=False))
