@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import asyncio
 import re
+import socket
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,6 +26,7 @@ __all__ = ["CollectResult", "CollectServer", "serve"]
 
 _SHUTDOWN_S = 10.0
 _MAX_CONSENT_BYTES = 64 * 1024
+_WILDCARDS = ("0.0.0.0", "::", "")  # noqa: S104  (names, to print a reachable URL)
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,8 @@ class CollectServer:
     def url(self) -> str:
         """The page's address (with the token when one is set)."""
         host = self.config.host
+        if host in _WILDCARDS:  # every interface: name this machine, which other PCs can reach
+            host = socket.gethostname()
         host = f"[{host}]" if ":" in host else host
         query = f"?token={self.config.token}" if self.config.token else ""
         return f"http://{host}:{self.port}/{query}"

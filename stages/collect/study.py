@@ -89,6 +89,7 @@ class Study:
         self.out, self.settings, self.seed = Path(out), settings, seed
         self.sessions: dict[str, LiveSession] = {}
         self.counts = Counts()
+        self._board_lock = asyncio.Lock()  # two nicknames at once must not lose one
 
     def _forget_idle(self) -> None:
         """Drop sessions untouched for longer than two trials could last (closed tabs); their files stay."""
@@ -178,16 +179,15 @@ class Study:
         if live.nickname is not None:
             raise Refused(409, "this session already has a nickname")
         live.nickname = nickname
-        entries = self._board()
-        entries.append(
-            {
-                "experiment": self.settings.experiment,
-                "nickname": nickname,
-                "score": round(sum(r.score for r in live.writer.trials)),
-            }
-        )
-        path = self.out / _STATE_DIR / "leaderboard.json"
-        await _write(atomic_write_json, path, {"format": LEADERBOARD_FORMAT, "entries": entries})
+        entry = {
+            "experiment": self.settings.experiment,
+            "nickname": nickname,
+            "score": round(sum(r.score for r in live.writer.trials)),
+        }
+        async with self._board_lock:
+            entries = [*self._board(), entry]
+            path = self.out / _STATE_DIR / "leaderboard.json"
+            await _write(atomic_write_json, path, {"format": LEADERBOARD_FORMAT, "entries": entries})
         return {"leaderboard": self.leaderboard()}
 
     def _board(self) -> list[dict[str, Any]]:
