@@ -35,7 +35,10 @@ class CollectConfig:
     overrides the scenario's trial counts (both blocks). Serving beyond the loopback needs ``token``.
     """
 
-    out: Path = field(metadata={"help": "study folder for the DeFINE session folders", "metavar": "RAW"})
+    out: Path = field(
+        default=Path("out/collected"),
+        metadata={"help": "study folder for the DeFINE session folders", "metavar": "RAW"},
+    )
     host: str = field(
         default="127.0.0.1", metadata={"help": "address to listen on (beyond loopback: --token)"}
     )
