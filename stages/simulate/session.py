@@ -15,12 +15,12 @@ remembered (:class:`~stages.simulate.perception.Memory`) and shapes later belief
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from stages.common.define.names import scenario_label
 from stages.common.nav.fly import FlyPath, FlySpec, fly_path, fly_seed
 from stages.simulate.motion import FrameClock, Locomotion
 from stages.simulate.participant import Point, Traits, TrialContext
@@ -124,12 +124,6 @@ def _goal_for(training: bool, previous: int, n_goals: int, rng: np.random.Genera
     return int(rng.integers(n_goals))
 
 
-def _scenario_label(experiment: str) -> str:
-    """The scenario as ingest names it (``scenarioN`` from ``<scenario>_<locomotion>``, else ``other``)."""
-    head = experiment.split("_", 1)[0]
-    return head if re.fullmatch(r"scenario[0-9]{1,3}", head) else "other"
-
-
 def _flies(
     spec: SessionSpec, trial: int, t: float, radius: float, goals: tuple[int, ...]
 ) -> tuple[FlyPath, ...]:
@@ -144,7 +138,7 @@ def _flies(
         max_height=float(env.get("fly_max_height", 1.0)),
     )
     t0 = float(f"{float(_f32(t)):.7g}")  # the start time as the movement file logs it (and ingest reads it)
-    label = _scenario_label(spec.experiment)
+    label = scenario_label(spec.experiment)
     duration = float(spec.settings.scenario["trial_time"]) + 1.0
     return tuple(
         fly_path(t0, duration, spec.settings.goals[g], fly, fly_seed(label, spec.session_num, trial, g, t0))
