@@ -156,3 +156,11 @@ def test_a_wrong_format_version_is_refused(tmp_path: Path) -> None:
     with pytest.raises(ReaderError, match="no manifest"):
         open_dataset(dataset)
     assert schemas.available()  # the schemas are the project's, not the reader's
+
+
+def test_an_episode_without_any_stimulus_reads_as_nan(tmp_path: Path) -> None:
+    data = _data()
+    blank = type(data)(**{**data.__dict__, "stimulus_xy": np.full_like(data.stimulus_xy, np.nan)})
+    ep = decode_episode(encode_episode(blank), tmp_path / "e.mcap")
+    assert ep.stimulus_xy.shape == (len(ep.t), 2) and np.isnan(ep.stimulus_xy).all()
+    assert not ep.stimulus_reconstructed.any()
