@@ -25,7 +25,7 @@ examples:
 """
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "collect",
         help="DeFINE's task as a browser game, writing DeFINE's session format (--bots: simulated players)",

@@ -11,7 +11,7 @@ from stages.export import ExportConfig, run
 __all__ = ["register"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "export",
         help="export a training run as a versioned policy artifact (policy.json + reward.npz)",

@@ -9,7 +9,7 @@ from pipeline.graph import order
 __all__ = ["register"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser("graph", help="print the stage graph (what each stage reads and writes)")
     parser.set_defaults(func=_run)
 

@@ -16,7 +16,7 @@ from stages.handoff.licence import LICENCES
 __all__ = ["register"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "handoff",
         help="bundle a dataset for other labs (episodes, schemas, licence, dataset card, checksums)",

@@ -10,7 +10,7 @@ from stages.simulate import SimulateConfig, run
 __all__ = ["register"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "simulate",
         help="write a simulated DeFINE study (the default data) and its ground truth",

@@ -33,7 +33,7 @@ examples:
 """
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "sweep",
         help="a grid of training runs (tiers x seeds x curricula x features) -> one comparison table + PNG",

@@ -10,7 +10,7 @@ from stages.tiers import TiersConfig, run
 __all__ = ["register"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "tiers",
         help="assign curriculum tiers by trial index (manifest.json + reports/tiers.{json,png})",

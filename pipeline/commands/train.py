@@ -11,7 +11,7 @@ from stages.train import TrainConfig, run
 __all__ = ["register"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "train",
         help="deep MaxEnt IRL from the causal cue, cross-validated over participants, with baselines",

@@ -27,7 +27,7 @@ examples:
 """
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "validate-go1",
         help="validate a policy artifact on a simulated Unitree Go1 walking to a light",
@@ -48,8 +48,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--model", choices=("auto", "menagerie", "builtin"), default="auto", help="Go1 model")
     parser.add_argument("--seed", type=int, default=0, help="draws the default suite and the sensor noise")
-    parser.add_argument("--suite-size", type=int, default=24, help="static-light scenarios in the default suite")
-    parser.add_argument("--hidden-size", type=int, default=24, help="hidden-goal scenarios in the default suite")
+    parser.add_argument(
+        "--suite-size", type=int, default=24, help="static-light scenarios in the default suite"
+    )
+    parser.add_argument(
+        "--hidden-size", type=int, default=24, help="hidden-goal scenarios in the default suite"
+    )
     parser.add_argument("--timeout", type=float, default=60.0, help="simulated seconds per episode")
     parser.add_argument(
         "--baselines",

@@ -27,7 +27,7 @@ Exit 0 when nothing was found, 1 when there are findings, 2 when the folder cann
 """
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "verify",
         help="re-hash and re-validate a dataset; scan it for personal data",

@@ -52,7 +52,7 @@ _INDEX = struct.Struct("<BQHI")
 def _record(record: McapRecord) -> bytes:
     builder = RecordBuilder()
     record.write(builder)
-    return bytes(builder.end())
+    return bytes(builder.end())  # type: ignore[no-untyped-call]  # mcap leaves end() unannotated
 
 
 def _u64(values: list[int]) -> bytes:
