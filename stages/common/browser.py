@@ -212,6 +212,8 @@ class Browser:
         attached = await self.send("Target.attachToTarget", {"targetId": target["targetId"], "flatten": True})
         page = Page(self, attached["sessionId"], target["targetId"])
         await page.send("Page.enable")
+        # every tab behaves as the focused window (tabs in the background would lose key state on blur)
+        await page.send("Emulation.setFocusEmulationEnabled", {"enabled": True})
         await page.send(
             "Emulation.setDeviceMetricsOverride",
             {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False},

@@ -37,6 +37,7 @@ from stages.simulate.people import participant_details, study_ppids
 __all__ = ["BotConfig", "BotResult", "play", "run_bots"]
 
 _KEYS = {"forward": "ArrowUp", "left": "ArrowLeft", "right": "ArrowRight"}
+_PAGE_KEYS = {"forward": "up", "left": "left", "right": "right"}  # the page's names for the held keys
 _STATE = "window.miracle.state()"
 _NEXT_SCREEN = f"(() => {{ let s = {_STATE}; return ['consent', 'saving'].includes(s.screen) ? null : s }})()"
 
@@ -117,7 +118,7 @@ def _context(**known: Any) -> TrialContext:
 class _Agent:
     """One participant's decisions in one trial: look (when the model sees), think, press keys."""
 
-    def __init__(self, person: _Person, page_state: dict[str, Any], fly_speed: float, half: float) -> None:
+    def __init__(self, person: _Person, page_state: dict[str, Any], room: dict[str, Any]) -> None:
         spec, rng = page_state["trial"], person.rng
         goals = tuple((float(g[0]), float(g[1])) for g in page_state["goals"])
         self.flies = [_SeenFly() for _ in page_state["flies"]]
@@ -131,11 +132,12 @@ class _Agent:
             goal_index=own,
             trials_done=person.trials_done,
             fly_radius=float(spec["fly_radius"]),
-            fly_speed=fly_speed,
+            fly_speed=float(room["fly"]["fly_speed"]),
             start_time=float(page_state["t"]),
             walls=bool(spec["walls"]),
             novelty=0.0 if training else 0.25 * math.exp(-test_index / 3.0),
-            half=half,
+            half=float(room["room_size"][0]) / 2.0,
+            fog=not training and bool(room.get("use_fog_in_test", False)),
         )
         self.person, self.goal = person, own
         self.plan = plan_trial(ctx, person.traits, rng)
@@ -180,7 +182,11 @@ class _Agent:
         body = Body(float(s["x"]), float(s["z"]), float(s["yaw"]), float(s["axis_v"]), float(s["axis_h"]))
         t = float(s["t"])
         if self.mind is not None:
-            self.ctrl.retarget(self.mind.update(t, body), self.mind.ready(t), body)
+            belief = self.mind.update(t, body)
+            if hasattr(self.mind, "provisional"):  # a belief formed before the fly was watched long enough
+                self.ctrl.retarget(belief, self.mind.ready(t), body, provisional=self.mind.provisional)
+            else:
+                self.ctrl.retarget(belief, self.mind.ready(t), body)
         forward, turn, end = self.ctrl.decide(t, body)
         return int(forward), int(turn), bool(end)
 
@@ -188,22 +194,23 @@ class _Agent:
         """After the trial: remember where the goal seemed to be, count the trial."""
         person = self.person
         belief = getattr(self.mind, "belief", None)
-        if belief is not None and person.memory is not None:
+        seen = bool(getattr(self.mind, "ts", ()))  # a belief from what was seen, not from memory alone
+        if belief is not None and seen and person.memory is not None:
             person.memory.remember(belief)
         person.previous_goal = self.goal
         person.trials_done += 1
 
 
-async def _hold(page: Page, held: dict[str, bool], wanted: dict[str, bool]) -> None:
+async def _hold(page: Page, held: set[str], wanted: dict[str, bool]) -> None:
+    """Press or release each key whose state on the page (``held``, as the page reports it) is not wanted;
+    a key the page let go of (it clears them when its window loses focus) is pressed again."""
     for name, down in wanted.items():
-        if held.get(name, False) != down:
+        if (_PAGE_KEYS[name] in held) != down:
             await page.key(_KEYS[name], down=down)
-            held[name] = down
 
 
 async def _play_trial(page: Page, agent: _Agent, config: BotConfig, shot: Path | None) -> int:
     """Press keys until the page leaves the trial; return the number of logged frames."""
-    held: dict[str, bool] = {}
     tick = agent.person.traits.tick_s
     started = time.monotonic()
     frames = 0
@@ -216,14 +223,15 @@ async def _play_trial(page: Page, agent: _Agent, config: BotConfig, shot: Path |
             shot.write_bytes(await page.screenshot())
             shot = None
         forward, turn, end = agent.decide(state)
-        await _hold(page, held, {"forward": forward == 1, "left": turn < 0, "right": turn > 0})
+        await _hold(page, set(state["keys"]), {"forward": forward == 1, "left": turn < 0, "right": turn > 0})
         if end:
             await page.tap("Space")
         if time.monotonic() - started > config.trial_timeout_s:
             msg = f"bot: trial {state['trial']['trial_num']} did not end within {config.trial_timeout_s:g} s"
             raise BrowserError(msg)
         await asyncio.sleep(tick * float(agent.person.rng.uniform(0.8, 1.25)))
-    await _hold(page, held, dict.fromkeys(_KEYS, False))
+    for name in _KEYS.values():  # the page ignores releases of keys it does not hold
+        await page.key(name, down=False)
     agent.finish()
     return frames
 
@@ -259,7 +267,7 @@ async def _session(browser: Any, config: BotConfig, index: int, ppid: str, rng: 
         state = await page.wait_for(_NEXT_SCREEN)
         screen = state["screen"]
         if screen == "trial":
-            agent = _Agent(person, state, float(cfg["fly"]["fly_speed"]), float(cfg["room_size"][0]) / 2.0)
+            agent = _Agent(person, state, cfg)
             await _play_trial(page, agent, config, shot)
             shot, trials = None, trials + 1
         elif screen == "error":

@@ -403,6 +403,7 @@ window.miracle = {
     x: state.body.x, z: state.body.z, yaw: state.body.yaw, axis_v: state.body.axisV, axis_h: state.body.axisH,
     flies: state.flies.map((f) => { const p = f.at(state.appTime); return [p.x, p.z]; }),
     goals: state.config ? state.config.goals : [], frames: state.frames ? state.frames.t.length : 0,
+    keys: [...state.keys],
     ready: renderer !== undefined,
   }),
 };
