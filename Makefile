@@ -103,7 +103,7 @@ export: $(STAMP)  ## export the versioned policy artifact
 
 validate-go1: $(STAMP)  ## MuJoCo Unitree Go1 validation of the policy artifact
 	@test -f $(POLICY)/policy.json || $(MAKE) --no-print-directory train export
-	$(MIRACLE) validate-go1 $(POLICY) --out $(GO1) $(if $(SCENARIOS),--scenarios $(SCENARIOS))
+	$(MIRACLE) validate-go1 $(POLICY) --out $(GO1) $(if $(SCENARIOS),--scenarios $(SCENARIOS)) $(if $(wildcard $(DATASET)/manifest.json),--humans $(DATASET))
 
 handoff: $(STAMP)  ## bundle the dataset for other labs
 	$(MIRACLE) handoff $(DATASET) --out $(BUNDLE) --format $(FORMAT) $(SIMULATION_ARG)

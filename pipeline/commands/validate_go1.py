@@ -27,7 +27,7 @@ examples:
 """
 
 
-def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "validate-go1",
         help="validate a policy artifact on a simulated Unitree Go1 walking to a light",
@@ -55,6 +55,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--hidden-size", type=int, default=24, help="hidden-goal scenarios in the default suite"
     )
     parser.add_argument("--timeout", type=float, default=60.0, help="simulated seconds per episode")
+    parser.add_argument(
+        "--humans",
+        type=Path,
+        metavar="DATASET",
+        help="dataset whose held-out test trials become scenarios too",
+    )
+    parser.add_argument("--human-trials", type=int, default=8, help="scenarios built from human trials")
     parser.add_argument(
         "--baselines",
         default=",".join(BASELINES),
@@ -85,6 +92,8 @@ def _run(args: argparse.Namespace) -> int:
         suite_size=args.suite_size,
         hidden_size=args.hidden_size,
         timeout_s=args.timeout,
+        humans=args.humans,
+        human_trials=args.human_trials,
         baselines=tuple(b.strip() for b in args.baselines.split(",") if b.strip()),
         executor=args.executor,
         workers=args.workers,
@@ -96,6 +105,12 @@ def _run(args: argparse.Namespace) -> int:
         result = run(config)
     s = result.summary
     base = ", ".join(f"{k} {v['success_rate']:.0%}" for k, v in s["baselines"].items())
+    hidden = s["groups"].get("hidden_goal")
+    if hidden:
+        lo, hi = hidden["success_ci95"]
+        print(
+            f"validate-go1: hidden-goal group: policy {hidden['success_rate']:.0%} (95% CI {lo:.0%}-{hi:.0%})"
+        )
     print(
         f"validate-go1: success {s['successes']}/{s['episodes']} ({s['success_rate']:.1%}), "
         f"SPL {s['spl']:.3f}, falls {s['falls']}, wall contacts {s['wall_contacts']}, "

@@ -25,7 +25,8 @@ class Go1Config:
     (``menagerie_cache``, else the package default) holds it, else the built-in one. ``baselines`` run
     on the same scenarios after the policy. ``timeout_s`` is the simulated time limit of an episode (a
     scenario's own ``timeout_s`` wins). ``resume`` keeps the finished scenarios of an earlier run with
-    the same settings.
+    the same settings. ``humans`` is a dataset whose held-out people's test trials become ``human_trials``
+    more scenarios (group ``human``), with each controller's distance to the person's path.
     """
 
     policy: Path
@@ -38,6 +39,8 @@ class Go1Config:
     suite_size: int = 24
     hidden_size: int = 24
     timeout_s: float = 60.0
+    humans: Path | None = None
+    human_trials: int = 8
     baselines: tuple[str, ...] = BASELINES
     executor: str = "local"
     workers: int = 2
@@ -46,7 +49,7 @@ class Go1Config:
     progress: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("policy", "out", "scenarios", "menagerie_root", "menagerie_cache"):
+        for name in ("policy", "out", "scenarios", "menagerie_root", "menagerie_cache", "humans"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, Path(value))
@@ -56,6 +59,7 @@ class Go1Config:
             (self.model in MODEL_CHOICES, f"--model {self.model!r}: use one of {', '.join(MODEL_CHOICES)}"),
             (0 <= self.suite_size <= 1000, f"--suite-size {self.suite_size}: must be 0-1000"),
             (0 <= self.hidden_size <= 1000, f"--hidden-size {self.hidden_size}: must be 0-1000"),
+            (0 <= self.human_trials <= 1000, f"--human-trials {self.human_trials}: must be 0-1000"),
             (
                 1.0 <= self.timeout_s <= 3600.0,
                 f"--timeout {self.timeout_s}: must be 1-3600 simulated seconds",

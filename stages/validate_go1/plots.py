@@ -60,7 +60,7 @@ def _panel(ax: Any, record: dict[str, Any]) -> None:
         if plan:
             px, py = zip(*plan, strict=True)
             ax.plot(px, py, ls=":", lw=0.7, color=COLOURS["policy"], alpha=0.45)
-    human = record.get("human_path")
+    human = record.get("human", {}).get("path")
     if human:
         hx, hy = zip(*human, strict=True)
         ax.plot(hx, hy, lw=1.0, ls="--", color=COLOURS["human"], label="human")

@@ -28,7 +28,10 @@ from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.validate_go1.baselines import make_controller
 from stages.validate_go1.config import Go1Config
 from stages.validate_go1.episode import run_episode, score
+from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.gait import GaitController
+from stages.validate_go1.humans import HumanTrial, human_trials
+from stages.validate_go1.likeness import path_distances
 from stages.validate_go1.model import RobotModel, resolve_go1
 from stages.validate_go1.recorder import write_run
 from stages.validate_go1.report import write_report
@@ -64,6 +67,7 @@ class _Job:
     out: Path
     record: bool
     fingerprint: str
+    human: HumanTrial | None = None
 
 
 def _run_job(job: _Job) -> dict[str, Any]:
@@ -82,7 +86,10 @@ def _run_job(job: _Job) -> dict[str, Any]:
         "results": {},
         "paths": {},
         "plans": [],
+        "likeness": {},
     }
+    if job.human is not None:
+        record["human"] = {"episode": job.human.episode_id, "path": [list(p) for p in job.human.path[::3]]}
     for k, name in enumerate(job.controllers):
         rng = np.random.default_rng([job.seed, job.index, k])
         controller = make_controller(name, s, policy, rng)
@@ -100,20 +107,28 @@ def _run_job(job: _Job) -> dict[str, Any]:
             write_run(job.out / "episodes" / f"{s.name}__{name}.mcap", s, result, trace, controller.plans)
         record["results"][name] = asdict(result)
         record["paths"][name] = [[round(x, 3), round(y, 3)] for _, x, y, _, _ in trace.pose[::4]]
+        if job.human is not None:
+            robot_path = np.asarray([(x, y) for _, x, y, _, _ in trace.pose])
+            record["likeness"][name] = path_distances(robot_path, np.asarray(job.human.path))
         if name == "policy":
             record["plans"] = [np.round(p, 3).tolist() for p in controller.plans]
             record["plan_times"] = [round(t, 3) for t in trace.plan_times]
+    if job.human is None:
+        del record["likeness"]
     atomic_write_json(job.out / "scenarios" / f"{s.name}.json", record)
     return record
 
 
-def _fingerprint(policy_digest: str, scenario: Scenario, config: Go1Config, robot: RobotModel) -> str:
+def _fingerprint(
+    policy_digest: str, scenario: Scenario, config: Go1Config, robot: RobotModel, human: HumanTrial | None
+) -> str:
     return sha256_bytes(
         canonical_json(
             {
                 "code": CODE_VERSION,
                 "policy": policy_digest,
                 "scenario": scenario.to_dict(),
+                "human": None if human is None else [human.episode_id, [list(p) for p in human.path]],
                 "controllers": list(config.controllers),
                 "seed": config.seed,
                 "timeout_s": config.timeout_s,
@@ -148,13 +163,19 @@ def run(config: Go1Config) -> Result:
         if config.scenarios
         else default_suite(config.seed, config.suite_size, config.hidden_size)
     )
+    trials = human_trials(config.humans, config.human_trials) if config.humans else []
+    humans: dict[str, HumanTrial] = {t.scenario.name: t for t in trials}
+    clash = sorted(set(humans) & {s.name for s in scenarios})
+    if clash:
+        raise ScenarioError(f"{config.scenarios}: scenario names {clash} clash with the human trials' names")
+    scenarios += [t.scenario for t in trials]
     robot = resolve_go1(config.model, config.menagerie_root, config.menagerie_cache)
     with output_lock(config.out):
         remove_stale_temporaries(config.out)
         records: list[dict[str, Any] | None] = []
         jobs: list[_Job] = []
         for i, s in enumerate(scenarios):
-            fp = _fingerprint(digest, s, config, robot)
+            fp = _fingerprint(digest, s, config, robot, humans.get(s.name))
             kept = _kept(config.out, s.name, fp, config) if config.resume else None
             records.append(kept)
             if kept is None:
@@ -170,6 +191,7 @@ def run(config: Go1Config) -> Result:
                         config.out,
                         config.record,
                         fp,
+                        humans.get(s.name),
                     )
                 )
         bar = tqdm(

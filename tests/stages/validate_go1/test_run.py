@@ -130,3 +130,28 @@ def test_cli_reports_and_refuses(small_policy: Path, tmp_path: Path, capsys: pyt
     assert (out / "run_record.json").is_file()
     assert main(["validate-go1", str(tmp_path / "nothing"), "--out", str(out)]) == 2
     assert "not a policy artifact" in capsys.readouterr().err
+
+
+def test_human_trials_join_the_suite_with_distances_to_the_humans(small_policy: Path, tmp_path: Path) -> None:
+    from tests.stages.handoff.tiny_dataset import make_dataset  # noqa: PLC0415
+
+    dataset = make_dataset(tmp_path / "dataset")
+    path = tmp_path / "one.json"
+    one = {
+        "name": "near",
+        "room_size": [10, 10],
+        "start": [-1.5, -1.0, 0.3],
+        "light": [1.0, 1.15],
+        "goal": [1.0, 1.0],
+    }
+    path.write_text(json.dumps({"format_version": 1, "scenarios": [one]}))
+    out = tmp_path / "report"
+    s = run(
+        _config(small_policy, out, path, baselines=("running_mean",), humans=dataset, timeout_s=25.0)
+    ).summary
+    assert [x["name"] for x in s["scenarios"]] == ["near", "human00"] and "human" in s["groups"]
+    like = s["likeness"]
+    assert set(like) == {"policy", "running_mean"} and all(v["episodes"] == 1 for v in like.values())
+    assert 0.0 < like["policy"]["dtw_m"] <= like["policy"]["frechet_m"]
+    record = json.loads((out / "scenarios" / "human00.json").read_text())
+    assert record["human"]["episode"].startswith("p-") and record["human"]["path"][0] == [0.0, -4.0]

@@ -1,0 +1,52 @@
+"""Path distances (DTW, discrete Frechet) and the scenarios rebuilt from held-out human trials."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stages.validate_go1.errors import ScenarioError
+from stages.validate_go1.humans import human_trials
+from stages.validate_go1.likeness import dtw, frechet, path_distances, resample
+from tests.stages.handoff.tiny_dataset import PARTICIPANTS, make_dataset
+
+
+def test_resampling_is_by_arc_length() -> None:
+    slow = np.array([[0.0, 0.0], [0.01, 0.0], [0.02, 0.0], [1.0, 0.0]])
+    pts = resample(slow, 0.25)
+    np.testing.assert_allclose(pts[:, 0], [0.0, 0.25, 0.5, 0.75, 1.0])
+    assert len(resample(np.zeros((5, 2)))) == 1
+
+
+def test_distances_of_known_paths() -> None:
+    a = np.stack([np.linspace(0, 4, 41), np.zeros(41)], axis=1)
+    assert dtw(a, a) == 0.0 and frechet(a, a) == 0.0
+    b = a + np.array([0.0, 0.5])  # the same line 0.5 m to the side
+    assert dtw(a, b) == pytest.approx(0.5) and frechet(a, b) == pytest.approx(0.5)
+    detour = np.array([[0.0, 0.0], [0.0, 2.0], [4.0, 2.0], [4.0, 0.0]])  # out and back, 2 m off at most
+    near, far = path_distances(b, a), path_distances(detour, a)
+    assert near["frechet_m"] == pytest.approx(0.5, abs=1e-6) and far["frechet_m"] == pytest.approx(
+        2.0, abs=1e-6
+    )
+    assert 0 < near["dtw_m"] < far["dtw_m"]
+    # time does not matter: the same path walked at another speed is at distance 0
+    assert path_distances(np.repeat(a, 3, axis=0), a)["dtw_m"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_human_trials_rebuild_the_held_out_persons_test_trial(tmp_path: Path) -> None:
+    dataset = make_dataset(tmp_path / "dataset")
+    (trial,) = human_trials(dataset, 5)  # two people: fold 0 holds one, with one test trial
+    s = trial.scenario
+    assert trial.episode_id.startswith(sorted(PARTICIPANTS)[0]) and s.group == "human" and not s.novel
+    assert s.goal == (2.0, 3.0) and s.goal_radius == 0.5 and s.hidden_goal
+    assert s.orbit.radius_m == pytest.approx(1.0, abs=1e-3) and s.orbit.speed_rad_s == pytest.approx(
+        1.0, abs=1e-3
+    )
+    assert math.dist(s.light_at(0.0)[:2], (3.0, 3.0)) < 1e-3  # the fly started at angle 0
+    assert s.start[:2] == trial.path[0] == (0.0, -4.0) and trial.path[-1][1] == pytest.approx(3.0, abs=0.05)
+    assert human_trials(dataset, 0) == []
+    with pytest.raises(ScenarioError, match="cannot read human trials"):
+        human_trials(tmp_path / "nothing", 3)
