@@ -116,9 +116,10 @@ test: $(STAMP) $(RAY_STAMP) chromium  ## lint and all tests (the Ray ones too)
 	$(MAKE) --no-print-directory lint
 	$(PY) -m pytest -n 2 -q
 
-lint: $(STAMP)  ## ruff (lint + format check) and the layer contracts
+lint: $(STAMP)  ## ruff (lint + format check), mypy (strict where it passes: pyproject) and the layer contracts
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy
 	$(VENV)/bin/lint-imports
 
 format: $(STAMP)  ## apply ruff's formatting and fixes
