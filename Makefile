@@ -42,7 +42,7 @@ SIMULATION_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),$$(test -f $(SIMULATION_MA
 # A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
 KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
 
-.PHONY: help setup chromium collect demo simulate ingest verify tiers train export validate-go1 handoff sweep test lint format bench soak clean
+.PHONY: help setup chromium collect demo simulate ingest verify tiers train evaluate export validate-go1 handoff sweep test lint format bench soak clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -97,6 +97,13 @@ train: $(STAMP)  ## deep MaxEnt IRL per curriculum tier
 	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
 	$(MIRACLE) tiers $(DATASET)
 	$(MIRACLE) train $(DATASET) --out $(RUN)
+
+EVALUATE     ?= $(OUT)/evaluate
+evaluate: $(STAMP)  ## longer evaluation: every curriculum order x fold, and the oracle row (given the circle centre)
+	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
+	$(MIRACLE) tiers $(DATASET)
+	$(MIRACLE) train $(DATASET) --out $(EVALUATE)/ablation --ablation
+	$(MIRACLE) train $(DATASET) --out $(EVALUATE)/centre --stimulus centre
 
 export: $(STAMP)  ## export the versioned policy artifact
 	$(MIRACLE) export $(RUN) --out $(POLICY)

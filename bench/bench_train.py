@@ -1,15 +1,20 @@
-"""Training row: time per epoch of our batched soft value iteration + backward pass against the
-``imitation`` package's tabular MCE IRL (``imitation.algorithms.mce_irl``), same grid, features and demos.
+"""Training rows: time per epoch of our batched soft value iteration + backward pass against the
+``imitation`` package's tabular MCE IRL (``imitation.algorithms.mce_irl``), same grid, features and demos;
+and, in the same run, our causal-cue epoch against our static-reward epoch on the same demos.
 
 Protocol (one run, both sides on the same machine, one thread each):
 
 - Demonstrations: synthetic goal-seeking walkers (``stages.train.synthetic``), 96 for training and 32
-  held out, on the 20 x 20 grid of a 10 x 10 m room, horizon 48 moves; features: our default six
-  (position, offset and distance to the stimulus, distance to the wall). Every episode has its own
-  stimulus and so its own feature map and MDP.
-- Ours: ``stages.train.fit.fit_stage`` (minibatches of 16 episodes, soft VI as 3 x 3 convolutions,
-  forward visitations, surrogate backward, Adam) - its reward model adds the exit reward and move-type
-  costs of our method.
+  held out, on the 20 x 20 grid of a 10 x 10 m room, horizon 48 moves; features ``full`` (position,
+  distance to the wall, and the offset, distance and spread of the cue). For the comparison with
+  imitation the cue is static (``stimulus="centre"``, the whole track's circle centre): every episode has
+  its own stimulus and so its own feature map and MDP.
+- Ours, static: ``stages.train.fit.fit_stage`` with ``objective="schedule"`` (minibatches of 16
+  episodes, soft VI as 3 x 3 convolutions, forward visitations, surrogate backward, Adam) - its reward
+  model adds the exit reward and move-type costs of our method.
+- Ours, causal: the default training (``stimulus="causal"``, ``objective="causal"``: a plan per distinct
+  cue of each episode, autograd through the batched value iteration), same demos; the target is an epoch
+  at most 3x the static one.
 - imitation: per episode, ``mce_partition_fh`` + ``mce_occupancy_measures`` on a tabular MDP of the
   grid plus an absorbing state (8 moves that stay put at a wall, an exit action, reward = MLP(features),
   zero at the absorbing state), then the MCEIRL loss ``(D - D_demo) . r`` and one Adam step per
@@ -53,10 +58,24 @@ def ensure_bench_venv() -> Path:
     return python
 
 
+def _static_features(grid, demos, spec):  # type: ignore[no-untyped-def]
+    """``(N, S, F)`` the static reward inputs of each episode (the peer's state features)."""
+    from stages.common.nav.features import cell_inputs, cue_inputs, cue_state  # noqa: PLC0415
+    from stages.train.data import demo_cue  # noqa: PLC0415
+
+    cells = cell_inputs(grid, spec.inputs("reward_cell"))
+    out = []
+    for d in demos:
+        state = cue_state(grid, demo_cue(d, spec, 1), spec)
+        out.append(np.concatenate([cue_inputs(grid, state, spec)[0], cells], axis=-1))
+    return np.stack(out)
+
+
 def _data(path: Path):  # type: ignore[no-untyped-def]
-    """Write the shared demos to ``path`` (npz) and return them as our tensors."""
-    from stages.common.nav.mdp import Grid, reward_features  # noqa: PLC0415
-    from stages.train.data import encode  # noqa: PLC0415
+    """Write the shared demos to ``path`` (npz) and return them with the static feature spec."""
+    from stages.common.nav.features import FeatureSpec  # noqa: PLC0415
+    from stages.common.nav.mdp import Grid  # noqa: PLC0415
+    from stages.train.data import seconds_per_step  # noqa: PLC0415
     from stages.train.synthetic import synthetic_demos  # noqa: PLC0415
 
     grid = Grid((10.0, 10.0), 0.5)
@@ -69,9 +88,10 @@ def _data(path: Path):  # type: ignore[no-untyped-def]
     for i, d in enumerate(demos):
         states[i, : len(d.states)] = d.states
         actions[i, : d.n_moves + 1] = [*d.moves.tolist(), 8]
+    spec = FeatureSpec(kind="full", stimulus="centre", seconds_per_step=seconds_per_step(train, 0.1))
     np.savez(
         path,
-        feats=np.stack([reward_features(grid, d.stimulus_xy, "full") for d in demos]),
+        feats=_static_features(grid, demos, spec),
         next_states=grid.next_states(),
         states=states,
         actions=actions,
@@ -80,31 +100,41 @@ def _data(path: Path):  # type: ignore[no-untyped-def]
         epochs=np.array(EPOCHS),
         batch=np.array(BATCH),
     )
-    return grid, train, test, encode(train, grid, "full"), encode(test, grid, "full")
+    return grid, train, test, spec
 
 
-def _ours(grid, train, test, data, test_data) -> tuple[float, float]:  # type: ignore[no-untyped-def]
-    from stages.train.fit import FitSettings, episode_nll, fit_stage  # noqa: PLC0415
+def _ours(grid, train, test, spec, objective: str) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+    """CPU seconds per epoch and held-out NLL per move of our training with ``spec`` and ``objective``."""
+    from stages.train.data import encode  # noqa: PLC0415
+    from stages.train.fit import FitSettings, fit_stage, nll_per_move  # noqa: PLC0415
     from stages.train.model import RewardModel  # noqa: PLC0415
 
-    model = RewardModel(data.feats_r.shape[-1], data.feats_e.shape[-1], (128, 128), seed=0)
-    settings = FitSettings(epochs=EPOCHS, horizon=HORIZON, batch_size=BATCH, seed=0)
-    fit_stage(model, data, FitSettings(epochs=1, horizon=HORIZON), stage=99, progress=False)  # warm-up
-    model = RewardModel(data.feats_r.shape[-1], data.feats_e.shape[-1], (128, 128), seed=0)
+    data, test_data = encode(train, grid, spec, HORIZON), encode(test, grid, spec, HORIZON)
+    kw = {
+        "lr": 1e-3,
+        "cost_lr": 5e-2,
+        "horizon": HORIZON,
+        "batch_size": BATCH,
+        "seed": 0,
+        "objective": objective,
+    }
+    fit_stage(RewardModel(spec, (128, 128), 0), data, FitSettings(epochs=1, **kw), stage=99, progress=False)
+    model = RewardModel(spec, (128, 128), seed=0)
     start = time.process_time()
-    fit_stage(model, data, settings, stage=1, progress=False)
+    fit_stage(model, data, FitSettings(epochs=EPOCHS, **kw), stage=1, progress=False)
     per_epoch = (time.process_time() - start) / EPOCHS
-    nll = episode_nll(model, test_data, HORIZON).sum() / float(test_data.n_actions.sum())
-    del grid, train, test
-    return per_epoch, float(nll)
+    return per_epoch, nll_per_move(model, test_data, objective)
 
 
 def run() -> list[Row]:
     out = ROOT / "out" / "bench"
     out.mkdir(parents=True, exist_ok=True)
     data_path = out / "train_bench_demos.npz"
-    grid, train, test, data, test_data = _data(data_path)
-    ours_epoch, ours_nll = _ours(grid, train, test, data, test_data)
+    from dataclasses import replace  # noqa: PLC0415
+
+    grid, train, test, spec = _data(data_path)
+    ours_epoch, ours_nll = _ours(grid, train, test, spec, "schedule")
+    causal_epoch, causal_nll = _ours(grid, train, test, replace(spec, stimulus="causal"), "causal")
     python = ensure_bench_venv()
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     proc = subprocess.run(
@@ -134,5 +164,17 @@ def run() -> list[Row]:
             higher_is_better=False,
             target=1.0,
             note="same demos, each under its own soft policy",
+        ),
+        Row(
+            "train",
+            "causal-cue epoch vs static-reward epoch (CPU s)",
+            "s",
+            causal_epoch,
+            "ours, static reward",
+            ours_epoch,
+            higher_is_better=False,
+            target=1 / 3,
+            note=f"same demos; causal held-out NLL/move {causal_nll:.3f} (the hidden-goal task) vs static "
+            f"{ours_nll:.3f} (given the whole track's centre)",
         ),
     ]

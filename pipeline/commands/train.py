@@ -41,8 +41,8 @@ def _run(args: argparse.Namespace) -> int:
     )
     for model in cv["models"]:
         print(
-            f"train: {model:<13} success {_fig(cv, model, 'success')}  NLL/move {_fig(cv, model, 'nll_per_move')}"
-            f"  DTW {_fig(cv, model, 'dtw_to_human_m')}"
+            f"train: {model:<13} success {_fig(cv, model, 'success')}"
+            f"  NLL/move {_fig(cv, model, 'nll_per_move')}  DTW {_fig(cv, model, 'dtw_to_human_m')}"
         )
     print(f"train: run in {result.out} (report.html)")
     return 0

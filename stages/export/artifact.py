@@ -52,7 +52,8 @@ def _read_json(path: Path, what: str) -> dict[str, Any]:
 def _read_run(run_dir: Path) -> tuple[dict[str, Any], dict[str, np.ndarray], dict[str, Any]]:
     spec = _read_json(run_dir / RUN_FILE, "run description")
     if spec.get("format") != "miracle.run" or spec.get("format_version") != RUN_FORMAT_VERSION:
-        msg = f"{run_dir / RUN_FILE}: not a miracle.run version {RUN_FORMAT_VERSION} file; re-run `miracle train`"
+        msg = f"{run_dir / RUN_FILE}: not a miracle.run version {RUN_FORMAT_VERSION} file"
+        msg += "; re-run `miracle train`"
         raise RunError(msg)
     weights = run_dir / spec["weights"]["file"]
     if not weights.is_file() or sha256_file(weights) != spec["weights"]["sha256"]:

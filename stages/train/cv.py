@@ -2,8 +2,9 @@
 
 Folds are ``stages.common.io.splits.participant_folds`` (also shipped in the dataset's ``splits.json``):
 fold ``i`` is held out (test); fold ``i + 1`` (cyclically) is the validation set that chooses epochs;
-the rest trains. Every participant is held out exactly once. Figures pool the episodes of all folds and
-carry a 95% bootstrap interval over participants (``stages.train.stats``).
+the rest trains (with only two folds there is no room for validation: every stage then trains its full
+epochs, and the fold record says so). Every participant is held out exactly once. Figures pool the
+episodes of all folds and carry a 95% bootstrap interval over participants (``stages.train.stats``).
 """
 
 from __future__ import annotations
@@ -48,9 +49,9 @@ def plan_folds(participants: Iterable[str], k: int) -> list[Fold]:
     folds = participant_folds(participants, k)
     out = []
     for i in range(k):
-        val = (i + 1) % k
+        val = (i + 1) % k if k > 2 else i
         train = tuple(sorted(p for j, f in enumerate(folds) if j not in (i, val) for p in f))
-        out.append(Fold(i, tuple(folds[i]), tuple(folds[val]), train))
+        out.append(Fold(i, tuple(folds[i]), tuple(folds[val]) if k > 2 else (), train))
     return out
 
 
@@ -96,7 +97,11 @@ def model_figures(scored: Sequence[Scored], model: str, rng: np.random.Generator
     """Every defined figure of ``model`` with its interval."""
     out = {}
     for metric in METRICS:
-        num, den = _sums(scored, lambda r, p, m=metric: _term(m, model, r, p))
+
+        def term(r: EpisodeResult, p: float, metric: str = metric) -> tuple[float, float] | None:
+            return _term(metric, model, r, p)
+
+        num, den = _sums(scored, term)
         if den:
             out[metric] = ratio_ci(num, den, rng)
     return out

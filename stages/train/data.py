@@ -24,7 +24,7 @@ from stages.common.nav.features import (
     lattice_index,
     lattice_inputs,
 )
-from stages.common.nav.mdp import MOVE_TYPE, Grid
+from stages.common.nav.mdp import EXIT, MOVE_TYPE, Grid
 from stages.train.demos import Demo
 from stages.train.errors import DemoError
 from stages.train.softvi import Visitations
@@ -45,25 +45,35 @@ class DemoTensors:
     cells: dict[str, torch.Tensor]  # network -> (S, F) float32 per-cell inputs
     start: torch.Tensor  # (N,)
     steps: torch.Tensor  # (N, H) demonstrated state at each step, -1 after the exit
+    acts: torch.Tensor  # (N, H) demonstrated action at each step (a move or EXIT), -1 after the exit
     last: torch.Tensor  # (N,) step of the exit (clipped to H - 1)
     moves: torch.Tensor  # (N, 2) demonstrated moves per type
     n_actions: torch.Tensor  # moves + the exit, per episode
+
+    @property
+    def static(self) -> bool:
+        """The cue of every episode is the same at every step (``stimulus="centre"``, or no cue network)."""
+        return bool(torch.all(self.cue_base == self.cue_base[:, :1]))
 
     def cue_index(self, idx: torch.Tensor) -> torch.Tensor:
         """``(B, H, S)`` lattice rows of episodes ``idx``."""
         return self.cue_base[idx][:, :, None] + self.cell_base[None, None, :]
 
-    def demo_of(self, idx: torch.Tensor) -> Visitations:
-        """Demonstrated counts of episodes ``idx`` per step: states, exits ``(H, B, ny, nx)``."""
+    def demo_of(self, idx: torch.Tensor, *, summed: bool = False) -> Visitations:
+        """Demonstrated counts of episodes ``idx`` per step: states, exits ``(H, B, ny, nx)`` (``summed``:
+        over the steps, ``(B, ny, nx)``)."""
         b, (h, ny, nx, s) = idx.shape[0], (self.horizon, self.grid.ny, self.grid.nx, self.grid.n_states)
         steps = self.steps[idx].T  # (H, B)
         states = torch.zeros(h, b, s, dtype=torch.float64)
         ok = steps >= 0
-        states[ok.nonzero(as_tuple=True) + (steps[ok],)] = 1.0
+        states[(*ok.nonzero(as_tuple=True), steps[ok])] = 1.0
         exits = torch.zeros(h, b, s, dtype=torch.float64)
         last = self.last[idx]
         exits[last, torch.arange(b), self.steps[idx, last]] = 1.0
-        return Visitations(states.reshape(h, b, ny, nx), exits.reshape(h, b, ny, nx), self.moves[idx])
+        st, ex = states.reshape(h, b, ny, nx), exits.reshape(h, b, ny, nx)
+        if summed:
+            st, ex = st.sum(dim=0), ex.sum(dim=0)
+        return Visitations(st, ex, self.moves[idx])
 
     def __len__(self) -> int:
         return int(self.start.shape[0])
@@ -85,6 +95,7 @@ def encode(demos: Sequence[Demo], grid: Grid, spec: FeatureSpec, horizon: int) -
         raise DemoError("no demonstrations to encode; check the dataset has episodes in the chosen tiers")
     n = len(demos)
     steps = np.full((n, horizon), -1, dtype=np.int64)
+    acts = np.full((n, horizon), -1, dtype=np.int64)
     moves = np.zeros((n, 2))
     base = np.zeros((n, horizon), dtype=np.int64)
     zero = CueState(np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.int64))
@@ -96,6 +107,7 @@ def encode(demos: Sequence[Demo], grid: Grid, spec: FeatureSpec, horizon: int) -
             )
         k = min(len(d.states), horizon)
         steps[i, :k] = d.states[:k]
+        acts[i, :k] = [*d.moves.tolist(), EXIT][:k]
         np.add.at(moves[i], MOVE_TYPE[d.moves[: k - 1]], 1.0)
         state = cue_state(grid, demo_cue(d, spec, horizon), spec)
         base[i] = lattice_index(grid, state, spec)[:, 0] - cell_base[0]
@@ -114,6 +126,7 @@ def encode(demos: Sequence[Demo], grid: Grid, spec: FeatureSpec, horizon: int) -
         cells=cells,
         start=torch.as_tensor([int(d.states[0]) for d in demos], dtype=torch.long),
         steps=torch.as_tensor(steps),
+        acts=torch.as_tensor(acts),
         last=torch.as_tensor([min(d.n_moves, horizon - 1) for d in demos], dtype=torch.long),
         moves=torch.as_tensor(moves),
         n_actions=torch.as_tensor([d.n_moves + 1 for d in demos], dtype=torch.float64),

@@ -23,24 +23,32 @@ model. IRL's likelihood is the causal one: decision ``t`` from the plan with the
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import torch
 
-from stages.common.nav.cue import CueTrack
-from stages.common.nav.features import FeatureSpec, cue_state
 from stages.common.nav.mdp import EXIT, MOVES, N_ACTIONS, Grid
-from stages.common.nav.policy import Policy, causal_rollout, soft_value_iteration, unique_states
+from stages.common.nav.policy import Policy
 from stages.train.bc import BCModel
 from stages.train.data import DemoTensors, demo_cue
 from stages.train.demos import Demo
 from stages.train.model import RewardModel
 from stages.train.similarity import dtw, frechet
+from stages.train.softvi import soft_values
 
-__all__ = ["MODELS", "EpisodeResult", "EvalSettings", "as_policy", "evaluate", "walk_to_points"]
+__all__ = [
+    "MODELS",
+    "CausalPlans",
+    "EpisodeResult",
+    "EvalSettings",
+    "as_policy",
+    "causal_plans",
+    "evaluate",
+    "walk_to_points",
+]
 
 #: Every model of the comparison, in report order.
 MODELS = ("irl", "bc", "chase", "running_mean", "circle_fit", "oracle_goal", "uniform", "humans")
@@ -82,7 +90,7 @@ def as_policy(model: RewardModel, grid: Grid, horizon: int) -> Policy:
             (arrays[f"{name}/W{i}"].astype(np.float64), arrays[f"{name}/b{i}"].astype(np.float64))
             for i in range(len(net.linears))
         ]
-        for name, net in model.nets.items()
+        for name, net in model.mlps().items()
     }
     meta = {
         "features": model.spec.to_dict(),
@@ -122,32 +130,69 @@ def _uniform_walk(grid: Grid, start: int, horizon: int, rng: np.random.Generator
     return np.asarray(path, dtype=np.int64)
 
 
-def _irl_q(
-    policy: Policy, grid: Grid, cue: CueTrack, spec: FeatureSpec
-) -> tuple[np.ndarray, Callable[[int], np.ndarray], Callable[[int], np.ndarray]]:
-    """Keys per step and cached ``Q``, ``V`` of the plan holding each distinct snapped cue."""
-    distinct, keys = unique_states(cue_state(grid, cue, spec))
-    r, e = policy.rewards(grid, distinct)
-    nxt = grid.next_states()
-    cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+@dataclass(frozen=True)
+class CausalPlans:
+    """Soft values of the plans that hold each distinct cue of each episode (the robot's view at a step).
 
-    def qv(k: int) -> tuple[np.ndarray, np.ndarray]:
-        if k not in cache:
-            cache[k] = soft_value_iteration(r[k], e[k], policy.move_cost, nxt, policy.horizon)
-        return cache[k]
+    ``keys[n] (H,)`` names the plan of episode ``n`` at each step (a row of ``r, e (K, S)`` and of
+    ``v (H + 1, K, S)``). The values come from the torch soft value iteration in one batch; the rollout
+    and the likelihood read them step by step (``Policy.causal_rollout`` is the same in numpy alone).
+    """
 
-    return keys, (lambda k: qv(k)[0]), (lambda k: qv(k)[1])
+    keys: list[np.ndarray]
+    r: np.ndarray
+    e: np.ndarray
+    v: np.ndarray
+    move_cost: np.ndarray
+    next_states: np.ndarray
+
+    def q(self, n: int, t: int, s: int) -> np.ndarray:
+        """``(9,)`` Q of episode ``n``'s plan at step ``t`` in state ``s``."""
+        k = int(self.keys[n][t])
+        nxt = self.next_states[s]
+        ahead = np.where(nxt >= 0, self.v[t + 1, k, np.maximum(nxt, 0)], -np.inf)
+        return np.concatenate([self.r[k, s] + self.move_cost + ahead, [self.r[k, s] + self.e[k, s]]])
+
+    def rollout(self, n: int, start: int) -> np.ndarray:
+        s, path = int(start), [int(start)]
+        for t in range(len(self.keys[n])):
+            a = int(np.argmax(self.q(n, t, s)))
+            if a == EXIT:
+                break
+            s = int(self.next_states[s, a])
+            path.append(s)
+        return np.asarray(path, dtype=np.int64)
+
+    def nll(self, n: int, d: Demo) -> float:
+        acts = [*d.moves.tolist(), EXIT]
+        total = 0.0
+        for t, (s, a) in enumerate(zip(d.states, acts, strict=True)):
+            total -= self.q(n, t, int(s))[a] - self.v[t, int(self.keys[n][t]), int(s)]
+        return float(total)
 
 
-def _irl_nll(
-    d: Demo, keys: np.ndarray, q_of: Callable[[int], np.ndarray], v_of: Callable[[int], np.ndarray]
-) -> float:
-    acts = [*d.moves.tolist(), EXIT]
-    return float(
-        -sum(
-            q_of(int(keys[t]))[t, s, a] - v_of(int(keys[t]))[t, s]
-            for t, (s, a) in enumerate(zip(d.states, acts, strict=True))
-        )
+def causal_plans(model: RewardModel, data: DemoTensors) -> CausalPlans:
+    """:class:`CausalPlans` of every episode of ``data``."""
+    idx = torch.arange(len(data))
+    with torch.no_grad():
+        r, e = model.maps(data, idx)  # (H, N, ny, nx): each step's cue
+        keys: list[np.ndarray] = []
+        rows: list[tuple[int, int]] = []
+        for n in range(len(data)):
+            _, first, inverse = np.unique(data.cue_base[n].numpy(), return_index=True, return_inverse=True)
+            keys.append(inverse.reshape(-1) + len(rows))
+            rows += [(int(t), n) for t in first]
+        t_idx, n_idx = (torch.as_tensor(x) for x in zip(*rows, strict=True))
+        rk, ek = r[t_idx, n_idx], e[t_idx, n_idx]
+        v = soft_values(rk, ek, model.type_cost, data.horizon).v
+    s = data.grid.n_states
+    return CausalPlans(
+        keys=keys,
+        r=rk.reshape(-1, s).numpy(),
+        e=ek.reshape(-1, s).numpy(),
+        v=v.reshape(data.horizon + 1, -1, s).numpy(),
+        move_cost=model.move_cost().detach().numpy(),
+        next_states=data.grid.next_states(),
     )
 
 
@@ -171,7 +216,7 @@ def _success(fig: dict[str, Any], radius: float) -> dict[str, Any]:
 
 
 def _episode(
-    i: int, d: Demo, *, policy: Policy, bc: BCModel | None, data: DemoTensors, settings: EvalSettings
+    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors, settings: EvalSettings
 ) -> EpisodeResult:
     grid, h, spec = data.grid, settings.horizon, data.spec
     scored = d.n_moves < h
@@ -188,11 +233,10 @@ def _episode(
     )
     start, nxt = int(d.states[0]), grid.next_states()
     cue = demo_cue(d, spec, h)
-    keys, q_of, v_of = _irl_q(policy, grid, cue, spec)
-    paths = {"irl": causal_rollout(q_of, keys, nxt, start)}
+    paths = {"irl": plans.rollout(i, start)}
     nll: dict[str, float | None] = dict.fromkeys(MODELS)
     if scored:
-        nll["irl"] = _irl_nll(d, keys, q_of, v_of)
+        nll["irl"] = plans.nll(i, d)
         nll["uniform"] = float((d.n_moves + 1) * np.log(N_ACTIONS))
     if bc is not None:
         paths["bc"] = bc.rollout(data, i, start, nxt)
@@ -228,8 +272,6 @@ def evaluate(
     bc: BCModel | None = None,
 ) -> list[EpisodeResult]:
     """Per-episode results of every model on ``demos`` (encoded as ``data``); see the module doc."""
-    policy = as_policy(model, data.grid, settings.horizon)
+    plans = causal_plans(model, data)
     with torch.no_grad():
-        return [
-            _episode(i, d, policy=policy, bc=bc, data=data, settings=settings) for i, d in enumerate(demos)
-        ]
+        return [_episode(i, d, plans=plans, bc=bc, data=data, settings=settings) for i, d in enumerate(demos)]

@@ -2,9 +2,12 @@
 
 Each epoch visits the stage's episodes once in minibatches, in an order drawn from
 ``np.random.default_rng([seed, stage, epoch])`` (so a resumed run repeats it exactly). For a minibatch:
-rewards from the networks (one map per step: the cue of that step), soft value iteration and forward
-visitations without autograd, then one Adam step on the surrogate whose gradient is the mean per-action
-NLL's (``stages.train.softvi``). The networks use ``lr``, the two move-type costs ``cost_lr``.
+the exact causal NLL (``stages.train.causal``: each decision from the plan that holds its own step's cue)
+and one Adam step on its mean per action, autograd through the batched value iteration. The
+``schedule`` objective (one value iteration over the per-step maps; the gradient is the visitation
+difference, carried by the surrogate of ``stages.train.softvi`` while the value iteration runs without
+autograd) is kept for comparison: it lets decisions see later cues. The networks use ``lr``, the two
+move-type costs ``cost_lr``.
 
 Epochs are chosen on validation data: with ``validation`` given (participants inside the training set,
 never the held-out fold), the validation NLL per move is computed after every epoch and the stage keeps
@@ -23,6 +26,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from stages.train.causal import causal_nll
 from stages.train.data import DemoTensors
 from stages.train.model import RewardModel
 from stages.train.softvi import demo_nll, forward_visitations, soft_values, surrogate_loss
@@ -52,6 +56,7 @@ class FitSettings:
     batch_size: int
     horizon: int
     seed: int
+    objective: str = "causal"
 
 
 @dataclass(frozen=True)
@@ -63,22 +68,31 @@ class StageFit:
     best_epoch: int
 
 
-def episode_nll(model: RewardModel, data: DemoTensors, batch_size: int = 64) -> np.ndarray:
-    """``(N,)`` exact NLL (moves and exit) of every episode in ``data`` under the model's soft policy."""
+def schedule_nll(model: RewardModel, data: DemoTensors, idx: torch.Tensor) -> torch.Tensor:
+    """``(B,)`` NLL under one value iteration over the per-step maps (``objective="schedule"``: a decision
+    sees later cues through the values; kept for comparison, docs/TRAINING.md)."""
+    static = data.static
+    r, e = model.maps(data, idx, static=static)
+    sv = soft_values(r, e, model.type_cost, data.horizon)
+    demo = data.demo_of(idx, summed=static)
+    return demo_nll(r, e, model.type_cost, sv, start=data.start[idx], demo=demo)
+
+
+def episode_nll(
+    model: RewardModel, data: DemoTensors, objective: str = "causal", batch_size: int = 64
+) -> np.ndarray:
+    """``(N,)`` exact NLL (moves and exit) of every episode in ``data`` under ``objective``."""
+    nll = causal_nll if objective == "causal" else schedule_nll
     out = []
     with torch.no_grad(), one_thread():
-        tc = model.type_cost
         for lo in range(0, len(data), batch_size):
-            idx = torch.arange(lo, min(lo + batch_size, len(data)))
-            r, e = model.maps(data, idx)
-            sv = soft_values(r, e, tc, data.horizon)
-            out.append(demo_nll(r, e, tc, sv, start=data.start[idx], demo=data.demo_of(idx)).numpy())
+            out.append(nll(model, data, torch.arange(lo, min(lo + batch_size, len(data)))).numpy())
     return np.concatenate(out)
 
 
-def nll_per_move(model: RewardModel, data: DemoTensors) -> float:
+def nll_per_move(model: RewardModel, data: DemoTensors, objective: str = "causal") -> float:
     """Summed NLL over summed actions (moves + exits) of ``data``."""
-    return float(episode_nll(model, data).sum() / float(data.n_actions.sum()))
+    return float(episode_nll(model, data, objective).sum() / float(data.n_actions.sum()))
 
 
 def _epoch(
@@ -87,17 +101,25 @@ def _epoch(
     """One pass over ``data`` in seeded minibatches; the mean per-action NLL before each step."""
     order = np.random.default_rng([settings.seed, stage, epoch]).permutation(len(data))
     total, count = 0.0, 0.0
+    static = data.static
     for lo in range(0, len(order), settings.batch_size):
         idx = torch.as_tensor(order[lo : lo + settings.batch_size])
-        r, e = model.maps(data, idx)
+        n_act = float(data.n_actions[idx].sum())
+        count += n_act
+        if settings.objective == "causal":
+            nll = causal_nll(model, data, idx).sum()
+            total += float(nll.detach())
+            opt.zero_grad(set_to_none=True)
+            (nll / n_act).backward()
+            opt.step()
+            continue
+        r, e = model.maps(data, idx, static=static)
         tc = model.type_cost
         with torch.no_grad():
             sv = soft_values(r.detach(), e.detach(), tc.detach(), data.horizon)
             expected = forward_visitations(sv, e.detach(), data.start[idx])
-            demo = data.demo_of(idx)
+            demo = data.demo_of(idx, summed=static)
             total += float(demo_nll(r, e, tc, sv, start=data.start[idx], demo=demo).sum())
-        n_act = float(data.n_actions[idx].sum())
-        count += n_act
         loss = surrogate_loss(r, e, tc, expected, demo) / n_act
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -131,7 +153,7 @@ def fit_stage(
         for epoch in bar:
             losses.append(_epoch(model, data, settings, stage, epoch=epoch, opt=opt))
             if validation is not None:
-                val.append(nll_per_move(model, validation))
+                val.append(nll_per_move(model, validation, settings.objective))
                 if val[-1] < best[0]:
                     best = (val[-1], epoch + 1, copy.deepcopy(model.state_dict()))
             bar.set_postfix(nll_per_action=f"{losses[-1]:.4f}")

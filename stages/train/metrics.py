@@ -53,6 +53,7 @@ def _fold_record(o: FoldOutcome) -> dict[str, Any]:
         "test_participants": len({r.participant for r in o.results}),
         "test_episodes": len(o.results),
         "best_epochs": [s["best_epoch"] for s in o.stages],
+        "epochs_chosen_on_validation": all(s.get("validation_nll_per_move") for s in o.stages),
         "bc_best_epoch": o.bc_epoch,
         "seconds_per_step": round(o.spec.seconds_per_step, 6),
         "stay_probability": round(o.stay_probability, 6),

@@ -81,26 +81,51 @@ class RewardModel(nn.Module):
     def network_parameters(self) -> list[nn.Parameter]:
         return list(self.nets.parameters())
 
-    def _part(self, name: str, data: DemoTensors, idx: torch.Tensor) -> torch.Tensor:
-        """``(H, B, S)`` float64 output of network ``name`` for episodes ``idx`` at every step and cell."""
+    def _part(self, name: str, data: DemoTensors, idx: torch.Tensor, h: int) -> torch.Tensor:
+        """``(h, B, S)`` float64 output of network ``name`` for episodes ``idx`` at the first ``h`` steps."""
         net = self.nets[name]
-        b, h, s = idx.shape[0], data.horizon, data.grid.n_states
+        b, s = idx.shape[0], data.grid.n_states
         if self.spec.is_cue_network(name):
             table = net(data.lattice)
-            return table[data.cue_index(idx)].transpose(0, 1).double()
+            return table[data.cue_index(idx)[:, :h]].transpose(0, 1).double()
         return net(data.cells[name]).double().expand(h, b, s)
 
-    def maps(self, data: DemoTensors, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """``r, e (H, B, ny, nx)`` float64 of episodes ``idx`` (the networks run in float32)."""
-        shape = (data.horizon, idx.shape[0], data.grid.ny, data.grid.nx)
-        r = sum(self._part(n, data, idx) for n in ("reward", "reward_cell") if n in self.nets)
-        e = self._part("exit", data, idx)
+    def maps(
+        self, data: DemoTensors, idx: torch.Tensor, *, static: bool = False
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """``r, e (H, B, ny, nx)`` float64 of episodes ``idx`` (the networks run in float32); with
+        ``static`` (a cue that never changes) one map per episode, ``(B, ny, nx)``."""
+        h = 1 if static else data.horizon
+        shape = (
+            (idx.shape[0], data.grid.ny, data.grid.nx)
+            if static
+            else (h, idx.shape[0], data.grid.ny, data.grid.nx)
+        )
+        r = sum(self._part(n, data, idx, h) for n in ("reward", "reward_cell") if n in self.nets)
+        e = self._part("exit", data, idx, h)
         return torch.as_tensor(r).reshape(shape), e.reshape(shape)
+
+    def key_maps(self, data: DemoTensors, base: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``r, e (K, ny, nx)`` float64 for ``K`` snapped cues given by their lattice base (``cue_base``)."""
+        shape = (base.shape[0], data.grid.ny, data.grid.nx)
+        parts = {}
+        for name, net in self.nets.items():
+            if self.spec.is_cue_network(name):
+                rows = data.lattice[base[:, None] + data.cell_base[None, :]]
+                parts[name] = net(rows).double()
+            else:
+                parts[name] = net(data.cells[name]).double().expand(shape[0], -1)
+        r = sum(parts[n] for n in ("reward", "reward_cell") if n in parts)
+        return torch.as_tensor(r).reshape(shape), parts["exit"].reshape(shape)
+
+    def mlps(self) -> dict[str, MLP]:
+        """The networks by name."""
+        return {name: net for name, net in self.nets.items() if isinstance(net, MLP)}
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The weights in the artifact layout (module doc)."""
         out: dict[str, np.ndarray] = {}
-        for prefix, net in self.nets.items():
+        for prefix, net in self.mlps().items():
             for i, layer in enumerate(net.linears):
                 out[f"{prefix}/W{i}"] = layer.weight.detach().numpy().T.copy()
                 out[f"{prefix}/b{i}"] = layer.bias.detach().numpy().copy()
@@ -112,7 +137,7 @@ class RewardModel(nn.Module):
         """Set the weights from :meth:`to_arrays` output; shapes must match."""
         with torch.no_grad():
             try:
-                for prefix, net in self.nets.items():
+                for prefix, net in self.mlps().items():
                     for i, layer in enumerate(net.linears):
                         layer.weight.copy_(torch.as_tensor(arrays[f"{prefix}/W{i}"].T))
                         layer.bias.copy_(torch.as_tensor(arrays[f"{prefix}/b{i}"]))

@@ -38,7 +38,7 @@ LABELS = {
     "uniform": "uniform random",
     "humans": "the humans",
 }
-_COLOURS = dict(zip(MODELS, plt.get_cmap("tab10").colors, strict=False))
+_COLOURS = {m: f"C{i}" for i, m in enumerate(MODELS)}
 
 
 def _png(fig: Any) -> bytes:

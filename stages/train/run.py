@@ -159,6 +159,7 @@ def train_on_demos(
         config.out,
         metrics=metrics,
         final=final,
+        hidden=config.hidden,
         folds=main,
         demos=demos,
         grid=grid,

@@ -8,10 +8,12 @@ demonstrations). The same mapping serves the demonstration likelihood, the expec
 robot's plans.
 
 The cue's reference point is ``centre`` (the circle fit of what was seen, the running mean while the arc
-is too short). It is snapped to a lattice of half a cell (so every cell-to-cue offset is a whole number of
-half cells: training evaluates the networks once per batch on that lattice and gathers per step and cell;
-the robot computes the same numbers directly), and the cue's ``spread_m`` is put into a few bins (the
-input is the bin's lower edge). Before the first sample is seen the cue is the room centre in bin 0.
+is too short). It is snapped to the cell that contains it (so every cell-to-cue offset is a whole number
+of cells: training evaluates the networks once per batch on that lattice of offsets and gathers per step
+and cell; the robot computes the same numbers directly). An end point is a cell centre, so the cell of the
+cue is all a plan can use of its position; a finer lattice would put cue points on cell borders, where
+they say nothing about which cell to end in. The cue's ``spread_m`` is put into a few bins (the input is
+the bin's lower edge). Before the first sample is seen the cue is the room's centre cell in bin 0.
 
 Networks and their inputs (``kind``):
 
@@ -104,7 +106,7 @@ class FeatureSpec:
         out["cue"] = self.cue.to_dict()
         out["cue_point"] = "centre"
         out["scale_m"] = FEATURE_SCALE_M
-        out["lattice"] = "cue snapped to half a cell; spread_cue = lower edge of its spread bin"
+        out["lattice"] = "cue snapped to its cell; spread_cue = lower edge of its spread bin"
         out["networks"] = {n: list(self.inputs(n)) for n in NETWORKS if self.inputs(n)}
         return out
 
@@ -121,25 +123,22 @@ class FeatureSpec:
 
 @dataclass(frozen=True)
 class CueState:
-    """The snapped cue per step: lattice index ``u (T, 2)`` (half cells from the room's low corner) and
-    spread ``bin (T,)``."""
+    """The snapped cue per step: its cell ``u (T, 2)`` (``ix, iy``) and spread ``bin (T,)``."""
 
     u: np.ndarray
     bin: np.ndarray
 
 
-def _half_cell(grid: Grid) -> np.ndarray:
+def _cell(grid: Grid) -> np.ndarray:
     w, h = grid.room_size_xy
-    return np.array([w / grid.nx / 2, h / grid.ny / 2])
+    return np.array([w / grid.nx, h / grid.ny])
 
 
 def cue_state(grid: Grid, cue: CueTrack, spec: FeatureSpec) -> CueState:
     """The cue of ``cue`` (its ``centre`` point and spread) snapped to the lattice, per query time."""
-    half = np.array(grid.room_size_xy) / 2
     p = cue.point("centre")
     seen = np.all(np.isfinite(p), axis=1)
-    p = np.where(seen[:, None], p, 0.0)  # before the first sample: the room centre
-    u = np.rint((np.clip(p, -half, half) + half) / _half_cell(grid)).astype(np.int64)
+    u = grid.cell_xy(np.where(seen[:, None], p, 0.0))  # before the first sample: the room centre
     spread = np.where(seen, cue.scalar("spread_m"), 0.0)
     return CueState(u=u, bin=np.searchsorted(np.asarray(spec.spread_edges_m), spread, side="right"))
 
@@ -147,17 +146,17 @@ def cue_state(grid: Grid, cue: CueTrack, spec: FeatureSpec) -> CueState:
 def _offset_inputs(
     ox: np.ndarray, oy: np.ndarray, b: np.ndarray, grid: Grid, spec: FeatureSpec
 ) -> np.ndarray:
-    """Cue inputs (..., 4) float32 for offsets of ``ox, oy`` half cells and spread bins ``b``."""
-    step = _half_cell(grid)
+    """Cue inputs (..., 4) float32 for offsets of ``ox, oy`` cells and spread bins ``b``."""
+    step = _cell(grid)
     dx, dy = ox * step[0] / FEATURE_SCALE_M, oy * step[1] / FEATURE_SCALE_M
     lower = np.array([0.0, *spec.spread_edges_m])[b]
     return np.stack([dx, dy, np.hypot(dx, dy), lower * np.ones_like(dx)], axis=-1).astype(np.float32)
 
 
 def _cell_u(grid: Grid) -> tuple[np.ndarray, np.ndarray]:
-    """Lattice index ``(S,)`` of every cell centre along x and y (always odd)."""
+    """Cell index ``(S,)`` of every state along x and y."""
     iy, ix = np.divmod(np.arange(grid.n_states), grid.nx)
-    return 2 * ix + 1, 2 * iy + 1
+    return ix, iy
 
 
 def cue_inputs(grid: Grid, state: CueState, spec: FeatureSpec) -> np.ndarray:
@@ -170,14 +169,14 @@ def cue_inputs(grid: Grid, state: CueState, spec: FeatureSpec) -> np.ndarray:
 
 def lattice_shape(grid: Grid, spec: FeatureSpec) -> tuple[int, int, int]:
     """``(bins, offsets along y, offsets along x)``: every offset a cell can have from a snapped cue."""
-    return spec.n_bins, 4 * grid.ny - 1, 4 * grid.nx - 1
+    return spec.n_bins, 2 * grid.ny - 1, 2 * grid.nx - 1
 
 
 def lattice_inputs(grid: Grid, spec: FeatureSpec) -> np.ndarray:
     """``(bins * Oy * Ox, 4)`` cue inputs of the whole lattice, in :func:`lattice_index` order."""
     nb, oy_n, ox_n = lattice_shape(grid, spec)
     b, oy, ox = np.meshgrid(np.arange(nb), np.arange(oy_n), np.arange(ox_n), indexing="ij")
-    ox, oy = ox - (2 * grid.nx - 1), oy - (2 * grid.ny - 1)
+    ox, oy = ox - (grid.nx - 1), oy - (grid.ny - 1)
     return _offset_inputs(ox.ravel(), oy.ravel(), b.ravel(), grid, spec)
 
 
@@ -185,8 +184,8 @@ def lattice_index(grid: Grid, state: CueState, spec: FeatureSpec) -> np.ndarray:
     """``(T, S)`` row of :func:`lattice_inputs` holding each cell's inputs at each step."""
     _, oy_n, ox_n = lattice_shape(grid, spec)
     cx, cy = _cell_u(grid)
-    ox = cx[None, :] - state.u[:, :1] + (2 * grid.nx - 1)
-    oy = cy[None, :] - state.u[:, 1:] + (2 * grid.ny - 1)
+    ox = cx[None, :] - state.u[:, :1] + (grid.nx - 1)
+    oy = cy[None, :] - state.u[:, 1:] + (grid.ny - 1)
     return (state.bin[:, None] * oy_n + oy) * ox_n + ox
 
 

@@ -218,6 +218,7 @@ def causal_rollout(
     keys: np.ndarray,
     next_states: np.ndarray,
     start: int,
+    *,
     temperature: float = 0.0,
     rng: np.random.Generator | None = None,
 ) -> np.ndarray:
@@ -395,7 +396,7 @@ class Policy:
                 cache[k] = soft_value_iteration(r[k], e[k], self.move_cost, nxt, self.horizon)[0]
             return cache[k]
 
-        return causal_rollout(q_of, keys, nxt, start, temperature, rng)
+        return causal_rollout(q_of, keys, nxt, start, temperature=temperature, rng=rng)
 
 
 def _read_meta(folder: Path) -> dict[str, Any]:

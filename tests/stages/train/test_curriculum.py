@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.train.curriculum import curriculum_stages, train_order
 from stages.train.data import encode
@@ -15,7 +16,7 @@ from stages.train.model import RewardModel
 from stages.train.synthetic import synthetic_demos
 
 GRID = Grid((10.0, 10.0), 0.5)
-SETTINGS = FitSettings(epochs=3, batch_size=8, horizon=40, seed=3)
+SPEC = FeatureSpec(kind="full", seconds_per_step=0.4)
 
 
 @pytest.fixture(scope="module")
@@ -24,13 +25,13 @@ def demos() -> list:
 
 
 def _train(demos: list, folder: Path, order: str = "best-first", epochs: int = 2):
-    init = RewardModel(6, 3, (32, 32), seed=1)
-    settings = FitSettings(epochs=epochs, batch_size=8, horizon=40, seed=3)
+    init = RewardModel(SPEC, (32, 32), seed=1)
+    settings = FitSettings(epochs=epochs, lr=1e-3, cost_lr=5e-2, batch_size=8, horizon=40, seed=3)
     return train_order(
         order,
         demos,
         GRID,
-        kind="full",
+        spec=SPEC,
         init=init,
         settings=settings,
         folder=folder,
@@ -64,7 +65,7 @@ def test_deterministic_and_resumable(demos: list, tmp_path: Path) -> None:
 
 
 def test_training_lowers_the_nll(demos: list, tmp_path: Path) -> None:
-    data = encode(demos, GRID, "full")
-    before = episode_nll(RewardModel(6, 3, (32, 32), seed=1), data, 40).sum()
-    after = episode_nll(_train(demos, tmp_path, order="none", epochs=15).model, data, 40).sum()
+    data = encode(demos, GRID, SPEC, 40)
+    before = episode_nll(RewardModel(SPEC, (32, 32), seed=1), data).sum()
+    after = episode_nll(_train(demos, tmp_path, order="none", epochs=15).model, data).sum()
     assert after < 0.6 * before

@@ -1,4 +1,4 @@
-"""Tracks become cell moves with stays counted apart; the stimulus is the fly track's mean."""
+"""Tracks become cell moves with stays counted apart; the stimulus is kept as the track an observer saw."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 
 from stages.common.nav.mdp import MOVES, Grid
 from stages.train.demos import demo_from_track, resample
-from stages.train.errors import DemoError
+from stages.train.errors import DemoError, NoCueError
 
 GRID = Grid((10.0, 10.0), 0.5)
 
@@ -31,7 +31,8 @@ def test_moves_stays_and_jumps() -> None:
     assert d.moves.tolist() == [east, east, ne, east]  # the 2-cell jump is filled diagonal first
     assert d.n_stays == 3 and d.n_steps == 7  # a filled jump counts its unit moves as steps
     assert len(d.states) == 5
-    np.testing.assert_allclose(d.stimulus_xy, [3.1, 3.0])
+    assert len(d.stimulus) == 6 and d.t0 == 0.0  # the NaN sample was not seen
+    np.testing.assert_allclose(d.stimulus.t, [0.0, 0.1, 0.3, 0.4, 0.5, 0.6])
     assert np.all(GRID.chebyshev(d.states[:-1], d.states[1:]) == 1)
 
 
@@ -46,5 +47,5 @@ def test_positions_outside_the_room_are_clipped_in() -> None:
 def test_broken_tracks_refused() -> None:
     with pytest.raises(DemoError, match="time goes backwards"):
         demo_from_track("e", "p", np.array([0.0, -1.0]), np.zeros((2, 2)), np.zeros((2, 2)), grid=GRID)
-    with pytest.raises(DemoError, match="no finite stimulus"):
+    with pytest.raises(NoCueError, match="no finite stimulus"):
         demo_from_track("e", "p", np.array([0.0, 1.0]), np.zeros((2, 2)), np.full((2, 2), np.nan), grid=GRID)

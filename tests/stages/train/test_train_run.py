@@ -1,4 +1,4 @@
-"""A tiny end-to-end run: tiers -> train -> export through the CLI, with every promised output."""
+"""End-to-end runs: tiers -> train -> export through the CLI, and cross-validation on synthetic walkers."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from stages.common.nav.mdp import Grid
 from stages.common.nav.policy import Policy
 from stages.train import TrainConfig, run, train_on_demos
 from stages.train.errors import DemoError
+from stages.train.loading import Excluded
 from stages.train.synthetic import synthetic_demos
 from tests.stages.handoff.tiny_dataset import make_dataset
 
@@ -25,28 +26,22 @@ def test_cli_tiers_train_export(tmp_path: Path) -> None:
     with pytest.raises(DemoError, match="run `miracle tiers"):
         run(TrainConfig(ds, run_dir, progress=False, workers=1))
     assert main(["tiers", str(ds), "--count", "2", "--workers", "1", "--no-progress"]) == 0
-    args = [
-        "train",
-        str(ds),
-        "--out",
-        str(run_dir),
-        "--epochs",
-        "2",
-        "--ablation-epochs",
-        "1",
-        "--heldout",
-        "1",
-    ]
+    args = ["train", str(ds), "--out", str(run_dir), "--epochs", "2", "--bc-epochs", "2", "--folds", "2"]
     assert main([*args, "--workers", "1", "--horizon", "24", "--no-progress"]) == 0
     metrics = json.loads((run_dir / "metrics.json").read_text())
     validate("miracle.metrics", metrics, "metrics.json")
-    assert [r["order"] for r in metrics["curriculum"]] == ["best-first", "worst-first", "none"]
-    assert all("heldout_nll_per_move" in st for r in metrics["curriculum"] for st in r["stages"])
+    assert metrics["cv"]["folds"] == 2 and metrics["cv"]["stimulus"] == "causal"
+    assert not any(f["epochs_chosen_on_validation"] for f in metrics["folds"])  # two folds: no room for it
     assert (
         metrics["dataset"]["manifest_sha256"]
         == json.loads((run_dir / "run.json").read_text())["training"]["dataset_manifest_sha256"]
     )
-    for name in ("report.html", "figures/loss_per_stage.png", "figures/reward_maps.png", "figures/paths.png"):
+    for name in (
+        "report.html",
+        "figures/loss_per_stage.png",
+        "figures/reward_moments.png",
+        "figures/rollouts.png",
+    ):
         assert (run_dir / name).stat().st_size > 0
     assert main(["export", str(run_dir), "--out", str(policy_dir)]) == 0
     policy = Policy.load(policy_dir)
@@ -54,29 +49,41 @@ def test_cli_tiers_train_export(tmp_path: Path) -> None:
     assert len(policy.plan((10.0, 10.0), np.array([0.0, -4.0]), np.array([2.0, 3.0]))) >= 1
 
 
-def test_train_on_demos_meets_the_basics(tmp_path: Path) -> None:
+def test_cross_validation_holds_out_everyone_once_and_counts_the_left_out(tmp_path: Path) -> None:
     grid = Grid((10.0, 10.0), 0.5)
-    demos = synthetic_demos(np.random.default_rng(2), 30, grid, n_participants=5)
+    demos = synthetic_demos(np.random.default_rng(2), 40, grid, n_participants=5)
     config = TrainConfig(
         tmp_path / "ds",
         tmp_path / "run",
         curriculum="none",
-        epochs=10,
-        ablation=False,
-        heldout_participants=1,
+        epochs=8,
+        folds=5,
         horizon=40,
         batch_size=4,
         lr=3e-3,
-        hidden=(64, 64),
-        bc_epochs=20,
+        hidden=(32, 32),
+        bc_epochs=10,
         progress=False,
         workers=1,
         samples_per_episode=2,
     )
-    result = train_on_demos(config, demos, grid, None)
-    h = result.metrics["heldout"]
-    assert h["nll_per_move"]["irl"] < 0.8 * h["nll_per_move"]["uniform"]
-    assert h["nll_per_step"]["irl"] < h["nll_per_step"]["uniform"]
-    assert h["evd"]["irl"] is not None and h["success_rate"]["humans"] is not None
-    assert len(result.metrics["curriculum"]) == 1
+    excluded = [Excluded("p-x_S001_T001", "no stimulus samples (no cue to observe)")]
+    result = train_on_demos(config, demos, grid, None, excluded)
+    m = result.metrics
+    validate("miracle.metrics", m, "metrics.json")
+    cv = m["cv"]
+    assert cv["episodes"] == len(demos) and cv["participants"] == 5
+    assert sum(f["test_participants"] for f in m["folds"]) == 5
+    assert all(f["epochs_chosen_on_validation"] for f in m["folds"])
+    assert m["dataset"]["excluded"]["count"] == 1 and m["dataset"]["episodes"] == len(demos) + 1
+    irl, uniform = cv["models"]["irl"], cv["models"]["uniform"]
+    assert irl["nll_per_move"]["mean"] < 0.8 * uniform["nll_per_move"]["mean"]
+    lo, hi = irl["success"]["ci95"]
+    assert lo <= irl["success"]["mean"] <= hi
+    assert cv["models"]["oracle_goal"]["success"]["mean"] == 1.0
+    assert {"irl-bc", "irl-chase"} <= set(cv["paired"])
     assert (tmp_path / "run" / "model.npz").is_file()
+    assert (
+        "excluded" in (tmp_path / "run" / "report.html").read_text().lower()
+        or "left out" in (tmp_path / "run" / "report.html").read_text()
+    )

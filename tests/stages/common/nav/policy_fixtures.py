@@ -5,9 +5,9 @@
     policy = Policy.load(policy_dir)
 
 Training: 40 synthetic goal-seeking walkers (``stages.train.synthetic``) in a 10 x 10 m room, the default
-features (causal cue), ``epochs`` epochs of maximum causal entropy IRL; the run goes to ``tmp_path/run`` and is exported
-with ``stages.export.artifact.export_policy`` exactly as ``miracle export`` does. Greedy plans of the result
-reach the stimulus in most held-out cases after ~30 epochs (``tests/stages/common/test_policy.py``).
+features (causal cue), ``epochs`` epochs of maximum causal entropy IRL; the run goes to ``tmp_path/run``
+and is exported with ``stages.export.artifact.export_policy`` exactly as ``miracle export`` does. Greedy
+plans of the result reach the stimulus in most held-out cases after ~30 epochs (``test_policy.py``).
 """
 
 from __future__ import annotations

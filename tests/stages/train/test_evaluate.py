@@ -1,0 +1,93 @@
+"""Held-out scoring: one success function, the same decisions scored for every model, disjoint folds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stages.common.nav.features import FeatureSpec
+from stages.common.nav.mdp import Grid
+from stages.train.bc import train_bc
+from stages.train.cv import plan_folds
+from stages.train.data import encode
+from stages.train.evaluate import EvalSettings, as_policy, causal_plans, evaluate, walk_to_points
+from stages.train.model import RewardModel
+from stages.train.stats import ratio_ci
+from stages.train.synthetic import synthetic_demos
+
+GRID = Grid((10.0, 10.0), 0.5)
+SPEC = FeatureSpec(seconds_per_step=0.4)
+H = 40
+
+
+@pytest.fixture(scope="module")
+def scored() -> tuple:
+    demos = synthetic_demos(np.random.default_rng(4), 10, GRID)
+    data = encode(demos, GRID, SPEC, H)
+    model = RewardModel(SPEC, (16, 16), seed=2)
+    bc, _ = train_bc(demos, data, hidden=(16, 16), epochs=2, lr=1e-3, seed=0, progress=False)
+    settings = EvalSettings(horizon=H, success_radius_m=0.5, seed=0, samples=2)
+    return demos, data, model, evaluate(model, demos, data, settings, bc)
+
+
+def test_walk_to_points_ends_in_the_points_cell() -> None:
+    start = int(GRID.state_of(np.array([-4.0, -4.0])))
+    goal = np.array([2.1, 3.3])
+    path = walk_to_points(GRID, start, np.repeat(goal[None], 40, axis=0))
+    assert path[-1] == GRID.state_of(goal) and np.all(GRID.chebyshev(path[:-1], path[1:]) == 1)
+    assert len(walk_to_points(GRID, start, np.repeat(goal[None], 3, axis=0))) == 4  # the horizon stops it
+
+
+def test_one_success_function_and_the_same_decisions_for_every_model(scored: tuple) -> None:
+    demos, _, _, results = scored
+    for d, r in zip(demos, results, strict=True):
+        for name in ("irl", "bc", "chase", "running_mean", "circle_fit", "oracle_goal", "humans"):
+            m = r.models[name]
+            assert m["success"] == float(m["final_distance_m"] <= 0.5), name
+        assert r.models["oracle_goal"]["success"] == 1.0
+        end = d.track_xy[-1]
+        assert r.models["humans"]["final_distance_m"] == pytest.approx(np.linalg.norm(end - d.goal_xy))
+        with_nll = {n for n in ("irl", "bc", "uniform") if r.models[n]["nll"] is not None}
+        assert with_nll == ({"irl", "bc", "uniform"} if r.scored_nll else set())
+        assert r.scored_nll == (d.n_moves < H) and r.n_actions == d.n_moves + 1
+
+
+def test_evaluation_replays_what_the_numpy_planner_does(scored: tuple) -> None:
+    demos, data, model, results = scored
+    policy = as_policy(model, GRID, H)
+    plans = causal_plans(model, data)
+    for i, d in enumerate(demos):
+        robot = policy.causal_rollout(GRID, int(d.states[0]), d.stimulus, d.t0)
+        assert np.array_equal(robot, plans.rollout(i, int(d.states[0])))
+        assert np.array_equal(robot, results[i].paths["irl"])
+
+
+def test_folds_are_disjoint_and_hold_everyone_out_once() -> None:
+    people = [f"p-{i:02d}" for i in range(13)]
+    folds = plan_folds(people, 5)
+    assert sorted(p for f in folds for p in f.test) == people
+    for f in folds:
+        parts = [set(f.test), set(f.validation), set(f.train)]
+        assert set().union(*parts) == set(people) and sum(map(len, parts)) == len(people)
+        assert f.validation and f.train
+
+
+def test_bootstrap_interval_resamples_participants() -> None:
+    rng = np.random.default_rng(0)
+    same = ratio_ci({"a": 2.0, "b": 4.0}, {"a": 4.0, "b": 8.0}, rng)
+    assert same["mean"] == 0.5 and same["ci95"] == [0.5, 0.5]  # every person at 0.5: no spread
+    mixed = ratio_ci({"a": 0.0, "b": 10.0, "c": 5.0}, {"a": 10.0, "b": 10.0, "c": 10.0}, rng)
+    assert mixed["mean"] == 0.5 and mixed["ci95"][0] < 0.5 < mixed["ci95"][1]
+    assert ratio_ci({}, {}, rng) == {"mean": None, "ci95": None}
+
+
+def test_the_training_loss_is_the_scored_causal_likelihood(scored: tuple) -> None:
+    import torch  # noqa: PLC0415
+
+    from stages.train.causal import causal_nll  # noqa: PLC0415
+
+    demos, data, model, results = scored
+    loss = causal_nll(model, data, torch.arange(len(demos))).detach().numpy()
+    for i, r in enumerate(results):
+        if r.scored_nll:
+            assert loss[i] == pytest.approx(r.models["irl"]["nll"], rel=1e-5)
