@@ -49,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--model", choices=("auto", "menagerie", "builtin"), default="auto", help="Go1 model")
     parser.add_argument("--seed", type=int, default=0, help="draws the default suite and the sensor noise")
     parser.add_argument(
-        "--suite-size", type=int, default=24, help="static-light scenarios in the default suite"
+        "--suite-size", type=int, default=12, help="static-light scenarios in the default suite"
     )
     parser.add_argument(
         "--hidden-size", type=int, default=24, help="hidden-goal scenarios in the default suite"

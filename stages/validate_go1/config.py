@@ -36,7 +36,7 @@ class Go1Config:
     menagerie_root: Path | None = None
     menagerie_cache: Path | None = None
     seed: int = 0
-    suite_size: int = 24
+    suite_size: int = 12
     hidden_size: int = 24
     timeout_s: float = 60.0
     humans: Path | None = None

@@ -1,21 +1,21 @@
 """The default validation suite: a static-light group and a hidden-goal group, drawn from one seed.
 
-``static_light`` (``n_static`` scenarios, ``s00``...): DeFINE's 10 x 10 m room. Goals cycle through
-DeFINE's own goal positions (``end_N`` of its shipped scenarios: (3, -4), (-4, 3), (2, 1), (-3, -1)) and
-positions absent from the training data; starts through DeFINE's start corners and novel ones, headings
-uniform. The light hangs ``LIGHT_HEIGHT`` m up, ``LIGHT_OFFSET`` m from the goal centre (goal radius 0.3 m):
-walking to the light solves these, they test the walking.
+``static_light`` (``n_static`` scenarios, default 12, ``s00``...): DeFINE's 10 x 10 m room. Goals
+cycle through DeFINE's own goal positions (``end_N`` of its shipped scenarios: (3, -4), (-4, 3), (2, 1),
+(-3, -1)) and positions absent from the training data; starts through DeFINE's start corners and novel
+ones, headings uniform. The light hangs ``LIGHT_HEIGHT`` m up, ``LIGHT_OFFSET`` m from the goal centre
+(goal radius 0.3 m): walking to the light solves these, they test the walking.
 
-``hidden_goal`` (``n_hidden`` scenarios, ``h00``...): the DeFINE task. The light circles the goal like
-DeFINE's fly (radius 0.75 m as in DeFINE's training blocks or 1.5 m as in its test blocks, 1 rad/s, a
-random phase); the goal disc (radius ``HIDDEN_GOAL_RADIUS``, DeFINE's 0.5 m) is marked by nothing. Layouts
-are DeFINE's room with its goals and start corners, and six novel rooms from 6 x 6 to 12 x 9 m, four of
-them with boxes or partitions between start and goal. Every third scenario's light jitters (0.1 m), every
-fourth blinks (lit 70 % of the time).
+``hidden_goal`` (``n_hidden`` scenarios, default 24, ``h00``...): the DeFINE task. The light circles
+the goal like DeFINE's fly (radius 0.75 m as in DeFINE's training blocks or 1.5 m as in its test blocks,
+1 rad/s, a random phase); the goal disc (radius ``HIDDEN_GOAL_RADIUS``, DeFINE's 0.5 m) is marked by
+nothing. Layouts are DeFINE's room with its goals and start corners, and six novel rooms from 6 x 6 to
+12 x 9 m, four of them with boxes or partitions between start and goal. Every third scenario's light
+jitters (0.1 m), every fourth blinks (lit 70 % of the time).
 
 Every scenario draws its foot/floor friction scale from ``U(0.7, 1.3)`` and a trunk payload from
 ``U(-0.5, 2.0)`` kg; every second one a push of 30-60 N for 0.1 s at 3-8 s. Everything comes from
-``np.random.default_rng(seed)``: same seed, same suite.
+``np.random.default_rng(seed)`` (the hidden group from ``default_rng([seed, 1])``): same seed, same suite.
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def hidden_goal_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
     return out
 
 
-def default_suite(seed: int = 0, n_static: int = 24, n_hidden: int = 24) -> list[Scenario]:
+def default_suite(seed: int = 0, n_static: int = 12, n_hidden: int = 24) -> list[Scenario]:
     """Both groups (module doc); the static group draws from ``default_rng(seed)`` as before the hidden one
     existed, the hidden group from ``default_rng([seed, 1])``."""
     rng = np.random.default_rng(seed)

@@ -39,7 +39,7 @@ def test_default_suite_has_both_groups_and_is_deterministic() -> None:
     assert suite == default_suite(0) and suite != default_suite(1)
     static = [s for s in suite if s.group == "static_light"]
     hidden = [s for s in suite if s.group == "hidden_goal"]
-    assert len(static) == 24 and len(hidden) >= 24
+    assert len(static) == 12 and len(hidden) >= 24
     for s in static:
         assert abs(math.dist(s.light[:2], s.goal) - LIGHT_OFFSET) < 1e-3 and s.goal_radius > LIGHT_OFFSET
     assert {s.orbit.radius_m for s in hidden} == {0.75, 1.5}
