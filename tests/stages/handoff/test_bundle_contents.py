@@ -205,3 +205,23 @@ def test_stale_splits_are_refused(tiered_bundle: Path, tmp_path: Path) -> None:
     (dataset / "manifest.json").write_text(json.dumps(manifest))
     with pytest.raises(HandoffInputError, match=r"splits\.json: its folds do not hold exactly"):
         run(HandoffConfig(dataset, tmp_path / "b", progress=False))
+
+
+def test_cli_takes_the_version_and_the_simulator_marker(
+    tiered_bundle: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pipeline.cli import main  # noqa: PLC0415
+
+    dataset, marker = (
+        tiered_bundle.parent / "dataset",
+        tiered_bundle.parent / "raw" / ".miracle-simulate.json",
+    )
+    out = tmp_path / "b"
+    argv = ["handoff", str(dataset), "--out", str(out), "--dataset-version", "2.1.3", "--no-progress"]
+    assert main([*argv, "--simulation", str(marker), "--origin", "simulated"]) == 0
+    assert (
+        _json(out / "bundle.json")["dataset_version"] == "2.1.3"
+        and "--seed 7" in (out / "README.md").read_text()
+    )
+    assert main(["handoff", str(dataset), "--out", str(tmp_path / "c"), "--dataset-version", "v2"]) == 2
+    assert "MAJOR.MINOR.PATCH" in capsys.readouterr().err
