@@ -16,12 +16,13 @@ from typing import Any
 import numpy as np
 
 from stages.common.io.episode_io import FORMAT_VERSION, EpisodeData, episode_id
-from stages.ingest.goals import resolve_goal
+from stages.common.nav.fly import FlySpec
+from stages.ingest.goals import GoalResolution, resolve_goal
 from stages.ingest.movement import Movement
 from stages.ingest.parse import RejectedFile
 from stages.ingest.scene import build_scene
 from stages.ingest.settings import SessionSettings
-from stages.ingest.stimulus import fly_spec, reconstruct_fly
+from stages.ingest.stimulus import FlyReconstruction, fly_spec, reconstruct_fly
 
 __all__ = ["TrialContext", "assemble_episode", "block_of"]
 
@@ -94,31 +95,60 @@ def _scoring_method(result: dict[str, str] | None) -> str | None:
     return value if _SCORING.fullmatch(value) else "other"
 
 
-def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
-    """The episode of one trial (see the module docstring)."""
-    block, in_block, block_name = block_of(ctx)
-    settings = ctx.settings
+@dataclass(frozen=True)
+class _Path:
+    """The kept rows in the room frame: seconds since the first row, positions, headings."""
+
+    t: np.ndarray
+    xy: np.ndarray
+    yaw: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Fly:
+    """The block's fly: its settings, the goal it circles and its reconstructed track."""
+
+    radius: float | None
+    spec: FlySpec | None
+    center: tuple[float, float] | None
+    track: FlyReconstruction
+
+
+def _path(movement: Movement) -> _Path:
     t = np.round(movement.t_raw - movement.t_raw[0], 6)
     if np.any(np.diff(t) <= 0):
         raise RejectedFile("row times closer than a microsecond cannot be told apart")
-    xy = np.column_stack((movement.x, movement.z))
-    yaw = np.radians(90.0 - movement.rot_y)
-    distance = _float(ctx.result, "distance", 0.0)
-    resolution = resolve_goal(
-        settings.goals, (float(xy[-1, 0]), float(xy[-1, 1])), distance, ctx.goal_tolerance_m
-    )
-    active = resolution.goal(settings.goals)
+    return _Path(t, np.column_stack((movement.x, movement.z)), np.radians(90.0 - movement.rot_y))
+
+
+def _fly(movement: Movement, ctx: TrialContext, block_name: str, resolution: GoalResolution) -> _Fly:
+    settings = ctx.settings
+    center = resolution.goal(settings.goals)
     radius = settings.fly_training_radius if block_name == "training" else settings.fly_test_radius
     spec = fly_spec(settings, radius)
     trial_key = (ctx.scenario, ctx.session, ctx.trial, resolution.index)
-    fly = reconstruct_fly(movement.t_raw, active, spec, trial_key)
-    stim_rows = int(np.all(np.isfinite(fly.xy), axis=1).sum())
-    walls = not (block_name == "test" and settings.remove_walls_for_test)
-    columns = movement.columns
-    times = [f"{v:.6f}".rstrip("0").rstrip(".") for v in t.tolist()]
-    raw_texts = tuple((time, *texts[1:]) for time, texts in zip(times, movement.texts, strict=True))
-    steps = np.hypot(np.diff(xy[:, 0]), np.diff(xy[:, 1]))
-    meta: dict[str, Any] = {
+    return _Fly(radius, spec, center, reconstruct_fly(movement.t_raw, center, spec, trial_key))
+
+
+def _stimulus_meta(settings: SessionSettings, fly: _Fly) -> dict[str, Any]:
+    spec = fly.spec
+    return {
+        "reconstructed": True,
+        "radius": fly.radius,
+        "speed": settings.fly_speed,
+        "height": settings.fly_height,
+        "center": None if fly.center is None else list(fly.center),
+        "rows": int(np.all(np.isfinite(fly.track.xy), axis=1).sum()),
+        "offset": None if spec is None else spec.offset,
+        "offset_step": None if spec is None else spec.step,
+        "height_range": None if spec is None else [spec.min_height, spec.max_height],
+    }
+
+
+def _trial_meta(ctx: TrialContext) -> dict[str, Any]:
+    """Who, which trial, and what ``trial_results.csv`` says of it."""
+    block, in_block, block_name = block_of(ctx)
+    return {
         "format_version": FORMAT_VERSION,
         "episode_id": episode_id(ctx.participant, ctx.session, ctx.trial),
         "participant": ctx.participant,
@@ -132,54 +162,85 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
         "locomotion": ctx.locomotion,
         "scoring_method": _scoring_method(ctx.result),
         "score": _float(ctx.result, "score"),
-        "distance": distance,
+        "distance": _float(ctx.result, "distance", 0.0),
         "path_length": _float(ctx.result, "path_length", 0.0),
+    }
+
+
+def _room_meta(settings: SessionSettings, walls: bool, path: _Path) -> dict[str, Any]:
+    """The path's own figures and the room it was walked in."""
+    steps = np.hypot(np.diff(path.xy[:, 0]), np.diff(path.xy[:, 1]))
+    return {
         "path_length_computed": round(float(steps.sum()), 6),
-        "duration_s": float(t[-1]),
+        "duration_s": float(path.t[-1]),
         "trial_time_limit_s": settings.trial_time_s if (settings.trial_time_s or -1) >= 0 else None,
         "room_size": list(settings.room_size),
         "walls_present": walls,
         "goals": [list(g) for g in settings.goals],
-        "start": [float(xy[0, 0]), float(xy[0, 1]), round(float(yaw[0]), 9)],
-        "active_goal": None if active is None else list(active),
+        "start": [float(path.xy[0, 0]), float(path.xy[0, 1]), round(float(path.yaw[0]), 9)],
+    }
+
+
+def _goal_meta(
+    ctx: TrialContext, resolution: GoalResolution, center: tuple[float, float] | None
+) -> dict[str, Any]:
+    return {
+        "active_goal": None if center is None else list(center),
         "active_goal_index": resolution.index,
         "goal_resolution": resolution.method,
         "goal_resolution_error_m": resolution.error_m,
         "true_goal": None if ctx.true_goal is None else list(ctx.true_goal),
-        "stimulus": {
-            "reconstructed": True,
-            "radius": radius,
-            "speed": settings.fly_speed,
-            "height": settings.fly_height,
-            "center": None if active is None else list(active),
-            "rows": stim_rows,
-            "offset": None if spec is None else spec.offset,
-            "offset_step": None if spec is None else spec.step,
-            "height_range": None if spec is None else [spec.min_height, spec.max_height],
-        },
+    }
+
+
+def _rows_meta(movement: Movement, kept: int) -> dict[str, Any]:
+    return {
         "rows": {
             "source": movement.source_rows,
-            "kept": len(t),
+            "kept": kept,
             "dropped": movement.dropped,
             "repaired": movement.repaired_counts,
         },
         "source_format": movement.source_format,
-        "source_columns": list(columns),
+        "source_columns": list(movement.columns),
+    }
+
+
+def _raw_texts(t: np.ndarray, movement: Movement) -> tuple[tuple[str, ...], ...]:
+    """Each kept row's fields as text, ``time`` rebased (plain decimals)."""
+    times = [f"{v:.6f}".rstrip("0").rstrip(".") for v in t.tolist()]
+    return tuple((time, *texts[1:]) for time, texts in zip(times, movement.texts, strict=True))
+
+
+def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
+    """The episode of one trial (see the module docstring): the trial's facts, its path in the room frame,
+    the goal it resolves to, the fly of its block, the scene, and the metadata that records them."""
+    trial = _trial_meta(ctx)
+    settings = ctx.settings
+    path = _path(movement)
+    last = (float(path.xy[-1, 0]), float(path.xy[-1, 1]))
+    resolution = resolve_goal(settings.goals, last, trial["distance"], ctx.goal_tolerance_m)
+    fly = _fly(movement, ctx, trial["block_name"], resolution)
+    walls = not (trial["block_name"] == "test" and settings.remove_walls_for_test)
+    meta: dict[str, Any] = {
+        **trial,
+        **_room_meta(settings, walls, path),
+        **_goal_meta(ctx, resolution, fly.center),
+        "stimulus": _stimulus_meta(settings, fly),
+        **_rows_meta(movement, len(path.t)),
         "quasi_identifiers": dict(ctx.quasi_identifiers),
     }
-    scene = build_scene(
-        settings.room_size, walls, settings.goals, resolution.index, _start_xy(settings, xy[0])
-    )
+    start = _start_xy(settings, path.xy[0])
     return EpisodeData(
         meta=meta,
-        t=t,
-        xy=xy,
-        yaw=yaw,
-        stimulus_xy=fly.xy,
-        stimulus_z=fly.height,
-        raw_columns=columns,
-        raw_texts=raw_texts,
+        t=path.t,
+        xy=path.xy,
+        yaw=path.yaw,
+        stimulus_xy=fly.track.xy,
+        stimulus_z=fly.track.height,
+        raw_columns=movement.columns,
+        raw_texts=_raw_texts(path.t, movement),
         row_index=movement.row_index,
         repaired=movement.repaired,
-        scene=scene,
+        scene=build_scene(settings.room_size, walls, settings.goals, resolution.index, start),
     )
