@@ -44,7 +44,8 @@ _NEXT_SCREEN = f"(() => {{ let s = {_STATE}; return ['consent', 'saving'].includ
 
 @dataclass(frozen=True)
 class BotConfig:
-    """``bots`` sessions at ``url``, ``tabs`` at a time; ``screenshots``: a PNG of each bot's first trial."""
+    """``bots`` sessions at ``url``, ``tabs`` at a time; ``screenshots``: a PNG of each bot's first trial
+    at its start (the view into the room before any key is pressed)."""
 
     url: str
     bots: int = field(
@@ -219,7 +220,7 @@ async def _play_trial(page: Page, agent: _Agent, config: BotConfig, shot: Path |
         if state["screen"] != "trial":
             break
         frames = int(state["frames"])
-        if shot is not None and time.monotonic() - started > 1.0:
+        if shot is not None and frames > 0:  # the start pose, as the participant first sees the room
             shot.write_bytes(await page.screenshot())
             shot = None
         forward, turn, end = agent.decide(state)
