@@ -6,8 +6,9 @@ import argparse
 import os
 from pathlib import Path
 
+from pipeline.options import add_config_options, build_config
 from pipeline.runrecord import record_run
-from stages.validate_go1 import BASELINES, Go1Config, run
+from stages.validate_go1 import Go1Config, run
 
 __all__ = ["register"]
 
@@ -27,7 +28,7 @@ examples:
 """
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "validate-go1",
         help="validate a policy artifact on a simulated Unitree Go1 walking to a light",
@@ -39,39 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument(
-        "policy", type=Path, metavar="POLICY", help="policy folder written by `miracle export`"
-    )
-    parser.add_argument("--out", type=Path, required=True, metavar="REPORT", help="report folder")
-    parser.add_argument(
-        "--scenarios", type=Path, metavar="FILE", help="scenarios JSON (schemas/json/miracle.scenarios.json)"
-    )
-    parser.add_argument("--model", choices=("auto", "menagerie", "builtin"), default="auto", help="Go1 model")
-    parser.add_argument("--seed", type=int, default=0, help="draws the default suite and the sensor noise")
-    parser.add_argument(
-        "--suite-size", type=int, default=12, help="static-light scenarios in the default suite"
-    )
-    parser.add_argument(
-        "--hidden-size", type=int, default=24, help="hidden-goal scenarios in the default suite"
-    )
-    parser.add_argument("--timeout", type=float, default=60.0, help="simulated seconds per episode")
-    parser.add_argument(
-        "--humans",
-        type=Path,
-        metavar="DATASET",
-        help="dataset whose held-out test trials become scenarios too",
-    )
-    parser.add_argument("--human-trials", type=int, default=8, help="scenarios built from human trials")
-    parser.add_argument(
-        "--baselines",
-        default=",".join(BASELINES),
-        help=f"comma-separated baselines ({', '.join(BASELINES)}) or ''",
-    )
-    parser.add_argument("--executor", choices=("serial", "local", "ray"), default="local")
-    parser.add_argument("--workers", type=int, default=2, help="scenarios simulated at once")
-    parser.add_argument("--no-record", action="store_true", help="do not write the per-episode MCAP files")
-    parser.add_argument("--no-resume", action="store_true", help="rerun every scenario")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_config_options(parser, Go1Config)
     parser.set_defaults(func=_run)
 
 
@@ -81,25 +50,11 @@ def _env_path(name: str) -> Path | None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    config = Go1Config(
-        policy=args.policy,
-        out=args.out,
-        scenarios=args.scenarios,
-        model=args.model,
+    config = build_config(
+        Go1Config,
+        args,
         menagerie_root=_env_path("MENAGERIE_ROOT"),
         menagerie_cache=_env_path("MENAGERIE_CACHE_DIR"),
-        seed=args.seed,
-        suite_size=args.suite_size,
-        hidden_size=args.hidden_size,
-        timeout_s=args.timeout,
-        humans=args.humans,
-        human_trials=args.human_trials,
-        baselines=tuple(b.strip() for b in args.baselines.split(",") if b.strip()),
-        executor=args.executor,
-        workers=args.workers,
-        record=not args.no_record,
-        resume=not args.no_resume,
-        progress=not args.no_progress,
     )
     with record_run("validate-go1", config, config.out):
         result = run(config)

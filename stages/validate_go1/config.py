@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from stages.common.runner.executor import EXECUTORS
@@ -29,24 +29,40 @@ class Go1Config:
     more scenarios (group ``human``), with each controller's distance to the person's path.
     """
 
-    policy: Path
-    out: Path
-    scenarios: Path | None = None
-    model: ModelChoice = "auto"
+    policy: Path = field(
+        metadata={"help": "policy folder written by `miracle export`", "positional": True, "flag": "POLICY"}
+    )
+    out: Path = field(metadata={"help": "report folder", "metavar": "REPORT"})
+    scenarios: Path | None = field(
+        default=None,
+        metadata={"help": "scenarios JSON (schemas/json/miracle.scenarios.json)", "metavar": "FILE"},
+    )
+    model: ModelChoice = field(default="auto", metadata={"help": "Go1 model"})
     menagerie_root: Path | None = None
     menagerie_cache: Path | None = None
-    seed: int = 0
-    suite_size: int = 12
-    hidden_size: int = 24
-    timeout_s: float = 60.0
-    humans: Path | None = None
-    human_trials: int = 8
-    baselines: tuple[str, ...] = BASELINES
-    executor: str = "local"
-    workers: int = 2
-    record: bool = True
-    resume: bool = True
-    progress: bool = True
+    seed: int = field(default=0, metadata={"help": "draws the default suite and the sensor noise"})
+    suite_size: int = field(default=12, metadata={"help": "static-light scenarios in the default suite"})
+    hidden_size: int = field(default=24, metadata={"help": "hidden-goal scenarios in the default suite"})
+    timeout_s: float = field(
+        default=60.0, metadata={"help": "simulated seconds per episode", "flag": "--timeout"}
+    )
+    humans: Path | None = field(
+        default=None,
+        metadata={"help": "dataset whose held-out test trials become scenarios too", "metavar": "DATASET"},
+    )
+    human_trials: int = field(default=8, metadata={"help": "scenarios built from human trials"})
+    baselines: tuple[str, ...] = field(
+        default=BASELINES,
+        metadata={
+            "help": f"comma-separated baselines ({', '.join(BASELINES)}) or ''",
+            "parse": lambda text: tuple(b.strip() for b in text.split(",") if b.strip()),
+        },
+    )
+    executor: str = field(default="local", metadata={"help": "where scenarios run", "choices": EXECUTORS})
+    workers: int = field(default=2, metadata={"help": "scenarios simulated at once"})
+    record: bool = field(default=True, metadata={"help": "do not write the per-episode MCAP files"})
+    resume: bool = field(default=True, metadata={"help": "rerun every scenario"})
+    progress: bool = field(default=True, metadata={"help": "no progress bar"})
 
     def __post_init__(self) -> None:
         for name in ("policy", "out", "scenarios", "menagerie_root", "menagerie_cache", "humans"):

@@ -99,6 +99,8 @@ COMMANDS: dict[str, tuple[str, list[str]]] = {
     "tiers": ("stages.tiers.config:TiersConfig", ["ds"]),
     "export": ("stages.export.config:ExportConfig", ["run", "--out", "o"]),
     "sweep": ("stages.sweep.config:SweepConfig", ["ds", "--out", "o", "--grid", "seeds=0"]),
+    "train": ("stages.train.config:TrainConfig", ["ds", "--out", "o"]),
+    "validate_go1": ("stages.validate_go1.config:Go1Config", ["policy", "--out", "o"]),
 }
 
 
