@@ -120,7 +120,7 @@ def _kwargs(cls: type, f: dataclasses.Field[Any]) -> dict[str, Any]:
     if _has_default(f):
         default = _default(f)
         kwargs["default"] = default
-        if default is not None and default != ():
+        if default not in (None, (), ""):
             help_text += f" (default: {_shown(default)})".replace("%", "%%")
     elif not meta.get("positional"):
         kwargs["required"] = True

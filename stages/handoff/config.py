@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from stages.common.io.folders import require_apart
 from stages.handoff.citation import SEMVER
 from stages.handoff.errors import HandoffConfigError
 from stages.handoff.licence import LICENCES
@@ -18,6 +19,13 @@ __all__ = ["FORMATS", "ORIGINS", "HandoffConfig"]
 
 FORMATS = ("mcap", "rosbag2")
 ORIGINS = ("auto", "simulated", "recorded")
+
+
+def _one_format(text: str) -> tuple[str, ...]:
+    """``--format NAME`` (``mcap`` is always written)."""
+    if text not in FORMATS:
+        raise ValueError(f"{text!r}: choose from {', '.join(FORMATS)}")
+    return (text,)
 
 
 @dataclass(frozen=True)
@@ -33,20 +41,53 @@ class HandoffConfig:
     the card of simulated data states.
     """
 
-    dataset: Path
-    out: Path
-    formats: tuple[str, ...] = ("mcap",)
-    licence: str = "CC-BY-4.0"
-    title: str = "MIRACLE navigation episodes (DeFINE VR)"
-    maintainer: str = "the MIRACLE study team"
-    contact: str = ""
-    origin: str = "auto"
-    ethics: str = ""
-    funding: str = ""
-    workers: int = 1
-    dataset_version: str = ""
-    simulation: Path | None = None
-    progress: bool = field(default=True, compare=False)
+    dataset: Path = field(
+        metadata={"help": "dataset folder written by `miracle ingest`", "positional": True, "flag": "DATASET"}
+    )
+    out: Path = field(metadata={"help": "bundle folder (replaced if it is a bundle)", "metavar": "BUNDLE"})
+    formats: tuple[str, ...] = field(
+        default=("mcap",),
+        metadata={
+            "help": "mcap: the episodes as ingested; rosbag2: also a rosbag2 bag (MCAP storage) per episode",
+            "flag": "--format",
+            "parse": _one_format,
+            "metavar": "{" + ",".join(FORMATS) + "}",
+        },
+    )
+    licence: str = field(
+        default="CC-BY-4.0",
+        metadata={"help": "the data licence, the study's choice", "choices": tuple(sorted(LICENCES))},
+    )
+    title: str = field(
+        default="MIRACLE navigation episodes (DeFINE VR)", metadata={"help": "dataset title for the card"}
+    )
+    maintainer: str = field(default="the MIRACLE study team", metadata={"help": "who maintains the data"})
+    contact: str = field(default="", metadata={"help": "how to reach the maintainer (e-mail or web page)"})
+    origin: str = field(
+        default="auto",
+        metadata={
+            "help": "simulated or recorded data (auto: simulated when the manifest carries ground truth)",
+            "choices": ORIGINS,
+        },
+    )
+    ethics: str = field(default="", metadata={"help": "the study's ethical review, one line, for the card"})
+    funding: str = field(default="", metadata={"help": "who funded the study, one line, for the card"})
+    workers: int = field(default=1, metadata={"help": "processes writing rosbag2 bags", "metavar": "N"})
+    dataset_version: str = field(
+        default="",
+        metadata={
+            "help": "the dataset's semantic version (empty: <format version>.<ingest batches - 1>.0)",
+            "metavar": "X.Y.Z",
+        },
+    )
+    simulation: Path | None = field(
+        default=None,
+        metadata={
+            "help": "simulated data: RAW/.miracle-simulate.json, whose seed and settings the card states",
+            "metavar": "FILE",
+        },
+    )
+    progress: bool = field(default=True, compare=False, metadata={"help": "no progress bars"})
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dataset", Path(self.dataset))
@@ -60,12 +101,13 @@ class HandoffConfig:
         if self.licence not in LICENCES:
             msg = f"unknown licence {self.licence!r}; choose an SPDX id from {', '.join(sorted(LICENCES))}"
             raise HandoffConfigError(msg)
-        dataset, out = self.dataset.resolve(), self.out.resolve()
-        if out == dataset or out.is_relative_to(dataset) or dataset.is_relative_to(out):
-            msg = (
-                f"--out {self.out} overlaps the dataset {self.dataset}; write the bundle to a separate folder"
-            )
-            raise HandoffConfigError(msg)
+        require_apart(
+            self.out,
+            self.dataset,
+            what="DATASET",
+            advice="write the bundle to a separate folder",
+            error=HandoffConfigError,
+        )
         if not 1 <= self.workers <= 256:
             msg = f"--workers {self.workers}: must be between 1 and 256"
             raise HandoffConfigError(msg)

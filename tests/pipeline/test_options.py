@@ -101,6 +101,7 @@ COMMANDS: dict[str, tuple[str, list[str]]] = {
     "sweep": ("stages.sweep.config:SweepConfig", ["ds", "--out", "o", "--grid", "seeds=0"]),
     "train": ("stages.train.config:TrainConfig", ["ds", "--out", "o"]),
     "validate_go1": ("stages.validate_go1.config:Go1Config", ["policy", "--out", "o"]),
+    "handoff": ("stages.handoff.config:HandoffConfig", ["ds", "--out", "o"]),
 }
 
 

@@ -135,7 +135,7 @@ def test_config_refuses_bad_options(tiny_dataset: Path, tmp_path: Path) -> None:
         HandoffConfig(tiny_dataset, tmp_path / "b", formats=("zip",))
     with pytest.raises(HandoffConfigError, match="unknown licence 'GPL'"):
         HandoffConfig(tiny_dataset, tmp_path / "b", licence="GPL")
-    with pytest.raises(HandoffConfigError, match="overlaps the dataset"):
+    with pytest.raises(HandoffConfigError, match=r"and DATASET .* overlap"):
         HandoffConfig(tiny_dataset, tiny_dataset / "bundle")
     assert HandoffConfig(tiny_dataset, tmp_path / "b", formats=("rosbag2",)).formats == ("mcap", "rosbag2")
 
