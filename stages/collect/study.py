@@ -176,18 +176,18 @@ class Study:
         live = self._session(sid)
         if not live.finished:
             raise Refused(409, "the leaderboard takes a session after its last trial")
-        if live.nickname is not None:
-            raise Refused(409, "this session already has a nickname")
-        live.nickname = nickname
         entry = {
             "experiment": self.settings.experiment,
             "nickname": nickname,
             "score": round(sum(r.score for r in live.writer.trials)),
         }
         async with self._board_lock:
+            if live.nickname is not None:
+                raise Refused(409, "this session already has a nickname")
             entries = [*self._board(), entry]
             path = self.out / _STATE_DIR / "leaderboard.json"
             await _write(atomic_write_json, path, {"format": LEADERBOARD_FORMAT, "entries": entries})
+        live.nickname = nickname  # only once it is on disk: a failed write can be retried
         return {"leaderboard": self.leaderboard()}
 
     def _board(self) -> list[dict[str, Any]]:
