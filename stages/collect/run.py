@@ -40,10 +40,12 @@ class CollectResult:
     trials: int
 
     def summary(self) -> str:
-        """One line for the terminal."""
+        """One line for the terminal (an unfinished session keeps its finished trials, with their results)."""
+        unfinished = self.sessions - self.complete
+        left = f"; {unfinished} unfinished, their finished trials kept" if unfinished else ""
         return (
             f"collect: {self.sessions} sessions ({self.complete} complete), {self.trials} trials in "
-            f"{self.out / self.experiment}"
+            f"{self.out / self.experiment}{left}"
         )
 
 

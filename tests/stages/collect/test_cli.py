@@ -60,7 +60,7 @@ def test_ctrl_c_stops_cleanly_with_finished_trials_on_disk(tmp_path: Path) -> No
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
-    assert "1 sessions (0 complete), 1 trials" in out
+    assert "1 sessions (0 complete), 1 trials" in out and "1 unfinished, their finished trials kept" in out
     folder = raw / "scenario1_keyboard" / "P_240303101010" / "S001"
     assert (folder / "player_movement_T001.csv").is_file() and (folder / "trial_results.csv").is_file()
     assert not list(raw.rglob(".tmp-*"))
