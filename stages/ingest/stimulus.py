@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from schemas.errors import ConfigError
-from stages.common.nav.fly import FlySpec, fly_seed, fly_track
+from stages.common.nav.fly import MAX_METRES, FlySpec, fly_seed, fly_track
 from stages.ingest.settings import SessionSettings
 
 __all__ = ["FlyReconstruction", "fly_spec", "reconstruct_fly"]
@@ -37,8 +37,9 @@ def fly_spec(settings: SessionSettings, radius: float | None) -> FlySpec | None:
     if radius is None or settings.fly_speed is None:
         return None
     low, high = settings.fly_min_height, settings.fly_max_height
-    if low is None or high is None or low > high:
-        low = high = settings.fly_height if settings.fly_height is not None else 0.0
+    if low is None or high is None or low > high or max(abs(low), abs(high)) > MAX_METRES:
+        nominal = settings.fly_height  # unusable heights: the nominal one if usable, else 0 (as version 1)
+        low = high = nominal if nominal is not None and abs(nominal) <= MAX_METRES else 0.0
     try:
         return FlySpec(
             radius=radius,

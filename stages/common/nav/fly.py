@@ -35,6 +35,7 @@ from schemas.errors import ConfigError
 __all__ = [
     "FIXED_DT",
     "MAX_DURATION_S",
+    "MAX_METRES",
     "FlyPath",
     "FlySpec",
     "FlyTrack",
@@ -47,6 +48,8 @@ __all__ = [
 FIXED_DT = 0.02
 #: The longest walk built (6 h of fixed steps, 8.6 MB per walk); DeFINE trials last at most ``trial_time``.
 MAX_DURATION_S = 6 * 3600.0
+#: The largest jitter, step or height magnitude taken (metres; a DeFINE room is 10 m across).
+MAX_METRES = 1000.0
 _BATCH = 64  # walk targets drawn per batch (a prefix-stable stream: longer tracks extend shorter ones)
 
 
@@ -65,6 +68,13 @@ class FlySpec:
         values = (self.radius, self.speed, self.offset, self.step, self.min_height, self.max_height)
         if not all(math.isfinite(v) for v in values):
             raise ConfigError(f"fly: settings must be finite numbers, got {values}")
+        jitter = (self.offset, self.step, abs(self.min_height), abs(self.max_height))
+        if max(jitter) > MAX_METRES:
+            msg = (
+                f"fly: fly_offset {self.offset}, fly_offset_step_size {self.step} and heights "
+                f"{self.min_height}..{self.max_height} must be within {MAX_METRES:g} m"
+            )
+            raise ConfigError(msg)
         if self.radius < 0 or self.offset < 0 or self.step < 0 or self.min_height > self.max_height:
             msg = (
                 f"fly: radius {self.radius}, fly_offset {self.offset} and fly_offset_step_size {self.step} "
@@ -95,9 +105,16 @@ def fly_seed(scenario: str, session: int, trial: int, goal_index: int, t0: float
 
 
 def _walk(lo: float, hi: float, speed: float, n_steps: int, rng: np.random.Generator) -> np.ndarray:
-    """``(n_steps + 1,)`` values of a walk toward uniform targets in ``[lo, hi]`` at ``speed`` per step."""
+    """``(n_steps + 1,)`` values of a walk toward uniform targets in ``[lo, hi]`` at ``speed`` per step.
+
+    A step that crosses half the range reaches a new target (nearly) every step: then each step's value is
+    drawn afresh, which bounds the work (targets are about a third of the range apart, so otherwise about
+    ``1.5 n_steps`` targets at most are drawn).
+    """
     if hi <= lo or speed <= 0:
         return np.full(n_steps + 1, (lo + hi) / 2.0)
+    if speed >= (hi - lo) / 2.0:
+        return rng.uniform(lo, hi, n_steps + 1)
     knots = [np.array([rng.uniform(lo, hi)])]
     reach = 0.0
     while reach <= n_steps:

@@ -123,6 +123,14 @@ def test_fly_jitter_is_seeded_by_the_trial_not_the_run() -> None:
     assert np.all((radius >= 0.25 - 1e-9) & (radius <= 1.25 + 1e-9)) and np.ptp(radius) > 0.1
     assert np.all((one.height >= 0.75) & (one.height <= 1.25)) and np.ptp(one.height) > 0.05
     assert np.abs(one.xy - other.xy).max() > 0.05
-    # absurd settings or spans are not reconstructable: NaN rows, never an exception
+    # absurd settings or spans are not reconstructable: NaN rows, never an exception or a hang
     long = reconstruct_fly(np.array([0.0, 1e8]), (3.0, -4.0), spec, ("scenario1", 1, 6, 0))
     assert np.isnan(long.xy).all()
+    for absurd in ({"fly_offset": 1e308}, {"fly_offset_step_size": 1e308}):
+        assert fly_spec(normalise_settings({"end_1": [3, -4]}, env | absurd), 0.75) is None
+    huge_step = fly_spec(normalise_settings({"end_1": [3, -4]}, env | {"fly_offset_step_size": 900.0}), 0.75)
+    jumpy = reconstruct_fly(t, (3.0, -4.0), huge_step, ("scenario1", 1, 6, 0))
+    assert np.isfinite(jumpy.xy).all()
+    # unusable heights keep the fly, at the nominal height (0 when even that overflows)
+    high = fly_spec(normalise_settings({"end_1": [3, -4]}, env | {"fly_max_height": 1e308}), 0.75)
+    assert high is not None and high.min_height == high.max_height == 0.0

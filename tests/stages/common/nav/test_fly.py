@@ -81,3 +81,11 @@ def test_bad_settings_are_refused() -> None:
         FlySpec(radius=0.75, speed=1.0, min_height=2.0, max_height=1.0)
     with pytest.raises(ConfigError, match="finite"):
         FlySpec(radius=float("nan"), speed=1.0)
+
+
+def test_absurd_jitter_is_refused_and_a_huge_step_stays_cheap_and_bounded() -> None:
+    with pytest.raises(ConfigError, match="within 1000 m"):
+        FlySpec(radius=0.75, speed=1.0, offset=1e308, step=0.005)
+    jumpy = FlySpec(radius=0.75, speed=1.0, offset=0.5, step=0.6, min_height=0.75, max_height=1.25)
+    path = fly_path(T0, 120.0, (0.0, 0.0), jumpy, seed=3)  # a step crosses the range: new value each step
+    assert path.offset.shape == (6001,) and np.all(np.abs(path.offset) <= 0.5) and np.ptp(path.offset) > 0.5
