@@ -95,7 +95,8 @@ class _Person:
 
 def _draw_traits(rng: np.random.Generator, n_goals: int) -> Traits:
     draw: Any = Traits.draw  # the goal-given models take the number of goals, the seeing ones do not
-    return draw(rng, n_goals) if "n_goals" in inspect.signature(draw).parameters else draw(rng)
+    traits: Traits = draw(rng, n_goals) if "n_goals" in inspect.signature(draw).parameters else draw(rng)
+    return traits
 
 
 def _new_memory() -> Any:
