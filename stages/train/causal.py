@@ -9,8 +9,13 @@ the evaluation scores. A single value iteration over the per-step maps (``soft_v
 would instead let a decision at ``t`` see later cues through ``V_{t+1}``: the fly's future, which no
 observer has.
 
-Per batch the distinct snapped cues of its episodes (about ten per episode) are planned in one batched
-value iteration, and autograd carries the exact NLL's gradient through it to the networks.
+Per batch the distinct snapped cues of its episodes (about ten per episode, fewer where episodes share a
+cue) are planned in one batched value iteration without autograd. The NLL is ``sum_t V_t(s_t) - sum_{t<L} V_{t+1}(s_{t+1}) - [sum_t
+r(s_t) + sum c_a + e(s_L)]`` (each term in its step's plan), and the gradient of ``V_t(s)`` is the soft
+policy's expected visitations from ``(t, s)``: one signed forward pass per plan
+(``stages.train.softvi.source_visitations``: +1 at every ``(t, s_t)``, -1 at every ``(t + 1, s_{t+1})``)
+gives them all, and :func:`causal_surrogate` has the NLL's exact gradient (autograd through the value
+iteration gives the same numbers, ten times slower; ``tests/stages/train/test_causal.py``).
 """
 
 from __future__ import annotations
@@ -20,28 +25,36 @@ import torch
 from stages.common.nav.mdp import EXIT, N_MOVES
 from stages.train.data import DemoTensors
 from stages.train.model import RewardModel
-from stages.train.softvi import soft_values
+from stages.train.softvi import soft_values, source_visitations
 
-__all__ = ["batch_keys", "causal_nll"]
+__all__ = ["batch_keys", "causal_nll", "causal_surrogate"]
 
 
 def batch_keys(data: DemoTensors, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """``keys (B, H)``: the row of each (episode, step) among the batch's distinct (episode, cue) plans,
-    and the lattice base ``(K,)`` of each plan."""
-    base = data.cue_base[idx]
-    lo = int(base.min())
-    span = int(base.max()) - lo + 1
-    code = torch.arange(idx.shape[0])[:, None] * span + (base - lo)
-    uniq, keys = torch.unique(code, return_inverse=True)
-    return keys, uniq % span + lo
+    """``keys (B, H)``: the row of each (episode, step) among the batch's distinct plans, and the lattice
+    base ``(K,)`` of each plan. A plan depends on the snapped cue alone, so episodes share it."""
+    uniq, keys = torch.unique(data.cue_base[idx], return_inverse=True)
+    return keys, uniq
 
 
 def causal_nll(model: RewardModel, data: DemoTensors, idx: torch.Tensor) -> torch.Tensor:
-    """``(B,)`` exact causal NLL of episodes ``idx`` (module doc); differentiable in the model."""
+    """``(B,)`` exact causal NLL of episodes ``idx`` (module doc); differentiable in the model (slowly:
+    training uses :func:`causal_surrogate`)."""
     keys, base = batch_keys(data, idx)
     r, e = model.key_maps(data, base)
+    v = soft_values(r, e, model.type_cost, data.horizon).v.flatten(2)  # (H + 1, K, S)
+    return _nll(model, data, idx, keys, (r, e, v))
+
+
+def _nll(
+    model: RewardModel,
+    data: DemoTensors,
+    idx: torch.Tensor,
+    keys: torch.Tensor,
+    rev: tuple[torch.Tensor, torch.Tensor, torch.Tensor],
+) -> torch.Tensor:
+    r, e, v = rev
     h = data.horizon
-    v = soft_values(r, e, model.type_cost, h).v.flatten(2)  # (H + 1, K, S)
     rf, ef = r.flatten(1), e.flatten(1)
     steps, acts = data.steps[idx], data.acts[idx]
     valid = steps >= 0
@@ -52,3 +65,40 @@ def causal_nll(model: RewardModel, data: DemoTensors, idx: torch.Tensor) -> torc
     move = r_here + model.move_cost()[acts.clamp(0, N_MOVES - 1)] + v[t + 1, keys, s_next]
     q = torch.where(acts == EXIT, r_here + ef[keys, s], move)
     return torch.where(valid, v[t, keys, s] - q, torch.zeros_like(q)).sum(dim=1)
+
+
+def causal_surrogate(
+    model: RewardModel, data: DemoTensors, idx: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(B,)`` causal NLL (no autograd) and a scalar whose gradient in the model is the summed NLL's."""
+    keys, base = batch_keys(data, idx)
+    r, e = model.key_maps(data, base)
+    tc = model.type_cost
+    k, (h, s) = base.shape[0], (data.horizon, data.grid.n_states)
+    with torch.no_grad():
+        sv = soft_values(r.detach(), e.detach(), tc.detach(), h)
+        nll = _nll(model, data, idx, keys, (r.detach(), e.detach(), sv.v.flatten(2)))
+        steps, valid = data.steps[idx], data.steps[idx] >= 0
+        b_i, t_i = valid.nonzero(as_tuple=True)
+        here = (t_i, keys[b_i, t_i], steps[b_i, t_i])
+        moved = t_i < data.last[idx][b_i]  # steps that move on: their Q holds V_{t+1}(s_{t+1})
+        ahead = (t_i[moved] + 1, keys[b_i[moved], t_i[moved]], steps[b_i[moved], t_i[moved] + 1])
+        sources = torch.zeros(h, k, s, dtype=torch.float64)
+        sources.index_put_(here, torch.ones(len(t_i), dtype=torch.float64), accumulate=True)
+        sources.index_put_(ahead, -torch.ones(int(moved.sum()), dtype=torch.float64), accumulate=True)
+        expected = source_visitations(sv, sources.reshape(h, k, data.grid.ny, data.grid.nx))
+        demo_r = torch.zeros(k, s, dtype=torch.float64)
+        demo_r.index_put_(here[1:], torch.ones(len(t_i), dtype=torch.float64), accumulate=True)
+        last = data.last[idx]
+        rows = torch.arange(idx.shape[0])
+        demo_e = torch.zeros(k, s, dtype=torch.float64)
+        demo_e.index_put_(
+            (keys[rows, last], steps[rows, last]), torch.ones(len(rows), dtype=torch.float64), accumulate=True
+        )
+    shape = (k, data.grid.ny, data.grid.nx)
+    surrogate = (
+        ((expected.states - demo_r.reshape(shape)) * r).sum()
+        + ((expected.exits - demo_e.reshape(shape)) * e).sum()
+        + ((expected.moves.sum(dim=0) - data.moves[idx].sum(dim=0)) * tc).sum()
+    )
+    return nll, surrogate

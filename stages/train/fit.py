@@ -3,7 +3,7 @@
 Each epoch visits the stage's episodes once in minibatches, in an order drawn from
 ``np.random.default_rng([seed, stage, epoch])`` (so a resumed run repeats it exactly). For a minibatch:
 the exact causal NLL (``stages.train.causal``: each decision from the plan that holds its own step's cue)
-and one Adam step on its mean per action, autograd through the batched value iteration. The
+and one Adam step on its mean per action (the gradient from signed forward visitations). The
 ``schedule`` objective (one value iteration over the per-step maps; the gradient is the visitation
 difference, carried by the surrogate of ``stages.train.softvi`` while the value iteration runs without
 autograd) is kept for comparison: it lets decisions see later cues. The networks use ``lr``, the two
@@ -26,7 +26,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from stages.train.causal import causal_nll
+from stages.train.causal import causal_nll, causal_surrogate
 from stages.train.data import DemoTensors
 from stages.train.model import RewardModel
 from stages.train.softvi import demo_nll, forward_visitations, soft_values, surrogate_loss
@@ -107,10 +107,10 @@ def _epoch(
         n_act = float(data.n_actions[idx].sum())
         count += n_act
         if settings.objective == "causal":
-            nll = causal_nll(model, data, idx).sum()
-            total += float(nll.detach())
+            nll, surrogate = causal_surrogate(model, data, idx)
+            total += float(nll.sum())
             opt.zero_grad(set_to_none=True)
-            (nll / n_act).backward()
+            (surrogate / n_act).backward()
             opt.step()
             continue
         r, e = model.maps(data, idx, static=static)

@@ -110,9 +110,8 @@ class RewardModel(nn.Module):
         shape = (base.shape[0], data.grid.ny, data.grid.nx)
         parts = {}
         for name, net in self.nets.items():
-            if self.spec.is_cue_network(name):
-                rows = data.lattice[base[:, None] + data.cell_base[None, :]]
-                parts[name] = net(rows).double()
+            if self.spec.is_cue_network(name):  # the whole lattice once, then gathered
+                parts[name] = net(data.lattice)[base[:, None] + data.cell_base[None, :]].double()
             else:
                 parts[name] = net(data.cells[name]).double().expand(shape[0], -1)
         r = sum(parts[n] for n in ("reward", "reward_cell") if n in parts)

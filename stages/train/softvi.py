@@ -34,7 +34,15 @@ import torch.nn.functional as F  # noqa: N812
 
 from stages.common.nav.mdp import MOVE_TYPE, MOVES
 
-__all__ = ["SoftVI", "Visitations", "demo_nll", "forward_visitations", "soft_values", "surrogate_loss"]
+__all__ = [
+    "SoftVI",
+    "Visitations",
+    "demo_nll",
+    "forward_visitations",
+    "soft_values",
+    "source_visitations",
+    "surrogate_loss",
+]
 
 _FLOOR = 1e-300
 
@@ -77,6 +85,8 @@ def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horiz
     differentiable in all inputs."""
     per_step = r.dim() == 4 or e.dim() == 4
     rs, es = _steps(r, horizon), _steps(e, horizon)
+    if not (torch.is_grad_enabled() and any(x.requires_grad for x in (r, e, type_cost))):
+        return _soft_values_filled(rs, es, _kernel(type_cost), per_step)
     kernel = _kernel(type_cost)
     # last step: only the exit is left, V_{H-1} = r + e (shift m = max e, no moves)
     last = horizon - 1
@@ -107,6 +117,34 @@ def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horiz
     return SoftVI(rev(vs), rev(ws), rev(zs), rev(ees), rev(sts), kernel, per_step)
 
 
+def _soft_values_filled(rs: torch.Tensor, es: torch.Tensor, kernel: torch.Tensor, per_step: bool) -> SoftVI:
+    """:func:`soft_values` without autograd, written into preallocated tensors (no stacking)."""
+    h = rs.shape[0]
+    v = torch.empty((h + 1, *rs.shape[1:]), dtype=rs.dtype)
+    w, z, ee, st = (torch.empty_like(rs) for _ in range(4))
+    v[h] = float("-inf")
+    m = es[h - 1].amax(dim=(1, 2), keepdim=True)
+    ee[h - 1] = torch.exp(es[h - 1] - m)
+    w[h - 1], st[h - 1] = 0.0, 0.0
+    z[h - 1] = ee[h - 1].clamp_min(_FLOOR)
+    v[h - 1] = rs[h - 1] + es[h - 1]
+    for t in range(h - 2, -1, -1):
+        m = v[t + 1].amax(dim=(1, 2), keepdim=True)
+        torch.exp(v[t + 1] - m, out=w[t])
+        parts = F.conv2d(w[t][:, None], kernel, padding=1)
+        torch.exp(es[t] - m, out=ee[t])
+        z[t] = (parts[:, 0] + parts[:, 1] + ee[t]).clamp_min(_FLOOR)
+        v[t] = rs[t] + m + torch.log(z[t])
+        st[t] = parts[:, 0]
+    return SoftVI(v, w, z, ee, st, kernel, per_step)
+
+
+def _flipped(kernel: torch.Tensor) -> torch.Tensor:
+    """``(1, 1, 3, 3)`` all moves' kernel flipped: ``conv2d`` with it is the transposed convolution (the
+    flow into each cell from its neighbours), which runs faster on CPU as a plain convolution."""
+    return kernel.sum(dim=0, keepdim=True).flip(dims=(2, 3))
+
+
 @dataclass(frozen=True)
 class Visitations:
     """Counts per episode: state visits and exits ``(B, ny, nx)`` (summed over steps) or ``(H, B, ny, nx)``
@@ -133,7 +171,7 @@ def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Vis
         d = d.reshape(b, ny, nx)
         states, exits = [], []
         straight, moved = torch.zeros_like(d), torch.zeros_like(d)
-        k_all = sv.kernel.sum(dim=0, keepdim=True).transpose(0, 1)
+        k_all = _flipped(sv.kernel)
         for t in range(sv.w.shape[0]):
             u = d / sv.z[t]
             states.append(d)
@@ -141,7 +179,7 @@ def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Vis
             if t + 1 == sv.w.shape[0]:
                 break
             straight += u * sv.straight[t]
-            d = F.conv_transpose2d(u[:, None], k_all, padding=1)[:, 0] * sv.w[t]
+            d = F.conv2d(u[:, None], k_all, padding=1)[:, 0] * sv.w[t]
             moved += d
         n_straight = straight.sum(dim=(1, 2))
         moves = torch.stack([n_straight, moved.sum(dim=(1, 2)) - n_straight], dim=1)
@@ -149,6 +187,33 @@ def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Vis
         if not sv.per_step:
             st, ex = st.sum(dim=0), ex.sum(dim=0)
     return Visitations(st, ex, moves)
+
+
+def source_visitations(sv: SoftVI, sources: torch.Tensor) -> Visitations:
+    """Visitations summed over steps ``(B, ny, nx)`` of the soft policy with mass injected at every step:
+    ``sources (H, B, ny, nx)`` (signed) is added to the state distribution at its step; no autograd.
+
+    The forward pass is linear in the injected mass, so ``+1`` at ``(t, s)`` gives the gradient of
+    ``V_t(s)`` in ``r``, ``e`` and the move-type costs (``stages.train.causal`` sums many such terms).
+    """
+    with torch.no_grad():
+        d = sources[0].clone()
+        states, exits = torch.zeros_like(d), torch.zeros_like(d)
+        straight, moved = torch.zeros_like(d), torch.zeros_like(d)
+        k_all = _flipped(sv.kernel)
+        for t in range(sv.w.shape[0]):
+            u = d / sv.z[t]
+            states += d
+            exits += u * sv.ee[t]
+            if t + 1 == sv.w.shape[0]:
+                break
+            straight += u * sv.straight[t]
+            flow = F.conv2d(u[:, None], k_all, padding=1)[:, 0] * sv.w[t]
+            moved += flow
+            d = flow + sources[t + 1]
+        n_straight = straight.sum(dim=(1, 2))
+        moves = torch.stack([n_straight, moved.sum(dim=(1, 2)) - n_straight], dim=1)
+    return Visitations(states, exits, moves)
 
 
 def _total(x: torch.Tensor) -> torch.Tensor:
