@@ -28,7 +28,7 @@ window.addEventListener('keydown', (ev) => {
     ev.preventDefault();
     if (ev.repeat) return;
     if (state.screen === 'trial') state.endPressed = true;
-    else if (state.screen === 'message' && state.continueAction) { const go = state.continueAction; state.continueAction = null; go(); }
+    else if ((state.screen === 'message' || state.screen === 'error') && state.continueAction) { const go = state.continueAction; state.continueAction = null; go(); }
   }
 });
 window.addEventListener('keyup', (ev) => { const k = KEYMAP[ev.code]; if (k) state.keys.delete(k); });
@@ -263,9 +263,9 @@ function show(id) {
   $('hud').classList.toggle('hidden', id !== null);
 }
 
-// A message screen: 'message' waits for Space; 'saving' and 'error' wait for nothing.
+// A message screen: 'message' waits for Space; 'saving' waits for nothing; 'error' may offer a retry.
 function message(title, html, onContinue, screen = 'message') {
-  state.screen = onContinue ? 'message' : screen;
+  state.screen = onContinue && screen !== 'error' ? 'message' : screen;
   $('message-title').textContent = title;
   $('message-body').innerHTML = html;
   $('message-hint').classList.toggle('hidden', !onContinue);
@@ -312,7 +312,10 @@ async function endTrial(end) {
   try {
     reply = await post(`/api/sessions/${state.session}/trials/${spec.trial_num}`, { ppid: state.ppid, frames: state.frames, end });
   } catch (err) {
-    message('The trial could not be saved', `<p>${escapeHtml(err.message)}</p><p>Please tell the experimenter.</p>`, null, 'error');
+    const retry = () => endTrial(end); // the same frames again (after a full disk is fixed, say)
+    message('The trial could not be saved', `<p>${escapeHtml(err.message)}</p><p>Please tell the experimenter.
+      Press <kbd>Space</kbd> to try again.</p>`, retry, 'error');
+    $('message-hint').classList.add('hidden');
     return;
   }
   state.index += 1;
