@@ -182,6 +182,7 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     episode_bytes = copy_dataset_files(config.dataset, target, manifest, bar)
     write_schemas(target)
     copy_reader(target)
+    simulation, splits = _simulation(config), _splits(target, manifest)  # refused early if wrong
     atomic_write_text(target / "LICENSE.md", licence_text(config.licence, config.title, config.maintainer))
     metas = _metas(target, entries)
     extent = max((max(m["room_size"][0], m["room_size"][2]) for m in metas), default=10.0)
@@ -193,16 +194,9 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
         atomic_write_json(target / LAYOUT_FILES["rosbag2"], layout(extent, "rosbag2"))
     batches = ingest_batches(target, manifest)
     version = dataset_version(manifest, batches, config.dataset_version)
-    median_dt = _describe(target, version)
+    median_dt = _describe(target, version)  # after splits.json, which it counts episodes by
     facts_bundle = BundleFacts(
-        episode_bytes,
-        bags,
-        ROS_DISTRO,
-        figure,
-        version,
-        _splits(target, manifest),
-        _simulation(config),
-        median_dt,
+        episode_bytes, bags, ROS_DISTRO, figure, version, splits, simulation, median_dt
     )
     card = render_card(card_facts(manifest, metas), config, facts_bundle)
     atomic_write_text(target / "README.md", card)

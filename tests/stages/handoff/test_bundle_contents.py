@@ -48,6 +48,8 @@ def test_splits_travel_from_the_dataset_into_the_bundle(tiered_bundle: Path, ros
     # a dataset that never went through `miracle tiers`: the handoff computes the same record
     computed = _json(rosbag_bundle / "splits.json")
     assert computed == splits_record(read_manifest(rosbag_bundle)["episodes"], 5)
+    by_split = _json(rosbag_bundle / "info.json")["counts"]["episodes_by_split"]
+    assert sum(by_split.values()) == len(read_manifest(rosbag_bundle)["episodes"])  # counted from it too
     ds = open_dataset(tiered_bundle)
     assert {i.participant for i in ds.episodes(split="test")} == set(computed["recommended"]["test"])
 
