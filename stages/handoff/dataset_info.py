@@ -105,6 +105,10 @@ def _feature_entries(raw_columns: Iterable[str]) -> dict[str, dict[str, Any]]:
     return out
 
 
+def _by_split(infos: list[Any], split_of: dict[str, str]) -> dict[str, int]:
+    return dict(sorted(Counter(split_of[i.participant] for i in infos).items()))
+
+
 def _intervals(frames: pd.DataFrame) -> np.ndarray:
     t = frames["t"].to_numpy()
     same = frames["episode_id"].to_numpy()[1:] == frames["episode_id"].to_numpy()[:-1]
@@ -116,7 +120,7 @@ def dataset_info(ds: MiracleDataset, frames: pd.DataFrame, version: str) -> dict
     infos = ds.episodes()
     raw_columns = [c.removeprefix("raw_") for c in frames.columns if c.startswith("raw_")]
     dt = _intervals(frames)
-    split_of = {}
+    split_of: dict[str, str] = {}
     if ds.splits is not None:
         split_of = {
             p: name for name in ("train", "validation", "test") for p in ds.splits["recommended"][name]
@@ -134,9 +138,7 @@ def dataset_info(ds: MiracleDataset, frames: pd.DataFrame, version: str) -> dict
             "episodes_by_tier": dict(
                 sorted(Counter(str(i.tier) for i in infos if i.tier is not None).items())
             ),
-            "episodes_by_split": dict(
-                sorted(Counter(split_of[i.participant] for i in infos if split_of).items())
-            ),
+            **({"episodes_by_split": _by_split(infos, split_of)} if split_of else {}),
         },
         "sampling": {
             "description": "DeFINE logs one row per rendered frame: the interval varies; resample if you "
@@ -154,7 +156,7 @@ def dataset_info(ds: MiracleDataset, frames: pd.DataFrame, version: str) -> dict
         },
         "files": {
             "episodes": "episodes/<participant>_S<sss>_T<ttt>.mcap",
-            "splits": "splits.json" if ds.splits is not None else None,
+            **({"splits": "splits.json"} if ds.splits is not None else {}),
             "stats": "stats.json",
             "reader": "reader/ (pip install ./reader)",
         },
