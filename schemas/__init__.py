@@ -70,8 +70,34 @@ def validator(name: str) -> jsonschema.protocols.Validator:
     return cls(schema, format_checker=cls.FORMAT_CHECKER)
 
 
+@cache
+def _fast_validator(name: str) -> Any:
+    """``jsonschema_rs``'s compiled validator for ``name``, or None without the package."""
+    try:
+        import jsonschema_rs  # noqa: PLC0415 - optional speed-up, loaded once per schema
+    except ImportError:
+        return None
+    return jsonschema_rs.validator_for(validator(name).schema)
+
+
+def _fast_accepts(name: str, record: Any) -> bool:
+    """Whether the compiled validator accepts ``record``. It is never more lenient than ``jsonschema`` on
+    these schemas (it is stricter in one place: ``$`` does not match before a final newline), so a record it
+    accepts is valid, and a record it refuses is judged, and its error worded, by :func:`validator`."""
+    fast = _fast_validator(name)
+    if fast is None:
+        return False
+    try:
+        return bool(fast.is_valid(record))
+    except (ValueError, TypeError, OverflowError):  # a value it cannot convert (a huge int, a set, ...)
+        return False
+
+
 def validate(name: str, record: Any, where: str) -> None:
-    """Raise :class:`SchemaError` naming ``where`` (a file, a topic) if ``record`` breaks schema ``name``."""
+    """Raise :class:`SchemaError` naming ``where`` (a file, a topic) if ``record`` breaks schema ``name``.
+    A compiled validator answers first (hundreds of times faster; the ingest benchmark depends on it)."""
+    if _fast_accepts(name, record):
+        return
     error = jsonschema.exceptions.best_match(validator(name).iter_errors(record))
     if error is not None:
         path = "/".join(str(p) for p in error.absolute_path) or "<root>"
