@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import miracle_reader
+
 from stages.handoff.card_facts import CardFacts
 from stages.handoff.config import HandoffConfig
 from stages.handoff.licence import LICENCES
@@ -50,6 +52,7 @@ class BundleFacts:
     splits: dict[str, Any] | None = None
     simulation: dict[str, Any] | None = None
     median_interval_s: float | None = None
+    reader_wheel: str = f"reader/dist/miracle_reader-{miracle_reader.__version__}-py3-none-any.whl"
 
 
 def _n(count: int, word: str, plural: str | None = None) -> str:
@@ -327,7 +330,8 @@ def _distribution(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[s
         "**Checking a copy.** `miracle verify BUNDLE` re-hashes every file against `manifest-sha256.txt`, "
         "validates every message against its schema and scans all text for personal data; "
         "`sha256sum -c manifest-sha256.txt` checks the hashes alone.",
-        "**Reading it.** In Python: `pip install ./reader`, then `from miracle_reader import open_dataset` "
+        f"**Reading it.** In Python: `pip install {b.reader_wheel}` (the reader, built; or `pip install` a "
+        "copy of `reader/`), then `from miracle_reader import open_dataset` "
         "(`reader/README.md`; it needs `mcap`, `numpy` and `pandas`, `torch` only for training steps, and "
         "nothing else of MIRACLE). Any MCAP reader works too.",
     ]

@@ -158,7 +158,7 @@ def dataset_info(ds: MiracleDataset, frames: pd.DataFrame, version: str) -> dict
             "episodes": "episodes/<participant>_S<sss>_T<ttt>.mcap",
             **({"splits": "splits.json"} if ds.splits is not None else {}),
             "stats": "stats.json",
-            "reader": "reader/ (pip install ./reader)",
+            "reader": "reader/ (source) and reader/dist/*.whl (pip install it)",
         },
     }
 

@@ -181,7 +181,7 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     bar = tqdm(entries, desc="handoff: episodes", unit="ep", disable=not config.progress)
     episode_bytes = copy_dataset_files(config.dataset, target, manifest, bar)
     write_schemas(target)
-    copy_reader(target)
+    wheel = copy_reader(target)
     simulation, splits = _simulation(config), _splits(target, manifest)  # refused early if wrong
     atomic_write_text(target / "LICENSE.md", licence_text(config.licence, config.title, config.maintainer))
     metas = _metas(target, entries)
@@ -196,7 +196,7 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     version = dataset_version(manifest, batches, config.dataset_version)
     median_dt = _describe(target, version)  # after splits.json, which it counts episodes by
     facts_bundle = BundleFacts(
-        episode_bytes, bags, ROS_DISTRO, figure, version, splits, simulation, median_dt
+        episode_bytes, bags, ROS_DISTRO, figure, version, splits, simulation, median_dt, wheel
     )
     card = render_card(card_facts(manifest, metas), config, facts_bundle)
     atomic_write_text(target / "README.md", card)

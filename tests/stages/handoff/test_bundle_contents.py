@@ -157,7 +157,7 @@ def test_simulated_card_states_the_simulator_and_no_false_sentence(
         assert "JSON-encoded string" in card and "json.loads" in card  # the metadata values' encoding
         assert "**Blocks are not splits.**" in card and "`splits.json`" in card
         assert "No contact was given" in card or "Contact:" in card
-        assert "pip install ./reader" in card and "CITATION.cff" in card
+        assert "`pip install reader/dist/miracle_reader-" in card and "CITATION.cff" in card
     assert "| property | value |" in recorded
 
 
