@@ -44,8 +44,8 @@ _NEXT_SCREEN = f"(() => {{ let s = {_STATE}; return ['consent', 'saving'].includ
 
 @dataclass(frozen=True)
 class BotConfig:
-    """``bots`` sessions at ``url``, ``tabs`` at a time; ``screenshots``: a PNG of each bot's first trial
-    at its start (the view into the room before any key is pressed)."""
+    """``bots`` sessions at ``url``, ``tabs`` at a time; ``screenshots``: a PNG of the start of each bot's
+    first trial of each block (``bot01_block1.png``: the view into the room before any key is pressed)."""
 
     url: str
     bots: int = field(
@@ -56,7 +56,8 @@ class BotConfig:
     width: int = 480
     height: int = 300
     screenshots: Path | None = field(
-        default=None, metadata={"help": "save a PNG of each bot's first trial here", "metavar": "DIR"}
+        default=None,
+        metadata={"help": "save a PNG of each bot's first trial of each block", "metavar": "DIR"},
     )
     trial_timeout_s: float = 300.0
 
@@ -264,14 +265,19 @@ async def _session(browser: Any, config: BotConfig, index: int, ppid: str, rng: 
     await asyncio.sleep(float(rng.uniform(0.2, 0.6)))
     await _fill_form(page, ppid, rng)
     trials = 0
-    shot = None if config.screenshots is None else config.screenshots / f"bot{index + 1:02d}_trial1.png"
+    shot_blocks: set[int] = set()
     while True:
         state = await page.wait_for(_NEXT_SCREEN)
         screen = state["screen"]
         if screen == "trial":
             agent = _Agent(person, state, cfg)
+            block = int(state["trial"]["block_num"])
+            shot = None
+            if config.screenshots is not None and block not in shot_blocks:
+                shot_blocks.add(block)
+                shot = config.screenshots / f"bot{index + 1:02d}_block{block}.png"
             await _play_trial(page, agent, config, shot)
-            shot, trials = None, trials + 1
+            trials += 1
         elif screen == "error":
             text = await page.evaluate("document.getElementById('message').innerText")
             msg = f"bot {index + 1}: the page stopped: {' '.join(text.split())[:200]}"
@@ -312,7 +318,7 @@ async def play(config: BotConfig) -> BotResult:
         async with asyncio.TaskGroup() as group:  # one bot failing stops the others
             tasks = [group.create_task(one(i)) for i in range(config.bots)]
         trials = [task.result() for task in tasks]
-    shots = tuple(sorted(config.screenshots.glob("bot*_trial1.png"))) if config.screenshots else ()
+    shots = tuple(sorted(config.screenshots.glob("bot*_block*.png"))) if config.screenshots else ()
     return BotResult(config.bots, sum(trials), time.monotonic() - started, shots)
 
 

@@ -90,21 +90,32 @@ def _check_ingest(played: Played) -> None:
     assert report["goal_resolution"] == {"distance_match": 4}, report["goal_resolution"]
 
 
-def _check_screenshot(played: Played) -> None:
-    """Sky above, walls, and the checkered floor below: pixel shares by colour class and by band."""
-    (shot,) = played.bots.screenshots
+def _shares(shot: Path) -> dict[str, np.ndarray]:
     pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     r, g, b = pixels[..., 0], pixels[..., 1], pixels[..., 2]
-    sky = (b > r + 40) & (b > 180)
-    wall = (abs(r - g) < 14) & (abs(g - b) < 14) & (r > 90) & (r < 245)
-    floor = (r > g) & (g > b) & (r - b > 25) & (r > 120)
-    third = pixels.shape[0] // 3
-    shares = {"sky": sky.mean(), "wall": wall.mean(), "floor": floor.mean()}
+    return {
+        "sky": (b > r + 40) & (b > 180),
+        "wall": (abs(r - g) < 14) & (abs(g - b) < 14) & (r > 90) & (r < 245),
+        "floor": (r > g) & (g > b) & (r - b > 25) & (r > 120),
+        "ground": (g > r + 15) & (g > b + 30),  # the grass beyond the room, seen once the walls are gone
+        "red": r,
+    }
+
+
+def _check_screenshots(played: Played) -> None:
+    """Training: sky above, walls, the checkered floor below; test block: the walls are gone."""
+    training, test = played.bots.screenshots
+    assert (training.name, test.name) == ("bot01_block1.png", "bot01_block2.png")
+    px = _shares(training)
+    shares = {k: float(v.mean()) for k, v in px.items() if k != "red"}
     assert shares["sky"] > 0.05 and shares["wall"] > 0.1 and shares["floor"] > 0.1, shares
-    assert sky[:third].mean() > 3 * sky[-third:].mean()  # the sky is above
-    assert floor[-third:].mean() > 3 * floor[:third].mean()  # the floor is below
-    tones = r[floor]
+    third = px["sky"].shape[0] // 3
+    assert px["sky"][:third].mean() > 3 * px["sky"][-third:].mean()  # the sky is above
+    assert px["floor"][-third:].mean() > 3 * px["floor"][:third].mean()  # the floor is below
+    tones = px["red"][px["floor"]]
     assert np.percentile(tones, 90) - np.percentile(tones, 10) > 10  # the checker pattern, not a flat fill
+    open_room = {k: float(v.mean()) for k, v in _shares(test).items() if k != "red"}
+    assert open_room["wall"] < 0.02 and open_room["ground"] > 0.02 and open_room["floor"] > 0.1, open_room
 
 
 @pytest.mark.slow
@@ -113,4 +124,4 @@ def test_a_bot_session_in_chromium_ingests_and_shows_the_room(tmp_path: Path) ->
     played = _play(tmp_path)
     _check_trials(played)
     _check_ingest(played)
-    _check_screenshot(played)
+    _check_screenshots(played)

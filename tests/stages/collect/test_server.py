@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import stages.collect.writer as writer_module
 from schemas.errors import InputError
 from stages.collect.writer import allocate_session
 from stages.common.define.format import parse_minijson
+from stages.common.io.atomic import atomic_write_text
 from stages.common.io.episode_io import read_episode
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
@@ -155,7 +155,7 @@ def test_a_failed_write_is_a_507_and_the_same_post_then_completes(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Disk full between the movement file and the results: refused, nothing counted; the retry writes all."""
-    real = writer_module.atomic_write_text
+    real = atomic_write_text
     failures = {"trial_results.csv": 1}
 
     def flaky(path: Path, text: str) -> None:
@@ -164,7 +164,7 @@ def test_a_failed_write_is_a_507_and_the_same_post_then_completes(
             raise InputError(f"{path}: write failed (No space left on device)")
         real(path, text)
 
-    monkeypatch.setattr(writer_module, "atomic_write_text", flaky)
+    monkeypatch.setattr("stages.collect.writer.atomic_write_text", flaky)
     out = tmp_path / "raw"
 
     async def run() -> tuple[int, str, int, int]:
