@@ -8,6 +8,7 @@ bundle, ``info.json`` and ``stats.json`` are read when present.
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, fields
@@ -219,8 +220,6 @@ class MiracleDataset:
 
         The file's SHA-256 must equal the manifest's (the bytes are hashed once and then decoded).
         """
-        import hashlib  # noqa: PLC0415
-
         info = self._info(episode)
         path = self.root / info.path
         try:
