@@ -10,8 +10,9 @@ folder. The *peer* reads back the messages ingest wrote and only replays them th
 rename). Both are timed five times, interleaved, and the best kept (the machine is shared); the
 1-worker row's note adds the ratio of CPU seconds (``time.process_time``, all threads), which the load of
 other processes disturbs less than wall time.
-The target is ingest at no less than half the bare writer's rate, with one worker; the two-worker row
-shows what the local process pool adds on this machine.
+Targets: ingest at no less than 0.8x the bare writer's rate with one worker, and two workers never slower
+than one (the third row: 2-worker rate over 1-worker rate, >= 1). Ingest writes its MCAP files through
+``stages.common.io.mcap_writer.McapWriter`` (the same bytes as the peer's ``Writer``, faster per message).
 """
 
 from __future__ import annotations
@@ -95,6 +96,16 @@ def run() -> list[Row]:
     note = f"{rows} rows, {len(replay)} episodes, best of {REPEATS}, load {os.getloadavg()[0]:.1f}"
     one = f"{note}; CPU-time ratio {cpu[0] / cpu[1]:.2f}"
     return [
-        Row("ingest", "raw rows/s, 1 worker", "rows/s", rows / best[1], name, peer, target=0.5, note=one),
+        Row("ingest", "raw rows/s, 1 worker", "rows/s", rows / best[1], name, peer, target=0.8, note=one),
         Row("ingest", "raw rows/s, 2 workers", "rows/s", rows / best[2], name, peer, note=note),
+        Row(
+            "ingest",
+            "raw rows/s, 2 workers vs 1",
+            "rows/s",
+            rows / best[2],
+            "ingest with 1 worker",
+            rows / best[1],
+            target=1.0,
+            note=f"local process pool; best of {REPEATS}",
+        ),
     ]
