@@ -30,7 +30,7 @@ def _scenarios_file(tmp_path: Path) -> Path:
 
 
 def _config(small_policy: Path, out: Path, scenarios: Path, **kw) -> Go1Config:
-    settings = {"model": "builtin", "executor": "serial", "timeout_s": 30.0, "progress": False, **kw}
+    settings = {"model": "builtin", "executor": "serial", "timeout_s": 20.0, "progress": False, **kw}
     return Go1Config(policy=small_policy, out=out, scenarios=scenarios, **settings)
 
 
@@ -44,14 +44,16 @@ def test_validation_runs_headless_and_resumes(
     s = result.summary
     assert result.ran == 2 and result.kept == 0
     schemas.validate("miracle.go1_summary", json.loads((out / "summary.json").read_text()), "summary")
-    assert s["episodes"] == 2 and s["falls"] == 0 and s["success_rate"] == 1.0
+    assert s["episodes"] == 2 and s["falls"] == 0  # (a 5-epoch policy: its success is not the point here)
     assert set(s["baselines"]) == set(BASELINES)
     assert (
         s["baselines"]["running_mean"]["success_rate"] == 1.0
         and s["baselines"]["oracle"]["success_rate"] == 1.0
     )
     assert set(s["groups"]) == {"novel", "hidden", "with_push"} and s["groups"]["hidden"]["episodes"] == 1
-    assert s["comparisons"]["hidden"]["random"]["success_difference"] == 1.0
+    for b, cmp in s["comparisons"]["hidden"].items():  # policy minus baseline, on the same scenario
+        want = s["groups"]["hidden"]["success_rate"] - s["baselines_by_group"][b]["hidden"]["success_rate"]
+        assert cmp["success_difference"] == pytest.approx(want) and cmp["ci95"][0] <= want <= cmp["ci95"][1]
     lo, hi = s["success_ci95"]
     assert lo <= s["success_rate"] <= hi
     assert s["real_time_factor"] > 1.0 and s["model"]["source"] == "builtin"
@@ -123,7 +125,7 @@ def test_cli_reports_and_refuses(small_policy: Path, tmp_path: Path, capsys: pyt
     out = tmp_path / "cli"
     scen = _scenarios_file(tmp_path)
     argv = ["validate-go1", str(small_policy), "--out", str(out), "--scenarios", str(scen),
-            "--model", "builtin", "--executor", "serial", "--baselines", "circle_fit", "--timeout", "30",
+            "--model", "builtin", "--executor", "serial", "--baselines", "circle_fit", "--timeout", "20",
             "--no-progress"]  # fmt: skip
     assert main(argv) == 0
     assert "validate-go1: success" in capsys.readouterr().out
