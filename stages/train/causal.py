@@ -10,8 +10,9 @@ would instead let a decision at ``t`` see later cues through ``V_{t+1}``: the fl
 observer has.
 
 Per batch the distinct snapped cues of its episodes (about ten per episode, fewer where episodes share a
-cue) are planned in one batched value iteration without autograd. The NLL is ``sum_t V_t(s_t) - sum_{t<L} V_{t+1}(s_{t+1}) - [sum_t
-r(s_t) + sum c_a + e(s_L)]`` (each term in its step's plan), and the gradient of ``V_t(s)`` is the soft
+cue) are planned in one batched value iteration without autograd. The NLL is
+``sum_t V_t(s_t) - sum_{t<L} V_{t+1}(s_{t+1}) - [sum_t r(s_t) + sum c_a + e(s_L)]`` (each term in its
+step's plan), and the gradient of ``V_t(s)`` is the soft
 policy's expected visitations from ``(t, s)``: one signed forward pass per plan
 (``stages.train.softvi.source_visitations``: +1 at every ``(t, s_t)``, -1 at every ``(t + 1, s_{t+1})``)
 gives them all, and :func:`causal_surrogate` has the NLL's exact gradient (autograd through the value

@@ -215,52 +215,69 @@ def _success(fig: dict[str, Any], radius: float) -> dict[str, Any]:
     return fig
 
 
-def _episode(
-    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors, settings: EvalSettings
-) -> EpisodeResult:
-    grid, h, spec = data.grid, settings.horizon, data.spec
-    scored = d.n_moves < h
-    res = EpisodeResult(
-        d.episode_id,
-        d.participant,
-        d.block_name,
-        str(d.info.get("scenario")),
-        d.tier,
-        scored,
-        d.n_moves + 1,
-        d.n_steps,
-        d.n_stays,
-    )
-    start, nxt = int(d.states[0]), grid.next_states()
-    cue = demo_cue(d, spec, h)
+def _paths(
+    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors
+) -> dict[str, np.ndarray]:
+    """Every deterministic model's walk from the human's start cell."""
+    grid, h, start = data.grid, data.horizon, int(d.states[0])
+    cue = demo_cue(d, data.spec, h)
     paths = {"irl": plans.rollout(i, start)}
-    nll: dict[str, float | None] = dict.fromkeys(MODELS)
-    if scored:
-        nll["irl"] = plans.nll(i, d)
-        nll["uniform"] = float((d.n_moves + 1) * np.log(N_ACTIONS))
     if bc is not None:
-        paths["bc"] = bc.rollout(data, i, start, nxt)
-        if scored:
-            nll["bc"] = float(bc.episode_nll(data, [d], index=i)[0])
+        paths["bc"] = bc.rollout(data, i, start, grid.next_states())
     for name, point in _POINT_OF.items():
         paths[name] = walk_to_points(grid, start, cue.point(point))
     if d.goal_xy is not None:
         paths["oracle_goal"] = walk_to_points(grid, start, np.repeat(d.goal_xy[None], h, axis=0))
-    for name, path in paths.items():
-        res.models[name] = _success(_figures(grid, path, d) | {"nll": nll[name]}, settings.success_radius_m)
+    return paths
+
+
+def _likelihoods(
+    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors
+) -> dict[str, float | None]:
+    """NLL of the human's decisions under each model that has one (``None`` outside the horizon)."""
+    nll: dict[str, float | None] = dict.fromkeys(MODELS)
+    if d.n_moves < data.horizon:
+        nll["irl"] = plans.nll(i, d)
+        nll["uniform"] = float((d.n_moves + 1) * np.log(N_ACTIONS))
+        if bc is not None:
+            nll["bc"] = float(bc.episode_nll(data, [d], index=i)[0])
+    return nll
+
+
+def _uniform(i: int, d: Demo, data: DemoTensors, settings: EvalSettings) -> dict[str, Any]:
+    """Means over ``settings.samples`` uniformly random walks (success: the share that succeed)."""
     rngs = [np.random.default_rng([settings.seed, 7, i, j]) for j in range(settings.samples)]
-    walks = [_figures(grid, _uniform_walk(grid, start, h, rng), d) for rng in rngs]
-    res.models["uniform"] = _success(
-        {k: float(np.mean([w[k] for w in walks])) for k in walks[0]}, settings.success_radius_m
+    walks = [
+        _figures(data.grid, _uniform_walk(data.grid, int(d.states[0]), data.horizon, rng), d) for rng in rngs
+    ]
+    out = {k: float(np.mean([w[k] for w in walks])) for k in walks[0]}
+    if "final_distance_m" in out:
+        out["success"] = float(np.mean([w["final_distance_m"] <= settings.success_radius_m for w in walks]))
+    return out
+
+
+def _episode(
+    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors, settings: EvalSettings
+) -> EpisodeResult:
+    res = EpisodeResult(
+        episode_id=d.episode_id,
+        participant=d.participant,
+        block=d.block_name,
+        scenario=str(d.info.get("scenario")),
+        tier=d.tier,
+        scored_nll=d.n_moves < data.horizon,
+        n_actions=d.n_moves + 1,
+        n_steps=d.n_steps,
+        n_stays=d.n_stays,
     )
-    if "final_distance_m" in res.models["uniform"]:
-        res.models["uniform"]["success"] = float(
-            np.mean([w["final_distance_m"] <= settings.success_radius_m for w in walks])
-        )
-    res.models["uniform"]["nll"] = nll["uniform"]
-    human = _success(_figures(grid, d.states, d, end_xy=d.track_xy[-1]), settings.success_radius_m)
+    radius = settings.success_radius_m
+    res.paths = _paths(i, d, plans=plans, bc=bc, data=data)
+    nll = _likelihoods(i, d, plans=plans, bc=bc, data=data)
+    for name, path in res.paths.items():
+        res.models[name] = _success(_figures(data.grid, path, d) | {"nll": nll[name]}, radius)
+    res.models["uniform"] = _uniform(i, d, data, settings) | {"nll": nll["uniform"]}
+    human = _success(_figures(data.grid, d.states, d, end_xy=d.track_xy[-1]), radius)
     res.models["humans"] = {k: v for k, v in human.items() if k in ("success", "final_distance_m")}
-    res.paths = paths
     return res
 
 

@@ -43,9 +43,10 @@ def test_train_killed_after_a_stage_resumes_from_its_checkpoint(
     args = [
         "--epochs",
         "40",
-        "--no-ablation",
-        "--heldout",
-        "1",
+        "--folds",
+        "2",
+        "--bc-epochs",
+        "5",
         "--workers",
         "1",
         "--horizon",
@@ -54,7 +55,7 @@ def test_train_killed_after_a_stage_resumes_from_its_checkpoint(
     ]
     assert main(["train", str(dataset), "--out", str(tmp_path / "reference"), *args]) == 0
     run = tmp_path / "run"
-    stage_1 = run / "checkpoints" / "best-first" / "stage_1.json"
+    stage_1 = run / "checkpoints" / "final" / "stage_1.json"  # the first job: the exported model
     killed = _kill_when(["train", str(dataset), "--out", str(run), *args], stage_1.is_file)
     if not killed:
         pytest.skip("training finished before the kill landed (machine too fast for this dataset)")
@@ -63,7 +64,7 @@ def test_train_killed_after_a_stage_resumes_from_its_checkpoint(
     assert main(["train", str(dataset), "--out", str(run), *args]) == 0
     timing = json.loads((run / "timing.json").read_text())
     # stage 1 came from its checkpoint, stage 2 was retrained
-    assert timing["best-first"]["resumed_stages"] == [1], timing
+    assert timing["final"]["resumed_stages"] == [1], timing
     assert (run / "metrics.json").read_bytes() == (tmp_path / "reference" / "metrics.json").read_bytes()
     assert (run / "model.npz").read_bytes() == (tmp_path / "reference" / "model.npz").read_bytes()
 
