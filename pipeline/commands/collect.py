@@ -64,7 +64,7 @@ async def _main(
 
 def _run(args: argparse.Namespace) -> int:
     port = args.port if args.port is not None else (0 if args.bots > 0 else DEFAULT_PORT)
-    config = build_config(CollectConfig, args, port=port)
+    config = build_config(CollectConfig, args, port=port, simulated=args.bots > 0)
     done: list[CollectResult] = []
     try:
         bots = asyncio.run(_main(config, args, done))

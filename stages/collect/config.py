@@ -71,6 +71,7 @@ class CollectConfig:
         default=None,
         metadata={"help": "your information and consent text (plain text, blank lines between paragraphs)"},
     )
+    simulated: bool = False  # set by `miracle collect --bots`: every session is a bot's, and says so
     seed: int | None = field(
         default=None, metadata={"help": "seed for starts, active goals and bots (default: fresh entropy)"}
     )

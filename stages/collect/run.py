@@ -83,7 +83,7 @@ class CollectServer:
             trials_per_block=config.trials_per_block,
         )
         seed = np.random.SeedSequence(config.seed)
-        self.study = Study(config.out, self.settings, seed)
+        self.study = Study(config.out, self.settings, seed, simulated=config.simulated)
         self._runner: web.AppRunner | None = None
         self.port = int(config.port or 0)
 

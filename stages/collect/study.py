@@ -27,9 +27,13 @@ from stages.collect.trial import Refused, check_trial
 from stages.collect.writer import SessionWriter, allocate_session
 from stages.common.io.atomic import atomic_write_json
 
-__all__ = ["LEADERBOARD_FORMAT", "LiveSession", "Study"]
+__all__ = ["LEADERBOARD_FORMAT", "SIMULATED_FORMAT", "SIMULATED_NOTE", "LiveSession", "Study"]
 
 LEADERBOARD_FORMAT = "miracle.collect_leaderboard/1"
+SIMULATED_FORMAT = "miracle.collect_simulated/1"
+#: notes.json of a session a bot played (``miracle collect --bots``); ingest drops notes, the marker file
+#: ``<out>/.miracle-collect/simulated.json`` lists these sessions for whoever mixes folders.
+SIMULATED_NOTE = "played by a simulated participant (miracle collect --bots), not a person"
 _STATE_DIR = ".miracle-collect"
 _MAX_LIVE = 256
 _BOARD_SIZE = 10
@@ -85,8 +89,10 @@ class Counts:
 class Study:
     """Sessions of one study under ``out``; randomness from ``seed`` (one child per session)."""
 
-    def __init__(self, out: Path, settings: StudySettings, seed: np.random.SeedSequence) -> None:
-        self.out, self.settings, self.seed = Path(out), settings, seed
+    def __init__(
+        self, out: Path, settings: StudySettings, seed: np.random.SeedSequence, *, simulated: bool = False
+    ) -> None:
+        self.out, self.settings, self.seed, self.simulated = Path(out), settings, seed, simulated
         self.sessions: dict[str, LiveSession] = {}
         self.counts = Counts()
         self._board_lock = asyncio.Lock()  # two nicknames at once must not lose one
@@ -112,7 +118,9 @@ class Study:
         ppid, st = body["ppid"], self.settings
         folder, number = await _write(allocate_session, self.out, st.experiment, ppid)
         writer = SessionWriter(folder, st, ppid, number)
-        await _write(writer.start, body["details"])
+        await _write(writer.start, body["details"], (SIMULATED_NOTE,) if self.simulated else ())
+        if self.simulated:
+            await self._mark_simulated(writer.directory)
         rng = np.random.default_rng(self.seed.spawn(1)[0])
         live = LiveSession(
             secrets.token_urlsafe(18), ppid, writer, draw_plan(st, rng), float(body["app_time"])
@@ -189,6 +197,16 @@ class Study:
             await _write(atomic_write_json, path, {"format": LEADERBOARD_FORMAT, "entries": entries})
         live.nickname = nickname  # only once it is on disk: a failed write can be retried
         return {"leaderboard": self.leaderboard()}
+
+    async def _mark_simulated(self, directory: str) -> None:
+        path = self.out / _STATE_DIR / "simulated.json"
+        async with self._board_lock:
+            try:
+                known = json.loads(path.read_text(encoding="utf-8")).get("sessions", [])
+            except (OSError, ValueError, AttributeError):
+                known = []
+            sessions = sorted({*[s for s in known if isinstance(s, str)], directory})
+            await _write(atomic_write_json, path, {"format": SIMULATED_FORMAT, "sessions": sessions})
 
     def _board(self) -> list[dict[str, Any]]:
         path = self.out / _STATE_DIR / "leaderboard.json"

@@ -66,12 +66,12 @@ class SessionWriter:
         """The ``directory`` column: ``<experiment>/<ppid>/S<nnn>``."""
         return f"{self.settings.experiment}/{self.ppid}/S{self.session_num:03d}"
 
-    def start(self, details: dict[str, Any]) -> None:
+    def start(self, details: dict[str, Any], notes: tuple[str, ...] = ()) -> None:
         """Write what DeFINE knows when the session starts: the details, the notes and the settings copies."""
         st = self.settings
         jsons: dict[str, Any] = {
             "participant_details": {"ppid": self.ppid, **details},
-            "notes": {"session_marked_as_bad": False, "notes": []},
+            "notes": {"session_marked_as_bad": False, "notes": list(notes)},
             "scenarioSettings": st.scenario,
             "environmentSettings": st.environment,
             "locomotionSettings": st.locomotion,

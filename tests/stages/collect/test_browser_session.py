@@ -19,6 +19,7 @@ import pytest
 from PIL import Image
 
 from stages.collect import CollectConfig, CollectServer
+from stages.collect.study import SIMULATED_NOTE
 from stages.common.browser import chromium_path
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
@@ -40,7 +41,8 @@ def _play(root: Path) -> Played:
     raw = root / "raw"
 
     async def session() -> BotResult:
-        server = CollectServer(CollectConfig(out=raw, port=0, trials_per_block=2, seed=11))
+        config = CollectConfig(out=raw, port=0, trials_per_block=2, seed=11, simulated=True)
+        server = CollectServer(config)
         await server.start()
         try:
             return await play(BotConfig(url=server.url, bots=1, seed=4, screenshots=root / "shots"))
@@ -56,6 +58,10 @@ def _play(root: Path) -> Played:
 def _check_trials(played: Played) -> None:
     assert played.bots.sessions == 1 and played.bots.trials == 4
     (folder,) = (played.raw / "scenario1_keyboard").glob("*/S001")
+    # a bot's session says so: in its notes (which ingest drops) and in the marker beside the sessions
+    assert json.loads((folder / "notes.json").read_text())["notes"] == [SIMULATED_NOTE]
+    marker = json.loads((played.raw / ".miracle-collect" / "simulated.json").read_text())
+    assert marker["sessions"] == [str(folder.relative_to(played.raw))]
     rows = list(csv.DictReader((folder / "trial_results.csv").open()))
     assert [(r["block_num"], r["trial_num_in_block"]) for r in rows] == [
         ("1", "1"),
