@@ -89,7 +89,7 @@ class Episode:
     @property
     def stimulus_reconstructed(self) -> np.ndarray:
         """(N,) bool: whether the row has a (reconstructed, never measured) stimulus position."""
-        return np.all(np.isfinite(self.stimulus_xy), axis=1)
+        return np.asarray(np.all(np.isfinite(self.stimulus_xy), axis=1), dtype=bool)
 
 
 def decode_metadata(records: list[tuple[str, dict[str, str]]], path: Path) -> dict[str, Any]:

@@ -33,7 +33,7 @@ class Track(Protocol):
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
-    return np.arctan2(np.sin(angle), np.cos(angle))
+    return np.asarray(np.arctan2(np.sin(angle), np.cos(angle)), dtype=np.float64)
 
 
 def step_features(episode: Track) -> tuple[np.ndarray, np.ndarray]:

@@ -110,9 +110,10 @@ def _by_split(infos: list[Any], split_of: dict[str, str]) -> dict[str, int]:
 
 
 def _intervals(frames: pd.DataFrame) -> np.ndarray:
-    t = frames["t"].to_numpy()
-    same = frames["episode_id"].to_numpy()[1:] == frames["episode_id"].to_numpy()[:-1]
-    return np.diff(t)[same]
+    t = frames["t"].to_numpy(dtype=np.float64)
+    ids = frames["episode_id"].to_numpy()
+    same = np.asarray(ids[1:] == ids[:-1], dtype=bool)
+    return np.asarray(np.diff(t)[same], dtype=np.float64)
 
 
 def dataset_info(ds: MiracleDataset, frames: pd.DataFrame, version: str) -> dict[str, Any]:
