@@ -41,9 +41,10 @@ class StudySettings:
     goals: tuple[tuple[float, float], ...]
 
     @property
-    def room_half(self) -> float:
-        """Half the room's width (x) in metres."""
-        return float(self.environment["room_size"][0]) / 2.0
+    def room_half(self) -> tuple[float, float]:
+        """Half the room's extent along x and along z, in metres."""
+        size = self.environment["room_size"]
+        return float(size[0]) / 2.0, float(size[2]) / 2.0
 
     def page_config(self) -> dict[str, Any]:
         """What the page needs to build the room and run the blocks (never the active goals)."""

@@ -109,8 +109,9 @@ def _check_motion(
         k = int(np.argmax(steps > allowed))
         raise Refused(422, f"trial {spec.trial_num}: frame {k + 1} moves faster than {vmax:g} m/s")
     if spec.walls:
-        lim = st.room_half - BODY_RADIUS + _STEP_SLACK_M
-        if (np.abs(xx) > lim).any() or (np.abs(zz) > lim).any():
+        half_x, half_z = st.room_half
+        lim_x, lim_z = half_x - BODY_RADIUS + _STEP_SLACK_M, half_z - BODY_RADIUS + _STEP_SLACK_M
+        if (np.abs(xx) > lim_x).any() or (np.abs(zz) > lim_z).any():
             raise Refused(422, f"trial {spec.trial_num}: a position lies beyond the walls")
     elif (np.abs(xx) > 1000).any() or (np.abs(zz) > 1000).any():
         raise Refused(422, f"trial {spec.trial_num}: a position lies more than 1 km away")

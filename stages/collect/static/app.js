@@ -20,6 +20,7 @@ const state = {
 const KEYMAP = { ArrowUp: 'up', KeyW: 'up', ArrowDown: 'down', KeyS: 'down', ArrowLeft: 'left', KeyA: 'left',
   ArrowRight: 'right', KeyD: 'right' };
 window.addEventListener('keydown', (ev) => {
+  if (state.screen === 'consent' || state.screen === 'final') return; // the forms keep their keys
   if (ev.target instanceof HTMLInputElement || ev.target instanceof HTMLTextAreaElement) return;
   const k = KEYMAP[ev.code];
   if (k) { state.keys.add(k); ev.preventDefault(); return; }
@@ -53,9 +54,9 @@ function stepBody(body, dt, walls) {
   if (v === 0) return;
   const rad = body.yaw * Math.PI / 180;
   let nx = body.x + Math.sin(rad) * v * dt, nz = body.z + Math.cos(rad) * v * dt;
-  if (walls) {
-    const lim = state.config.room_size[0] / 2 - BODY_RADIUS;
-    nx = Math.max(-lim, Math.min(lim, nx)); nz = Math.max(-lim, Math.min(lim, nz));
+  if (walls) { // the body slides along the walls, BODY_RADIUS inside them
+    const limX = state.config.room_size[0] / 2 - BODY_RADIUS, limZ = state.config.room_size[2] / 2 - BODY_RADIUS;
+    nx = Math.max(-limX, Math.min(limX, nx)); nz = Math.max(-limZ, Math.min(limZ, nz));
   }
   body.x = nx; body.z = nz;
 }
