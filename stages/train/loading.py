@@ -42,7 +42,8 @@ def _load_one(item: tuple[Path, int, float, float]) -> tuple[Demo | Excluded, tu
         return demo_from_episode(episode, Grid(room, cell), dt, tier), room
     except NoCueError:
         name = str(episode.meta.get("episode_id", path.name))
-        return Excluded(name, "no stimulus samples (no cue to observe)"), room
+        why = episode.meta.get("goal_resolution", "unknown")
+        return Excluded(name, f"no stimulus samples to observe (goal_resolution {why})"), room
 
 
 def load_demos(
