@@ -1,4 +1,4 @@
-"""An episode without a usable cue (an ``ambiguous`` goal: no fly) is left out with its reason; the rest load."""
+"""An episode without a usable cue (an ``ambiguous`` goal: no fly) is left out with its reason."""
 
 from __future__ import annotations
 
