@@ -6,7 +6,10 @@ pseudonym, quasi-identifiers and ground truth; never the key.
 
 from __future__ import annotations
 
+import gc
+from collections.abc import Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -23,12 +26,31 @@ def screen_session_job(job: SessionJob) -> bool:
     return keeps_an_episode(load_session(job.ref, job.raw), job)
 
 
+@contextmanager
+def _without_cyclic_gc() -> Iterator[None]:
+    """Pause the cyclic garbage collector: encoding a session allocates some 10^5 small objects, none in a
+    cycle (reference counting frees them), and the collector would otherwise sweep them and every other
+    live object over and over (~8% of ingest's CPU time)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def run_session_job(job: SessionJob) -> SessionOutcome:
     """Read the session, process it, and write its episodes if ``job.out`` is set.
 
     Files are written by one background thread while the next trial is encoded (the fsync of an atomic
     write waits on the disk, not the CPU); every write is awaited, and its error raised, before returning.
     """
+    with _without_cyclic_gc():
+        return _run_session_job(job)
+
+
+def _run_session_job(job: SessionJob) -> SessionOutcome:
     files = load_session(job.ref, job.raw)
     out = job.out
     if out is None:
