@@ -145,13 +145,17 @@ class _Agent:
         self.person, self.goal = person, own
         self.plan = plan_trial(ctx, person.traits, rng)
         self.ctrl = Controller(self.plan, person.traits, ctx.start_time, rng)
-        self.mind = self._mind(ctx, own if training else 0, rng)
+        self.mind = self._mind(ctx, own if len(self.flies) == len(goals) else 0, rng)
 
     def _own_goal(self, person: _Person, spec: dict[str, Any], goals: tuple[tuple[float, float], ...]) -> int:
-        """Training: mostly the goal of the last trial; test: the goal whose fly is in the room."""
+        """With a fly at every goal (training): mostly the goal of the last trial, as the simulator's people
+        choose; with one fly (the test block): the goal it circles, as seen on the page."""
         rng = person.rng
-        if spec["fly_goals"] is not None:
-            return int(spec["fly_goals"][0]) if not self.flies else self._nearest(goals, self.flies[0].xz)
+        if not self.flies:
+            msg = f"bot: trial {spec['trial_num']} shows no fly"
+            raise BrowserError(msg)
+        if len(self.flies) == 1 and len(goals) > 1:
+            return self._nearest(goals, self.flies[0].xz)
         if person.previous_goal is not None and rng.random() < 0.7:
             return person.previous_goal
         return int(rng.integers(len(goals)))
