@@ -19,7 +19,6 @@ import secrets
 import tempfile
 from pathlib import Path
 
-from stages.common.io.bagit import CHECKSUMS
 from stages.common.io.episode_io import MANIFEST_NAME
 from stages.ingest.errors import KeyFileError
 
@@ -72,6 +71,9 @@ def create_key(path: Path) -> None:
 
 def _is_artifact(folder: Path) -> bool:
     """True for a dataset (``manifest.json``) or a bundle (``manifest-sha256.txt``) folder."""
+    # imported here: the bagit module brings the reader package and pandas, which no ingest worker needs
+    from stages.common.io.bagit import CHECKSUMS  # noqa: PLC0415
+
     return (folder / MANIFEST_NAME).is_file() or (folder / CHECKSUMS).is_file()
 
 
