@@ -162,9 +162,9 @@ def _map_shared(
     describe: Callable[[T], str],
 ) -> list[R]:
     """``workers - 1`` processes take items from the front while this process takes them from the back, so
-    pool processes that are still starting (importing) never make the run slower than one process. Each
-    process has at most two items waiting. If a pool process dies, the items left go to :func:`_map_local`
-    (fresh pools, ``retries`` times)."""
+    pool processes that are still starting (importing) never make the run slower than one process. A pool
+    process is handed one item at a time, so none sits on a backlog while this process runs out of work.
+    If a pool process dies, the items left go to :func:`_map_local` (fresh pools, ``retries`` times)."""
     ctx = multiprocessing.get_context("spawn")
     results: dict[int, R] = {}
     queue = deque(range(len(work)))
@@ -180,7 +180,7 @@ def _map_shared(
                     broken = True
                     continue
                 _tick(progress)
-            while queue and len(flying) < 2 * children and not broken:
+            while queue and len(flying) < children and not broken:
                 index = queue.popleft()
                 flying[index] = pool.submit(
                     _call_with_retries, fn, work[index], spec.retries, describe(work[index])
