@@ -12,17 +12,47 @@ Needs only ``mcap``, ``numpy`` and ``pandas`` (``torch`` for :meth:`MiracleDatas
     steps = ds.torch_steps(split="train")              # (state, action) pairs for a DataLoader
 """
 
-from miracle_reader.dataset import (
-    FRAME_COLUMNS,
-    EpisodeInfo,
-    MiracleDataset,
-    episode_frame,
-    open_dataset,
-    read_episode_meta,
-)
-from miracle_reader.episode import CHANNELS, FORMAT_VERSIONS, Episode, decode_episode
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
 from miracle_reader.errors import ReaderError
-from miracle_reader.steps import ACTION_NAMES, STATE_NAMES, StepDataset, step_features
+
+if TYPE_CHECKING:  # imported on first use at run time, so `miracle_reader.fixity` alone needs no pandas
+    from miracle_reader.dataset import (
+        FRAME_COLUMNS,
+        EpisodeInfo,
+        MiracleDataset,
+        episode_frame,
+        open_dataset,
+        read_episode_meta,
+    )
+    from miracle_reader.episode import CHANNELS, FORMAT_VERSIONS, Episode, decode_episode
+    from miracle_reader.steps import ACTION_NAMES, STATE_NAMES, StepDataset, step_features
+
+_LAZY = {
+    **dict.fromkeys(
+        (
+            "FRAME_COLUMNS",
+            "EpisodeInfo",
+            "MiracleDataset",
+            "episode_frame",
+            "open_dataset",
+            "read_episode_meta",
+        ),
+        "dataset",
+    ),
+    **dict.fromkeys(("CHANNELS", "FORMAT_VERSIONS", "Episode", "decode_episode"), "episode"),
+    **dict.fromkeys(("ACTION_NAMES", "STATE_NAMES", "StepDataset", "step_features"), "steps"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(import_module(f"miracle_reader.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'miracle_reader' has no attribute {name!r}")
+
 
 __version__ = "2.0.0"
 

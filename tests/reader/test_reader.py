@@ -164,3 +164,11 @@ def test_an_episode_without_any_stimulus_reads_as_nan(tmp_path: Path) -> None:
     ep = decode_episode(encode_episode(blank), tmp_path / "e.mcap")
     assert ep.stimulus_xy.shape == (len(ep.t), 2) and np.isnan(ep.stimulus_xy).all()
     assert not ep.stimulus_reconstructed.any()
+
+
+def test_fixity_alone_needs_no_pandas(tmp_path: Path) -> None:
+    code = "import sys, miracle_reader.fixity; print('pandas' in sys.modules, 'numpy' in sys.modules)"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path
+    )
+    assert out.stdout.split() == ["False", "False"]  # ingest workers check key folders with it
