@@ -20,7 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from stages.common.define.format import format_single
 from stages.common.define.names import scenario_label
+from stages.common.define.scoring import float_duration, path_length
 from stages.common.nav.fly import FlyPath, FlySpec, fly_path, fly_seed
 from stages.simulate.motion import FrameClock, Locomotion
 from stages.simulate.participant import Point, Traits, TrialContext
@@ -31,13 +33,6 @@ from stages.simulate.settings import SessionSettings
 from stages.simulate.trial import TrialTrack, run_trial
 
 __all__ = ["SessionRecord", "SessionSpec", "TrialResult", "float_duration", "simulate_session"]
-
-_f32 = np.float32
-
-
-def float_duration(start: float, end: float) -> float:
-    """``Time.time - startTime`` with both in float, as DeFINE computes a trial's ``time``."""
-    return float(_f32(_f32(end) - _f32(start)))
 
 
 @dataclass(frozen=True)
@@ -78,9 +73,7 @@ class TrialResult:
     @property
     def path_length(self) -> float:
         """DeFINE's ``pathlength``: float sum of the x-z steps between logged frames."""
-        x, z = self.track.x.astype(np.float32), self.track.z.astype(np.float32)
-        steps = np.hypot(np.diff(x), np.diff(z)).astype(np.float32)
-        return float(np.cumsum(steps, dtype=np.float32)[-1]) if steps.size else 0.0
+        return path_length(self.track.x, self.track.z)
 
 
 @dataclass(frozen=True)
@@ -137,7 +130,7 @@ def _flies(
         min_height=float(env.get("fly_min_height", 1.0)),
         max_height=float(env.get("fly_max_height", 1.0)),
     )
-    t0 = float(f"{float(_f32(t)):.7g}")  # the start time as the movement file logs it (and ingest reads it)
+    t0 = float(format_single(t))  # the start time as the movement file logs it (and ingest reads it)
     label = scenario_label(spec.experiment)
     duration = float(spec.settings.scenario["trial_time"]) + 1.0
     return tuple(
