@@ -21,7 +21,7 @@ import torch
 
 from stages.sweep import SweepConfig, SweepResult, TrainTask
 from stages.sweep import run as run_sweep_stage
-from stages.sweep.config import TierSpec
+from stages.sweep.config import AXES, RESERVED, TierSpec
 from stages.sweep.errors import GridError
 from stages.sweep.plan import tasks
 from stages.tiers import TiersConfig
@@ -29,22 +29,34 @@ from stages.tiers import run as run_tiers
 from stages.train.config import TrainConfig
 from stages.train.run import run as run_train
 
-__all__ = ["check_tasks", "cut_tiers", "run_sweep", "train_config", "train_task"]
+__all__ = ["check_tasks", "cut_tiers", "grid_settings", "run_sweep", "train_config", "train_task"]
+
+
+#: A run is one task (one CPU) of the sweep: its folds run in that task, never in a pool or Ray job of
+#: their own inside every task (``stages.sweep.config.RESERVED`` keeps these out of the grid).
+_ONE_TASK = {"executor": "serial", "workers": 1}
+
+
+def grid_settings() -> list[str]:
+    """The training settings a grid may give (``TrainConfig``'s fields the sweep does not set itself)."""
+    return sorted({f.name for f in dataclasses.fields(TrainConfig)} - set(RESERVED))
 
 
 def train_config(task: TrainTask) -> TrainConfig:
     """The training stage's config of ``task`` (a setting it does not know is a :class:`GridError`)."""
-    settings = task.settings()
-    known = {f.name for f in dataclasses.fields(TrainConfig)}
-    if "workers" in known:
-        # A run is one task (one CPU) of the sweep: it reads its episodes in-process unless the grid says
-        # otherwise, instead of spawning a pool of its own inside every task.
-        settings.setdefault("workers", 1)
-    unknown = sorted(set(settings) - known)
+    settings = task.settings() | _ONE_TASK
+    unknown = sorted(set(settings) - {f.name for f in dataclasses.fields(TrainConfig)})
     if unknown:
-        msg = f"grid train settings {unknown} are not training settings; known: {', '.join(sorted(known))}"
+        msg = (
+            f"grid setting {', '.join(map(repr, unknown))} is not a training setting; "
+            f"use the axes {', '.join(AXES)} or one of {', '.join(grid_settings())}"
+        )
         raise GridError(msg)
-    return TrainConfig(**settings)
+    try:
+        return TrainConfig(**settings)
+    except (TypeError, ValueError) as err:  # e.g. folds="two": a comparison of text with a number
+        shared = ", ".join(f"{k}={v!r}" for k, v in task.train)
+        raise GridError(f"grid settings {shared}: {err}") from err
 
 
 def train_task(task: TrainTask) -> dict[str, Any]:

@@ -11,24 +11,29 @@ from stages.sweep import SweepConfig, parse_grid
 __all__ = ["register"]
 
 _EPILOG = """\
-GRID is a JSON file, JSON text, or inline axes separated by ';' (each axis takes comma-separated values):
+Each run is one cross-validated `miracle train` (K folds over participants, baselines on the same held-out
+episodes). GRID is a JSON file, JSON text, or inline axes separated by ';' (each axis takes comma-separated
+values):
   tiers=3,10/20      how to cut curriculum tiers: a count, edges (10/20), or `data` (DATASET's own tiers)
-  seeds=0,1,2        training seeds (each also draws its held-out participants)
+  seeds=0,1,2        training seeds (weights, batch order, bootstrap; the folds are the same for every seed)
   curricula=best-first,worst-first,none
-  features=default,position
-  NAME=VALUE         any other training setting shared by every run (epochs=20, bc_epochs=20, ...)
+  features=relative,full,position
+  stimulus=causal,centre   the cue as seen so far, or the oracle reference (the track's circle centre)
+  NAME=VALUE         any other `miracle train` setting shared by every run, by its field name
+                     (folds=5, epochs=8, bc_epochs=100, success_radius_m=0.5, ablation=true, ...)
 A JSON grid has the same keys, the shared settings under "train":
-  {"tiers": [3], "seeds": [0, 1], "curricula": ["best-first", "none"], "train": {"epochs": 20}}
+  {"tiers": [3], "features": ["relative", "position"], "train": {"folds": 5}}
 
 Writes SWEEP/runs/<run>/ (one training run each, as `miracle train` writes it), SWEEP/datasets/tiers-<n>/
 (DATASET's episodes hard-linked, tiered for the grid; DATASET itself is never written), SWEEP/sweep.json
-(the plan) and, once every run has finished, SWEEP/table.csv, table.md, comparison.png and index.html.
-Rerunning resumes: finished training stages are kept. Runs are tasks of the executor: `local` (a process
-pool), `ray` (Ray tasks: RAY_ADDRESS's cluster, else a local Ray instance; see docs/RAY.md) or `serial`;
-the table is the same whichever runs it.
+(the plan) and, once every run has finished, SWEEP/table.csv (every cross-validated figure of every run:
+mean and 95% CI), table.md, comparison.png and index.html. Rerunning resumes: finished training stages
+are kept. Runs are tasks of the executor: `local` (a process pool), `ray` (Ray tasks: RAY_ADDRESS's
+cluster, else a local Ray instance; see docs/RAY.md) or `serial`; the outputs are the same bytes whichever
+runs them.
 
 examples:
-  miracle sweep out/dataset --out out/sweep --grid 'tiers=3;seeds=0,1;curricula=best-first,none;epochs=20'
+  miracle sweep out/dataset --out out/sweep --grid 'tiers=3;features=relative,position;folds=5'
   RAY_ADDRESS=head:6379 miracle sweep /shared/ds --out /shared/sweep --grid g.json --executor ray --workers 32
 """
 
@@ -36,8 +41,8 @@ examples:
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "sweep",
-        help="a grid of training runs (tiers x seeds x curricula x features) -> one comparison table + PNG",
-        description="Train each configuration of a grid as executor tasks; compare them on held-out metrics.",
+        help="a grid of cross-validated training runs (tiers x seeds x curricula x features x stimulus)",
+        description="Train each point of a grid as executor tasks; compare their cross-validated figures.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -1,17 +1,24 @@
 """The sweep stage's configuration: the grid of training configurations and where it runs.
 
-A grid is the product of four axes, each a tuple of values:
+A grid is the product of five axes, each a tuple of values; every run of the grid is one cross-validated
+``miracle train`` run (K folds over participants, baselines on the same held-out episodes):
 
 - ``tiers``: how the dataset's episodes are cut into curriculum tiers, ``None`` (as the dataset already
   has them), an ``int`` (that many equal-width bins by trial number) or a tuple of ints (bin edges, see
   ``miracle tiers --edges``);
-- ``seeds``: training seeds (they also draw the held-out participants);
-- ``curricula``: curriculum orders (the names of the ``miracle.metrics`` schema);
-- ``features``: reward feature sets (``stages.common.nav.mdp.FEATURE_KINDS``).
+- ``seeds``: training seeds (``--seed``: initial weights, batch order, bootstrap; the folds are the same
+  for every seed, they are dealt from the sorted pseudonyms);
+- ``curricula``: curriculum orders (``--curriculum``, the names of the ``miracle.metrics`` schema);
+- ``features``: reward feature sets (``--features``, ``stages.common.nav.mdp.FEATURE_KINDS``; the alias
+  ``default`` is read as the kind it stands for);
+- ``stimulus``: what the model is given of the fly (``--stimulus``: ``causal``, the cue as seen so far,
+  or ``centre``, the oracle reference given the whole track's circle centre).
 
-``train`` holds the training settings every point shares (``epochs``, ``bc_epochs``, ...), as
-``(name, value)`` pairs; the training stage validates them. ``threads`` is the number of torch threads of
-every run, fixed so that a point gives identical metrics whatever the executor and its width.
+``train`` holds the training settings every point shares (``folds``, ``epochs``, ``bc_epochs``, ...), as
+sorted ``(name, value)`` pairs; the pipeline checks their names against the training stage's config
+before anything runs. A setting the grid does not give keeps the training stage's default. ``threads`` is
+the number of torch threads of every run, fixed so that a point gives identical metrics whatever the
+executor and its width.
 """
 
 from __future__ import annotations
@@ -22,20 +29,24 @@ from typing import Any
 
 from schemas import load_schema
 from stages.common.io.folders import require_apart
-from stages.common.nav.mdp import FEATURE_KINDS
+from stages.common.nav.features import STIMULUS_MODES
+from stages.common.nav.mdp import DEFAULT_FEATURES, FEATURE_KINDS, canonical_kind
 from stages.common.runner.executor import EXECUTORS
 from stages.sweep.errors import GridError, SweepConfigError
 
-__all__ = ["AXES", "CURRICULA", "RESERVED", "SweepConfig", "SweepGrid", "TierSpec"]
+__all__ = ["AXES", "AXIS_SETTING", "CURRICULA", "RESERVED", "SweepConfig", "SweepGrid", "TierSpec"]
 
 TierSpec = int | tuple[int, ...] | None
-AXES = ("tiers", "seeds", "curricula", "features")
+AXES = ("tiers", "seeds", "curricula", "features", "stimulus")
+#: The training setting each axis sets (``tiers`` is the sweep's own: it cuts a copy of the dataset).
+AXIS_SETTING = {"seeds": "seed", "curricula": "curriculum", "features": "features", "stimulus": "stimulus"}
 #: Curriculum orders as the metrics contract names them.
 CURRICULA: tuple[str, ...] = tuple(
     load_schema("miracle.metrics")["properties"]["settings"]["properties"]["curriculum"]["enum"]
 )
-#: Training settings the sweep sets itself (per point or per run folder).
-RESERVED = ("dataset", "out", "seed", "curriculum", "features", "progress")
+#: Training settings the sweep sets itself: per point (the axes), per run folder, and one run = one task
+#: (its folds run serially inside it, never a pool or a Ray job of their own).
+RESERVED = ("dataset", "out", *AXIS_SETTING.values(), "progress", "executor", "workers")
 
 
 def _check_tiers(spec: TierSpec) -> None:
@@ -55,6 +66,12 @@ def _check_tiers(spec: TierSpec) -> None:
         raise GridError(f"grid tiers {list(spec)}: edges must be ascending trial numbers >= 1")
 
 
+def _check_names(axis: str, values: tuple[Any, ...], known: tuple[str, ...]) -> None:
+    bad = [v for v in values if v not in known]
+    if bad:
+        raise GridError(f"grid {axis} {bad}: use some of {', '.join(known)}")
+
+
 @dataclass(frozen=True)
 class SweepGrid:
     """The axes of a sweep (see the module docstring) and the shared training settings."""
@@ -62,10 +79,13 @@ class SweepGrid:
     tiers: tuple[TierSpec, ...] = (None,)
     seeds: tuple[int, ...] = (0,)
     curricula: tuple[str, ...] = ("best-first",)
-    features: tuple[str, ...] = ("default",)
+    features: tuple[str, ...] = (DEFAULT_FEATURES,)
+    stimulus: tuple[str, ...] = ("causal",)
     train: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
+        _check_names("features", self.features, FEATURE_KINDS)
+        object.__setattr__(self, "features", tuple(canonical_kind(f) for f in self.features))
         for axis in AXES:
             values = getattr(self, axis)
             if not values:
@@ -76,23 +96,22 @@ class SweepGrid:
             _check_tiers(spec)
         if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in self.seeds):
             raise GridError(f"grid seeds {list(self.seeds)}: seeds must be non-negative integers")
-        for name, known in (("curricula", CURRICULA), ("features", FEATURE_KINDS)):
-            bad = [v for v in getattr(self, name) if v not in known]
-            if bad:
-                raise GridError(f"grid {name} {bad}: use some of {', '.join(known)}")
+        _check_names("curricula", self.curricula, CURRICULA)
+        _check_names("stimulus", self.stimulus, STIMULUS_MODES)
         names = [k for k, _ in self.train]
         reserved = sorted(set(names) & set(RESERVED))
         if reserved:
-            raise GridError(
-                f"grid train settings {reserved} are set by the sweep; use the axes seeds/curricula/features"
-            )
+            raise GridError(f"grid settings {reserved} are set by the sweep; use the axes {', '.join(AXES)}")
         if len(set(names)) != len(names) or names != sorted(names):
             raise GridError(f"grid train settings {names}: each name once, sorted")
 
     @property
     def size(self) -> int:
         """Number of training runs: the product of the axes' lengths."""
-        return len(self.tiers) * len(self.seeds) * len(self.curricula) * len(self.features)
+        n = 1
+        for axis in AXES:
+            n *= len(getattr(self, axis))
+        return n
 
 
 @dataclass(frozen=True)

@@ -1,13 +1,15 @@
 """Reading a grid: a JSON file, JSON text, or the inline form ``axis=v1,v2;setting=value``.
 
 JSON: ``{"tiers": [null, 3, [10, 20]], "seeds": [0, 1], "curricula": ["best-first", "none"],
-"features": ["default", "position"], "train": {"epochs": 20, "bc_epochs": 20}}``; a missing axis has
-its single default (tiers as in the dataset, seed 0, ``best-first``, ``default``).
+"features": ["relative", "position"], "stimulus": ["causal", "centre"], "train": {"folds": 5,
+"epochs": 8}}``; a missing axis has its single default (tiers as in the dataset, seed 0, ``best-first``,
+``relative``, ``causal``).
 
-Inline: ``tiers=3,10/20;seeds=0,1;curricula=best-first,none;epochs=20``: the four axes take comma-separated
-values (tiers ``data`` = as in the dataset, ``3`` = three bins, ``10/20`` = edges 10 and 20); any other
-``name=value`` is a shared training setting, its value read as JSON where it parses (``20``, ``0.01``,
-``true``, ``[64,64]``) and as text otherwise.
+Inline: ``tiers=3,10/20;seeds=0,1;curricula=best-first,none;stimulus=causal,centre;folds=5``: the five
+axes take comma-separated values (tiers ``data`` = as in the dataset, ``3`` = three bins, ``10/20`` =
+edges 10 and 20); any other ``name=value`` is a training setting shared by every run (a field of the
+training stage's config, checked by the pipeline), its value read as JSON where it parses (``20``,
+``0.01``, ``true``, ``[64,64]``) and as text otherwise.
 """
 
 from __future__ import annotations

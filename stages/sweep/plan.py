@@ -1,10 +1,11 @@
 """The sweep's plan: every grid point, its run folder, and the task that trains it.
 
-Points are the product of the axes in the order tiers, features, curricula, seeds (the table's order).
-A point's name is its folder under ``SWEEP/runs/``: ``tiers-<tag>_<features>_<curriculum>_seed-<n>``
-with tag ``data`` (the dataset's own tiers), ``3`` (three bins) or ``e10-20`` (edges 10 and 20). Points
-that cut tiers train on ``SWEEP/datasets/tiers-<tag>/``, a copy of DATASET whose episodes are hard links
-and whose manifest carries those tiers (``stages.sweep.datasets``).
+Points are the product of the axes in the order tiers, features, stimulus, curricula, seeds (the table's
+order). A point's name is its folder under ``SWEEP/runs/``:
+``tiers-<tag>_<features>_<stimulus>_<curriculum>_seed-<n>`` with tag ``data`` (the dataset's own
+tiers), ``3`` (three bins) or ``e10-20`` (edges 10 and 20). Points that cut tiers train on
+``SWEEP/datasets/tiers-<tag>/``, a copy of DATASET whose episodes are hard links and whose manifest
+carries those tiers (``stages.sweep.datasets``).
 """
 
 from __future__ import annotations
@@ -37,17 +38,35 @@ class SweepPoint:
 
     tiers: TierSpec
     features: str
+    stimulus: str
     curriculum: str
     seed: int
 
     @property
     def name(self) -> str:
-        return f"tiers-{tier_tag(self.tiers)}_{self.features}_{self.curriculum}_seed-{self.seed}"
+        return (
+            f"tiers-{tier_tag(self.tiers)}_{self.features}_{self.stimulus}_{self.curriculum}_seed-{self.seed}"
+        )
 
     def axes(self) -> dict[str, Any]:
         """The point's values as plain JSON (edges as a list)."""
         tiers = list(self.tiers) if isinstance(self.tiers, tuple) else self.tiers
-        return {"tiers": tiers, "features": self.features, "curriculum": self.curriculum, "seed": self.seed}
+        return {
+            "tiers": tiers,
+            "features": self.features,
+            "stimulus": self.stimulus,
+            "curriculum": self.curriculum,
+            "seed": self.seed,
+        }
+
+    def settings(self) -> dict[str, Any]:
+        """The training settings the point sets (``seed``, ``curriculum``, ``features``, ``stimulus``)."""
+        return {
+            "seed": self.seed,
+            "curriculum": self.curriculum,
+            "features": self.features,
+            "stimulus": self.stimulus,
+        }
 
 
 @dataclass(frozen=True)
@@ -66,17 +85,15 @@ class TrainTask:
             **dict(self.train),
             "dataset": self.dataset,
             "out": self.out,
-            "seed": self.point.seed,
-            "curriculum": self.point.curriculum,
-            "features": self.point.features,
+            **self.point.settings(),
             "progress": False,
         }
 
 
 def points(grid: SweepGrid) -> list[SweepPoint]:
     """Every point of ``grid``, in table order."""
-    product = itertools.product(grid.tiers, grid.features, grid.curricula, grid.seeds)
-    return [SweepPoint(t, f, c, s) for t, f, c, s in product]
+    product = itertools.product(grid.tiers, grid.features, grid.stimulus, grid.curricula, grid.seeds)
+    return [SweepPoint(t, f, m, c, s) for t, f, m, c, s in product]
 
 
 def dataset_for(config: SweepConfig, spec: TierSpec) -> Path:

@@ -16,8 +16,16 @@ __all__ = ["tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
     ("grid", "message"),
     [
         ("seeds=x", "grid seeds 'x': give integers, e.g. seeds=0,1,2"),
-        ("seeds=0;epoch=3", "grid train settings ['epoch'] are not training settings; known: "),
+        (
+            "seeds=0;epoch=3",
+            "grid setting 'epoch' is not a training setting; use the axes tiers, seeds, curricula, features, "
+            "stimulus or one of ablation, batch_size, bc_epochs, ",
+        ),
+        ("seeds=0;heldout=1", "grid setting 'heldout' is not a training setting"),
         ("seeds=0;epochs=0", "--epochs 0: must be 1-100000"),
+        ("seeds=0;folds=1", "--folds 1: must be 2-100"),
+        ("seeds=0;folds=two", "grid settings folds='two': "),
+        ("seeds=0;workers=4", "grid settings ['workers'] are set by the sweep"),
     ],
 )
 def test_bad_grid_fails_before_any_run(
@@ -34,4 +42,16 @@ def test_help_names_the_axes(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         cli.main(["sweep", "--help"])
     text = capsys.readouterr().out
-    assert all(axis in text for axis in ("tiers=", "seeds=", "curricula=", "features=", "docs/RAY.md"))
+    assert all(
+        axis in text for axis in ("tiers=", "seeds=", "curricula=", "features=", "stimulus=", "docs/RAY.md")
+    )
+
+
+def test_every_other_training_setting_may_be_shared() -> None:
+    from pipeline.sweep import grid_settings  # noqa: PLC0415  (imports torch)
+
+    names = grid_settings()
+    assert {"folds", "epochs", "bc_epochs", "success_radius_m", "ablation", "resume"} <= set(names)
+    assert not {"dataset", "out", "seed", "curriculum", "features", "stimulus", "executor", "workers"} & set(
+        names
+    )

@@ -14,35 +14,66 @@ from stages.sweep.plan import points
 
 
 def test_inline_grid_axes_and_settings() -> None:
-    grid = parse_grid("tiers=data,3,10/20; seeds=0,2; curricula=none,best-first; epochs=20; hidden=[64,64]")
+    grid = parse_grid(
+        "tiers=data,3,10/20; seeds=0,2; curricula=none,best-first; stimulus=centre,causal; folds=2; "
+        "hidden=[64,64]"
+    )
     assert grid.tiers == (None, 3, (10, 20))
     assert grid.seeds == (0, 2)
     assert grid.curricula == ("none", "best-first")
-    assert grid.features == ("default",)
-    assert grid.train == (("epochs", 20), ("hidden", (64, 64)))
-    assert grid.size == 3 * 2 * 2 * 1
+    assert grid.features == ("relative",)
+    assert grid.stimulus == ("centre", "causal")
+    assert grid.train == (("folds", 2), ("hidden", (64, 64)))
+    assert grid.size == 3 * 2 * 2 * 1 * 2
+
+
+def test_feature_alias_is_the_kind_it_names() -> None:
+    assert parse_grid("features=default,position").features == ("relative", "position")
+    with pytest.raises(GridError, match=r"grid axis 'features' repeats a value: \['relative', 'relative'\]"):
+        parse_grid("features=default,relative")
 
 
 def test_json_text_file_and_round_trip(tmp_path: Path) -> None:
-    doc = {"tiers": [3, [5, 9]], "seeds": [1], "features": ["position", "default"], "train": {"lr": 0.01}}
+    doc = {
+        "tiers": [3, [5, 9]],
+        "seeds": [1],
+        "features": ["position", "full"],
+        "stimulus": ["centre"],
+        "train": {"lr": 0.01, "folds": 3},
+    }
     path = tmp_path / "grid.json"
     path.write_text(json.dumps(doc))
     from_file, from_text = parse_grid(str(path)), parse_grid(json.dumps(doc))
     assert from_file == from_text
     assert from_file.tiers == (3, (5, 9))
+    assert from_file.train == (("folds", 3), ("lr", 0.01))
     assert grid_from_mapping(grid_to_mapping(from_file), "again") == from_file
 
 
 def test_points_are_the_product_in_table_order() -> None:
-    grid = SweepGrid(tiers=(2, 3), seeds=(0, 1), curricula=("none",), features=("default", "position"))
+    grid = SweepGrid(
+        tiers=(2, 3),
+        seeds=(0, 1),
+        curricula=("none",),
+        features=("relative", "position"),
+        stimulus=("causal", "centre"),
+    )
     names = [p.name for p in points(grid)]
-    assert len(names) == len(set(names)) == grid.size == 8
-    assert names[:3] == [
-        "tiers-2_default_none_seed-0",
-        "tiers-2_default_none_seed-1",
-        "tiers-2_position_none_seed-0",
+    assert len(names) == len(set(names)) == grid.size == 16
+    assert names[:5] == [
+        "tiers-2_relative_causal_none_seed-0",
+        "tiers-2_relative_causal_none_seed-1",
+        "tiers-2_relative_centre_none_seed-0",
+        "tiers-2_relative_centre_none_seed-1",
+        "tiers-2_position_causal_none_seed-0",
     ]
-    assert points(SweepGrid(tiers=((10, 20),)))[0].name == "tiers-e10-20_default_best-first_seed-0"
+    assert points(SweepGrid(tiers=((10, 20),)))[0].name == "tiers-e10-20_relative_causal_best-first_seed-0"
+    assert points(grid)[2].settings() == {
+        "seed": 0,
+        "curriculum": "none",
+        "features": "relative",
+        "stimulus": "centre",
+    }
 
 
 @pytest.mark.parametrize(
@@ -50,19 +81,27 @@ def test_points_are_the_product_in_table_order() -> None:
     [
         ("seeds=0,0", "repeats a value"),
         ("curricula=random", r"curricula \['random'\]: use some of best-first, worst-first, none"),
-        ("features=colour", "use some of default, position"),
+        ("features=colour", "use some of default, position, relative, full"),
+        ("stimulus=goal", r"grid stimulus \['goal'\]: use some of causal, centre"),
         ("tiers=0", "a tier count must be 1-100"),
         ("tiers=20/10", "edges must be ascending"),
         ("tiers=three", "use data, a tier count"),
         ("seeds=a", "give integers"),
         ("seeds=0;seeds=1", "given twice"),
         ("seeds=-1", "non-negative"),
-        ("seed=3", r"\['seed'\] are set by the sweep"),
+        (
+            "seed=3",
+            r"\['seed'\] are set by the sweep; use the axes tiers, seeds, curricula, features, stimulus",
+        ),
         ("out=/tmp/x", r"\['out'\] are set by the sweep"),
+        ("executor=ray", r"\['executor'\] are set by the sweep"),
         ("seeds=0;epochs", "write name=value"),
         ("just words", "neither a grid file nor inline axes"),
         ('{"seeds": 1}', "'seeds' must be a list"),
-        ('{"colours": [1]}', r"unknown grid keys \['colours'\]"),
+        (
+            '{"colours": [1]}',
+            r"unknown grid keys \['colours'\]; use tiers, seeds, curricula, features, stimulus",
+        ),
         ('{"seeds": [0', "not valid JSON"),
     ],
 )
