@@ -7,7 +7,8 @@
 3. ``train(task)`` for every point as one task of the executor (``stages.common.runner.executor.map_ordered``:
    results in grid order whatever the executor and its width; a failed task is retried, then reported
    with its run's name, and the table is not written).
-4. Check each run's metrics belong to its point; write the table, the figure and the page (``report``).
+4. Check each run's metrics (schema ``miracle.metrics``, format 2: the cross-validated ``cv`` section)
+   belong to its point; write the table, the figure and the page (``report``).
 
 The two callables come from the caller (``pipeline.sweep``), because stages never import each other: this
 stage plans, fans out and aggregates; the pipeline hands it the training and tiers stages' entry points.
@@ -24,6 +25,8 @@ from typing import Any
 
 from tqdm.auto import tqdm
 
+from schemas import validate
+from schemas.errors import SchemaError
 from stages.common.io.atomic import atomic_write_json
 from stages.common.io.hashing import sha256_file
 from stages.common.io.lock import output_lock
@@ -34,7 +37,7 @@ from stages.sweep.errors import SweepRunError
 from stages.sweep.grid import grid_to_mapping
 from stages.sweep.plan import TrainTask, dataset_for, tasks
 from stages.sweep.report import OUTPUTS, write_outputs
-from stages.sweep.table import row, to_markdown
+from stages.sweep.table import RunRow, row, to_markdown
 
 __all__ = ["PLAN_FILE", "SweepResult", "TierFn", "TrainFn", "run"]
 
@@ -48,22 +51,29 @@ class SweepResult:
     """Where the sweep wrote its outputs, and its table rows."""
 
     out: Path
-    rows: list[dict[str, Any]]
+    rows: list[RunRow]
     outputs: dict[str, Path]
 
     def summary(self) -> str:
-        table = to_markdown(self.rows, f"sweep: {len(self.rows)} runs").split("\n", 2)[2]
+        """The headline table (mean [95% CI] per run) and where the outputs are."""
+        markdown = to_markdown(self.rows, f"sweep: {len(self.rows)} runs")
+        table = markdown.split("\n", 2)[2].split("\n\n## ", 1)[0] + "\n"
         written = ", ".join(str(self.outputs[name]) for name in ("table.csv", "comparison.png", "index.html"))
         return f"{table}sweep: wrote {written}"
 
 
 def _check(task: TrainTask, metrics: dict[str, Any]) -> None:
-    settings = metrics.get("settings", {}) if isinstance(metrics, dict) else {}
+    where = str(task.out / "metrics.json")
+    try:
+        validate("miracle.metrics", metrics, where)
+    except SchemaError as err:
+        raise SweepRunError(f"{err}; is the training stage of this version?") from err
     point = task.point
-    got = (settings.get("seed"), settings.get("curriculum"), settings.get("features"))
-    if got != (point.seed, point.curriculum, point.features):
+    want = point.settings()
+    got = {k: metrics["settings"].get(k) for k in want}
+    if got != want:
         msg = (
-            f"{task.out}: metrics are for seed/curriculum/features {got}, not {point.name}; "
+            f"{task.out}: metrics are for {'/'.join(want)} {tuple(got.values())}, not {point.name}; "
             "delete the folder and run the sweep again"
         )
         raise SweepRunError(msg)
@@ -79,7 +89,7 @@ def run(config: SweepConfig, *, train: TrainFn, cut_tiers: TierFn) -> SweepResul
             config.out / PLAN_FILE,
             {
                 "format": "miracle.sweep",
-                "format_version": 1,
+                "format_version": 2,
                 "dataset_manifest_sha256": sha256_file(config.dataset / "manifest.json"),
                 "grid": grid_to_mapping(config.grid),
                 "runs": [{"name": t.point.name, **t.point.axes()} for t in plan],

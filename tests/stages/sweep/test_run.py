@@ -14,28 +14,13 @@ from stages.common.runner.executor import TaskError
 from stages.sweep import SweepConfig, SweepGrid, TrainTask, run
 from stages.sweep.config import TierSpec
 from stages.sweep.errors import SweepConfigError, SweepRunError
-from stages.sweep.table import COLUMNS
+from stages.sweep.table import CSV_COLUMNS
 from tests.stages.common.runner.ray_fixtures import ray_instance, tiny_dataset, tiny_raw
+from tests.stages.sweep.fake_metrics import fake_metrics
 
 __all__ = ["ray_instance", "tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
 
 GRID = SweepGrid(tiers=(None,), seeds=(0, 1, 2), curricula=("best-first", "none"), train=(("epochs", 3),))
-
-
-def fake_metrics(task: TrainTask) -> dict[str, Any]:
-    """Metrics that depend only on the point, like a seeded training run's."""
-    p = task.point
-    nll = 1.5 + 0.01 * p.seed + (0.1 if p.curriculum == "none" else 0.0)
-    return {
-        "settings": {"seed": p.seed, "curriculum": p.curriculum, "features": p.features},
-        "units": {"nll_per_step": "nats per 0.1 s step"},
-        "heldout": {
-            "nll_per_step": {"irl": nll, "bc": 1.9, "uniform": 2.1972245773},
-            "nll_per_move": {"irl": nll + 1, "bc": 2.5, "uniform": 2.1972245773},
-            "success_rate": {"irl": 0.5 + 0.1 * p.seed, "bc": 0.25, "humans": 0.75},
-            "evd": {"irl": None},
-        },
-    }
 
 
 def fake_train(task: TrainTask) -> dict[str, Any]:
@@ -54,7 +39,15 @@ def failing_train(task: TrainTask) -> dict[str, Any]:
 
 
 def wrong_train(task: TrainTask) -> dict[str, Any]:
-    return {**fake_metrics(task), "settings": {"seed": 99, "curriculum": "none", "features": "default"}}
+    metrics = fake_metrics(task)
+    return {**metrics, "settings": {**metrics["settings"], "seed": 99, "curriculum": "none"}}
+
+
+def old_format_train(task: TrainTask) -> dict[str, Any]:
+    """Metrics format 1 (no ``cv``): a run folder left by an older training stage."""
+    metrics = fake_metrics(task)
+    del metrics["cv"]
+    return {**metrics, "format_version": 1}
 
 
 def no_tiers(_dataset: Path, _spec: TierSpec) -> None:
@@ -81,17 +74,35 @@ def test_same_table_on_any_executor(tiny_dataset: Path, tmp_path: Path, executor
     assert _outputs(config.out) == _outputs(reference.out)
     with (config.out / "table.csv").open() as handle:
         table = list(csv.DictReader(handle))
-    assert tuple(table[0]) == COLUMNS
-    assert (
-        [r["run"] for r in table]
-        == [r["run"] for r in result.rows]
-        == [f"tiers-data_default_{c}_seed-{s}" for c in ("best-first", "none") for s in (0, 1, 2)]
+    assert tuple(table[0]) == CSV_COLUMNS
+    runs = [f"tiers-data_relative_causal_{c}_seed-{s}" for c in ("best-first", "none") for s in (0, 1, 2)]
+    assert list(dict.fromkeys(r["run"] for r in table)) == [r.run for r in result.rows] == runs
+    by_key = {(r["run"], r["section"], r["name"], r["metric"]): r for r in table}
+    irl = by_key[runs[4], "model", "irl", "success"]  # none, seed 1
+    assert (irl["mean"], irl["ci95_lo"], irl["ci95_hi"], irl["folds"], irl["participants"]) == (
+        "0.6",
+        "0.5",
+        "0.7",
+        "2",
+        "4",
     )
-    assert (table[4]["nll_step_irl"], table[4]["success_irl"], table[4]["evd_irl"]) == ("1.61", "0.6", "")
+    assert by_key[runs[4], "model", "irl", "nll_per_move"]["mean"] == "1.61"
+    assert by_key[runs[0], "paired", "irl-bc", "nll_per_move"]["mean"] == "-0.6"
+    assert by_key[runs[0], "model", "uniform", "nll_per_move"]["ci95_lo"] == ""  # no interval: empty
+    assert by_key[runs[3], "curriculum", "none/block:testing", "episodes"]["mean"] == "8"
+    assert (runs[0], "model", "oracle_goal", "success") not in by_key  # a model the run did not report
+    markdown = (config.out / "table.md").read_text()
+    assert "| 0.600 [0.500, 0.700] |" in markdown.splitlines()[8]  # the headline's fifth run, IRL's success
+    assert result.summary().count("\n| tiers-data") == 6 and "## " not in result.summary()
+    page = (config.out / "index.html").read_text()
+    assert (
+        f'<a href="runs/{runs[4]}/report.html">' in page and "0.600<br><small>[0.500, 0.700]</small>" in page
+    )
     assert (config.out / "comparison.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     plan = json.loads((config.out / "sweep.json").read_text())
-    assert [r["name"] for r in plan["runs"]] == [r["run"] for r in table]
-    pids = {(config.out / "runs" / r["run"] / "pid").read_text() for r in table}
+    assert [r["name"] for r in plan["runs"]] == runs
+    assert plan["runs"][4] == {**plan["runs"][4], "stimulus": "causal", "curriculum": "none", "seed": 1}
+    pids = {(config.out / "runs" / run / "pid").read_text() for run in runs}
     assert (str(os.getpid()) in pids) == (executor == "serial")  # the pool ran them in other processes
 
 
@@ -104,7 +115,9 @@ def test_failed_run_is_reported_and_no_table_is_left(
     config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor=executor, workers=2, progress=False)
     run(config, train=fake_train, cut_tiers=no_tiers)
     assert (config.out / "table.csv").is_file()
-    with pytest.raises(TaskError, match=r"task tiers-data_default_best-first_seed-1 failed after 2 tries"):
+    with pytest.raises(
+        TaskError, match=r"task tiers-data_relative_causal_best-first_seed-1 failed after 2 tries"
+    ):
         run(config, train=failing_train, cut_tiers=no_tiers)
     assert not (config.out / "table.csv").exists()  # the earlier table is gone: it no longer describes SWEEP
     assert (config.out / "sweep.json").is_file()
@@ -112,8 +125,20 @@ def test_failed_run_is_reported_and_no_table_is_left(
 
 def test_metrics_of_another_point_are_refused(tiny_dataset: Path, tmp_path: Path) -> None:
     config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor="serial", progress=False)
-    with pytest.raises(SweepRunError, match=r"not tiers-data_default_best-first_seed-0; delete the folder"):
+    with pytest.raises(
+        SweepRunError,
+        match=r"seed/curriculum/features/stimulus \(99, 'none', 'relative', 'causal'\), "
+        r"not tiers-data_relative_causal_best-first_seed-0; delete the folder",
+    ):
         run(config, train=wrong_train, cut_tiers=no_tiers)
+    assert not (config.out / "table.csv").exists()
+
+
+def test_metrics_without_cross_validation_are_refused(tiny_dataset: Path, tmp_path: Path) -> None:
+    config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor="serial", progress=False)
+    with pytest.raises(SweepRunError, match=r"seed-0/metrics.json: does not match schema 'miracle.metrics'"):
+        run(config, train=old_format_train, cut_tiers=no_tiers)
+    assert not (config.out / "table.csv").exists()
 
 
 def test_sweep_inside_the_dataset_is_refused(tiny_dataset: Path) -> None:

@@ -13,18 +13,17 @@ from tests.stages.common.runner.ray_fixtures import ray_instance, tiny_dataset, 
 
 __all__ = ["ray_instance", "tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
 
-GRID = (
-    "tiers=2;seeds=0,1;epochs=2;bc_epochs=2;heldout_participants=1;ablation=false;"
-    "samples_per_episode=1;figure_episodes=1"
-)
-RUNS = ("tiers-2_default_best-first_seed-0", "tiers-2_default_best-first_seed-1")
+GRID = "tiers=2;seeds=0,1;folds=2;epochs=2;bc_epochs=2;samples_per_episode=1;figure_episodes=1"
+RUNS = ("tiers-2_relative_causal_best-first_seed-0", "tiers-2_relative_causal_best-first_seed-1")
 
 
 def _sweep(dataset: Path, out: Path, *options: str) -> dict[str, bytes]:
     assert (
         cli.main(["sweep", str(dataset), "--out", str(out), "--grid", GRID, "--no-progress", *options]) == 0
     )
-    files = {name: (out / name).read_bytes() for name in ("table.csv", "table.md", "comparison.png")}
+    files = {
+        name: (out / name).read_bytes() for name in ("table.csv", "table.md", "comparison.png", "index.html")
+    }
     for run in RUNS:
         for name in ("metrics.json", "run.json", "model.npz"):
             files[f"{run}/{name}"] = (out / "runs" / run / name).read_bytes()
