@@ -55,7 +55,7 @@ class TrainConfig:
         },
     )
     epochs: int = field(
-        default=30, metadata={"help": "most epochs per curriculum stage (the best on validation is kept)"}
+        default=12, metadata={"help": "most epochs per curriculum stage (the best on validation is kept)"}
     )
     ablation: bool = field(
         default=False, metadata={"help": "also train every other curriculum order in every fold"}
