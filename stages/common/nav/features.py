@@ -12,9 +12,10 @@ is too short). It is snapped to the cell that contains it (so every cell-to-cue 
 of cells: training evaluates the networks once per batch on that lattice of offsets and gathers per step
 and cell; the robot computes the same numbers directly). An end point is a cell centre, so the cell of the
 cue is all a plan can use of its position; a finer lattice would put cue points on cell borders, where
-they say nothing about which cell to end in. The cue's ``spread_m`` is put into bins (default two: under or over
-0.15 m, where ``CueSpec`` starts trusting the circle fit; the input is the bin's lower edge). Every
-change of cell or bin is a new plan, so the bins are few. Before the first sample is seen the cue is the room's centre cell in bin 0.
+they say nothing about which cell to end in. The cue's ``spread_m`` is put into bins (default two: under
+or over 0.15 m, where ``CueSpec`` starts trusting the circle fit; the input is the bin's lower edge).
+Every change of cell or bin is a new plan, so the bins are few. Before the first sample is seen the cue
+is the room's centre cell in bin 0.
 
 Networks and their inputs (``kind``):
 
