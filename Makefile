@@ -29,8 +29,9 @@ EXECUTOR     ?= local
 WORKERS      ?= 2
 FORMAT       ?= mcap
 SCENARIOS    ?=
-# The training sweep's grid (`miracle sweep --help`): tiers x seeds x curriculum orders x feature sets.
-GRID         ?= tiers=3;seeds=0,1;curricula=best-first,worst-first,none;features=default,position;epochs=10;bc_epochs=30;ablation=false
+# The training sweep's grid (`miracle sweep --help`): each run a cross-validated `miracle train` (its defaults
+# unless the grid sets them). Default: 2 runs, the cue-blind paper features against the causal cue features.
+GRID         ?= tiers=3;features=relative,position
 MENAGERIE_ROOT ?=
 export MENAGERIE_ROOT
 

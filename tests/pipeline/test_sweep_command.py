@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from pipeline import cli
+from stages.sweep import SweepConfig, parse_grid
 from tests.stages.common.runner.ray_fixtures import tiny_dataset, tiny_raw
 
 __all__ = ["tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
@@ -55,3 +56,13 @@ def test_every_other_training_setting_may_be_shared() -> None:
     assert not {"dataset", "out", "seed", "curriculum", "features", "stimulus", "executor", "workers"} & set(
         names
     )
+
+
+def test_make_sweeps_default_grid_is_valid(tiny_dataset: Path, tmp_path: Path) -> None:
+    from pipeline.sweep import check_tasks  # noqa: PLC0415  (imports torch)
+
+    makefile = (Path(__file__).parents[2] / "Makefile").read_text()
+    (line,) = (x for x in makefile.splitlines() if x.startswith("GRID "))
+    grid = parse_grid(line.split("?=", 1)[1].strip())
+    assert 1 <= grid.size <= 4  # modest: each run is a whole cross-validated training
+    check_tasks(SweepConfig(tiny_dataset, tmp_path / "sweep", grid))  # every run's TrainConfig builds
