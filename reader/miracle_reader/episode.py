@@ -16,6 +16,7 @@ MIRACLE pipeline's ``miracle verify`` checks more (every message against its JSO
 from __future__ import annotations
 
 import json
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +27,15 @@ import numpy as np
 from miracle_reader.errors import ReaderError
 from miracle_reader.mcap_scan import McapScan, scan_mcap
 
-__all__ = ["CHANNELS", "FORMAT_VERSIONS", "METADATA_NAME", "Episode", "decode_episode", "decode_metadata"]
+__all__ = [
+    "CHANNELS",
+    "FORMAT_VERSIONS",
+    "METADATA_NAME",
+    "Episode",
+    "decode_episode",
+    "decode_metadata",
+    "episode_from_topics",
+]
 
 #: Episode format versions this reader reads (docs/FORMAT.md, "Versions").
 FORMAT_VERSIONS = (2,)
@@ -90,6 +99,13 @@ class Episode:
     def stimulus_reconstructed(self) -> np.ndarray:
         """(N,) bool: whether the row has a (reconstructed, never measured) stimulus position."""
         return np.asarray(np.all(np.isfinite(self.stimulus_xy), axis=1), dtype=bool)
+
+
+def _yaw(qz: float, qw: float) -> float:
+    """Yaw about +z of the quaternion ``(0, 0, qz, qw)``, wrapped to (-pi, pi] (libm's, to the last bit
+    what the MIRACLE pipeline computes)."""
+    yaw = 2.0 * math.atan2(qz, qw)
+    return math.atan2(math.sin(yaw), math.cos(yaw))
 
 
 def decode_metadata(records: list[tuple[str, dict[str, str]]], path: Path) -> dict[str, Any]:
@@ -248,19 +264,26 @@ def decode_episode(data: bytes, path: Path) -> Episode:
     """The :class:`Episode` held in the episode file's bytes ``data`` (see the module docstring)."""
     scan = scan_mcap(data, path)
     meta = decode_metadata(scan.metadata, path)
-    topics = _by_topic(scan, path)
-    times, pose = _poses(topics["/participant/pose"], "/participant/pose", path)
+    return episode_from_topics(meta, _by_topic(scan, path), path)
+
+
+def episode_from_topics(
+    meta: dict[str, Any], topics: dict[str, list[tuple[int, bytes]]], path: Path
+) -> Episode:
+    """The :class:`Episode` of decoded metadata and each topic's ``(log time ns, message bytes)`` in file
+    order; the times and shapes are checked here (the MIRACLE pipeline's strict reader checks every
+    record's schema first, then builds its episodes with this)."""
+    times, pose = _poses(topics.get("/participant/pose", []), "/participant/pose", path)
     if len(times) == 0 or times[0] != 0 or np.any(np.diff(times) <= 0):
         raise ReaderError(f"{path}: pose times do not start at 0 and strictly increase; the file is damaged")
-    raw_times, row_index, raw, repaired = _raw_rows(topics["/participant/raw"], path)
+    raw_times, row_index, raw, repaired = _raw_rows(topics.get("/participant/raw", []), path)
     if not np.array_equal(raw_times, times):
         raise ReaderError(f"{path}: /participant/raw is not one row per pose at the pose's time")
-    stim_times, stim = _poses(topics["/stimulus/pose"], "/stimulus/pose", path)
+    stim_times, stim = _poses(topics.get("/stimulus/pose", []), "/stimulus/pose", path)
     at = np.searchsorted(times, stim_times)
     if np.any(at >= len(times)) or not np.array_equal(times[np.minimum(at, len(times) - 1)], stim_times):
         raise ReaderError(f"{path}: a stimulus message has no participant pose at its time")
     stimulus = np.full((len(times), 2), np.nan)
     stimulus[at] = stim[:, :2]
-    yaw = 2.0 * np.arctan2(pose[:, 3], pose[:, 4])
-    yaw = np.arctan2(np.sin(yaw), np.cos(yaw))
+    yaw = np.array([_yaw(qz, qw) for qz, qw in pose[:, 3:5].tolist()], dtype=np.float64)
     return Episode(path, meta, times / 1e9, pose[:, :2].copy(), yaw, stimulus, row_index, raw, repaired)

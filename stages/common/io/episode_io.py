@@ -22,6 +22,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from miracle_reader.episode import Episode, episode_from_topics
+from miracle_reader.errors import ReaderError
 
 import schemas
 from schemas.errors import ArtifactError, InputError
@@ -47,7 +49,6 @@ from stages.common.io.episode_messages import (
     encode_transform,
     format_rows,
     pose_template,
-    yaw_from_quaternion,
 )
 from stages.common.io.hashing import sha256_bytes
 from stages.common.io.mcap_writer import McapWriter
@@ -226,20 +227,6 @@ def write_episode(path: Path, data: EpisodeData) -> str:
     return sha256_bytes(blob)
 
 
-@dataclass(frozen=True)
-class Episode:
-    """A read episode: ``meta`` (decoded ``episode`` metadata), ``t`` (N,) seconds from the start, ``xy``
-    (N, 2) room-frame metres, ``yaw`` (N,) rad, ``stimulus_xy`` (N, 2) reconstructed fly (NaN where not
-    reconstructable)."""
-
-    path: Path
-    meta: dict[str, Any]
-    t: np.ndarray
-    xy: np.ndarray
-    yaw: np.ndarray
-    stimulus_xy: np.ndarray
-
-
 def read_episode(path: Path) -> Episode:
     """Read and fully check the episode at ``path`` (see the module docstring)."""
     path = Path(path)
@@ -247,27 +234,17 @@ def read_episode(path: Path) -> Episode:
 
 
 def episode_from_contents(path: Path, contents: McapContents) -> Episode:
-    """Check the records of an episode read by :func:`read_mcap` and build its :class:`Episode`."""
+    """Check the records of an episode read by :func:`read_mcap` against this version's schemas, then build
+    its :class:`Episode` with the reader's own decoder (:mod:`miracle_reader.episode`, one source)."""
     decoded = decode_messages(contents, path)
-    poses = decoded.by_topic.get(TOPIC_POSE, [])
-    n = len(poses)
-    if n == 0 or len(decoded.by_topic.get(TOPIC_RAW, [])) != n:
-        msg = f"{path}: {n} poses and {len(decoded.by_topic.get(TOPIC_RAW, []))} raw rows; re-run ingest"
-        raise ArtifactError(msg)
-    times = np.array([ns for ns, _ in poses], dtype=np.int64)
-    if times[0] != 0 or np.any(np.diff(times) <= 0):
-        msg = f"{path}: pose times do not start at 0 and strictly increase; the file is damaged, re-ingest"
-        raise ArtifactError(msg)
-    xy = np.array([[m["pose"]["position"]["x"], m["pose"]["position"]["y"]] for _, m in poses])
-    yaw = np.array([yaw_from_quaternion(m["pose"]["orientation"]) for _, m in poses])
-    stimulus = np.full((n, 2), np.nan)
-    index = {ns: i for i, ns in enumerate(times.tolist())}
-    for ns, m in decoded.by_topic.get(TOPIC_STIMULUS, []):
-        if ns not in index:
-            msg = f"{path}: a stimulus message at {ns} ns has no participant pose; the file is damaged"
-            raise ArtifactError(msg)
-        stimulus[index[ns]] = (m["pose"]["position"]["x"], m["pose"]["position"]["y"])
-    return Episode(path, decoded.meta, times / 1e9, xy, yaw, stimulus)
+    topics: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic, _, _ in CHANNELS}
+    for message in contents.messages:  # decode_messages refused any unknown channel
+        topics[contents.channels[message.channel_id].topic].append((message.log_time, message.data))
+    try:
+        return episode_from_topics(decoded.meta, topics, path)
+    except ReaderError as err:
+        msg = f"{err}; re-run ingest"
+        raise ArtifactError(msg) from err
 
 
 def read_manifest(dataset: Path) -> dict[str, Any]:

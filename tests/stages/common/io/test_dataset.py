@@ -66,7 +66,7 @@ def test_step_features_follow_the_documented_equations() -> None:
     xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]])
     yaw = np.array([3.0, -3.0, np.pi / 2])
     stim = np.array([[2.0, 0.0], [np.nan, np.nan], [0.0, 0.0]])
-    states, actions = step_features(Episode(Path("x"), {}, t, xy, yaw, stim))
+    states, actions = step_features(Episode(Path("x"), {}, t, xy, yaw, stim, np.arange(3), {}, [""] * 3))
     assert states.shape == (2, len(STATE_NAMES)) and actions.shape == (2, len(ACTION_NAMES))
     np.testing.assert_allclose(states[0], [0, 0, np.cos(3.0), np.sin(3.0), 2.0, 0.0, 1.0], rtol=1e-6)
     np.testing.assert_allclose(states[1, 4:], [0.0, 0.0, 0.0])  # unknown stimulus: zero offset, flag 0
