@@ -201,9 +201,8 @@ class Navigator:
             return self.shaper((0.0, 0.0, 0.0))
         if self.planner is not None and cue is not None:
             self._maybe_plan(x, y, raw, cue)
-        if not self._on_plan and (self._routed_to is None or math.dist(self._routed_to, target) > 0.1):
-            self.follower.set_route(self.occupancy.path((x, y), target) or [target])
-            self._routed_to = target
+        if not self._on_plan:
+            self._route_to(x, y, target)
         twist = self.follower.step(x, y, yaw, final=not self._on_plan)
         if self._on_plan and self.follower.done:
             self._on_plan, self._routed_to = False, None
@@ -211,6 +210,18 @@ class Navigator:
         return self.shaper(
             twist if self.follower.route else pursue(x, y, yaw, target, self.params, final=True)
         )
+
+    def _route_to(self, x: float, y: float, target: Point) -> None:
+        """Straight at the target when the way is free (every tick: the target moves with the cue), else
+        the shortest free path, recomputed when the target moved more than 0.1 m."""
+        if self.occupancy.segment_free((x, y), target):
+            self.follower.set_route([target])
+            self._routed_to = None
+        elif self._routed_to is None or math.dist(self._routed_to, target) > 0.1:
+            self.follower.set_route(self.occupancy.path((x, y), target) or [target])
+            self._routed_to = target
+        elif self.follower.route:
+            self.follower.route[-1] = target
 
     def _maybe_plan(self, x: float, y: float, point: Point, cue: CueTrack) -> None:
         moved = self._planned_for is None or math.dist(point, self._planned_for) > self.replan_distance
