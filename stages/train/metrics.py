@@ -36,7 +36,10 @@ def _mean(cv: dict[str, Any], model: str, metric: str) -> float | None:
 
 def _legacy(cv: dict[str, Any]) -> dict[str, Any]:
     """The pooled means under format 1's ``heldout`` keys."""
-    trio = lambda m: {"irl": _mean(cv, "irl", m), "bc": _mean(cv, "bc", m), "uniform": float(np.log(9))}  # noqa: E731
+
+    def trio(metric: str) -> dict[str, float | None]:
+        return {"irl": _mean(cv, "irl", metric), "bc": _mean(cv, "bc", metric), "uniform": float(np.log(9))}
+
     return {
         "episodes": cv["episodes"],
         "nll_per_step": trio("nll_per_step"),

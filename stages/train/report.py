@@ -15,6 +15,7 @@ import matplotlib as mpl
 mpl.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Circle
 
 from stages.common.io.atomic import atomic_write_bytes, atomic_write_text
 from stages.common.nav.features import CueState, cue_state
@@ -111,12 +112,14 @@ def _rollout_figure(picks: Sequence[tuple[Demo, EpisodeResult]], grid: Grid) -> 
             ax.plot(xy[:, 0], xy[:, 1], "-", color=_COLOURS[name], lw=1.2, label=LABELS[name])
             ax.plot(*xy[-1], "o", color=_COLOURS[name], ms=4)
         if d.goal_xy is not None:
-            ax.add_patch(plt.Circle(tuple(d.goal_xy), 0.5, fill=False, color="r", ls="--"))
+            ax.add_patch(
+                Circle((float(d.goal_xy[0]), float(d.goal_xy[1])), 0.5, fill=False, color="r", ls="--")
+            )
         ext = _extent(grid)
         ax.set_xlim(ext[0], ext[1])
         ax.set_ylim(ext[2], ext[3])
         ax.set_aspect("equal")
-        ax.set_title(f"{d.episode_id[-9:]} ({d.block_name})", fontsize=9)
+        ax.set_title(f"{d.episode_id[:6]}..{d.episode_id[-9:]} ({d.block_name} block)", fontsize=9)
     axes[0][0].legend(fontsize=6, loc="lower left")
     return _png(fig)
 

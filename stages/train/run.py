@@ -60,8 +60,10 @@ def _plan_jobs(config: TrainConfig, demos: Sequence[Demo], grid: Grid, fp: str) 
     init = RewardModel(spec, config.hidden, config.seed).to_arrays()
     people = sorted({d.participant for d in demos})
 
+    def part(names: tuple[str, ...]) -> list[Demo]:
+        return [d for d in demos if d.participant in set(names)]
+
     def job(order: str, fold: Fold, label: str) -> FoldJob:
-        part = lambda names: [d for d in demos if d.participant in set(names)]  # noqa: E731
         main = order == config.curriculum
         return FoldJob(
             label=label,
