@@ -17,15 +17,15 @@ from typing import Any
 
 from stages.collect.settings import StudySettings
 from stages.collect.trial import TrialRecord
-from stages.common.define.format import (
-    RELEASE_MOVEMENT_HEADER,
-    RELEASE_RESULT_COLUMNS,
-    csv_field,
-    format_double,
-    format_pos,
-    format_single,
-    minijson,
+from stages.common.define.files import (
+    ResultRow,
+    csv_lines,
+    movement_csv,
+    movement_file,
+    session_directory,
+    trial_results_csv,
 )
+from stages.common.define.format import format_single, minijson
 from stages.common.io.atomic import atomic_write_text
 
 __all__ = ["SessionWriter", "allocate_session"]
@@ -64,7 +64,7 @@ class SessionWriter:
     @property
     def directory(self) -> str:
         """The ``directory`` column: ``<experiment>/<ppid>/S<nnn>``."""
-        return f"{self.settings.experiment}/{self.ppid}/S{self.session_num:03d}"
+        return session_directory(self.settings.experiment, self.ppid, self.session_num)
 
     def start(self, details: dict[str, Any], notes: tuple[str, ...] = ()) -> None:
         """Write what DeFINE knows when the session starts: the details, the notes and the settings copies."""
@@ -85,45 +85,35 @@ class SessionWriter:
 
         The trial counts as written only when all three are on disk; if a write fails (disk full), posting
         the same trial again rewrites all three."""
-        rows = [RELEASE_MOVEMENT_HEADER]
-        columns = (record.t.tolist(), record.x.tolist(), record.z.tolist(), record.yaw.tolist())
-        rows += [
-            f"{_time(t)},{format_pos(x)},{format_pos(z)},{format_pos(yaw)},{bool(sound)},True"
-            for t, x, z, yaw, sound in zip(*columns, record.sound.tolist(), strict=True)
-        ]
-        name = f"player_movement_T{record.spec.trial_num:03d}.csv"
+        times = [round(t, 4) for t in record.t.tolist()]  # Time.time as logged: at most 4 decimals
+        sound = [bool(s) for s in record.sound.tolist()]
+        text = movement_csv(times, record.x.tolist(), record.z.tolist(), record.yaw.tolist(), sound)
+        name = movement_file(record.spec.trial_num)
         trials = [*self.trials, record]
-        atomic_write_text(self.folder / name, "".join(f"{r}\n" for r in rows))
+        atomic_write_text(self.folder / name, text)
         atomic_write_text(self.folder / "trial_results.csv", self._results(trials))
         atomic_write_text(self.folder / "log.csv", self._log(trials))
         self.trials = trials
 
     def _results(self, trials: list[TrialRecord]) -> str:
+        rows = (
+            ResultRow(
+                tr.spec.trial_num,
+                tr.spec.block_num,
+                tr.spec.trial_in_block,
+                round(tr.start_time, 4),
+                round(tr.end_time, 4),
+                tr.duration,
+                tr.distance,
+                tr.score,
+                tr.path_length,
+            )
+            for tr in trials
+        )
         keyword = str(self.settings.score["keyword"])
-        rows = [RELEASE_RESULT_COLUMNS]
-        for tr in trials:
-            spec = tr.spec
-            fields = [
-                self.directory,
-                self.settings.experiment,
-                self.ppid,
-                str(self.session_num),
-                str(spec.trial_num),
-                str(spec.block_num),
-                str(spec.trial_in_block),
-                _time(tr.start_time),
-                _time(tr.end_time),
-                format_single(tr.duration),
-                format_double(tr.distance),
-                format_double(tr.score),
-                csv_field(keyword),
-                format_single(tr.path_length),
-                f"player_movement_T{spec.trial_num:03d}.csv",
-            ]
-            rows.append(",".join(fields))
-        return "".join(f"{r}\n" for r in rows)
+        return trial_results_csv(self.settings.experiment, self.ppid, self.session_num, rows, keyword)
 
     def _log(self, trials: list[TrialRecord]) -> str:
         rows = ["timestamp,log_type,message"]
         rows += [f"{_time(tr.end_time)},Log,Ending trial" for tr in trials]
-        return "".join(f"{r}\n" for r in rows)
+        return csv_lines(rows)

@@ -14,16 +14,19 @@ Number formats, from DeFINE's source and the published sample:
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from stages.common.define.files import (
+    ResultRow,
+    csv_lines,
+    movement_file,
+    session_directory,
+)
+from stages.common.define.files import movement_csv as define_movement_csv
+from stages.common.define.files import trial_results_csv as define_results_csv
 from stages.common.define.format import (
-    LEGACY_MOVEMENT_HEADER,
     LEGACY_RESULT_COLUMNS,
-    RELEASE_MOVEMENT_HEADER,
     RELEASE_RESULT_COLUMNS,
     csv_field,
     format_double,
@@ -46,66 +49,45 @@ __all__ = [
 ]
 
 
-def _lines(rows: Iterable[str]) -> str:
-    return "".join(f"{row}\n" for row in rows)
-
-
 def session_dir(root: Path, record: SessionRecord) -> Path:
     """``<root>/<experiment>/<ppid>/S<nnn>``."""
     spec = record.spec
-    return Path(root) / spec.experiment / spec.ppid / f"S{spec.session_num:03d}"
+    return Path(root) / session_directory(spec.experiment, spec.ppid, spec.session_num)
 
 
 def movement_csv(trial: TrialResult, build: str, sound_on: bool) -> str:
     """``player_movement_T<ttt>.csv`` of one trial."""
     tr = trial.track
-    cols = [
-        [format_single(v) for v in tr.t.tolist()],
-        [format_pos(v) for v in tr.x.tolist()],
-        [format_pos(v) for v in tr.z.tolist()],
-        [format_pos(v) for v in tr.yaw.astype(np.float32).tolist()],
-    ]
-    if build == "release":
-        flags = f",{sound_on},True"
-        rows = (f"{a},{b},{c},{d}{flags}" for a, b, c, d in zip(*cols, strict=True))
-        return _lines([RELEASE_MOVEMENT_HEADER, *rows])
-    rows = (f"{a},{b},{c},{d}" for a, b, c, d in zip(*cols, strict=True))
-    return _lines([LEGACY_MOVEMENT_HEADER, *rows])
+    sound = [sound_on] * len(tr.t) if build == "release" else None
+    return define_movement_csv(tr.t.tolist(), tr.x.tolist(), tr.z.tolist(), tr.yaw.tolist(), sound)
 
 
 def trial_results_csv(record: SessionRecord) -> str:
     """``trial_results.csv`` (written by DeFINE when the session ends)."""
     spec = record.spec
-    release = spec.build == "release"
-    directory = f"{spec.experiment}/{spec.ppid}/S{spec.session_num:03d}"
-    rows = [RELEASE_RESULT_COLUMNS if release else LEGACY_RESULT_COLUMNS]
-    for tr in record.trials:
-        fields = [
-            directory,
-            spec.experiment,
-            spec.ppid,
-            str(spec.session_num),
-            str(tr.trial_num),
-            str(tr.block_num),
-            str(tr.trial_in_block),
-            format_single(tr.start_time),
-            format_single(tr.end_time),
-            format_single(tr.duration),
-            format_double(tr.distance),
-            format_double(tr.score),
-        ]
-        if release:
-            fields.append(str(record.scoring_method))
-        fields += [format_single(tr.path_length), f"player_movement_T{tr.trial_num:03d}.csv"]
-        rows.append(",".join(fields))
-    return _lines(rows)
+    rows = (
+        ResultRow(
+            tr.trial_num,
+            tr.block_num,
+            tr.trial_in_block,
+            tr.start_time,
+            tr.end_time,
+            tr.duration,
+            tr.distance,
+            tr.score,
+            tr.path_length,
+        )
+        for tr in record.trials
+    )
+    method = str(record.scoring_method) if spec.build == "release" else None
+    return define_results_csv(spec.experiment, spec.ppid, spec.session_num, rows, method)
 
 
 def log_csv(record: SessionRecord) -> str:
     """``log.csv``: UXF's session logger (every ``Debug.Log`` with its ``Time.time``)."""
     rows = ["timestamp,log_type,message"]
     rows += [f"{format_single(t)},{kind},{csv_field(msg.replace(',', ''))}" for t, kind, msg in record.log]
-    return _lines(rows)
+    return csv_lines(rows)
 
 
 def write_session(root: Path, record: SessionRecord) -> Path:
@@ -125,7 +107,7 @@ def write_session(root: Path, record: SessionRecord) -> Path:
         atomic_write_text(folder / f"{name}.json", minijson(obj))
     for trial in record.trials:
         text = movement_csv(trial, spec.build, record.sound_on[trial.trial_num - 1])
-        atomic_write_text(folder / f"player_movement_T{trial.trial_num:03d}.csv", text)
+        atomic_write_text(folder / movement_file(trial.trial_num), text)
     atomic_write_text(folder / "log.csv", log_csv(record))
     atomic_write_text(folder / "trial_results.csv", trial_results_csv(record))
     return folder
