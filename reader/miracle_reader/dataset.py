@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Collection, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -235,8 +235,7 @@ class MiracleDataset:
         ep = decode_episode(data, path)
         if ep.meta.get("episode_id") != info.episode_id:
             raise ReaderError(f"{path}: holds episode {ep.meta.get('episode_id')!r}, not {info.episode_id!r}")
-        meta = {**ep.meta, "tier": info.tier}
-        return Episode(ep.path, meta, ep.t, ep.xy, ep.yaw, ep.stimulus_xy, ep.row_index, ep.raw, ep.repaired)
+        return replace(ep, meta={**ep.meta, "tier": info.tier})
 
     def check(self) -> list[str]:
         """Fixity findings, one line each (empty: intact): for a bundle every file against

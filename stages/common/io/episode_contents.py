@@ -19,10 +19,10 @@ from typing import Any
 
 from mcap.records import Attachment, Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
+from miracle_reader.episode import CHANNELS as READER_CHANNELS
 
 import schemas
 from schemas.errors import ArtifactError, SchemaError
-from stages.common.io.episode_messages import ROOM_FRAME
 
 __all__ = [
     "CHANNELS",
@@ -38,14 +38,9 @@ TOPIC_TF, TOPIC_SCENE = "/tf", "/scene"
 TOPIC_POSE, TOPIC_RAW, TOPIC_STIMULUS = "/participant/pose", "/participant/raw", "/stimulus/pose"
 TOPIC_EPISODE = "/episode"
 #: (topic, schema name, channel metadata), in channel-id order: what the writer registers and the reader
-#: accepts (FORMAT.md, "Channels").
-CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = (
-    (TOPIC_TF, "foxglove.FrameTransform", {}),
-    (TOPIC_SCENE, "foxglove.SceneUpdate", {}),
-    (TOPIC_POSE, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME}),
-    (TOPIC_RAW, "miracle.RawRow", {}),
-    (TOPIC_STIMULUS, "foxglove.PoseInFrame", {"frame_id": ROOM_FRAME, "reconstructed": "true"}),
-    (TOPIC_EPISODE, "miracle.Episode", {}),
+#: accepts (FORMAT.md, "Channels"); the table is the reader's (:data:`miracle_reader.episode.CHANNELS`).
+CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = tuple(
+    (topic, name, meta) for topic, (name, meta) in READER_CHANNELS.items()
 )
 _EXPECTED = {topic: name for topic, name, _ in CHANNELS}
 _RECORD_LIMIT = 256 * 2**20
