@@ -124,7 +124,7 @@ def _walk(lo: float, hi: float, speed: float, n_steps: int, rng: np.random.Gener
         knots.append(batch)
     values = np.concatenate(knots)
     at = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(values)) / speed)])
-    return np.interp(np.arange(n_steps + 1, dtype=np.float64), at, values)
+    return np.asarray(np.interp(np.arange(n_steps + 1, dtype=np.float64), at, values), dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -139,7 +139,7 @@ class FlyPath:
 
     def _steps(self, q: np.ndarray) -> np.ndarray:
         k = np.floor(np.clip(q - self.t0, 0.0, None) / FIXED_DT + 1e-9).astype(np.int64)
-        return np.minimum(k, self.offset.shape[0] - 1)
+        return np.asarray(np.minimum(k, self.offset.shape[0] - 1), dtype=np.int64)
 
     def at(self, times: np.ndarray) -> FlyTrack:
         """The fly at ``times``; each sees the last fixed step at or before it (clamped to the span)."""
