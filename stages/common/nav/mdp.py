@@ -10,17 +10,9 @@ modelled apart (a per-step stay probability, see ``stages.train.demos``).
 State index ``s = iy * nx + ix``; cell ``(ix, iy)`` has centre
 ``(-w/2 + (ix + 0.5) * cell, -h/2 + (iy + 0.5) * cell)``.
 
-Features of cell ``s`` for an episode with stimulus position ``p`` (metres, frame ``room``):
-
-- ``position`` (the paper's two inputs): ``x / (w/2)``, ``y / (h/2)``;
-- ``relative``: ``(x - p_x) / L``, ``(y - p_y) / L``, ``|c - p| / L`` with ``L = FEATURE_SCALE_M``;
-- ``walls``: distance to the nearest wall, ``min(x + w/2, w/2 - x, y + h/2, h/2 - y) / L``.
-
-Feature kinds: ``relative`` (the default) feeds relative + walls to the state reward and relative only
-to the exit reward, so nothing ties the reward to this room's coordinates and the learned end point
-follows the stimulus, not the start; ``full`` adds the absolute position to the state reward (position +
-relative + walls); ``position`` feeds position to both (the paper's reward). docs/TRAINING.md has the
-measurements behind the default.
+The reward's inputs (the cell relative to the observer's cue at each step, the walls, or the paper's
+absolute position) are ``stages.common.nav.features``; this module keeps the feature kinds' names and the
+length scale ``FEATURE_SCALE_M`` they share. docs/TRAINING.md has the measurements behind the default.
 """
 
 from __future__ import annotations
@@ -43,10 +35,6 @@ __all__ = [
     "N_MOVES",
     "Grid",
     "canonical_kind",
-    "exit_feature_names",
-    "exit_features",
-    "reward_feature_names",
-    "reward_features",
 ]
 
 #: (dx, dy) in cells of the 8 moves, counter-clockwise from +x.
@@ -149,50 +137,3 @@ def canonical_kind(kind: str) -> str:
         msg = f"features: unknown kind {kind!r}; use one of {', '.join(FEATURE_KINDS)}"
         raise ConfigError(msg)
     return DEFAULT_FEATURES if kind == "default" else kind
-
-
-def _position(grid: Grid, c: np.ndarray) -> np.ndarray:
-    w, h = grid.room_size_xy
-    return np.stack([c[:, 0] / (w / 2), c[:, 1] / (h / 2)], axis=-1)
-
-
-def _relative(c: np.ndarray, stimulus_xy: np.ndarray) -> np.ndarray:
-    d = (c - np.asarray(stimulus_xy, dtype=np.float64)[None, :]) / FEATURE_SCALE_M
-    return np.concatenate([d, np.hypot(d[:, :1], d[:, 1:])], axis=-1)
-
-
-def _walls(grid: Grid, c: np.ndarray) -> np.ndarray:
-    w, h = grid.room_size_xy
-    near = np.minimum.reduce([c[:, 0] + w / 2, w / 2 - c[:, 0], c[:, 1] + h / 2, h / 2 - c[:, 1]])
-    return near[:, None] / FEATURE_SCALE_M
-
-
-def reward_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "relative") -> np.ndarray:
-    """``(S, F)`` float32 inputs of the state reward network for one episode (see the module doc)."""
-    kind = canonical_kind(kind)
-    c = grid.centres()
-    parts = [] if kind == "relative" else [_position(grid, c)]
-    if kind != "position":
-        parts += [_relative(c, stimulus_xy), _walls(grid, c)]
-    return np.concatenate(parts, axis=-1).astype(np.float32)
-
-
-def exit_features(grid: Grid, stimulus_xy: np.ndarray, kind: str = "relative") -> np.ndarray:
-    """``(S, F_exit)`` float32 inputs of the exit reward network (relative only, or position)."""
-    kind = canonical_kind(kind)
-    c = grid.centres()
-    feats = _position(grid, c) if kind == "position" else _relative(c, stimulus_xy)
-    return feats.astype(np.float32)
-
-
-def reward_feature_names(kind: str = "relative") -> list[str]:
-    kind = canonical_kind(kind)
-    base = [] if kind == "relative" else ["x_over_half_width", "y_over_half_depth"]
-    return base + ([] if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus", "dist_wall"])
-
-
-def exit_feature_names(kind: str = "relative") -> list[str]:
-    kind = canonical_kind(kind)
-    return (
-        reward_feature_names(kind) if kind == "position" else ["dx_stimulus", "dy_stimulus", "dist_stimulus"]
-    )
