@@ -27,15 +27,7 @@ def logged_time(t: float) -> float:
 
 def fly_walks(st: StudySettings, session_num: int, spec: TrialSpec, t0: float) -> dict[str, Any]:
     """The walks of the trial's flies (every goal in training, the active goal in the test block)."""
-    env = st.environment
-    fly = FlySpec(
-        radius=spec.fly_radius,
-        speed=float(env["fly_speed"]),
-        offset=float(env["fly_offset"]),
-        step=float(env["fly_offset_step_size"]),
-        min_height=float(env["fly_min_height"]),
-        max_height=float(env["fly_max_height"]),
-    )
+    fly = FlySpec.from_environment(st.environment, spec.fly_radius)  # settings.py requires every fly key
     start = logged_time(t0)
     label = scenario_label(st.experiment)
     goals = range(len(st.goals)) if spec.active_goal is None else (spec.active_goal,)

@@ -121,15 +121,7 @@ def _flies(
     spec: SessionSpec, trial: int, t: float, radius: float, goals: tuple[int, ...]
 ) -> tuple[FlyPath, ...]:
     """The flies of ``goals`` over the trial's time limit, each walk seeded from the trial as logged."""
-    env = spec.settings.environment
-    fly = FlySpec(
-        radius=radius,
-        speed=float(env["fly_speed"]),
-        offset=float(env.get("fly_offset", 0.0)),
-        step=float(env.get("fly_offset_step_size", 0.0)),
-        min_height=float(env.get("fly_min_height", 1.0)),
-        max_height=float(env.get("fly_max_height", 1.0)),
-    )
+    fly = FlySpec.from_environment(spec.settings.environment, radius)
     t0 = float(format_single(t))  # the start time as the movement file logs it (and ingest reads it)
     label = scenario_label(spec.experiment)
     duration = float(spec.settings.scenario["trial_time"]) + 1.0

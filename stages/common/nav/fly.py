@@ -26,7 +26,9 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -86,6 +88,19 @@ class FlySpec:
     def nominal_height(self) -> float:
         """``(fly_min_height + fly_max_height) / 2``."""
         return (self.min_height + self.max_height) / 2.0
+
+    @classmethod
+    def from_environment(cls, env: Mapping[str, Any], radius: float) -> FlySpec:
+        """The fly of DeFINE's ``environmentSettings`` (``fly_speed`` required; no jitter and a height of
+        1 m where the jitter and height keys are absent)."""
+        return cls(
+            radius=radius,
+            speed=float(env["fly_speed"]),
+            offset=float(env.get("fly_offset", 0.0)),
+            step=float(env.get("fly_offset_step_size", 0.0)),
+            min_height=float(env.get("fly_min_height", 1.0)),
+            max_height=float(env.get("fly_max_height", 1.0)),
+        )
 
 
 @dataclass(frozen=True)
