@@ -88,14 +88,14 @@ def test_validation_killed_after_a_scenario_resumes(
     scenarios = tmp_path / "scenarios.json"
     scenarios.write_text(json.dumps({"format_version": 1, "scenarios": SCENARIOS}))
     options = ["--scenarios", str(scenarios), "--model", "builtin", "--executor", "serial", "--baselines",
-               "straight", "--timeout", "4", "--no-progress"]  # fmt: skip
+               "running_mean", "--timeout", "4", "--no-progress"]  # fmt: skip
     out = tmp_path / "go1"
     first = out / "scenarios" / "a-near.json"
     killed = _kill_when(["validate-go1", str(policy), "--out", str(out), *options], first.is_file)
     if not killed:
         pytest.skip("validation finished before the kill landed")
     note(kills_survived=1)
-    config: dict[str, Any] = {"model": "builtin", "executor": "serial", "baselines": ("straight",),
+    config: dict[str, Any] = {"model": "builtin", "executor": "serial", "baselines": ("running_mean",),
                               "timeout_s": 4.0, "progress": False, "scenarios": scenarios}  # fmt: skip
     resumed = validate(Go1Config(policy=policy, out=out, **config))
     assert resumed.kept >= 1 and resumed.kept + resumed.ran == len(SCENARIOS)
