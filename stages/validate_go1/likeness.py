@@ -31,7 +31,8 @@ def resample(path: np.ndarray, step_m: float = 0.1) -> np.ndarray:
 
 
 def _cost(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    out: np.ndarray = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    return out
 
 
 def dtw(a: np.ndarray, b: np.ndarray) -> float:

@@ -51,7 +51,7 @@ def _menagerie_xml(root: Path | None, cache_dir: Path | None) -> Path:
                 f"{MENAGERIE_NAME} is not in the Menagerie cache {cache.dir} and downloads are not attempted"
             )
             raise ModelError(msg)
-        xml = robot.xml(robot.default_model, cache)
+        xml = Path(robot.xml(robot.default_model, cache))
     except ImportError as err:
         msg = f"the mujoco_menagerie package is not installed ({err})"
         raise ModelError(msg) from err

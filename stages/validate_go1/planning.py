@@ -51,4 +51,5 @@ class PolicyPlanner:
         r, e = self.policy.rewards(self.grid, state)
         q, _ = soft_value_iteration(r[-1], e[-1], self.policy.move_cost, self._next, self.policy.horizon)
         start = int(self.grid.state_of(np.asarray(start_xy, dtype=np.float64).reshape(2)))
-        return self._centres[rollout(q, self._next, start)]
+        cells: np.ndarray = self._centres[rollout(q, self._next, start)]
+        return cells

@@ -228,7 +228,7 @@ def encode_run(scenario: Scenario, result: EpisodeResult, trace: Trace, plans: l
             "result": json.dumps(result_record(result), sort_keys=True),
         },
     )
-    writer.finish()
+    writer.finish()  # type: ignore[no-untyped-call]  # mcap's Writer.finish is unannotated
     return buf.getvalue()
 
 

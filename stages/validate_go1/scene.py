@@ -135,7 +135,7 @@ def build_scene(robot: RobotModel, spec: SceneSpec) -> Scene:
 
 def _index(model: mujoco.MjModel, spec: SceneSpec) -> Scene:
     def gid(name: str) -> int:
-        return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+        return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name))
 
     trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ROOT_BODY)
     lamp = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "light")

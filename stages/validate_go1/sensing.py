@@ -65,7 +65,7 @@ class LightSensor:
         if dist < 1e-6:
             return True
         hit = mujoco.mj_ray(self.scene.model, data, origin, delta / dist, self._groups, 1, -1, self._hit)
-        return hit < 0 or hit >= dist - LIGHT_RADIUS
+        return bool(hit < 0 or hit >= dist - LIGHT_RADIUS)
 
     def read(self, data: mujoco.MjData, x: float, y: float, yaw: float, *, lit: bool = True) -> LightReading:
         """A reading for the robot at planar pose ``(x, y, yaw)``; ``lit`` False: the light is dark."""
