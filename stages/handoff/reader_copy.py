@@ -23,29 +23,26 @@ from typing import Any
 import miracle_reader
 
 from stages.common.io.atomic import atomic_write_bytes
+from stages.common.io.reader_files import READER_TOP_FILES
+from stages.common.io.reader_files import reader_sources as installed_reader_sources
 from stages.handoff.errors import BundleError
 
 __all__ = ["READER_DIR", "copy_reader", "reader_sources", "reader_wheel"]
 
 READER_DIR = "reader"
-_TOP = ("pyproject.toml", "README.md")
 
 
 def reader_sources() -> dict[str, Path]:
     """``{path inside BUNDLE/reader: source file}`` of the installed reader's source tree."""
-    package = Path(miracle_reader.__file__).parent
-    root = package.parent
-    missing = [name for name in _TOP if not (root / name).is_file()]
+    files = installed_reader_sources()
+    missing = [name for name in READER_TOP_FILES if not files[name].is_file()]
     if missing:
+        package = Path(miracle_reader.__file__).parent
         msg = (
-            f"{root / missing[0]}: the reader's sources are not beside {package}; run the handoff from a "
+            f"{files[missing[0]]}: the reader's sources are not beside {package}; run the handoff from a "
             "MIRACLE source checkout (make setup installs it in place)"
         )
         raise BundleError(msg)
-    files = {name: root / name for name in _TOP}
-    for path in sorted(package.iterdir()):
-        if path.is_file() and (path.suffix == ".py" or path.name == "py.typed"):
-            files[f"{package.name}/{path.name}"] = path
     return files
 
 
@@ -78,7 +75,7 @@ def reader_wheel(files: dict[str, Path]) -> tuple[str, bytes]:
     project = tomllib.loads(files["pyproject.toml"].read_text(encoding="utf-8"))["project"]
     dist = f"{project['name'].replace('-', '_')}-{project['version']}"
     info = f"{dist}.dist-info"
-    entries = {rel: path.read_bytes() for rel, path in files.items() if rel not in _TOP}
+    entries = {rel: path.read_bytes() for rel, path in files.items() if rel not in READER_TOP_FILES}
     entries[f"{info}/METADATA"] = _metadata(project, files["README.md"].read_text(encoding="utf-8")).encode()
     entries[f"{info}/WHEEL"] = (
         b"Wheel-Version: 1.0\nGenerator: miracle-handoff\nRoot-Is-Purelib: true\nTag: py3-none-any\n"

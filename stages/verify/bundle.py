@@ -26,12 +26,11 @@ import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
-import miracle_reader
-
 import schemas
 from schemas.errors import ArtifactError
 from stages.common.io.bagit import CHECKSUMS, check_checksums, listed_files
 from stages.common.io.episode_io import CHANNELS, read_manifest
+from stages.common.io.reader_files import reader_sources
 from stages.verify.dataset import VerifyResult, verify_dataset
 from stages.verify.scan import scan_text_for_personal_data
 
@@ -98,21 +97,11 @@ def _schema_findings(folder: Path) -> list[str]:
     return findings
 
 
-def _reader_sources() -> dict[str, bytes]:
-    """``{path inside reader/: bytes}`` of this version's reader (its source tree beside the package)."""
-    package = Path(miracle_reader.__file__).parent
-    files = {
-        f"{package.name}/{p.name}": p for p in package.iterdir() if p.suffix == ".py" or p.name == "py.typed"
-    }
-    files.update({name: package.parent / name for name in ("pyproject.toml", "README.md")})
-    return {rel: path.read_bytes() for rel, path in files.items() if path.is_file()}
-
-
 def _reader_findings(folder: Path) -> list[str]:
     root = folder / "reader"
     if not root.is_dir():
         return [f"{root}: no reader; rebuild the bundle with this MIRACLE version"]
-    expected = _reader_sources()
+    expected = {rel: path.read_bytes() for rel, path in reader_sources().items() if path.is_file()}
     shipped = {p.relative_to(root).as_posix(): p for p in root.rglob("*") if p.is_file()}
     wheels = [rel for rel in shipped if rel.startswith("dist/") and rel.endswith(".whl")]
     findings = [
