@@ -13,11 +13,12 @@ __all__ = ["register"]
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "tiers",
-        help="assign curriculum tiers by trial index (manifest.json + reports/tiers.{json,png})",
+        help="assign curriculum tiers by trial index (manifest.json, splits.json, reports/tiers.{json,png})",
         description=(
             "Split the episodes into tiers by trial number, tier 1 = the latest (best) trials. Writes the "
             "tier of every episode and a `tiers` section into DATASET/manifest.json, and a summary table "
-            "and a PNG of the paths per tier under DATASET/reports/."
+            "and a PNG of the paths per tier under DATASET/reports/, and the participant folds and the "
+            "recommended split into DATASET/splits.json."
         ),
     )
     add_config_options(parser, TiersConfig)
