@@ -33,11 +33,6 @@ __all__ = ["SessionWriter", "allocate_session"]
 _MAX_SESSIONS = 999
 
 
-def _time(value: float) -> str:
-    """``Time.time`` as logged, with at most 4 decimals."""
-    return format_single(round(value, 4))
-
-
 def allocate_session(out: Path, experiment: str, ppid: str) -> tuple[Path, int]:
     """Create and return the next free ``<out>/<experiment>/<ppid>/S<nnn>`` (exclusive: two sessions never
     share a folder) and its number."""
@@ -85,9 +80,9 @@ class SessionWriter:
 
         The trial counts as written only when all three are on disk; if a write fails (disk full), posting
         the same trial again rewrites all three."""
-        times = [round(t, 4) for t in record.t.tolist()]  # Time.time as logged: at most 4 decimals
-        sound = [bool(s) for s in record.sound.tolist()]
-        text = movement_csv(times, record.x.tolist(), record.z.tolist(), record.yaw.tolist(), sound)
+        # the record's times are already as logged (at most 4 decimals: trial.check_trial)
+        columns = (record.t.tolist(), record.x.tolist(), record.z.tolist(), record.yaw.tolist())
+        text = movement_csv(*columns, record.sound.tolist())
         name = movement_file(record.spec.trial_num)
         trials = [*self.trials, record]
         atomic_write_text(self.folder / name, text)
@@ -101,8 +96,8 @@ class SessionWriter:
                 tr.spec.trial_num,
                 tr.spec.block_num,
                 tr.spec.trial_in_block,
-                round(tr.start_time, 4),
-                round(tr.end_time, 4),
+                tr.start_time,
+                tr.end_time,
                 tr.duration,
                 tr.distance,
                 tr.score,
@@ -115,5 +110,5 @@ class SessionWriter:
 
     def _log(self, trials: list[TrialRecord]) -> str:
         rows = ["timestamp,log_type,message"]
-        rows += [f"{_time(tr.end_time)},Log,Ending trial" for tr in trials]
+        rows += [f"{format_single(tr.end_time)},Log,Ending trial" for tr in trials]
         return csv_lines(rows)
