@@ -27,10 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
+from stages.common.define.scoring import legacy_score
 from stages.common.io.atomic import atomic_write_bytes
 from stages.simulate.config import SimulateConfig
 from stages.simulate.run import run
-from stages.simulate.scoring import legacy_score
 
 __all__ = ["METRICS", "TrialStats", "block_table", "comparison_png", "main", "read_study"]
 

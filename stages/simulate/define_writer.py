@@ -25,28 +25,11 @@ from stages.common.define.files import (
 )
 from stages.common.define.files import movement_csv as define_movement_csv
 from stages.common.define.files import trial_results_csv as define_results_csv
-from stages.common.define.format import (
-    LEGACY_RESULT_COLUMNS,
-    RELEASE_RESULT_COLUMNS,
-    csv_field,
-    format_double,
-    format_pos,
-    format_single,
-    minijson,
-)
+from stages.common.define.format import csv_field, format_single, minijson
 from stages.common.io.atomic import atomic_write_text
 from stages.simulate.session import SessionRecord, TrialResult
 
-__all__ = [
-    "LEGACY_RESULT_COLUMNS",
-    "RELEASE_RESULT_COLUMNS",
-    "format_double",
-    "format_pos",
-    "format_single",
-    "minijson",
-    "session_dir",
-    "write_session",
-]
+__all__ = ["log_csv", "movement_csv", "session_dir", "trial_results_csv", "write_session"]
 
 
 def session_dir(root: Path, record: SessionRecord) -> Path:

@@ -22,13 +22,18 @@ import numpy as np
 
 from stages.common.define.format import format_single
 from stages.common.define.names import scenario_label
-from stages.common.define.scoring import float_duration, path_length
+from stages.common.define.scoring import (
+    final_distance,
+    float_duration,
+    legacy_score,
+    path_length,
+    release_score,
+)
 from stages.common.nav.fly import FlyPath, FlySpec, fly_path, fly_seed
 from stages.simulate.motion import FrameClock, Locomotion
 from stages.simulate.participant import Point, Traits, TrialContext
 from stages.simulate.people import Operator
 from stages.simulate.perception import Memory
-from stages.simulate.scoring import final_distance, legacy_score, release_score
 from stages.simulate.settings import SessionSettings
 from stages.simulate.trial import TrialTrack, run_trial
 

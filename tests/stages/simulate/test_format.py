@@ -12,8 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from stages.simulate import SimulateResult
-from stages.simulate.define_writer import (
+from stages.common.define.format import (
     LEGACY_RESULT_COLUMNS,
     RELEASE_RESULT_COLUMNS,
     format_double,
@@ -21,6 +20,7 @@ from stages.simulate.define_writer import (
     format_single,
     minijson,
 )
+from stages.simulate import SimulateResult
 from tests.stages.simulate.helpers import SAMPLE_SESSION, movement, results, sessions
 
 NUMBER_4 = re.compile(r"^-?\d+(\.\d{0,3}[1-9])?$")  # "0.####": at most 4 decimals, no trailing zeros

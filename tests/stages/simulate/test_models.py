@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stages.simulate.define_writer import format_double
+from stages.common.define.format import format_double
+from stages.common.define.scoring import final_distance, legacy_score, release_score
 from stages.simulate.motion import Body, FrameClock, Locomotion, step_axis, step_body
-from stages.simulate.scoring import final_distance, legacy_score, release_score
 from stages.simulate.settings import SCORE_METHODS
 from tests.stages.simulate.helpers import SAMPLE_SESSION
 
