@@ -73,6 +73,14 @@ def _body(rng: np.random.Generator) -> tuple[float, float]:
     return round(float(rng.uniform(0.7, 1.3)), 3), round(float(rng.uniform(-0.5, 2.0)), 3)
 
 
+def _disturbances(rng: np.random.Generator, i: int) -> tuple[float, tuple[Push, ...], float, float]:
+    """Scenario ``i``'s heading, pushes (every other one), friction scale and payload, drawn in this order."""
+    pushes = (_push(rng),) if i % 2 == 1 else ()
+    heading = round(float(rng.uniform(-math.pi, math.pi)), 4)
+    friction, payload = _body(rng)
+    return heading, pushes, friction, payload
+
+
 def static_light_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
     """The static-light group (module doc)."""
     goals = [(g, False) for g in DEFINE_GOALS] + [(g, True) for g in NOVEL_GOALS]
@@ -94,9 +102,7 @@ def static_light_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
             goal[1] + LIGHT_OFFSET * math.sin(angle),
             LIGHT_HEIGHT,
         )
-        push = _push(rng) if i % 2 == 1 else None
-        heading = round(float(rng.uniform(-math.pi, math.pi)), 4)
-        friction, payload = _body(rng)
+        heading, pushes, friction, payload = _disturbances(rng, i)
         out.append(
             Scenario(
                 name=f"s{i:02d}",
@@ -104,7 +110,7 @@ def static_light_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
                 start=(start[0], start[1], heading),
                 goal=goal,
                 light=(round(light[0], 4), round(light[1], 4), round(light[2], 4)),
-                pushes=() if push is None else (push,),
+                pushes=pushes,
                 group="static_light",
                 novel=goal_novel or start_novel,
                 friction_scale=friction,
@@ -132,9 +138,7 @@ def hidden_goal_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
             jitter_m=0.1 if i % 3 == 2 else 0.0,
             visible_fraction=0.7 if i % 4 == 3 else 1.0,
         )
-        push = _push(rng) if i % 2 == 1 else None
-        heading = round(float(rng.uniform(-math.pi, math.pi)), 4)
-        friction, payload = _body(rng)
+        heading, pushes, friction, payload = _disturbances(rng, i)
         out.append(
             Scenario(
                 name=f"h{i:02d}",
@@ -143,7 +147,7 @@ def hidden_goal_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
                 goal=goal,
                 orbit=orbit,
                 goal_radius=HIDDEN_GOAL_RADIUS,
-                pushes=() if push is None else (push,),
+                pushes=pushes,
                 obstacles=boxes,
                 group="hidden_goal",
                 novel=novel,
