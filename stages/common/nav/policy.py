@@ -166,17 +166,10 @@ def rollout(
     Temperature 0 is greedy (ties to the lowest action index); otherwise actions are drawn from
     ``softmax(Q_t(s, .) / temperature)`` with ``rng``.
     """
-    if temperature > 0 and rng is None:
-        msg = "rollout: temperature > 0 samples actions; pass rng=np.random.default_rng(seed)"
-        raise ConfigError(msg)
+    _require_rng(temperature, rng)
     s, path = int(start), [int(start)]
     for t in range(q.shape[0]):
-        if temperature == 0:
-            a = int(np.argmax(q[t, s]))
-        else:
-            z = q[t, s] / temperature
-            p = np.exp(z - z.max())
-            a = int(rng.choice(N_ACTIONS, p=p / p.sum()))  # type: ignore[union-attr]
+        a = _choose(q[t, s], temperature, rng)
         if a == EXIT:
             break
         s = int(next_states[s, a])
@@ -205,6 +198,11 @@ def _layers(weights: Any, prefix: str, n_inputs: int, folder: Path) -> Layers:
     return layers
 
 
+def _require_rng(temperature: float, rng: np.random.Generator | None) -> None:
+    if temperature > 0 and rng is None:
+        raise ConfigError("rollout: temperature > 0 samples actions; pass rng=np.random.default_rng(seed)")
+
+
 def _choose(q_row: np.ndarray, temperature: float, rng: np.random.Generator | None) -> int:
     if temperature == 0:
         return int(np.argmax(q_row))
@@ -227,8 +225,7 @@ def causal_rollout(
 
     ``q_of`` maps a cue key to its ``Q (H, S, 9)`` (callers cache it); ``keys (H,)`` one per step.
     """
-    if temperature > 0 and rng is None:
-        raise ConfigError("rollout: temperature > 0 samples actions; pass rng=np.random.default_rng(seed)")
+    _require_rng(temperature, rng)
     s, path = int(start), [int(start)]
     for t in range(len(keys)):
         a = _choose(q_of(int(keys[t]))[t, s], temperature, rng)
