@@ -143,3 +143,21 @@ def test_personal_data_inside_messages_metadata_and_attachments_is_caught(tmp_pa
         "metadata 'episode'",
         "attachment 1",
     ]
+
+
+def test_a_folder_that_is_neither_dataset_nor_bundle_is_refused_at_once(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 20, defect 7: `miracle verify out` scanned the whole folder (1,202 lines) before saying there
+    was no manifest. It must refuse in one line, before reading any file below the folder."""
+    other = tmp_path / "out"
+    for n in range(50):
+        (other / f"run{n}" / "2026-01-02").mkdir(parents=True)
+        (other / f"run{n}" / "2026-01-02" / "notes.json").write_text('{"path": "/home/someone"}')
+    assert main(["verify", str(other), "--no-progress"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    (line,) = captured.err.strip().splitlines()
+    assert str(other) in line and "manifest.json" in line and "manifest-sha256.txt" in line
+    with pytest.raises(VerifyConfigError, match="neither a dataset nor a bundle"):
+        VerifyConfig(other)
