@@ -12,10 +12,11 @@ import matplotlib as mpl
 mpl.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from stages.common.io.episode_io import read_episode
 
-__all__ = ["format_table", "load_episode_summary", "paths_png", "tier_table"]
+__all__ = ["format_table", "load_episode_summary", "paths_figure", "paths_png", "tier_table"]
 
 _PLOT_EVERY = 5
 
@@ -79,10 +80,13 @@ def _fmt(value: float | None) -> str:
     return "-" if value is None else f"{value:.2f}"
 
 
-def paths_png(tiers: list[int], info: list[dict[str, Any]]) -> bytes:
-    """PNG bytes: one panel per tier with every episode's path (grey) and goals (red)."""
+def paths_figure(tiers: list[int], info: list[dict[str, Any]]) -> Figure:
+    """One panel per tier with every episode's path (grey) and goals (red). The constrained layout keeps
+    every label inside the figure (``tight_layout`` with equal-aspect panels cut the x-axis label off)."""
     levels = sorted(set(tiers))
-    fig, axes = plt.subplots(1, len(levels), figsize=(4 * len(levels), 4.2), squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(levels), figsize=(max(4 * len(levels), 6), 4.6), squeeze=False, layout="constrained"
+    )
     for ax, tier in zip(axes[0], levels, strict=True):
         sel = [i for i, t in enumerate(tiers) if t == tier]
         for i in sel:
@@ -98,7 +102,12 @@ def paths_png(tiers: list[int], info: list[dict[str, Any]]) -> bytes:
         ax.set_xlabel("x (m)")
     axes[0][0].set_ylabel("y (m)")
     fig.suptitle("Paths per curriculum tier (tier 1 = latest trials); red: goals")
-    fig.tight_layout()
+    return fig
+
+
+def paths_png(tiers: list[int], info: list[dict[str, Any]]) -> bytes:
+    """PNG bytes of :func:`paths_figure`."""
+    fig = paths_figure(tiers, info)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
     plt.close(fig)
