@@ -61,6 +61,15 @@ class TrainConfig:
         default=False, metadata={"help": "also train every other curriculum order in every fold"}
     )
     folds: int = field(default=DEFAULT_FOLDS, metadata={"help": "cross-validation folds over participants"})
+    repeats: int = field(
+        default=1, metadata={"help": "repeats of the K-fold cross-validation, each with another fold draw"}
+    )
+    fold_seed: int = field(
+        default=0,
+        metadata={
+            "help": "seed of the folds' draw (with the repeat index; independent of the pseudonym key)"
+        },
+    )
     success_radius_m: float = field(
         default=0.5,
         metadata={
@@ -126,6 +135,8 @@ class TrainConfig:
             ),
             (1 <= self.epochs <= 100_000, f"--epochs {self.epochs}: must be 1-100000"),
             (2 <= self.folds <= 100, f"--folds {self.folds}: must be 2-100"),
+            (1 <= self.repeats <= 100, f"--repeats {self.repeats}: must be 1-100"),
+            (self.fold_seed >= 0, f"--fold-seed {self.fold_seed}: must be non-negative"),
             (
                 0 < self.success_radius_m <= 10,
                 f"--success-radius {self.success_radius_m}: must be in (0, 10] m",

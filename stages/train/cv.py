@@ -1,25 +1,48 @@
-"""Cross-validation over participants: the folds' three-way splits and the ``cv`` section of metrics.json.
+"""Cross-validation over participants: repeated folds that hold layouts out; metrics.json's ``cv`` section.
 
-Folds are ``stages.common.io.splits.participant_folds`` (also shipped in the dataset's ``splits.json``):
-fold ``i`` is held out (test); fold ``i + 1`` (cyclically) is the validation set that chooses epochs;
-the rest trains (with only two folds there is no room for validation: every stage then trains its full
-epochs, and the fold record says so). Every participant is held out exactly once. Figures pool the
-episodes of all folds and carry a 95% bootstrap interval over participants (``stages.train.stats``).
+**Folds** (:func:`plan_folds`): participants who share a layout (``meta["layout"]``: the goals and starts
+shown; :func:`layout_of`) form one group, so no test person's layout is ever in training. Groups are named
+by their sorted layout ids (a function of the goals, never of the pseudonym key), ordered by that name,
+shuffled with ``default_rng([fold_seed, repeat])`` and dealt one by one into the fold with the fewest
+participants so far: the assignment depends on the study seed and the repeat index only, so a new key gives
+the same folds (as pseudonyms renamed). Only an episode without any layout (no goals recorded) falls back
+to its participant as the group, named by the pseudonym: then the key still decides who lands where, and
+the ``cv.repeats`` record says so. Fold ``i`` is held out (test); fold ``i + 1`` (cyclically) is the
+validation set that chooses epochs; the rest trains (with only two folds every stage trains its full
+epochs). Every participant is held out exactly once per repeat.
+
+**Repeats**: the whole K-fold is run ``repeats`` times with other fold draws. Each figure is the mean over
+repeats of the figure pooled over a repeat's folds; its 95% interval resamples participants (the same
+draw for every repeat, a drawn person bringing all their episodes: :func:`repeated_ratio_ci`); the spread
+between repeats (``cv.repeats.spread``: each repeat's figure, min and max) says how much the fold draw
+moves it. With one repeat this is exactly the pooled figure of :func:`stages.train.stats.ratio_ci`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+import hashlib
+import json
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from stages.common.io.splits import participant_folds
+from stages.train.errors import TrainConfigError
 from stages.train.evaluate import MODELS, EpisodeResult
-from stages.train.stats import ratio_ci
+from stages.train.stats import BOOTSTRAP
 
-__all__ = ["METRICS", "PAIRS", "Fold", "final_split", "plan_folds", "summarise"]
+__all__ = [
+    "METRICS",
+    "PAIRS",
+    "Fold",
+    "final_split",
+    "layout_of",
+    "plan_folds",
+    "repeated_ratio_ci",
+    "summarise",
+]
 
 #: Figures per model (a model reports those it defines).
 METRICS = (
@@ -36,32 +59,124 @@ PAIRS = (("irl", "bc"), ("irl", "chase"), ("irl", "circle_fit"))
 
 @dataclass(frozen=True)
 class Fold:
-    """Participants of one fold's test, validation and training parts."""
+    """Participants of one fold's test, validation and training parts (``repeat``: which K-fold draw)."""
 
     index: int
     test: tuple[str, ...]
     validation: tuple[str, ...]
     train: tuple[str, ...]
+    repeat: int = 0
 
 
-def plan_folds(participants: Iterable[str], k: int) -> list[Fold]:
-    """``k`` folds (module doc)."""
-    folds = participant_folds(participants, k)
+def layout_of(info: Mapping[str, Any]) -> str | None:
+    """An episode's layout id: ``meta["layout"]`` where ingest wrote one, else a hash of its room and goals
+    (the same goals in the same room are the same layout), else ``None``."""
+    layout = info.get("layout")
+    if layout:
+        return str(layout)
+    goals = info.get("goals")
+    if not goals:
+        return None
+    text = json.dumps({"room": info.get("room_size"), "goals": np.round(goals, 2).tolist()})
+    return "goals-" + hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def _groups(participants: Iterable[str], layouts: Mapping[str, Iterable[str | None]]) -> list[list[str]]:
+    """Participants linked by a shared layout, each group named by its sorted layout ids (or the person)."""
+    people = sorted(set(participants))
+    parent = {p: p for p in people}
+
+    def root(p: str) -> str:
+        while parent[p] != p:
+            parent[p] = parent[parent[p]]
+            p = parent[p]
+        return p
+
+    owner: dict[str, str] = {}
+    for p in people:
+        for lay in layouts.get(p, ()):
+            if lay is not None:
+                parent[root(p)] = root(owner.setdefault(lay, p))
+    members: dict[str, list[str]] = {}
+    for p in people:
+        members.setdefault(root(p), []).append(p)
+
+    def name(group: list[str]) -> str:
+        own = sorted({lay for p in group for lay in layouts.get(p, ()) if lay is not None})
+        return "|".join(own) if own else "participant:" + group[0]
+
+    return sorted(members.values(), key=name)
+
+
+def plan_folds(
+    participants: Iterable[str],
+    k: int,
+    *,
+    layouts: Mapping[str, Iterable[str | None]] | None = None,
+    repeat: int = 0,
+    seed: int = 0,
+) -> list[Fold]:
+    """``k`` folds of repeat ``repeat`` (module doc); ``layouts``: each participant's layout ids."""
+    groups = _groups(participants, layouts or {})
+    if k < 2:
+        raise TrainConfigError(f"--folds {k}: need at least 2 folds")
+    if len(groups) < k:
+        msg = f"{len(groups)} layout groups of participants cannot fill {k} folds; use --folds {len(groups)}"
+        raise TrainConfigError(msg)
+    order = np.random.default_rng([seed, repeat]).permutation(len(groups))
+    parts: list[list[str]] = [[] for _ in range(k)]
+    for g in order:
+        smallest = min(range(k), key=lambda i: (len(parts[i]), i))
+        parts[smallest] += groups[g]
     out = []
     for i in range(k):
         val = (i + 1) % k if k > 2 else i
-        train = tuple(sorted(p for j, f in enumerate(folds) if j not in (i, val) for p in f))
-        out.append(Fold(i, tuple(folds[i]), tuple(folds[val]) if k > 2 else (), train))
+        train = tuple(sorted(p for j, f in enumerate(parts) if j not in (i, val) for p in f))
+        validation = tuple(sorted(parts[val])) if k > 2 else ()
+        out.append(Fold(i, tuple(sorted(parts[i])), validation, train, repeat))
     return out
 
 
+def key_decides(participants: Iterable[str], layouts: Mapping[str, Iterable[str | None]]) -> list[str]:
+    """Participants without any layout id: the pseudonym key decides their fold (module doc)."""
+    return sorted(p for p in set(participants) if not any(x is not None for x in layouts.get(p, ())))
+
+
 def final_split(participants: Iterable[str], k: int) -> Fold:
-    """The exported model's split: no test part, fold 0 chooses the epochs, everyone else trains."""
+    """The exported model's split: no test part, fold 0 of ``participant_folds`` (the sorted pseudonyms:
+    the people the Go1 stage replays) chooses the epochs, everyone else trains."""
     folds = participant_folds(participants, k)
     return Fold(-1, (), tuple(folds[0]), tuple(sorted(p for f in folds[1:] for p in f)))
 
 
 Scored = tuple[EpisodeResult, float]  # an episode's results and its fold's stay probability
+Repeats = Sequence[Sequence[Scored]]  # per repeat, every held-out episode of its folds
+Term = Callable[[EpisodeResult, float], tuple[float, float] | None]
+
+
+def repeated_ratio_ci(
+    parts: Sequence[tuple[Mapping[str, float], Mapping[str, float]]],
+    rng: np.random.Generator,
+    n_boot: int = BOOTSTRAP,
+) -> tuple[dict[str, Any], list[float]]:
+    """``({mean, ci95}, per-repeat figures)`` of the mean over repeats of ``sum num / sum den``; the
+    interval resamples participants, the same draw for every repeat (module doc)."""
+    people = sorted({p for num, den in parts for p in num if den.get(p, 0) > 0})
+    if not people:
+        return {"mean": None, "ci95": None}, []
+    n = np.array([[num.get(p, 0.0) for p in people] for num, _ in parts], dtype=np.float64)
+    d = np.array([[den.get(p, 0.0) for p in people] for _, den in parts], dtype=np.float64)
+    live = d.sum(axis=1) > 0
+    n, d = n[live], d[live]
+    each = n.sum(axis=1) / d.sum(axis=1)
+    picks = rng.integers(0, len(people), size=(n_boot, len(people)))
+    dens = d[:, picks].sum(axis=2)  # (R, B)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratios = n[:, picks].sum(axis=2) / dens
+    ok = np.all(dens > 0, axis=0)
+    lo, hi = np.quantile(ratios[:, ok].mean(axis=0), [0.025, 0.975])
+    figure = {"mean": round(float(each.mean()), 6), "ci95": [round(float(lo), 6), round(float(hi), 6)]}
+    return figure, [round(float(x), 6) for x in each]
 
 
 def _term(metric: str, model: str, r: EpisodeResult, p_stay: float) -> tuple[float, float] | None:
@@ -80,9 +195,7 @@ def _term(metric: str, model: str, r: EpisodeResult, p_stay: float) -> tuple[flo
     return None if value is None else (float(value), 1.0)
 
 
-def _sums(
-    scored: Sequence[Scored], term: Callable[[EpisodeResult, float], tuple[float, float] | None]
-) -> tuple[dict[str, float], dict[str, float]]:
+def _sums(scored: Sequence[Scored], term: Term) -> tuple[dict[str, float], dict[str, float]]:
     num: dict[str, float] = {}
     den: dict[str, float] = {}
     for r, p in scored:
@@ -93,43 +206,59 @@ def _sums(
     return num, den
 
 
-def model_figures(scored: Sequence[Scored], model: str, rng: np.random.Generator) -> dict[str, Any]:
-    """Every defined figure of ``model`` with its interval."""
-    out = {}
-    for metric in METRICS:
+class Figures:
+    """Collects figures and, beside them, each figure's per-repeat values (the spread between repeats)."""
 
-        def term(r: EpisodeResult, p: float, metric: str = metric) -> tuple[float, float] | None:
-            return _term(metric, model, r, p)
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        self.spread: dict[str, dict[str, dict[str, Any]]] = {}
 
-        num, den = _sums(scored, term)
-        if den:
-            out[metric] = ratio_ci(num, den, rng)
-    return out
+    def _add(self, out: dict[str, Any], metric: str, parts: list[Any], name: str | None) -> None:
+        if any(den for _, den in parts):
+            out[metric], each = repeated_ratio_ci(parts, self.rng)
+            if name is not None and each:
+                row = {"per_repeat": each, "min": min(each), "max": max(each)}
+                self.spread.setdefault(name, {})[metric] = row
 
+    def model(self, repeats: Repeats, model: str, name: str | None = None) -> dict[str, Any]:
+        """``{metric: {mean, ci95}}`` of every figure ``model`` defines; spreads recorded under ``name``."""
+        out: dict[str, Any] = {}
+        for metric in METRICS:
+            self._add(out, metric, [_sums(scored, _model_term(metric, model)) for scored in repeats], name)
+        return out
 
-def paired(
-    a: Sequence[Scored], b: Sequence[Scored], ma: str, mb: str, rng: np.random.Generator
-) -> dict[str, Any]:
-    """``a``'s model ``ma`` minus ``b``'s model ``mb`` on the episodes both define, per figure."""
-    by_id = {r.episode_id: (r, p) for r, p in b}
-    out = {}
-    for metric in METRICS:
-
-        def term(r: EpisodeResult, p: float, metric: str = metric) -> tuple[float, float] | None:
-            other = by_id.get(r.episode_id)
-            ta = _term(metric, ma, r, p)
-            tb = None if other is None else _term(metric, mb, *other)
-            return None if ta is None or tb is None else (ta[0] - tb[0], ta[1])
-
-        num, den = _sums(a, term)
-        if den:
-            out[metric] = ratio_ci(num, den, rng)
-    return out
+    def paired(self, a: Repeats, b: Repeats, ma: str, mb: str, name: str | None = None) -> dict[str, Any]:
+        """``a``'s model ``ma`` minus ``b``'s model ``mb`` on the episodes both define, per figure
+        (repeat by repeat: ``a[r]`` pairs with ``b[r]``)."""
+        out: dict[str, Any] = {}
+        twins = [{x.episode_id: (x, p) for x, p in rb} for rb in b]
+        for metric in METRICS:
+            parts = [_sums(ra, _paired_term(metric, ma, mb, t)) for ra, t in zip(a, twins, strict=True)]
+            self._add(out, metric, parts, name)
+        return out
 
 
-def quantiles(scored: Sequence[Scored], model: str) -> dict[str, float] | None:
+def _model_term(metric: str, model: str) -> Term:
+    def term(r: EpisodeResult, p: float) -> tuple[float, float] | None:
+        return _term(metric, model, r, p)
+
+    return term
+
+
+def _paired_term(metric: str, ma: str, mb: str, other: Mapping[str, Scored]) -> Term:
+    def term(r: EpisodeResult, p: float) -> tuple[float, float] | None:
+        twin = other.get(r.episode_id)
+        ta = _term(metric, ma, r, p)
+        tb = None if twin is None else _term(metric, mb, *twin)
+        return None if ta is None or tb is None else (ta[0] - tb[0], ta[1])
+
+    return term
+
+
+def quantiles(repeats: Repeats, model: str) -> dict[str, float] | None:
     values = [
         r.models[model]["final_distance_m"]
+        for scored in repeats
         for r, _ in scored
         if "final_distance_m" in r.models.get(model, {})
     ]
@@ -139,30 +268,31 @@ def quantiles(scored: Sequence[Scored], model: str) -> dict[str, float] | None:
     return {k: round(float(v), 4) for k, v in zip(("p10", "p25", "median", "p75", "p90"), qs, strict=True)}
 
 
-def _groups(scored: Sequence[Scored], key: Callable[[EpisodeResult], str]) -> dict[str, list[Scored]]:
-    out: dict[str, list[Scored]] = {}
-    for item in scored:
-        out.setdefault(key(item[0]), []).append(item)
+def _split(repeats: Repeats, key: Callable[[EpisodeResult], str]) -> dict[str, list[list[Scored]]]:
+    out: dict[str, list[list[Scored]]] = {}
+    for r, scored in enumerate(repeats):
+        for item in scored:
+            out.setdefault(key(item[0]), [[] for _ in repeats])[r].append(item)
     return dict(sorted(out.items()))
 
 
-def curriculum_figures(scored: Sequence[Scored], rng: np.random.Generator) -> dict[str, Any]:
+def curriculum_figures(repeats: Repeats, figs: Figures) -> dict[str, Any]:
     """IRL's success and NLL per move over all episodes, per DeFINE block and per tier."""
     pick = ("success", "nll_per_move")
 
-    def figs(items: Sequence[Scored]) -> dict[str, Any]:
-        full = model_figures(items, "irl", rng)
-        return {k: full[k] for k in pick if k in full} | {"episodes": len(items)}
+    def some(items: Repeats) -> dict[str, Any]:
+        full = figs.model(items, "irl")
+        return {k: full[k] for k in pick if k in full} | {"episodes": len(items[0])}
 
     return {
-        "all": figs(scored),
-        "by_block": {k: figs(v) for k, v in _groups(scored, lambda r: r.block or "none").items()},
-        "by_tier": {k: figs(v) for k, v in _groups(scored, lambda r: str(r.tier)).items()},
+        "all": some(repeats),
+        "by_block": {k: some(v) for k, v in _split(repeats, lambda r: r.block or "none").items()},
+        "by_tier": {k: some(v) for k, v in _split(repeats, lambda r: str(r.tier)).items()},
     }
 
 
 def summarise(
-    orders: dict[str, list[Scored]],
+    orders: Mapping[str, Repeats],
     *,
     main: str,
     folds: int,
@@ -170,25 +300,29 @@ def summarise(
     stimulus: str,
     radius: float,
     seed: int,
+    folding: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The ``cv`` section: every model of the main order's folds, paired differences, curriculum orders."""
-    rng = np.random.default_rng([seed, 2024])
-    scored = orders[main]
-    models = {m: model_figures(scored, m, rng) for m in MODELS}
-    pairs = {f"{a}-{b}": paired(scored, scored, a, b, rng) for a, b in PAIRS}
+    """The ``cv`` section: every model of the main order's folds, paired differences, curriculum orders,
+    and (``repeats``) how the folds were drawn and each figure's spread between repeats."""
+    figs = Figures(np.random.default_rng([seed, 2024]))
+    repeats = orders[main]
+    models = {m: figs.model(repeats, m, m) for m in MODELS}
+    pairs = {f"{a}-{b}": figs.paired(repeats, repeats, a, b, f"{a}-{b}") for a, b in PAIRS}
     if "none" in orders:
         for order, items in orders.items():
             if order != "none":
-                pairs[f"{order}-none"] = paired(items, orders["none"], "irl", "irl", rng)
+                pairs[f"{order}-none"] = figs.paired(items, orders["none"], "irl", "irl")
+    curriculum = {order: curriculum_figures(items, figs) for order, items in orders.items()}
     return {
         "folds": folds,
         "participants": participants,
-        "episodes": len(scored),
+        "episodes": len(repeats[0]),
         "stimulus": stimulus,
         "success_radius_m": radius,
         "main_order": main,
         "models": {m: v for m, v in models.items() if v},
-        "final_distance_quantiles_m": {m: q for m in MODELS if (q := quantiles(scored, m)) is not None},
+        "final_distance_quantiles_m": {m: q for m in MODELS if (q := quantiles(repeats, m)) is not None},
         "paired": pairs,
-        "curriculum": {order: curriculum_figures(items, rng) for order, items in orders.items()},
+        "curriculum": curriculum,
+        "repeats": {"count": len(repeats), **(folding or {}), "spread": figs.spread},
     }

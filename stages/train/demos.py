@@ -180,5 +180,7 @@ def demo_from_episode(episode: EpisodeLike, grid: Grid, dt: float = 0.1, tier: i
             "room_size": meta.get("room_size"),
             "score": meta.get("score"),
             "scenario": meta.get("scenario"),
+            "layout": meta.get("layout"),  # the folds hold layouts out (stages.train.cv.layout_of)
+            "goals": meta.get("goals"),
         },
     )

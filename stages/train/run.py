@@ -23,7 +23,7 @@ from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.train.config import CURRICULA, TrainConfig
-from stages.train.cv import Fold, final_split, plan_folds, summarise
+from stages.train.cv import Fold, final_split, key_decides, layout_of, plan_folds, summarise
 from stages.train.demos import Demo
 from stages.train.jobs import FoldJob, FoldOutcome, run_fold_job
 from stages.train.loading import Excluded, load_demos
@@ -44,7 +44,8 @@ class TrainResult:
 
 
 def _fingerprint(config: TrainConfig, manifest_sha: str | None) -> str:
-    skip = ("dataset", "out", "progress", "resume", "figure_episodes", "workers", "executor")
+    # ``repeats`` only adds jobs: a job's folds depend on fold_seed and its repeat index, not the count
+    skip = ("dataset", "out", "progress", "resume", "figure_episodes", "workers", "executor", "repeats")
     keep = {k: v for k, v in asdict(config).items() if k not in skip}
     return sha256_bytes(canonical_json({"config": keep, "data": manifest_sha}).encode())
 
@@ -88,8 +89,41 @@ def _plan_jobs(config: TrainConfig, demos: Sequence[Demo], grid: Grid, fp: str) 
 
     jobs = [job(config.curriculum, final_split(people, config.folds), FINAL)]
     for order in _orders(config):
-        jobs += [job(order, f, f"{order}/fold-{f.index}") for f in plan_folds(people, config.folds)]
+        for fold in _cv_folds(config, demos):
+            where = f"repeat-{fold.repeat}/" if fold.repeat else ""
+            jobs.append(job(order, fold, f"{order}/{where}fold-{fold.index}"))
     return jobs
+
+
+def _layouts(demos: Sequence[Demo]) -> dict[str, set[str | None]]:
+    out: dict[str, set[str | None]] = {}
+    for d in demos:
+        out.setdefault(d.participant, set()).add(layout_of(d.info))
+    return out
+
+
+def _cv_folds(config: TrainConfig, demos: Sequence[Demo]) -> list[Fold]:
+    """Every repeat's folds, holding layouts out (``stages.train.cv``)."""
+    people, layouts = sorted({d.participant for d in demos}), _layouts(demos)
+    return [
+        f
+        for r in range(config.repeats)
+        for f in plan_folds(people, config.folds, layouts=layouts, repeat=r, seed=config.fold_seed)
+    ]
+
+
+def _folding(config: TrainConfig, demos: Sequence[Demo]) -> dict[str, Any]:
+    """How the folds were drawn (``cv.repeats`` in metrics.json)."""
+    layouts = _layouts(demos)
+    return {
+        "fold_seed": config.fold_seed,
+        "layouts_unseen": True,
+        "layouts": len({x for v in layouts.values() for x in v if x is not None}),
+        "participants_without_layout": len(key_decides(layouts, layouts)),
+        "test_participants": [
+            [list(f.test) for f in _cv_folds(config, demos) if f.repeat == r] for r in range(config.repeats)
+        ],
+    }
 
 
 def _run_jobs(config: TrainConfig, jobs: list[FoldJob]) -> list[FoldOutcome]:
@@ -138,9 +172,11 @@ def train_on_demos(
     outcomes = _run_jobs(config, jobs)
     final, scored = outcomes[0], outcomes[1:]
     _write_model(config, final, grid, manifest_sha, len(jobs[0].train))
-    by_order: dict[str, list[tuple[Any, float]]] = {}
-    for o in scored:
-        by_order.setdefault(o.order, []).extend((r, o.stay_probability) for r in o.results)
+    by_order: dict[str, list[list[tuple[Any, float]]]] = {}
+    repeats = [f.repeat for _ in _orders(config) for f in _cv_folds(config, demos)]  # as _plan_jobs
+    for repeat, o in zip(repeats, scored, strict=True):
+        per_repeat = by_order.setdefault(o.order, [[] for _ in range(config.repeats)])
+        per_repeat[repeat].extend((r, o.stay_probability) for r in o.results)
     people = sorted({d.participant for d in demos})
     cv = summarise(
         by_order,
@@ -150,6 +186,7 @@ def train_on_demos(
         stimulus=config.stimulus,
         radius=config.success_radius_m,
         seed=config.seed,
+        folding=_folding(config, demos),
     )
     metrics = build_metrics(
         config, manifest_sha=manifest_sha, demos=demos, excluded=excluded, final=final, folds=scored, cv=cv
