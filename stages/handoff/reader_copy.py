@@ -5,9 +5,9 @@ project), so the bundle carries the very code that was tested with these episode
 ``README.md`` and the package's modules, byte for byte (no ``__pycache__``), and the same files built into
 a wheel, ``reader/dist/miracle_reader-<version>-py3-none-any.whl`` (written here, deterministically: fixed
 timestamps, sorted entries). Installing the wheel (``pip install BUNDLE/reader/dist/*.whl``) builds
-nothing and writes nothing into the bundle; ``pip install BUNDLE/reader`` builds in the source folder
-(setuptools leaves ``build/`` and ``*.egg-info`` there, which ``miracle verify`` then reports as extra
-files), so install from a copy of it. Dependencies: mcap, numpy, pandas; torch optional.
+nothing and writes nothing into the bundle; ``pip install BUNDLE/reader`` builds it with ``flit_core``
+(``reader/pyproject.toml``), which writes the wheel outside the source folder, so the bundle still
+verifies afterwards. Dependencies: mcap, numpy, pandas; torch optional.
 """
 
 from __future__ import annotations
