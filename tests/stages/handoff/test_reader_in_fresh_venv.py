@@ -166,7 +166,7 @@ def test_pip_install_of_the_bundles_reader_folder_leaves_the_bundle_verifying(
     for text in build["requires"]:
         _wheel_of_installed(Requirement(text).name, backends)
     _pip(python, tmp_path, "--find-links", str(backends), str(bundle / "reader"))
-    check = "import sys, miracle_reader; problems = miracle_reader.open_dataset(sys.argv[1]).check(); print(problems)"
+    check = "import sys, miracle_reader; print(miracle_reader.open_dataset(sys.argv[1]).check())"
     out = subprocess.run([python, "-c", check, str(bundle)], check=False, capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.strip() == "[]", out.stdout[-3000:] + out.stderr[-3000:]
     result = verify(VerifyConfig(bundle, progress=False))
