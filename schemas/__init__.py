@@ -3,6 +3,14 @@
 ``schemas`` imports nothing of the project. Schema files live in ``schemas/json/<name>.json``; a schema's
 name is its file stem (``foxglove.PoseInFrame``, ``miracle.manifest``, ...). Validation happens at every
 boundary: where a stage writes a record and where a stage (or a receiving lab) reads one.
+
+Every ``pattern`` means the whole string: it starts with ``^`` and ends with :data:`WHOLE_STRING_END`,
+``$(?!\\n)``. ECMA-262 (``jsonschema_rs``, browsers, most validators) reads ``$`` as the end of the string;
+Python's ``re.search`` (``jsonschema``) also matches ``$`` before a final line break, which the lookahead
+refuses, so ``"abc\\n"`` is refused by both (``tests/schemas/test_patterns.py`` checks every pattern).
+
+``jsonschema`` is imported on the first validation, not with the package: ``schemas.errors`` and the
+schema files stay cheap to import (``miracle --help`` loads them).
 """
 
 from __future__ import annotations
@@ -10,9 +18,7 @@ from __future__ import annotations
 import json
 from functools import cache
 from importlib import resources
-from typing import Any
-
-import jsonschema
+from typing import TYPE_CHECKING, Any
 
 from schemas.errors import (
     ArtifactError,
@@ -23,7 +29,11 @@ from schemas.errors import (
     SchemaError,
 )
 
+if TYPE_CHECKING:
+    import jsonschema
+
 __all__ = [
+    "WHOLE_STRING_END",
     "ArtifactError",
     "ConfigError",
     "InputError",
@@ -36,6 +46,9 @@ __all__ = [
     "validate",
     "validator",
 ]
+
+#: How every pattern of the schemas ends, so that it means the whole string in every engine (docstring).
+WHOLE_STRING_END = r"$(?!\n)"
 
 
 def available() -> list[str]:
@@ -64,6 +77,8 @@ def load_schema(name: str) -> dict[str, Any]:
 @cache
 def validator(name: str) -> jsonschema.protocols.Validator:
     """A compiled validator for ``name`` (cached: validating in a loop stays cheap)."""
+    import jsonschema  # noqa: PLC0415 - loaded on the first validation (module docstring)
+
     schema = load_schema(name)
     cls = jsonschema.validators.validator_for(schema)
     cls.check_schema(schema)
@@ -82,8 +97,8 @@ def _fast_validator(name: str) -> Any:
 
 def _fast_accepts(name: str, record: Any) -> bool:
     """Whether the compiled validator accepts ``record``. It is never more lenient than ``jsonschema`` on
-    these schemas (it is stricter in one place: ``$`` does not match before a final newline), so a record it
-    accepts is valid, and a record it refuses is judged, and its error worded, by :func:`validator`."""
+    these schemas (their patterns end in :data:`WHOLE_STRING_END`, so both read them alike), so a record
+    it accepts is valid, and a record it refuses is judged, and its error worded, by :func:`validator`."""
     fast = _fast_validator(name)
     if fast is None:
         return False
@@ -98,6 +113,8 @@ def validate(name: str, record: Any, where: str) -> None:
     A compiled validator answers first (hundreds of times faster; the ingest benchmark depends on it)."""
     if _fast_accepts(name, record):
         return
+    import jsonschema  # noqa: PLC0415 - loaded with the first validator
+
     error = jsonschema.exceptions.best_match(validator(name).iter_errors(record))
     if error is not None:
         path = "/".join(str(p) for p in error.absolute_path) or "<root>"

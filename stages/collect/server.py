@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hmac
 import json
+import math
 import time
 from collections.abc import Awaitable, Callable
 from pathlib import Path
@@ -50,6 +51,29 @@ def _refuse(status: int, reason: str) -> web.Response:
     return web.json_response({"error": reason}, status=status)
 
 
+def _finite(text: str) -> float:
+    """``json``'s float parser, refusing what JSON has no number for (``1e999`` is inf in Python)."""
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"{text[:40]} is not a finite number")
+    return value
+
+
+def _integer(text: str) -> int:
+    """``json``'s int parser, refusing an integer no float can hold (every number ends up a float)."""
+    value = int(text)
+    try:
+        float(value)
+    except OverflowError as err:
+        raise ValueError(f"{text[:20]}... is not a finite number") from err
+    return value
+
+
+def _no_constant(name: str) -> float:
+    """``json`` reads ``NaN``, ``Infinity`` and ``-Infinity``, which are not JSON: refuse them."""
+    raise ValueError(f"{name} is not a finite number")
+
+
 async def _json_body(request: web.Request, limit: int, schema: str) -> dict[str, Any]:
     if request.content_type != "application/json":
         raise Refused(415, "send the body as application/json")
@@ -59,7 +83,9 @@ async def _json_body(request: web.Request, limit: int, schema: str) -> dict[str,
     if len(data) > limit:
         raise Refused(413, f"body of {len(data)} bytes exceeds {limit}")
     try:
-        body = json.loads(data.decode("utf-8"))
+        body = json.loads(
+            data.decode("utf-8"), parse_float=_finite, parse_int=_integer, parse_constant=_no_constant
+        )
     except (UnicodeDecodeError, ValueError, RecursionError) as err:
         raise Refused(400, f"body is not JSON: {str(err)[:120]}") from err
     try:

@@ -2,14 +2,17 @@
 
 Every decision about what may be written is made here, from checked input only: a session is created for
 one ppid and its folder holds only that ppid's files; trials arrive in order, once each; a nickname is
-accepted once, after the last trial. The leaderboard (nickname, experiment, total score; never the ppid)
-lives in ``<out>/.miracle-collect/leaderboard.json``, apart from the DeFINE session folders.
+accepted once, after the last trial, and never one that holds the ppid. Non-finite numbers are refused
+before anything is stored (a refused request leaves the study as it was). The leaderboard (nickname,
+experiment, total score; never the ppid) lives in ``<out>/.miracle-collect/leaderboard.json``, apart from
+the DeFINE session folders.
 """
 
 from __future__ import annotations
 
 import asyncio
 import json
+import math
 import secrets
 import time
 from collections.abc import Callable
@@ -37,6 +40,25 @@ SIMULATED_NOTE = "played by a simulated participant (miracle collect --bots), no
 _STATE_DIR = ".miracle-collect"
 _MAX_LIVE = 256
 _BOARD_SIZE = 10
+_MIN_ID_IN_NICKNAME = 4
+
+
+def _require_finite(name: str, value: float) -> None:
+    """The server parses no NaN or infinity (server.py); this keeps a study driven directly as strict."""
+    if not math.isfinite(value):
+        raise Refused(400, f"{name}: {value} is not a finite number")
+
+
+def _folded(text: str) -> str:
+    """``text`` as the leaderboard would show it to a reader: letters and digits, case ignored."""
+    return "".join(ch for ch in text.casefold() if ch.isalnum())
+
+
+def _holds_id(nickname: str, ppid: str) -> bool:
+    """Whether ``nickname`` is ``ppid`` (trimmed, any case, any separators) or, for ids of four letters and
+    digits or more, contains it: the leaderboard never shows a participant id."""
+    nick, pid = _folded(nickname), _folded(ppid)
+    return nick == pid or (len(pid) >= _MIN_ID_IN_NICKNAME and pid in nick)
 
 
 async def _write(fn: Callable[..., Any], *args: Any) -> Any:
@@ -112,6 +134,7 @@ class Study:
 
     async def start(self, body: dict[str, Any]) -> dict[str, Any]:
         """Create a session for ``body`` (schema-checked): its folder, its start files and its trial plan."""
+        _require_finite("app_time", body["app_time"])
         self._forget_idle()
         if len([s for s in self.sessions.values() if not s.finished]) >= _MAX_LIVE:
             raise Refused(503, "too many sessions in progress")
@@ -135,13 +158,16 @@ class Study:
         }
 
     def _next(self, live: LiveSession, number: int) -> TrialSpec:
-        if number != live.done + 1:
+        if number != live.done + 1 or number > len(live.plan):
             expected = "no more trials" if live.finished else f"trial {live.done + 1}"
-            raise Refused(409, f"trial {number} posted, {expected} expected")
+            raise Refused(
+                409, f"trial {number} posted, {expected} expected (the session has {len(live.plan)} trials)"
+            )
         return live.plan[number - 1]
 
     async def fly(self, sid: str, number: int, t0: float) -> dict[str, Any]:
         """Trial ``number``'s fly walks from its first frame at ``t0`` (:mod:`stages.collect.fly`)."""
+        _require_finite("t0", t0)
         live = self._session(sid)
         spec = self._next(live, number)
         start = logged_time(t0)
@@ -184,6 +210,10 @@ class Study:
         live = self._session(sid)
         if not live.finished:
             raise Refused(409, "the leaderboard takes a session after its last trial")
+        if _holds_id(nickname, live.ppid):
+            raise Refused(
+                422, "the nickname holds the participant id: choose another (the id never goes on the board)"
+            )
         entry = {
             "experiment": self.settings.experiment,
             "nickname": nickname,

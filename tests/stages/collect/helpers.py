@@ -72,3 +72,16 @@ def walk(spec: dict[str, Any], goal: tuple[float, float], t0: float, hz: float =
 
 def files_under(root: Path) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*") if p.is_file())
+
+
+async def play_trials(
+    client: TestClient, study: Study, session: dict[str, Any], ppid: str, t: float = 12.5
+) -> float:
+    """Post every trial of ``session`` (straight walks to goal 1, the first after ``t``); return the last
+    trial's end time."""
+    for spec in session["trials"]:
+        body = {"ppid": ppid, **walk(spec, study.settings.goals[0], t + 0.5)}
+        reply = await client.post(f"/api/sessions/{session['session']}/trials/{spec['trial_num']}", json=body)
+        assert reply.status == 201, await reply.text()
+        t = body["end"]["t"]
+    return t

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -117,7 +118,8 @@ def _not_at_start(client: Any, s: dict, st: Any) -> Any:
 
 
 def _nan(client: Any, s: dict, st: Any) -> Any:
-    text = json.dumps(_trial(s, st)).replace('"yaw": [45', '"yaw": [NaN', 1)
+    text, n = re.subn(r'"yaw": \[[-0-9.e]+', '"yaw": [NaN', json.dumps(_trial(s, st)), count=1)
+    assert n == 1
     return client.post(_url(s), data=text, headers={"Content-Type": "application/json"})
 
 
@@ -167,7 +169,7 @@ CASES = {
     "beyond the walls": (_through_wall, 422, "beyond the walls"),
     "time not increasing": (_time_backwards, 422, "increase"),
     "row 0 not at the start": (_not_at_start, 422, "start"),
-    "NaN": (_nan, 400, "not JSON"),
+    "NaN": (_nan, 400, "NaN is not a finite number"),
     "a string for a number": (_string_number, 422, "schema"),
     "nickname before the end": (_nickname_too_early, 409, "after its last trial"),
     "nickname with markup": (_nickname_markup, 422, "nickname"),
