@@ -13,9 +13,11 @@ __all__ = ["register"]
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "tiers",
-        help="assign curriculum tiers by trial index (manifest.json, splits.json, reports/tiers.{json,png})",
+        help="assign curriculum tiers by trial index or score (manifest.json, splits.json, reports/tiers.*)",
         description=(
-            "Split the episodes into tiers by trial number, tier 1 = the latest (best) trials. Writes the "
+            "Split the episodes into tiers by trial number (--tier-by index, tier 1 = the latest trials) or "
+            "by score (--tier-by quality, tier 1 = the highest-scoring episodes, so best-first trains on the "
+            "best first). Writes the "
             "tier of every episode and a `tiers` section into DATASET/manifest.json, and a summary table "
             "and a PNG of the paths per tier under DATASET/reports/, and the participant folds and the "
             "recommended split into DATASET/splits.json."

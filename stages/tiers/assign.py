@@ -1,13 +1,23 @@
-"""Tier of a trial number: bins over trial numbers, numbered from the latest (tier 1)."""
+"""Tier of an episode: by trial number (``index``) or by its score (``quality``); tier 1 trains first.
+
+- ``index``: bins over trial numbers, numbered from the latest (tier 1 = the latest trials: the paper's
+  "best" trials if people improve; on DeFINE's design also the test block).
+- ``quality``: equal-count bins over the episodes ranked by DeFINE's score (``meta["score"]``: higher is
+  faster and closer), tier 1 = the highest scores, so best-first trains on the best episodes first.
+  Ties keep the manifest's order; an episode without a score ranks below every scored one (counted in the
+  manifest's ``tiers.unscored``).
+"""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
 from stages.tiers.config import TiersConfig
 from stages.tiers.errors import TiersInputError
 
-__all__ = ["assign_tiers", "tier_ranges"]
+__all__ = ["assign_quality_tiers", "assign_tiers", "tier_ranges"]
 
 
 def _edges(config: TiersConfig, max_trial: int) -> list[int]:
@@ -28,9 +38,23 @@ def assign_tiers(trials: list[int], config: TiersConfig) -> list[int]:
     return [int(config.n_tiers - b) for b in bins]
 
 
-def tier_ranges(trials: list[int], config: TiersConfig) -> dict[int, list[int]]:
+def assign_quality_tiers(scores: Sequence[float | None], config: TiersConfig) -> list[int]:
+    """Tier of each episode by score: ``config.count`` equal-count bins, 1 = the highest scores."""
+    if not scores:
+        raise TiersInputError(f"{config.dataset}: the manifest lists no episodes; run `miracle ingest` first")
+    if all(s is None for s in scores):
+        msg = f"{config.dataset}: no episode has a score; tier by trial index (--tier-by index) instead"
+        raise TiersInputError(msg)
+    key = [(-float(s), i) if s is not None else (np.inf, i) for i, s in enumerate(scores)]
+    ranked = sorted(range(len(scores)), key=lambda i: key[i])
+    tiers = [0] * len(scores)
+    for rank, i in enumerate(ranked):
+        tiers[i] = 1 + rank * config.count // len(scores)
+    return tiers
+
+
+def tier_ranges(trials: list[int], tiers: list[int]) -> dict[int, list[int]]:
     """``{tier: [first trial, last trial]}`` as assigned (tiers without episodes are left out)."""
-    tiers = assign_tiers(trials, config)
     out: dict[int, list[int]] = {}
     for trial, tier in zip(trials, tiers, strict=True):
         lo, hi = out.get(tier, [trial, trial])

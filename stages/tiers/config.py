@@ -8,7 +8,11 @@ from pathlib import Path
 from stages.common.io.splits import DEFAULT_FOLDS
 from stages.tiers.errors import TiersConfigError
 
-__all__ = ["TiersConfig", "parse_edges"]
+__all__ = ["TIER_BY", "TiersConfig", "parse_edges"]
+
+#: ``index``: by trial number (tier 1 = the latest trials); ``quality``: by the episode's score (tier 1 =
+#: the best episodes).
+TIER_BY = ("index", "quality")
 
 
 def parse_edges(text: str) -> tuple[int, ...]:
@@ -21,7 +25,8 @@ def parse_edges(text: str) -> tuple[int, ...]:
 
 @dataclass(frozen=True)
 class TiersConfig:
-    """Split ``dataset``'s episodes into curriculum tiers by trial number.
+    """Split ``dataset``'s episodes into curriculum tiers by trial number or, ``tier_by="quality"``, by
+    score (``count`` equal-count bins, tier 1 = the highest scores; ``stages.tiers.assign``).
 
     ``edges`` (ascending trial numbers) close the bins from below: trials ``<= edges[0]`` form the earliest
     bin, then ``<= edges[1]``, ... and the rest the last. Without ``edges``, ``count`` bins of equal width
@@ -32,6 +37,13 @@ class TiersConfig:
 
     dataset: Path = field(
         metadata={"help": "dataset folder written by `miracle ingest`", "positional": True, "flag": "dataset"}
+    )
+    tier_by: str = field(
+        default="index",
+        metadata={
+            "help": "index: by trial number (tier 1 = latest trials); quality: by score (tier 1 = best)",
+            "choices": TIER_BY,
+        },
     )
     count: int = field(
         default=3, metadata={"help": "equal-width bins over the trial numbers", "group": "bins"}
@@ -62,6 +74,11 @@ class TiersConfig:
             raise TiersConfigError(
                 f"--edges {','.join(map(str, self.edges))}: must be ascending trial numbers >= 1"
             )
+        if self.tier_by not in TIER_BY:
+            raise TiersConfigError(f"--tier-by {self.tier_by!r}: use one of {', '.join(TIER_BY)}")
+        if self.tier_by == "quality" and self.edges:
+            msg = "--edges are trial numbers: with --tier-by quality give --count (equal-count score bins)"
+            raise TiersConfigError(msg)
         if not 2 <= self.folds <= 100:
             raise TiersConfigError(f"--folds {self.folds}: must be between 2 and 100")
         if self.workers < 1:

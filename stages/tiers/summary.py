@@ -80,7 +80,7 @@ def _fmt(value: float | None) -> str:
     return "-" if value is None else f"{value:.2f}"
 
 
-def paths_figure(tiers: list[int], info: list[dict[str, Any]]) -> Figure:
+def paths_figure(tiers: list[int], info: list[dict[str, Any]], first: str = "latest trials") -> Figure:
     """One panel per tier with every episode's path (grey) and goals (red). The constrained layout keeps
     every label inside the figure (``tight_layout`` with equal-aspect panels cut the x-axis label off)."""
     levels = sorted(set(tiers))
@@ -101,13 +101,13 @@ def paths_figure(tiers: list[int], info: list[dict[str, Any]]) -> Figure:
         ax.set_title(f"tier {tier} ({len(sel)} episodes)")
         ax.set_xlabel("x (m)")
     axes[0][0].set_ylabel("y (m)")
-    fig.suptitle("Paths per curriculum tier (tier 1 = latest trials); red: goals")
+    fig.suptitle(f"Paths per curriculum tier (tier 1 = {first}); red: goals")
     return fig
 
 
-def paths_png(tiers: list[int], info: list[dict[str, Any]]) -> bytes:
-    """PNG bytes of :func:`paths_figure`."""
-    fig = paths_figure(tiers, info)
+def paths_png(tiers: list[int], info: list[dict[str, Any]], first: str = "latest trials") -> bytes:
+    """PNG bytes of :func:`paths_figure` (``first``: what tier 1 holds, for the title)."""
+    fig = paths_figure(tiers, info, first)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
     plt.close(fig)
