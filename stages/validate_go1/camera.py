@@ -45,10 +45,20 @@ from stages.validate_go1.errors import Go1ConfigError
 from stages.validate_go1.scene import LIGHT_RADIUS, OCCLUDER_GROUP, Scene
 from stages.validate_go1.sensing import HeadSensor, LightReading, LightSensor, reading_at
 
-__all__ = ["CameraSensor", "CameraSpec", "CameraStats", "gl_context"]
+__all__ = [
+    "SENSORS",
+    "CameraSensor",
+    "CameraSpec",
+    "CameraStats",
+    "camera_summary",
+    "gl_context",
+    "make_sensor",
+]
 
 _SEEN_GROUPS = (OCCLUDER_GROUP, 4)  # walls, boxes and floor; the light's bulb (the marker group)
 _ASPECT = 9 / 16
+#: ``--sensor`` choices: the geometric sensor (a ray to the light in the view) or the rendered camera.
+SENSORS = ("geometric", "camera")
 
 
 def gl_context(width: int, height: int) -> Any:
@@ -266,3 +276,38 @@ def _blob(mask: np.ndarray, brightness: np.ndarray) -> np.ndarray:
     out = np.zeros_like(mask)
     out[r0:r1, c0:c1] = blob
     return out
+
+
+def make_sensor(
+    kind: str, scene: Scene, rng: np.random.Generator, view: ViewSpec | None = None
+) -> LightSensor | CameraSensor:
+    """The ``--sensor`` of an episode: ``geometric`` (noise from ``rng``) or ``camera`` (close it after)."""
+    if kind == "camera":
+        return CameraSensor(scene, view)
+    if kind == "geometric":
+        return LightSensor(scene, rng, view or ViewSpec())
+    raise Go1ConfigError(f"--sensor {kind!r}: use one of {', '.join(SENSORS)}")
+
+
+def camera_summary(per_episode: list[dict[str, Any]]) -> dict[str, Any]:
+    """The camera's cost and agreement over episodes (each a :meth:`CameraStats.to_dict`): counts summed,
+    milliseconds per reading and the mean absolute errors weighted by readings and joint detections."""
+    readings = sum(e["readings"] for e in per_episode)
+    both = sum(e["both"] for e in per_episode)
+    counts = {k: sum(e[k] for e in per_episode) for k in ("both", "camera_only", "geometric_only", "neither")}
+
+    def weighted(key: str, weight: str, total: int) -> float | None:
+        pairs = [(e[key], e[weight]) for e in per_episode if e[key] is not None]
+        return round(sum(v * w for v, w in pairs) / total, 4) if pairs and total else None
+
+    return {
+        "episodes": len(per_episode),
+        "readings": readings,
+        **counts,
+        "ms_per_reading": weighted("ms_per_reading", "readings", readings),
+        "detection_agreement": round((counts["both"] + counts["neither"]) / readings, 4)
+        if readings
+        else None,
+        "bearing_abs_err_deg": weighted("bearing_abs_err_deg", "both", both),
+        "range_abs_err_m": weighted("range_abs_err_m", "both", both),
+    }

@@ -75,3 +75,27 @@ def test_a_view_too_wide_for_one_camera_is_refused(make_scene) -> None:
     scene, _ = make_scene(scenario())
     with pytest.raises(Go1ConfigError, match="too wide"):
         CameraSensor(scene, ViewSpec(half_angle_deg=120.0))
+
+
+def test_a_run_with_the_camera_reports_its_cost_and_agreement(small_policy, tmp_path) -> None:
+    from stages.validate_go1 import Go1Config, run  # noqa: PLC0415
+    from tests.stages.validate_go1.test_run import _scenarios_file  # noqa: PLC0415
+
+    try:
+        from stages.validate_go1.camera import gl_context  # noqa: PLC0415
+
+        gl_context(32, 32).free()
+    except Go1ConfigError as err:
+        pytest.skip(str(err))
+    config = Go1Config(
+        policy=small_policy, out=tmp_path / "report", scenarios=_scenarios_file(tmp_path), model="builtin",
+        executor="serial", timeout_s=8.0, progress=False, record=False, baselines=("circle_fit",),
+        sensor="camera",
+    )  # fmt: skip
+    summary = run(config).summary
+    cam = summary["camera"]
+    assert summary["settings"]["sensor"] == "camera"
+    assert cam["episodes"] == 4 and cam["readings"] >= 4 * 70  # 2 scenarios x 2 controllers, 10 Hz
+    assert cam["both"] + cam["camera_only"] + cam["geometric_only"] + cam["neither"] == cam["readings"]
+    assert cam["both"] > 0 and cam["detection_agreement"] >= 0.9
+    assert cam["bearing_abs_err_deg"] < 1.0 and cam["range_abs_err_m"] < 0.1 and cam["ms_per_reading"] > 0
