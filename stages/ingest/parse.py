@@ -57,7 +57,10 @@ def parse_settings(data: bytes | None) -> dict[str, Any] | None:
 
 def parse_trial_results(data: bytes | None) -> dict[int, dict[str, str]] | None:
     """``trial_num -> row`` of ``trial_results.csv`` (rows with a bad field count or trial number skipped),
-    or None when the file is absent or has no usable header (an aborted session)."""
+    or None when the file is absent, has no usable header or no data line (an aborted session). A file
+    with data lines none of which parses (a field holding a line break splits every row) gives ``{}``: a
+    finished session whose results are unknown, so every trial is rejected with that reason, never read as
+    an aborted session with unresolved goals."""
     if data is None or len(data) > MAX_FILE_BYTES:
         return None
     reader = csv.reader(decode_text(data).split("\n"))
@@ -68,8 +71,10 @@ def parse_trial_results(data: bytes | None) -> dict[int, dict[str, str]] | None:
     if "trial_num" not in header:
         return None
     results: dict[int, dict[str, str]] = {}
+    data_lines = False
     try:
         for row in reader:
+            data_lines = data_lines or any(v.strip() for v in row)
             if len(row) != len(header):
                 continue
             record = dict(zip(header, (v.strip() for v in row), strict=True))
@@ -77,8 +82,8 @@ def parse_trial_results(data: bytes | None) -> dict[int, dict[str, str]] | None:
             if trial.isascii() and trial.isdigit() and int(trial) not in results:
                 results[int(trial)] = record
     except csv.Error:
-        pass
-    return results or None
+        data_lines = True
+    return results if results or data_lines else None
 
 
 def count_log_lines(data: bytes | None) -> dict[str, int]:

@@ -10,6 +10,8 @@ from typing import Any
 
 import pytest
 
+from stages.ingest import IngestConfig
+from stages.ingest import run as ingest
 from tests.stages.collect.helpers import files_under, play_trials, session_body, study_client, walk
 
 PPID = "P_240102093000"
@@ -179,3 +181,33 @@ def test_a_nickname_holding_the_ppid_is_refused(tmp_path: Path, nickname: str) -
     assert (
         PPID.lower() not in (tmp_path / "raw" / ".miracle-collect" / "leaderboard.json").read_text().lower()
     )
+
+
+def test_ingest_rejects_a_session_whose_results_rows_do_not_parse(tmp_path: Path) -> None:
+    """What the server wrote for a ppid ``"abc\\n"`` before it refused one: every results row split over
+    lines. Ingest rejects each trial with a reason, never reads the session as aborted ("unresolved")."""
+    raw = tmp_path / "raw"
+
+    async def run() -> None:
+        async with study_client(raw) as (client, study):
+            for ppid in (PPID, "abc"):
+                await play_trials(client, study, await _start(client, ppid), ppid)
+
+    asyncio.run(run())
+    experiment = raw / "scenario1_keyboard"
+    broken = experiment / "abc\n"
+    (experiment / "abc").rename(broken)
+    for name in ("trial_results.csv", "participant_details.json"):
+        path = broken / "S001" / name
+        path.write_text(path.read_text().replace("abc", "abc\n"))
+    assert len((broken / "S001" / "trial_results.csv").read_text().splitlines()) == 1 + 4 * 3
+    dataset = tmp_path / "dataset"
+    ingest(IngestConfig(raw=raw, out=dataset, key=tmp_path / "k.key", new_key=True, progress=False))
+    manifest = json.loads((dataset / "manifest.json").read_text())
+    report = json.loads((dataset / "reports" / "ingest_report.json").read_text())
+    assert manifest["counts"]["episodes"] == 4
+    assert len(manifest["rejected"]) == 4
+    assert {r["reason"] for r in manifest["rejected"]} == {
+        "no usable row for this trial in trial_results.csv"
+    }
+    assert report["goal_resolution"] == {"distance_match": 4}
