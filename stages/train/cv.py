@@ -41,6 +41,8 @@ __all__ = [
     "layout_of",
     "plan_folds",
     "repeated_ratio_ci",
+    "repeats_from_record",
+    "scores_record",
     "summarise",
 ]
 
@@ -52,6 +54,8 @@ METRICS = (
     "frechet_to_human_m",
     "nll_per_move",
     "nll_per_step",
+    "strategy_success",
+    "strategy_distance_m",
 )
 #: Paired differences (model a minus model b, same episodes).
 PAIRS = (("irl", "bc"), ("irl", "chase"), ("irl", "circle_fit"))
@@ -326,3 +330,57 @@ def summarise(
         "curriculum": curriculum,
         "repeats": {"count": len(repeats), **(folding or {}), "spread": figs.spread},
     }
+
+
+SCORES_FORMAT = "miracle.scores"
+
+
+def scores_record(repeats: Repeats, **about: Any) -> dict[str, Any]:
+    """Every held-out episode's figures per model and repeat (``RUN/scores.json``, schema
+    ``miracle.scores``): what every figure above is computed from, so figures of other runs on the same
+    episodes can be paired (the study's ``irl-irl_circle``)."""
+    rows = []
+    for repeat, scored in enumerate(repeats):
+        for r, p in scored:
+            models = {
+                m: {k: round(float(v), 6) for k, v in figs.items() if v is not None}
+                for m, figs in sorted(r.models.items())
+            }
+            rows.append(
+                {
+                    "repeat": repeat,
+                    "episode": r.episode_id,
+                    "participant": r.participant,
+                    "block": r.block,
+                    "scenario": r.scenario,
+                    "tier": r.tier,
+                    "scored_nll": r.scored_nll,
+                    "n_actions": r.n_actions,
+                    "n_steps": r.n_steps,
+                    "n_stays": r.n_stays,
+                    "stay_probability": round(float(p), 9),
+                    "models": models,
+                }
+            )
+    head = {"format": SCORES_FORMAT, "format_version": 1, "repeats": len(repeats)}
+    return head | dict(about) | {"episodes": rows}
+
+
+def repeats_from_record(record: Mapping[str, Any]) -> list[list[Scored]]:
+    """The :data:`Repeats` of a :func:`scores_record` (paths are not kept)."""
+    out: list[list[Scored]] = [[] for _ in range(int(record["repeats"]))]
+    for row in record["episodes"]:
+        res = EpisodeResult(
+            episode_id=row["episode"],
+            participant=row["participant"],
+            block=row["block"],
+            scenario=row["scenario"],
+            tier=row["tier"],
+            scored_nll=row["scored_nll"],
+            n_actions=row["n_actions"],
+            n_steps=row["n_steps"],
+            n_stays=row["n_stays"],
+            models={m: dict(v) for m, v in row["models"].items()},
+        )
+        out[int(row["repeat"])].append((res, float(row["stay_probability"])))
+    return out

@@ -182,5 +182,6 @@ def demo_from_episode(episode: EpisodeLike, grid: Grid, dt: float = 0.1, tier: i
             "scenario": meta.get("scenario"),
             "layout": meta.get("layout"),  # the folds hold layouts out (stages.train.cv.layout_of)
             "goals": meta.get("goals"),
+            "strategy_point": meta.get("true_strategy_point"),  # simulated truth: strategy_success
         },
     )

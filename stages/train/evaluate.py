@@ -14,8 +14,10 @@ happens at wall time ``t0 + t * seconds_per_step`` (the stay model) and sees the
 - ``humans``: the held-out person's own walk.
 
 Success: the end point (the exit cell's centre; for humans their last recorded position) within
-``success_radius_m`` of the true goal. Final distance in metres. Human-likeness: DTW (mean matched
-distance) and discrete Frechet distance between the model's cell path and the human's, in metres.
+``success_radius_m`` of the true goal; ``strategy_success`` (simulated people, whose truth gives where each
+meant to end): within the same radius of that strategy point. Final distance in metres. Human-likeness:
+DTW (mean matched distance) and discrete Frechet distance between the model's cell path and the
+human's, in metres.
 NLL of the human's moves and exit (where a model has a likelihood: ``irl``, ``bc``, ``uniform`` = ln 9
 per decision) on the episodes within the horizon: the same episodes and the same decisions for every
 model. IRL's likelihood is the causal one: decision ``t`` from the plan with the cue of step ``t`` held.
@@ -206,12 +208,17 @@ def _figures(grid: Grid, path: np.ndarray, d: Demo, end_xy: np.ndarray | None = 
     }
     if d.goal_xy is not None:
         out["final_distance_m"] = float(np.linalg.norm(end - d.goal_xy))
+    point = d.info.get("strategy_point")  # simulated people: where this person meant to end
+    if point is not None:
+        out["strategy_distance_m"] = float(np.linalg.norm(end - np.asarray(point, dtype=np.float64)))
     return out
 
 
 def _success(fig: dict[str, Any], radius: float) -> dict[str, Any]:
     if "final_distance_m" in fig:
         fig["success"] = float(fig["final_distance_m"] <= radius)
+    if "strategy_distance_m" in fig:
+        fig["strategy_success"] = float(fig["strategy_distance_m"] <= radius)
     return fig
 
 
@@ -251,8 +258,9 @@ def _uniform(i: int, d: Demo, data: DemoTensors, settings: EvalSettings) -> dict
         _figures(data.grid, _uniform_walk(data.grid, int(d.states[0]), data.horizon, rng), d) for rng in rngs
     ]
     out = {k: float(np.mean([w[k] for w in walks])) for k in walks[0]}
-    if "final_distance_m" in out:
-        out["success"] = float(np.mean([w["final_distance_m"] <= settings.success_radius_m for w in walks]))
+    for distance, success in (("final_distance_m", "success"), ("strategy_distance_m", "strategy_success")):
+        if distance in out:
+            out[success] = float(np.mean([w[distance] <= settings.success_radius_m for w in walks]))
     return out
 
 
@@ -277,7 +285,8 @@ def _episode(
         res.models[name] = _success(_figures(data.grid, path, d) | {"nll": nll[name]}, radius)
     res.models["uniform"] = _uniform(i, d, data, settings) | {"nll": nll["uniform"]}
     human = _success(_figures(data.grid, d.states, d, end_xy=d.track_xy[-1]), radius)
-    res.models["humans"] = {k: v for k, v in human.items() if k in ("success", "final_distance_m")}
+    keep = ("success", "final_distance_m", "strategy_success", "strategy_distance_m")
+    res.models["humans"] = {k: v for k, v in human.items() if k in keep}
     return res
 
 

@@ -3,7 +3,8 @@
 ``RUN/`` receives ``run.json`` + ``model.npz`` (the final model: every participant but one validation
 fold, which chose its epochs; what ``miracle export`` reads), ``metrics.json`` (schema
 ``miracle.metrics``: the ``cv`` section holds every figure with its interval), checkpoints per job under
-``checkpoints/<label>/stage_<k>.{npz,json}``, ``figures/*.png``, ``report.html`` and ``timing.json``
+``checkpoints/<label>/stage_<k>.{npz,json}``, ``scores.json`` (every held-out episode's figures per model
+and repeat: schema ``miracle.scores``), ``figures/*.png``, ``report.html`` and ``timing.json``
 (wall-clock seconds; not deterministic, so kept apart from the metrics).
 """
 
@@ -23,7 +24,15 @@ from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.train.config import CURRICULA, TrainConfig
-from stages.train.cv import Fold, final_split, key_decides, layout_of, plan_folds, summarise
+from stages.train.cv import (
+    Fold,
+    final_split,
+    key_decides,
+    layout_of,
+    plan_folds,
+    scores_record,
+    summarise,
+)
 from stages.train.demos import Demo
 from stages.train.jobs import FoldJob, FoldOutcome, run_fold_job
 from stages.train.loading import Excluded, load_demos
@@ -35,6 +44,7 @@ from stages.train.runfiles import WEIGHTS_NAME, run_spec, write_run, write_weigh
 __all__ = ["TrainResult", "run", "train_on_demos"]
 
 FINAL = "final"
+SCORES_FILE = "scores.json"  # every held-out episode's figures per model and repeat (stages.train.cv)
 
 
 @dataclass(frozen=True)
@@ -193,6 +203,9 @@ def train_on_demos(
     )
     validate("miracle.metrics", metrics, str(config.out / "metrics.json"))
     atomic_write_json(config.out / "metrics.json", metrics)
+    scores = scores_record(by_order[config.curriculum], features=config.features, stimulus=config.stimulus)
+    validate("miracle.scores", scores, str(config.out / SCORES_FILE))
+    atomic_write_json(config.out / SCORES_FILE, scores)
     main = [o for o in scored if o.order == config.curriculum]
     write_report(
         config.out,

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from stages.train.cv import layout_of, plan_folds, repeated_ratio_ci
+from schemas import validate
+from stages.train.cv import Figures, layout_of, plan_folds, repeated_ratio_ci, repeats_from_record
 from stages.train.errors import TrainConfigError
 from stages.train.stats import ratio_ci
 
@@ -91,6 +93,12 @@ def test_a_repeated_run_reports_the_mean_over_repeats_and_their_spread(tmp_path:
         batch_size=8, hidden=(16, 16), bc_epochs=2, progress=False, workers=1, samples_per_episode=1,
     )  # fmt: skip
     cv = train_on_demos(config, demos, grid, None).metrics["cv"]
+    record = json.loads((tmp_path / "run" / "scores.json").read_text())
+    validate("miracle.scores", record, "scores.json")
+    assert record["repeats"] == 2 and len(record["episodes"]) == 2 * len(demos)
+    again = Figures(np.random.default_rng([config.seed, 2024])).model(repeats_from_record(record), "irl")
+    for metric in ("success", "nll_per_move", "dtw_to_human_m"):  # the figures come from these rows
+        assert again[metric]["mean"] == pytest.approx(cv["models"]["irl"][metric]["mean"], abs=1e-5)
     rep = cv["repeats"]
     assert rep["count"] == 2 and rep["participants_without_layout"] == 6  # synthetic demos carry no goals
     assert [sorted(p for f in r for p in f) for r in rep["test_participants"]] == [
