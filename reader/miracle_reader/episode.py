@@ -1,15 +1,18 @@
-"""One MIRACLE episode file (format version 2) decoded into numpy arrays and the raw DeFINE columns.
+"""One MIRACLE episode file (format version 3) decoded into numpy arrays and the raw DeFINE columns.
 
 The episode contract is the dataset's ``docs/FORMAT.md``: channels ``/tf``, ``/scene``,
 ``/participant/pose`` (``foxglove.PoseInFrame``, one per kept row), ``/participant/raw``
 (``miracle.RawRow``, one per kept row, the original text of every column), ``/stimulus/pose`` (the
-*reconstructed* stimulus, on the rows where it could be reconstructed), ``/episode`` (the metadata as a
-message), and one metadata record ``episode`` whose values are JSON-encoded strings.
+*reconstructed* fly of the resolved goal, on the rows where it could be reconstructed), ``/episode`` (the
+metadata as a message), then one ``/stimulus/fly_<n>/pose`` per fly shown in the trial (``n`` the DeFINE
+goal number ``end_<n>`` it circles, in goal order; reconstructed), and one metadata record ``episode``
+whose values are JSON-encoded strings.
 
 What is checked here (no JSON Schema library needed): the MCAP's CRCs, the known channels with their
 schemas and ``json`` encoding, one metadata record ``episode`` of a supported format version, pose times
 starting at 0 and strictly increasing and equal to each message's own ``timestamp``, one raw row per pose
-at the same time, stimulus times a subset of the pose times, and the shape of every field read. The
+at the same time, stimulus and fly times a subset of the pose times, the fly channels those the metadata
+lists, and the shape of every field read. The
 MIRACLE pipeline's ``miracle verify`` checks more (every message against its JSON Schema, personal data).
 """
 
@@ -35,12 +38,15 @@ __all__ = [
     "decode_episode",
     "decode_metadata",
     "episode_from_topics",
+    "fly_channel",
+    "fly_number",
 ]
 
 #: Episode format versions this reader reads (docs/FORMAT.md, "Versions").
-FORMAT_VERSIONS = (2,)
+FORMAT_VERSIONS = (3,)
 METADATA_NAME = "episode"
-#: topic -> (schema name, channel metadata): the channels of an episode of format 2.
+#: topic -> (schema name, channel metadata): the fixed channels of an episode of format 3, in channel-id
+#: order; the fly channels (:func:`fly_channel`) follow them.
 CHANNELS: dict[str, tuple[str, dict[str, str]]] = {
     "/tf": ("foxglove.FrameTransform", {}),
     "/scene": ("foxglove.SceneUpdate", {}),
@@ -49,7 +55,29 @@ CHANNELS: dict[str, tuple[str, dict[str, str]]] = {
     "/stimulus/pose": ("foxglove.PoseInFrame", {"frame_id": "room", "reconstructed": "true"}),
     "/episode": ("miracle.Episode", {}),
 }
+_FLY_TOPIC = re.compile(r"/stimulus/fly_([1-9][0-9]{0,2})/pose")
 _NS = 1_000_000_000
+
+
+def fly_channel(number: int) -> tuple[str, str, dict[str, str]]:
+    """``(topic, schema name, channel metadata)`` of the fly circling goal ``end_<number>`` (1-based)."""
+    meta = {"frame_id": "room", "reconstructed": "true", "goal": f"end_{number}"}
+    return f"/stimulus/fly_{number}/pose", "foxglove.PoseInFrame", meta
+
+
+def fly_number(topic: str) -> int | None:
+    """The goal number ``n`` of a fly topic ``/stimulus/fly_<n>/pose``, else None."""
+    match = _FLY_TOPIC.fullmatch(topic)
+    return int(match.group(1)) if match else None
+
+
+def channel_schema(topic: str) -> str | None:
+    """The schema name a topic of this format must have (None: not a channel of this format)."""
+    if topic in CHANNELS:
+        return CHANNELS[topic][0]
+    return "foxglove.PoseInFrame" if fly_number(topic) is not None else None
+
+
 _NUM = rb"(-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)"
 _INT = rb"(0|[1-9][0-9]*)"
 #: The exact bytes the episode writer gives a pose (``foxglove.PoseInFrame`` in frame ``room``, x and y
@@ -83,6 +111,13 @@ class Episode:
     of the source file; ``raw`` the original text of every source column (``{column: [N texts]}``, in
     the file's column order, ``time`` rebased to the episode start); ``repaired`` (N,) the repair reasons
     of each row, comma-separated ("" when none); ``meta`` the decoded ``episode`` metadata record.
+
+    ``flies``: one ``(t (K,), xy (K, 2))`` pair per fly shown in the trial (every goal's fly in training,
+    the active goal's only in a test block with one active goal), in the goal order of DeFINE's settings
+    (``end_1, end_2, ...``), never in the order of the goal the person ended at; ``fly_goals`` the 0-based
+    goal index of each (into ``meta["goals"]``). Every fly is *reconstructed* (DeFINE does not log it).
+    ``stimulus_xy`` is the fly of the resolved goal (``meta["active_goal_index"]``): in training that is
+    outcome information (where the person ended), kept for evaluation and viewers, not an observation.
     """
 
     path: Path
@@ -94,11 +129,24 @@ class Episode:
     row_index: np.ndarray
     raw: dict[str, list[str]]
     repaired: list[str]
+    flies: tuple[tuple[np.ndarray, np.ndarray], ...] = ()
+    fly_goals: tuple[int, ...] = ()
 
     @property
     def stimulus_reconstructed(self) -> np.ndarray:
         """(N,) bool: whether the row has a (reconstructed, never measured) stimulus position."""
         return np.asarray(np.all(np.isfinite(self.stimulus_xy), axis=1), dtype=bool)
+
+    @property
+    def room_size_xy(self) -> tuple[float, float]:
+        """The room's extent in the room frame ``(x, y)`` metres (DeFINE ``room_size`` width and depth)."""
+        size = self.meta["room_size"]
+        return float(size[0]), float(size[2])
+
+    @property
+    def layout(self) -> str:
+        """The layout id (``meta["layout"]``): a hash of the goals, starts and room size, no personal data."""
+        return str(self.meta["layout"])
 
 
 def _yaw(qz: float, qw: float) -> float:
@@ -123,8 +171,8 @@ def decode_metadata(records: list[tuple[str, dict[str, str]]], path: Path) -> di
     if version not in FORMAT_VERSIONS:
         supported = ", ".join(map(str, FORMAT_VERSIONS))
         raise ReaderError(
-            f"{path}: episode format version {version!r}; this miracle_reader reads {supported} "
-            "(use the reader shipped in the same bundle)"
+            f"{path}: episode format version {version!r}; this miracle_reader reads {supported} (an older "
+            "dataset: re-run `miracle ingest` on its raw data; a newer one: use the reader shipped with it)"
         )
     return meta
 
@@ -132,8 +180,8 @@ def decode_metadata(records: list[tuple[str, dict[str, str]]], path: Path) -> di
 def _by_topic(scan: McapScan, path: Path) -> dict[str, list[tuple[int, bytes]]]:
     out: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic in CHANNELS}
     for cid, channel in scan.channels.items():
-        want = CHANNELS.get(channel.topic)
-        if want is None or want[0] != channel.schema_name or channel.message_encoding != "json":
+        want = channel_schema(channel.topic)
+        if want is None or want != channel.schema_name or channel.message_encoding != "json":
             raise ReaderError(f"{path}: unexpected channel {channel.topic!r} ({channel.schema_name})")
         out[channel.topic] = scan.messages.get(cid, [])
     if set(scan.messages) - set(scan.channels):
@@ -279,11 +327,45 @@ def episode_from_topics(
     raw_times, row_index, raw, repaired = _raw_rows(topics.get("/participant/raw", []), path)
     if not np.array_equal(raw_times, times):
         raise ReaderError(f"{path}: /participant/raw is not one row per pose at the pose's time")
-    stim_times, stim = _poses(topics.get("/stimulus/pose", []), "/stimulus/pose", path)
-    at = np.searchsorted(times, stim_times)
-    if np.any(at >= len(times)) or not np.array_equal(times[np.minimum(at, len(times) - 1)], stim_times):
-        raise ReaderError(f"{path}: a stimulus message has no participant pose at its time")
+    at, stim = _on_poses(times, topics.get("/stimulus/pose", []), "/stimulus/pose", path)
     stimulus = np.full((len(times), 2), np.nan)
     stimulus[at] = stim[:, :2]
+    flies, goals = _flies(meta, times, topics, path)
     yaw = np.array([_yaw(qz, qw) for qz, qw in pose[:, 3:5].tolist()], dtype=np.float64)
-    return Episode(path, meta, times / 1e9, pose[:, :2].copy(), yaw, stimulus, row_index, raw, repaired)
+    return Episode(
+        path, meta, times / 1e9, pose[:, :2].copy(), yaw, stimulus, row_index, raw, repaired, flies, goals
+    )
+
+
+def _on_poses(
+    times: np.ndarray, messages: list[tuple[int, bytes]], topic: str, path: Path
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(row of each message (K,), values (K, 5))`` of a stimulus channel whose times are pose times."""
+    stim_times, stim = _poses(messages, topic, path)
+    at = np.searchsorted(times, stim_times)
+    if np.any(at >= len(times)) or not np.array_equal(times[np.minimum(at, len(times) - 1)], stim_times):
+        raise ReaderError(f"{path}: a {topic} message has no participant pose at its time")
+    if np.any(np.diff(at) <= 0):
+        raise ReaderError(f"{path}: {topic} has two messages at one time; the file is damaged")
+    return at, stim
+
+
+def _flies(
+    meta: dict[str, Any], times: np.ndarray, topics: dict[str, list[tuple[int, bytes]]], path: Path
+) -> tuple[tuple[tuple[np.ndarray, np.ndarray], ...], tuple[int, ...]]:
+    """Each fly channel's ``(t, xy)`` in goal order, checked against the flies the metadata lists."""
+    try:
+        listed = [int(fly["goal_index"]) for fly in meta["stimulus"]["flies"]]
+    except (KeyError, TypeError, ValueError) as err:
+        raise ReaderError(f"{path}: metadata 'episode' lacks stimulus.flies ({err!r})") from err
+    found = sorted(n - 1 for n in (fly_number(topic) for topic in topics) if n is not None)
+    if found != listed:
+        raise ReaderError(
+            f"{path}: fly channels for goals {found}, metadata lists flies {listed}; the file is damaged"
+        )
+    flies = []
+    for goal in listed:
+        topic = fly_channel(goal + 1)[0]
+        at, values = _on_poses(times, topics[topic], topic, path)
+        flies.append((times[at] / 1e9, values[:, :2].copy()))
+    return tuple(flies), tuple(listed)

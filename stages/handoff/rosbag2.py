@@ -9,6 +9,7 @@ Topics of a bag (every stamp is time since the episode start, as in the MCAP epi
 | ``/participant/pose`` | ``geometry_msgs/msg/PoseStamped`` | ``/participant/pose`` |
 | ``/participant/raw`` | ``miracle_msgs/msg/RawRow`` | ``/participant/raw`` (``miracle.RawRow``) |
 | ``/stimulus/pose`` | ``geometry_msgs/msg/PoseStamped`` | ``/stimulus/pose`` (reconstructed) |
+| ``/stimulus/fly_<n>/pose`` | ``geometry_msgs/msg/PoseStamped`` | each fly shown (reconstructed) |
 | ``/participant/path`` | ``nav_msgs/msg/Path`` | every participant pose, once, at the last one |
 | ``/episode`` | ``miracle_msgs/msg/Episode`` (latched) | ``/episode``: the ``episode`` record and the tier |
 
@@ -32,7 +33,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.rosbag2.errors import WriterError
 
-from stages.common.io.episode_contents import DecodedEpisode, decode_messages, read_mcap
+from stages.common.io.episode_contents import DecodedEpisode, decode_messages, fly_number, read_mcap
 from stages.handoff import ros_convert as conv
 from stages.handoff.errors import BundleError
 from stages.handoff.rosmsgs import ROS_DISTRO, typestore
@@ -104,9 +105,9 @@ def _converters(where: str) -> dict[str, Callable[[dict[str, Any]], Any]]:
     }
 
 
-def _timeline(decoded: DecodedEpisode) -> list[tuple[int, int, str, Any]]:
-    """Every message as ``(log_time, topic rank, topic, JSON)``, in time order (topics in TOPICS order)."""
-    rank = {topic: i for i, topic in enumerate(TOPICS)}
+def _timeline(decoded: DecodedEpisode, topics: dict[str, _Topic]) -> list[tuple[int, int, str, Any]]:
+    """Every message as ``(log_time, topic rank, topic, JSON)``, in time order (topics in their order)."""
+    rank = {topic: i for i, topic in enumerate(topics)}
     items = [(ns, rank[t], t, m) for t, msgs in decoded.by_topic.items() for ns, m in msgs]
     return sorted(items, key=lambda item: item[:2])
 
@@ -146,11 +147,13 @@ def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummar
     episode, bag_dir = Path(episode), Path(bag_dir)
     decoded = decode_messages(read_mcap(episode), episode)
     decoded.by_topic.pop("/episode", None)  # the bag's /episode is written from the record, with the tier
-    unknown = sorted(set(decoded.by_topic) - set(TOPICS))
+    flies = {t: _Topic(t, "geometry_msgs/msg/PoseStamped") for t in decoded.by_topic if fly_number(t)}
+    topics = {**TOPICS, **dict(sorted(flies.items(), key=lambda item: fly_number(item[0]) or 0))}
+    unknown = sorted(set(decoded.by_topic) - set(topics))
     if unknown:
         msg = f"{episode}: channel {unknown[0]!r} has no rosbag2 mapping; add it to {__name__}.TOPICS"
         raise BundleError(msg)
-    converters = _converters(str(episode))
+    converters = {**_converters(str(episode)), **dict.fromkeys(flies, conv.pose_stamped)}
     try:
         writer = Writer(bag_dir, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
     except WriterError as err:
@@ -165,9 +168,9 @@ def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummar
         bag.write(EPISODE_TOPIC, 0, conv.episode_msg(record, tier))
         poses: list[Any] = []
         last = 0
-        for ns, _rank, topic, message in _timeline(decoded):
+        for ns, _rank, topic, message in _timeline(decoded, topics):
             ros = converters[topic](message)
-            bag.write(TOPICS[topic], ns, ros)
+            bag.write(topics[topic], ns, ros)
             if topic == "/participant/pose":
                 poses.append(ros)
             last = max(last, ns)

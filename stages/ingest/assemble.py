@@ -1,9 +1,11 @@
-"""One trial -> :class:`~stages.common.io.episode_io.EpisodeData`: coordinates, goal, fly, scene, metadata.
+"""One trial -> :class:`~stages.common.io.episode_io.EpisodeData`: coordinates, goal, flies, scene, metadata.
 
 Room frame (FORMAT.md): ``x = pos_x``, ``y = pos_z``; yaw ``psi = radians(90 - rot_y)``. Times are rebased
 to the first kept row: ``t = round(T - T_0, 6)`` (``fields.time`` is that value in plain decimals). The
 block comes from ``trial_results.csv`` when the session finished, else from the settings' trial counts
-(training first).
+(training first). Every fly the trial showed is reconstructed (:func:`flies_shown`: every goal's in
+training, the active goal's only in a test block with ``one_active_goal_in_test``), in goal order; the
+fly of the resolved goal is also the ``/stimulus/pose`` track.
 """
 
 from __future__ import annotations
@@ -15,16 +17,18 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.io.episode_io import FORMAT_VERSION, EpisodeData, episode_id
+from stages.common.io.episode_io import FORMAT_VERSION, EpisodeData, FlyRows, episode_id
 from stages.common.nav.fly import FlySpec
 from stages.ingest.goals import GoalResolution, resolve_goal
+from stages.ingest.layout import layout_id
 from stages.ingest.movement import Movement
 from stages.ingest.parse import RejectedFile
 from stages.ingest.scene import build_scene
 from stages.ingest.settings import SessionSettings
 from stages.ingest.stimulus import FlyReconstruction, fly_spec, reconstruct_fly
+from stages.ingest.truth import TrialTruth
 
-__all__ = ["TrialContext", "assemble_episode", "block_of"]
+__all__ = ["TrialContext", "assemble_episode", "block_of", "flies_shown"]
 
 _SCORING = re.compile(r"Method [0-9]{1,2}|speed|accuracy|none")
 
@@ -41,7 +45,7 @@ class TrialContext:
     settings: SessionSettings
     result: dict[str, str] | None
     quasi_identifiers: dict[str, str | None]
-    true_goal: tuple[float, float] | None
+    truth: TrialTruth | None
     goal_tolerance_m: float
 
 
@@ -106,12 +110,15 @@ class _Path:
 
 @dataclass(frozen=True)
 class _Fly:
-    """The block's fly: its settings, the goal it circles and its reconstructed track."""
+    """The block's fly settings, the flies shown (goal index -> reconstructed track), how they were known,
+    and the resolved goal's centre (whose fly is ``/stimulus/pose``)."""
 
     radius: float | None
     spec: FlySpec | None
     center: tuple[float, float] | None
     track: FlyReconstruction
+    shown: str
+    flies: dict[int, FlyReconstruction]
 
 
 def _path(movement: Movement) -> _Path:
@@ -121,13 +128,37 @@ def _path(movement: Movement) -> _Path:
     return _Path(t, np.column_stack((movement.x, movement.z)), np.radians(90.0 - movement.rot_y))
 
 
+def flies_shown(
+    settings: SessionSettings, block_name: str, resolution: GoalResolution
+) -> tuple[tuple[int, ...], str]:
+    """The goal indices whose flies the trial showed, in goal order, and how that is known: ``all_goals``
+    (DeFINE shows a fly at every goal), ``active_goal`` (a test block with ``one_active_goal_in_test``: the
+    resolved active goal's only; with one goal that is the goal), ``unknown`` (that goal unresolved)."""
+    if block_name == "test" and settings.one_active_goal_in_test:
+        if resolution.index is None:
+            return (), "unknown"
+        return (resolution.index,), "active_goal"
+    return tuple(range(len(settings.goals))), "all_goals"
+
+
 def _fly(movement: Movement, ctx: TrialContext, block_name: str, resolution: GoalResolution) -> _Fly:
     settings = ctx.settings
     center = resolution.goal(settings.goals)
     radius = settings.fly_training_radius if block_name == "training" else settings.fly_test_radius
     spec = fly_spec(settings, radius)
-    trial_key = (ctx.scenario, ctx.session, ctx.trial, resolution.index)
-    return _Fly(radius, spec, center, reconstruct_fly(movement.t_raw, center, spec, trial_key))
+    goals, how = flies_shown(settings, block_name, resolution)
+    flies = {
+        g: reconstruct_fly(movement.t_raw, settings.goals[g], spec, (ctx.scenario, ctx.session, ctx.trial, g))
+        for g in goals
+    }
+    track = flies.get(resolution.index) if resolution.index is not None else None
+    if track is None:  # the resolved goal's fly was not shown, or no goal resolved
+        track = reconstruct_fly(movement.t_raw, None, spec, (ctx.scenario, ctx.session, ctx.trial, None))
+    return _Fly(radius, spec, center, track, how, flies)
+
+
+def _rows(track: FlyReconstruction) -> int:
+    return int(np.all(np.isfinite(track.xy), axis=1).sum())
 
 
 def _stimulus_meta(settings: SessionSettings, fly: _Fly) -> dict[str, Any]:
@@ -138,10 +169,15 @@ def _stimulus_meta(settings: SessionSettings, fly: _Fly) -> dict[str, Any]:
         "speed": settings.fly_speed,
         "height": settings.fly_height,
         "center": None if fly.center is None else list(fly.center),
-        "rows": int(np.all(np.isfinite(fly.track.xy), axis=1).sum()),
+        "rows": _rows(fly.track),
         "offset": None if spec is None else spec.offset,
         "offset_step": None if spec is None else spec.step,
         "height_range": None if spec is None else [spec.min_height, spec.max_height],
+        "flies_shown": fly.shown,
+        "flies": [
+            {"goal_index": g, "center": list(settings.goals[g]), "rows": _rows(track)}
+            for g, track in fly.flies.items()
+        ],
     }
 
 
@@ -175,6 +211,7 @@ def _room_meta(settings: SessionSettings, walls: bool, path: _Path) -> dict[str,
         "duration_s": float(path.t[-1]),
         "trial_time_limit_s": settings.trial_time_s if (settings.trial_time_s or -1) >= 0 else None,
         "room_size": list(settings.room_size),
+        "layout": layout_id(settings),
         "walls_present": walls,
         "goals": [list(g) for g in settings.goals],
         "start": [float(path.xy[0, 0]), float(path.xy[0, 1]), round(float(path.yaw[0]), 9)],
@@ -184,12 +221,16 @@ def _room_meta(settings: SessionSettings, walls: bool, path: _Path) -> dict[str,
 def _goal_meta(
     ctx: TrialContext, resolution: GoalResolution, center: tuple[float, float] | None
 ) -> dict[str, Any]:
+    truth = ctx.truth
+    point = None if truth is None else truth.strategy_point
     return {
         "active_goal": None if center is None else list(center),
         "active_goal_index": resolution.index,
         "goal_resolution": resolution.method,
         "goal_resolution_error_m": resolution.error_m,
-        "true_goal": None if ctx.true_goal is None else list(ctx.true_goal),
+        "true_goal": None if truth is None else list(truth.goal),
+        "true_strategy": None if truth is None else truth.strategy,
+        "true_strategy_point": None if truth is None or point is None else list(point),
     }
 
 
@@ -243,4 +284,5 @@ def assemble_episode(movement: Movement, ctx: TrialContext) -> EpisodeData:
         row_index=movement.row_index,
         repaired=movement.repaired,
         scene=build_scene(settings.room_size, walls, settings.goals, resolution.index, start),
+        flies=tuple(FlyRows(g, track.xy, track.height) for g, track in fly.flies.items()),
     )

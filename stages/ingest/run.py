@@ -32,7 +32,7 @@ from stages.ingest.kanon import Anonymity, QuasiIdentifiers, k_anonymise, normal
 from stages.ingest.parse import MAX_FILE_BYTES, parse_settings
 from stages.ingest.report import IngestResult, build_manifest, build_report
 from stages.ingest.session import NO_QUASI_IDENTIFIERS, SessionJob, SessionOutcome
-from stages.ingest.truth import TruthKey, load_truth
+from stages.ingest.truth import TrialTruth, TruthKey, load_truth
 from stages.ingest.worker import run_session_job, screen_session_job
 from stages.ingest.writer import begin_dataset, finish_dataset, refuse_linked_folders, remove_stale_episodes
 
@@ -59,7 +59,7 @@ def _jobs(
     refs: list[SessionRef],
     config: IngestConfig,
     names: dict[str, str],
-    truth: dict[TruthKey, tuple[float, float]],
+    truth: dict[TruthKey, TrialTruth],
 ) -> list[SessionJob]:
     """One job per session, without quasi-identifiers yet."""
     jobs = []

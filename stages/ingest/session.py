@@ -26,6 +26,7 @@ from stages.ingest.discover import SessionFiles, SessionRef
 from stages.ingest.movement import parse_movement
 from stages.ingest.parse import RejectedFile, count_log_lines, parse_settings, parse_trial_results
 from stages.ingest.settings import SessionSettings, normalise_settings
+from stages.ingest.truth import TrialTruth
 
 __all__ = [
     "NO_QUASI_IDENTIFIERS",
@@ -56,7 +57,7 @@ class SessionJob:
     raw: Path
     participant: str
     quasi_identifiers: dict[str, str | None]
-    truth: dict[int, tuple[float, float]]
+    truth: dict[int, TrialTruth]
     goal_tolerance_m: float
     out: Path | None = None
 
@@ -243,7 +244,7 @@ def candidates(
             settings=plan.settings,
             result=plan.results.get(trial) if plan.results is not None else None,
             quasi_identifiers=job.quasi_identifiers,
-            true_goal=job.truth.get(trial),
+            truth=job.truth.get(trial),
             goal_tolerance_m=job.goal_tolerance_m,
         )
         yield Candidate(name, source, context)
@@ -253,7 +254,7 @@ def _episode(files: SessionFiles, candidate: Candidate) -> EpisodeOut:
     data = assemble_episode(parse_movement(files.movement[candidate.name]), candidate.context)
     blob = encode_episode(data)
     meta = data.meta
-    stim_rows = meta["stimulus"]["rows"]
+    stim_rows = meta["stimulus"]["rows"] + sum(fly["rows"] for fly in meta["stimulus"]["flies"])
     entry = {
         "path": f"episodes/{meta['episode_id']}.mcap",
         "sha256": sha256_bytes(blob),
@@ -265,7 +266,8 @@ def _episode(files: SessionFiles, candidate: Candidate) -> EpisodeOut:
         "tier": None,
         "rows": meta["rows"]["kept"],
         "source_rows": meta["rows"]["source"],
-        "messages": 3 + 2 * meta["rows"]["kept"] + stim_rows,  # /tf, /scene, /episode
+        # /tf, /scene, /episode, then per row the pose, the raw row and the flies
+        "messages": 3 + 2 * meta["rows"]["kept"] + stim_rows,
         "duration_s": meta["duration_s"],
     }
     return EpisodeOut(meta["episode_id"], blob, entry, meta)

@@ -3,8 +3,8 @@
 Trial counts are ``n_practice_trials``/``n_main_trials`` in older builds and
 ``n_training_trials``/``n_testing_trials`` in the release build. Goals are ``end_N`` (``[x, z]``), starts
 ``start_N`` (``[x, z, rot_y]``), numbered from 1 without gaps. Environment keys (fly radii and speed, room
-size, wall removal, the fly's jitter ``fly_offset`` / ``fly_offset_step_size`` / ``fly_min_height`` /
-``fly_max_height``) are the same in every build seen so far.
+size, wall removal, one active goal in the test block, the fly's jitter ``fly_offset`` /
+``fly_offset_step_size`` / ``fly_min_height`` / ``fly_max_height``) are the same in every build seen so far.
 """
 
 from __future__ import annotations
@@ -41,6 +41,7 @@ class SessionSettings:
     fly_offset_step: float | None = None
     fly_min_height: float | None = None
     fly_max_height: float | None = None
+    one_active_goal_in_test: bool = False
 
 
 def _finite(value: Any) -> float | None:
@@ -114,4 +115,5 @@ def normalise_settings(
         fly_offset_step=_nonnegative(environment.get("fly_offset_step_size")),
         fly_min_height=low,
         fly_max_height=high,
+        one_active_goal_in_test=environment.get("one_active_goal_in_test") is True,
     )

@@ -1,14 +1,15 @@
 """A participant's running interpretation during one trial: look, register, re-think where the centre is.
 
-At every decision (controller tick) the participant looks: if the fly they follow is in view
-(:class:`~stages.simulate.perception.Eyes`) they register where it seems to be. Every ``update_s`` seconds
+At every decision (controller tick) the participant looks: every fly shown that is in view
+(:class:`~stages.simulate.perception.Eyes`) is registered where it seems to be, each fly's sightings kept
+apart (the flies are told apart by where they circle); the belief is made from the fly they follow. Every ``update_s`` seconds
 (their own pace) they re-think the centre from everything registered so far
 (:func:`~stages.simulate.perception.believe`), blended with a remembered place near it; once the belief
 lies within ``commit_m`` of them they stop re-thinking and walk to it (a participant with a large
 ``commit_m`` keeps the belief they formed from afar). Before the fly is seen they head for a remembered
 place if they have one (once there with nothing in sight, they give it up), else look around and then
-explore. A participant who follows another fly first switches to theirs when that belief is within 2 m.
-Only the fly's seen positions reach the belief.
+explore. A participant who follows another fly first switches to theirs when that belief is within 2 m,
+and starts over from what they saw of their own fly meanwhile. Only seen positions reach the belief.
 """
 
 from __future__ import annotations
@@ -43,19 +44,33 @@ class Mind:
     ) -> None:
         self.plan, self.flies, self.follow, self.memory, self.rng = plan, flies, list(follow), memory, rng
         self.t0, self.half = t0, half
-        self.ts: list[float] = []
-        self.xys: list[Point] = []
+        self.seen: list[tuple[list[float], list[Point]]] = [([], []) for _ in flies]
+        self.first_seen_at: list[float | None] = [None for _ in flies]
         self.belief: Point | None = None
         self.from_memory = False
         self.committed = False
         self.next_update = t0
-        self.first_seen: float | None = None
         self.memory_tried = False
 
     @property
     def watching(self) -> int:
         """Index (into ``flies``) of the fly followed now."""
         return self.follow[0]
+
+    @property
+    def ts(self) -> list[float]:
+        """Times the followed fly was seen."""
+        return self.seen[self.watching][0]
+
+    @property
+    def xys(self) -> list[Point]:
+        """Where the followed fly seemed to be at those times."""
+        return self.seen[self.watching][1]
+
+    @property
+    def first_seen(self) -> float | None:
+        """When the followed fly was first seen (None: not yet)."""
+        return self.first_seen_at[self.watching]
 
     @property
     def provisional(self) -> bool:
@@ -71,13 +86,14 @@ class Mind:
         return t - self.first_seen >= self.plan.watch_s
 
     def _look(self, t: float, body: Body) -> None:
-        fly = self.flies[self.watching].position(t)
         eyes = self.plan.eyes
-        if eyes.sees(body.x, body.z, body.yaw, fly):
-            self.ts.append(t)
-            self.xys.append(eyes.register(body.x, body.z, fly, self.rng))
-            if self.first_seen is None:
-                self.first_seen = t
+        for k, path in enumerate(self.flies):  # every fly shown, in goal order
+            fly = path.position(t)
+            if eyes.sees(body.x, body.z, body.yaw, fly):
+                self.seen[k][0].append(t)
+                self.seen[k][1].append(eyes.register(body.x, body.z, fly, self.rng))
+                if self.first_seen_at[k] is None:
+                    self.first_seen_at[k] = t
 
     def _think(self, t: float, body: Body) -> None:
         plan = self.plan
@@ -116,6 +132,5 @@ class Mind:
             self.memory_tried, self.next_update = True, t
         if len(self.follow) > 1 and self.ts and away < 2.0:
             self.follow.pop(0)  # this was the other fly: switch to one's own and start over
-            self.ts, self.xys, self.first_seen, self.belief = [], [], None, None
-            self.next_update = t
+            self.belief, self.next_update = None, t
         return self.belief

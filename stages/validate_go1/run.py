@@ -12,6 +12,7 @@ where it stopped.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -26,23 +27,24 @@ from stages.common.io.lock import output_lock
 from stages.common.nav.policy import POLICY_FILE, Policy
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.validate_go1.baselines import make_controller
+from stages.validate_go1.camera import CameraSensor, make_sensor
 from stages.validate_go1.config import Go1Config
 from stages.validate_go1.episode import run_episode, score
 from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.gait import GaitController
 from stages.validate_go1.humans import HumanTrial, human_trials
 from stages.validate_go1.likeness import path_distances
+from stages.validate_go1.mapping import RangeScanner
 from stages.validate_go1.model import RobotModel, resolve_go1
 from stages.validate_go1.recorder import write_run
 from stages.validate_go1.report import write_report
 from stages.validate_go1.scenarios import Scenario, load_scenarios
 from stages.validate_go1.scene import SceneSpec, build_scene
-from stages.validate_go1.sensing import LightSensor
 from stages.validate_go1.suite import default_suite
 
 __all__ = ["CODE_VERSION", "Result", "run"]
 
-CODE_VERSION = "go1-validation/2"  # bump when results of the same inputs change
+CODE_VERSION = "go1-validation/3"  # bump when results of the same inputs change
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,8 @@ class _Job:
     record: bool
     fingerprint: str
     human: HumanTrial | None = None
+    ablate: str = "none"
+    sensor: str = "geometric"
 
 
 def _run_job(job: _Job) -> dict[str, Any]:
@@ -92,16 +96,32 @@ def _run_job(job: _Job) -> dict[str, Any]:
         record["human"] = {"episode": job.human.episode_id, "path": [list(p) for p in job.human.path[::3]]}
     for k, name in enumerate(job.controllers):
         rng = np.random.default_rng([job.seed, job.index, k])
-        controller = make_controller(name, s, policy, rng)
+        sensor = make_sensor(job.sensor, scene, rng)
+        view = getattr(sensor, "view", None)
+        controller = make_controller(
+            name,
+            s,
+            policy,
+            rng,
+            view=(math.radians(view.half_angle_deg), float(view.max_range_m or 20.0))
+            if view
+            else (math.pi, 20.0),
+            ablate=job.ablate,
+            seed=job.seed * 1000 + job.index,
+        )
         trace = run_episode(
             scene,
             data,
             s,
             controller,
             gait=GaitController(),
-            sensor=LightSensor(scene, rng),
+            sensor=sensor,
             timeout_s=s.timeout_s or job.timeout_s,
+            scanner=RangeScanner(scene, np.random.default_rng([job.seed, job.index, k, 1])),
         )
+        if isinstance(sensor, CameraSensor):
+            record.setdefault("camera", {})[name] = sensor.stats.to_dict()
+            sensor.close()
         result = score(trace, s, name, len(controller.plans))
         if job.record:
             write_run(job.out / "episodes" / f"{s.name}__{name}.mcap", s, result, trace, controller.plans)
@@ -133,6 +153,8 @@ def _fingerprint(
                 "seed": config.seed,
                 "timeout_s": config.timeout_s,
                 "model": robot.source,
+                "ablate_reward": config.ablate_reward,
+                "sensor": config.sensor,
             }
         ).encode()
     )
@@ -192,6 +214,8 @@ def run(config: Go1Config) -> Result:
                         config.record,
                         fp,
                         humans.get(s.name),
+                        config.ablate_reward,
+                        config.sensor,
                     )
                 )
         bar = tqdm(

@@ -74,7 +74,9 @@ ADDED_BY_BUNDLE = (
 _PUBLISHED = ("contact", "maintainer", "title", "ethics", "funding")
 #: The maintainer e-mail of the shipped ROS 2 package.xml (the format needs one; it reaches nobody).
 PLACEHOLDER_EMAIL = "nobody@example.invalid"
-_TOPIC_RE = re.compile("|".join(re.escape(t) + r"(?![\w/])" for t in KNOWN_TOPICS))
+_TOPIC_RE = re.compile(
+    "(?:" + "|".join([*map(re.escape, KNOWN_TOPICS), r"/stimulus/fly_[1-9][0-9]{0,2}/pose"]) + r")(?![\w/])"
+)
 
 _TEXT_SUFFIXES = (".md", ".html", ".json", ".txt", ".yaml", ".msg", ".xml", ".cff")
 _POSE_TOPIC = "/participant/pose"

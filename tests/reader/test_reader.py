@@ -15,7 +15,14 @@ from mcap.writer import CompressionType, Writer
 from miracle_reader import ReaderError, decode_episode, open_dataset
 
 import schemas
-from stages.common.io.episode_io import CHANNELS, FORMAT_VERSION, encode_episode, read_episode, read_mcap
+from stages.common.io.episode_io import (
+    CHANNELS,
+    FORMAT_VERSION,
+    FlyRows,
+    encode_episode,
+    read_episode,
+    read_mcap,
+)
 from stages.common.io.splits_file import splits_record
 from tests.stages.common.io.test_episode_io import _data
 from tests.stages.handoff.tiny_dataset import PARTICIPANTS, make_dataset
@@ -110,9 +117,11 @@ def test_damaged_files_name_the_file(tmp_path: Path) -> None:
     for bad in (bytes(flipped), blob[: len(blob) // 2], b"not an mcap"):
         with pytest.raises(ReaderError, match=r"e\.mcap: (damaged|not an) MCAP"):
             decode_episode(bad, tmp_path / "e.mcap")
-    v1 = _rewrite(blob, tmp_path / "a.mcap", lambda t, d: d, {"format_version": "1"})
-    with pytest.raises(ReaderError, match=r"b\.mcap: episode format version 1; this miracle_reader reads 2"):
-        decode_episode(v1, tmp_path / "b.mcap")
+    v2 = _rewrite(blob, tmp_path / "a.mcap", lambda t, d: d, {"format_version": "2"})
+    with pytest.raises(
+        ReaderError, match=r"b\.mcap: episode format version 2; .* reads 3 .*re-run `miracle ingest`"
+    ):
+        decode_episode(v2, tmp_path / "b.mcap")
 
 
 def test_reader_imports_nothing_of_the_project(tmp_path: Path) -> None:
@@ -150,7 +159,7 @@ def test_a_wrong_format_version_is_refused(tmp_path: Path) -> None:
     dataset = make_dataset(tmp_path / "dataset")
     manifest = json.loads((dataset / "manifest.json").read_text())
     (dataset / "manifest.json").write_text(json.dumps({**manifest, "format_version": 1}))
-    with pytest.raises(ReaderError, match="dataset format version 1; this miracle_reader reads 2"):
+    with pytest.raises(ReaderError, match="dataset format version 1; this miracle_reader reads 3"):
         open_dataset(dataset)
     shutil.rmtree(dataset)
     with pytest.raises(ReaderError, match="no manifest"):
@@ -172,3 +181,35 @@ def test_fixity_alone_needs_no_pandas(tmp_path: Path) -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path
     )
     assert out.stdout.split() == ["False", "False"]  # ingest workers check key folders with it
+
+
+def test_every_fly_shown_reads_in_goal_order(tmp_path: Path) -> None:
+    base = _data()
+    other = base.stimulus_xy + np.array([-7.0, 7.0])  # a second fly, circling goal end_2 (index 1)
+    meta = dict(base.meta)
+    meta["goals"] = [[3.0, -4.0], [-4.0, 3.0]]
+    flies = [
+        {"goal_index": 0, "center": [3.0, -4.0], "rows": 45},
+        {"goal_index": 1, "center": [-4.0, 3.0], "rows": 45},
+    ]
+    meta["stimulus"] = {**meta["stimulus"], "flies": flies}
+    data = type(base)(**{**base.__dict__, "meta": meta, "flies": (*base.flies, FlyRows(1, other, 1.2))})
+    blob = encode_episode(data)
+    ep = decode_episode(blob, tmp_path / "e.mcap")
+    strict = read_episode(_write(tmp_path / "e.mcap", blob))
+    assert ep.fly_goals == strict.fly_goals == (0, 1) and len(ep.flies) == 2
+    for (t, xy), want in zip(ep.flies, (base.stimulus_xy, other), strict=True):
+        np.testing.assert_array_equal(t, base.t[5:])  # the rows where the fly was reconstructed
+        np.testing.assert_allclose(xy, want[5:], atol=1e-6)
+    np.testing.assert_array_equal(strict.flies[1][1], ep.flies[1][1])
+    assert ep.room_size_xy == (10.0, 10.0) and ep.layout == "L0123456789ab"
+    topics = {c.topic: c.metadata for c in read_mcap(tmp_path / "e.mcap").channels.values()}
+    assert topics["/stimulus/fly_2/pose"] == {"frame_id": "room", "reconstructed": "true", "goal": "end_2"}
+    with pytest.raises(ValueError, match="goal order"):
+        type(base)(**{**data.__dict__, "flies": data.flies[::-1]})
+    listed_once = {**meta, "stimulus": {**meta["stimulus"], "flies": flies[:1]}}
+    lying = _rewrite(
+        blob, tmp_path / "l.mcap", lambda t, d: d, {"stimulus": json.dumps(listed_once["stimulus"])}
+    )
+    with pytest.raises(ReaderError, match=r"fly channels for goals \[0, 1\], metadata lists flies \[0\]"):
+        decode_episode(lying, tmp_path / "l.mcap")

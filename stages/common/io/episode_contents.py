@@ -20,6 +20,7 @@ from typing import Any
 from mcap.records import Attachment, Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from miracle_reader.episode import CHANNELS as READER_CHANNELS
+from miracle_reader.episode import FORMAT_VERSIONS, channel_schema, fly_channel, fly_number
 
 import schemas
 from schemas.errors import ArtifactError, SchemaError
@@ -31,18 +32,22 @@ __all__ = [
     "decode_episode_metadata",
     "decode_messages",
     "episode_message",
+    "fly_channel",
+    "fly_number",
     "read_mcap",
 ]
 
 TOPIC_TF, TOPIC_SCENE = "/tf", "/scene"
 TOPIC_POSE, TOPIC_RAW, TOPIC_STIMULUS = "/participant/pose", "/participant/raw", "/stimulus/pose"
 TOPIC_EPISODE = "/episode"
-#: (topic, schema name, channel metadata), in channel-id order: what the writer registers and the reader
-#: accepts (FORMAT.md, "Channels"); the table is the reader's (:data:`miracle_reader.episode.CHANNELS`).
+#: (topic, schema name, channel metadata), in channel-id order: the fixed channels the writer registers and
+#: the reader accepts (FORMAT.md, "Channels"); the table is the reader's
+#: (:data:`miracle_reader.episode.CHANNELS`). One fly channel per fly shown follows (:func:`fly_channel`).
 CHANNELS: tuple[tuple[str, str, dict[str, str]], ...] = tuple(
     (topic, name, meta) for topic, (name, meta) in READER_CHANNELS.items()
 )
 _EXPECTED = {topic: name for topic, name, _ in CHANNELS}
+_SCHEMA_NAMES = frozenset(_EXPECTED.values())
 _RECORD_LIMIT = 256 * 2**20
 _FILE_LIMIT = 2 * 2**30
 #: Footer record (opcode 1 + length 8 + 8 + 8 + crc 4 bytes) and the closing magic (8 bytes).
@@ -121,7 +126,7 @@ def read_mcap(path: Path) -> McapContents:
 def _check_schemas(contents: McapContents, path: Path) -> dict[int, str]:
     names: dict[int, str] = {}
     for sid, schema in contents.schemas.items():
-        if schema.name not in _EXPECTED.values() or schema.encoding != "jsonschema":
+        if schema.name not in _SCHEMA_NAMES or schema.encoding != "jsonschema":
             msg = f"{path}: unexpected schema {schema.name!r} ({schema.encoding}); not a MIRACLE episode"
             raise ArtifactError(msg)
         if schema.data != schemas.schema_bytes(schema.name):
@@ -134,7 +139,7 @@ def _check_schemas(contents: McapContents, path: Path) -> dict[int, str]:
 def _check_channels(contents: McapContents, names: dict[int, str], path: Path) -> dict[int, str]:
     topics: dict[int, str] = {}
     for cid, channel in contents.channels.items():
-        want = _EXPECTED.get(channel.topic)
+        want = channel_schema(channel.topic)
         if want is None or names.get(channel.schema_id) != want or channel.message_encoding != "json":
             msg = (
                 f"{path}: unexpected channel {channel.topic!r}; not a MIRACLE episode of this format version"
@@ -145,12 +150,20 @@ def _check_channels(contents: McapContents, names: dict[int, str], path: Path) -
 
 
 def decode_episode_metadata(values: dict[str, str], path: Path) -> dict[str, Any]:
-    """The ``episode`` metadata record's JSON-encoded values, decoded and checked against its schema."""
+    """The ``episode`` metadata record's JSON-encoded values, decoded and checked against its schema (an
+    episode of another format version is refused first, in one line)."""
     try:
         meta = {k: json.loads(v) for k, v in values.items()}
     except (ValueError, RecursionError) as err:
         msg = f"{path}: metadata 'episode' holds a value that is not JSON ({err}); the file is damaged"
         raise ArtifactError(msg) from err
+    version = meta.get("format_version")
+    if version not in FORMAT_VERSIONS:
+        msg = (
+            f"{path}: episode format version {version!r}; this MIRACLE reads version "
+            f"{', '.join(map(str, FORMAT_VERSIONS))}: re-run `miracle ingest` on the raw data"
+        )
+        raise ArtifactError(msg)
     schemas.validate("miracle.episode", meta, f"{path} metadata 'episode'")
     return meta
 
@@ -257,7 +270,8 @@ def decode_messages(contents: McapContents, path: Path) -> DecodedEpisode:
     names = _check_schemas(contents, path)
     topics = _check_channels(contents, names, path)
     by_topic: dict[str, list[tuple[int, Any]]] = {t: [] for t in topics.values()}
-    validators = {t: schemas.validator(_EXPECTED[t]) for t in by_topic}
+    expected = {t: channel_schema(t) or "" for t in by_topic}
+    validators = {t: schemas.validator(expected[t]) for t in by_topic}
     for message in contents.messages:
         topic = topics.get(message.channel_id)
         if topic is None:
@@ -268,9 +282,9 @@ def decode_messages(contents: McapContents, path: Path) -> DecodedEpisode:
         except (ValueError, RecursionError) as err:  # RecursionError: JSON nested too deep
             msg = f"{path}: a {topic} message is not JSON ({err}); the file is damaged, re-run ingest"
             raise ArtifactError(msg) from err
-        fast = _FAST.get(topic)
+        fast = _FAST.get(topic) or (_is_pose if fly_number(topic) is not None else None)
         if not (fast is not None and fast(obj)) and not validators[topic].is_valid(obj):
-            schemas.validate(_EXPECTED[topic], obj, f"{path} {topic} at {message.log_time} ns")
+            schemas.validate(expected[topic], obj, f"{path} {topic} at {message.log_time} ns")
             raise SchemaError(f"{path} {topic}: message does not match its schema")  # pragma: no cover
         stamp = obj.get("timestamp") if type(obj) is dict else None
         if stamp is not None and stamp["sec"] * 1_000_000_000 + stamp["nsec"] != message.log_time:

@@ -3,7 +3,8 @@
 An episode is an MCAP file (zstd chunks of fixed size, ``json`` messages, ``jsonschema`` schemas loaded
 from ``schemas/json``) with the channels ``/tf``, ``/scene``, ``/participant/pose``, ``/participant/raw``,
 ``/stimulus/pose``, ``/episode`` and one metadata record ``episode`` whose values are JSON-encoded
-strings. Nothing in the bytes depends on the clock or the machine: the same :class:`EpisodeData` always
+strings, then one ``/stimulus/fly_<n>/pose`` per fly shown (``n`` the goal number it circles, in goal
+order). Nothing in the bytes depends on the clock or the machine: the same :class:`EpisodeData` always
 gives the same file.
 
 Readers trust nothing: every schema record must equal this version's ``schemas/`` file, every message and
@@ -39,6 +40,7 @@ from stages.common.io.episode_contents import (
     McapContents,
     decode_messages,
     episode_message,
+    fly_channel,
     read_mcap,
 )
 from stages.common.io.episode_messages import (
@@ -60,6 +62,7 @@ __all__ = [
     "METADATA_NAME",
     "Episode",
     "EpisodeData",
+    "FlyRows",
     "McapContents",
     "encode_episode",
     "episode_from_contents",
@@ -71,7 +74,7 @@ __all__ = [
     "write_manifest",
 ]
 
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 METADATA_NAME = "episode"
 MANIFEST_NAME = "manifest.json"
 CHUNK_SIZE = 1 << 20
@@ -87,6 +90,17 @@ def episode_id(participant: str, session: int, trial: int) -> str:
 
 
 @dataclass(frozen=True)
+class FlyRows:
+    """One fly shown in the trial, at the episode's rows: ``goal_index`` (0-based, the goal ``end_<n>`` it
+    circles is ``n = goal_index + 1``), ``xy (N, 2)`` (NaN rows are not written), ``z`` its height (one
+    value, or (N,) per row)."""
+
+    goal_index: int
+    xy: np.ndarray
+    z: float | np.ndarray
+
+
+@dataclass(frozen=True)
 class EpisodeData:
     """Everything an episode file holds, as the writer takes it.
 
@@ -94,7 +108,9 @@ class EpisodeData:
     ``yaw`` (N,) the participant's room-frame pose; ``stimulus_xy`` (N, 2) the reconstructed fly (NaN rows
     are not written) and ``stimulus_z`` its height (one value, or (N,) per row); ``raw_columns`` the source
     header and ``raw_texts`` each row's fields as text in that order (``time`` rebased); ``row_index`` the
-    source line of each row; ``repaired`` the repair reasons per row; ``scene`` a ``foxglove.SceneUpdate``.
+    source line of each row; ``repaired`` the repair reasons per row; ``scene`` a ``foxglove.SceneUpdate``;
+    ``flies`` every fly shown, in goal order (each its own channel; the metadata's ``stimulus.flies`` lists
+    the same goals).
     """
 
     meta: dict[str, Any]
@@ -108,9 +124,17 @@ class EpisodeData:
     row_index: np.ndarray
     repaired: tuple[tuple[str, ...], ...]
     scene: dict[str, Any]
+    flies: tuple[FlyRows, ...] = ()
 
     def __post_init__(self) -> None:
         n = len(self.t)
+        goals = [f.goal_index for f in self.flies]
+        if goals != sorted(set(goals)) or any(g < 0 for g in goals):
+            raise ValueError(f"EpisodeData.flies must be in goal order, each goal once, got goals {goals}")
+        for fly in self.flies:
+            if fly.xy.shape != (n, 2) or np.shape(fly.z) not in ((), (n,)) or not np.all(np.isfinite(fly.z)):
+                msg = f"EpisodeData.flies: goal {fly.goal_index}'s fly has shape {fly.xy.shape}, not {(n, 2)}"
+                raise ValueError(msg)
         shapes = {
             "xy": (self.xy.shape, (n, 2)),
             "yaw": (self.yaw.shape, (n,)),
@@ -152,10 +176,28 @@ def _scene_ok(encoded: bytes) -> bool:
 Message = tuple[int, int, bytes, int, int]
 
 
-def _row_messages(data: EpisodeData, ids: tuple[int, int, int]) -> list[Message]:
-    """Each row's pose, raw row and (when reconstructed) fly, as ``(channel, log time, data, publish time,
-    sequence)`` in file order; sequences count per channel. Every channel's rows are formatted at once."""
-    pose_id, raw_id, stim_id = ids
+def _stimulus_rows(channel: int, times: np.ndarray, xy: np.ndarray, z: float | np.ndarray) -> list[Message]:
+    """A stimulus channel's messages (``foxglove.PoseInFrame`` in ``room``, orientation identity) on the rows
+    where ``xy`` is finite; x, y and the height rounded to :data:`STIMULUS_DECIMALS`."""
+    n = len(times)
+    height = np.broadcast_to(np.asarray(z, dtype=np.float64), (n,))
+    values = np.column_stack((np.round(xy, STIMULUS_DECIMALS), np.round(height, STIMULUS_DECIMALS)))
+    known = np.flatnonzero(np.all(np.isfinite(values[:, :2]), axis=1))
+    at = times[known]
+    x, y, h = (values[known, c].tolist() for c in range(3))
+    rows = zip(
+        (at // 1_000_000_000).tolist(), (at % 1_000_000_000).tolist(), x, y, h, repeat(0.0), repeat(1.0)
+    )
+    texts = format_rows(pose_template(ROOM_FRAME), rows, len(known))
+    return list(zip(repeat(channel), at.tolist(), texts, at.tolist(), count(), strict=False))
+
+
+def _row_messages(data: EpisodeData, ids: tuple[int, ...]) -> list[Message]:
+    """Each row's pose, raw row, (when reconstructed) fly of the resolved goal and every fly shown, as
+    ``(channel, log time, data, publish time, sequence)`` in file order; sequences count per channel.
+    ``ids``: the pose, raw, stimulus and then each fly's channel. Every channel's rows are formatted at
+    once."""
+    pose_id, raw_id, stim_id, *fly_ids = ids
     template = pose_template(ROOM_FRAME)
     times = np.round(data.t * 1e6).astype(np.int64) * 1000
     n, ns = len(times), times.tolist()
@@ -166,27 +208,24 @@ def _row_messages(data: EpisodeData, ids: tuple[int, int, int]) -> list[Message]
     xs, ys = data.xy[:, 0].tolist(), data.xy[:, 1].tolist()
     poses = format_rows(template, zip(secs, nsecs, xs, ys, repeat(0.0), qzs, qws), n)
     raws = encode_raw_rows(ns, data.row_index.tolist(), data.raw_columns, data.raw_texts, data.repaired)
-    stim_z = np.broadcast_to(np.asarray(data.stimulus_z, dtype=np.float64), (n,))
-    stim_xy = np.column_stack(
-        (np.round(data.stimulus_xy, STIMULUS_DECIMALS), np.round(stim_z, STIMULUS_DECIMALS))
-    )
-    known = np.flatnonzero(np.all(np.isfinite(stim_xy[:, :2]), axis=1))
-    at = times[known]
-    x, y, z = (stim_xy[known, c].tolist() for c in range(3))
-    stim_rows = zip(
-        (at // 1_000_000_000).tolist(), (at % 1_000_000_000).tolist(), x, y, z, repeat(0.0), repeat(1.0)
-    )
-    stims = format_rows(template, stim_rows, len(known))
-    poses_out = zip(repeat(pose_id), ns, poses, ns, range(n))
-    raws_out = zip(repeat(raw_id), ns, raws, ns, range(n))
-    stims_out = zip(repeat(stim_id), at.tolist(), stims, at.tolist(), count())
-    if len(known) == n:
-        return list(chain.from_iterable(zip(poses_out, raws_out, stims_out, strict=True)))
+    per_row: list[list[Message]] = [
+        _stimulus_rows(stim_id, times, data.stimulus_xy, data.stimulus_z),
+        *(_stimulus_rows(cid, times, fly.xy, fly.z) for cid, fly in zip(fly_ids, data.flies, strict=True)),
+    ]
+    rows: list[list[Message]] = [
+        list(zip(repeat(pose_id), ns, poses, ns, range(n), strict=False)),
+        list(zip(repeat(raw_id), ns, raws, ns, range(n), strict=False)),
+        *per_row,
+    ]
+    if all(len(channel) == n for channel in rows):
+        return list(chain.from_iterable(zip(*rows, strict=True)))
     out: list[Message] = []
-    for pose, raw, has_stimulus in zip(
-        poses_out, raws_out, np.isin(np.arange(n), known).tolist(), strict=True
-    ):
-        out += (pose, raw, next(stims_out)) if has_stimulus else (pose, raw)
+    heads = [0] * len(rows)
+    for t in ns:  # a channel's messages at each row's time, in channel order
+        for c, channel in enumerate(rows):
+            if heads[c] < len(channel) and channel[heads[c]][1] == t:
+                out.append(channel[heads[c]])
+                heads[c] += 1
     return out
 
 
@@ -203,7 +242,8 @@ def encode_episode(data: EpisodeData) -> bytes:
     writer.start(profile="", library=LIBRARY)
     schema_ids: dict[str, int] = {}
     channel_ids: dict[str, int] = {}
-    for topic, name, channel_meta in CHANNELS:
+    flies = [fly_channel(fly.goal_index + 1) for fly in data.flies]
+    for topic, name, channel_meta in (*CHANNELS, *flies):
         if name not in schema_ids:
             schema_ids[name] = writer.register_schema(name, "jsonschema", schemas.schema_bytes(name))
         channel_ids[topic] = writer.register_channel(topic, "json", schema_ids[name], dict(channel_meta))
@@ -211,7 +251,7 @@ def encode_episode(data: EpisodeData) -> bytes:
     writer.add_message(channel_ids[TOPIC_SCENE], 0, scene, 0, 0)
     pose_id, raw_id, stim_id = channel_ids[TOPIC_POSE], channel_ids[TOPIC_RAW], channel_ids[TOPIC_STIMULUS]
     writer.add_message(channel_ids[TOPIC_EPISODE], 0, encode_json(episode_message(data.meta)), 0, 0)
-    rows = _row_messages(data, (pose_id, raw_id, stim_id))
+    rows = _row_messages(data, (pose_id, raw_id, stim_id, *(channel_ids[topic] for topic, _, _ in flies)))
     schemas.validate("foxglove.PoseInFrame", json.loads(rows[0][2]), f"{where} {TOPIC_POSE}")
     schemas.validate("miracle.RawRow", json.loads(rows[1][2]), f"{where} {TOPIC_RAW}")
     writer.add_messages(rows)
@@ -238,6 +278,7 @@ def episode_from_contents(path: Path, contents: McapContents) -> Episode:
     its :class:`Episode` with the reader's own decoder (:mod:`miracle_reader.episode`, one source)."""
     decoded = decode_messages(contents, path)
     topics: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic, _, _ in CHANNELS}
+    topics |= {channel.topic: [] for channel in contents.channels.values()}
     for message in contents.messages:  # decode_messages refused any unknown channel
         topics[contents.channels[message.channel_id].topic].append((message.log_time, message.data))
     try:

@@ -94,14 +94,14 @@ def test_citation_version_and_changelog_agree(tiered_bundle: Path, tmp_path: Pat
     cff = YAML(typ="safe").load(io.StringIO((tiered_bundle / "CITATION.cff").read_text()))
     bundle = _json(tiered_bundle / "bundle.json")
     assert cff["cff-version"] == "1.2.0" and cff["type"] == "dataset"
-    assert cff["version"] == bundle["dataset_version"] == "2.0.0"  # format 2, one ingest batch
+    assert cff["version"] == bundle["dataset_version"] == "3.0.0"  # format 3, one ingest batch
     paper = cff["preferred-citation"]
     assert paper["title"].startswith("MIRACLE: Inverse Reinforcement and Curriculum Learning")
     assert [a["family-names"] for a in paper["authors"]] == ["Gunukula", "Tiwari", "Bera"]
     assert cff["references"][0]["title"].startswith("DeFINE")
     changelog = (tiered_bundle / "CHANGELOG.md").read_text()
-    assert "\n## 2.0.0\n\n- 4 episodes of 2 participants, episode format version 2" in changelog
-    assert "Dataset version 2.0.0" in (tiered_bundle / "README.md").read_text()
+    assert "\n## 3.0.0\n\n- 4 episodes of 2 participants, episode format version 3" in changelog
+    assert "Dataset version 3.0.0" in (tiered_bundle / "README.md").read_text()
     dataset = tiered_bundle.parent / "dataset"
     run(HandoffConfig(dataset, tmp_path / "b", dataset_version="2.0.1", progress=False))
     assert YAML(typ="safe").load((tmp_path / "b" / "CITATION.cff").read_text())["version"] == "2.0.1"

@@ -50,4 +50,4 @@ def test_ingested_study_bundles_verifies_and_replays(tmp_path: Path) -> None:
     assert re.findall(r"^## (.+)$", card, flags=re.MULTILINE) == list(SECTIONS)
     assert not re.search(r"\b(None|nan|TODO|null)\b", card)
     changelog = (received / "CHANGELOG.md").read_text()  # the version history comes from the ingest reports
-    assert "## 2.0.0" in changelog and "first ingest: 2 sessions of 2 participants" in changelog
+    assert "## 3.0.0" in changelog and "first ingest: 2 sessions of 2 participants" in changelog

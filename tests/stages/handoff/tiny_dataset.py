@@ -105,6 +105,9 @@ def episode_meta(participant: str, trial: int, block: int, n: int, path_length: 
         "goal_resolution": "distance_match" if block == 2 else "single_goal",
         "goal_resolution_error_m": 0.01,
         "true_goal": goals[0],
+        "true_strategy": None,
+        "true_strategy_point": None,
+        "layout": "L0123456789ab",
         "stimulus": {
             "reconstructed": True,
             "radius": 1.0,
@@ -115,6 +118,8 @@ def episode_meta(participant: str, trial: int, block: int, n: int, path_length: 
             "offset": 0.0,
             "offset_step": 0.0,
             "height_range": [1.5, 1.5],
+            "flies_shown": "unknown",
+            "flies": [],
         },
         "rows": {"source": n + 1, "kept": n, "dropped": {"non_finite": 1}, "repaired": {}},
         "source_format": "define-6col",

@@ -204,6 +204,25 @@ def test_ground_truth_is_joined_in_the_room_frame(tmp_path: Path) -> None:
     episodes = sorted((tmp_path / "ds" / "episodes").glob("*.mcap"))
     assert [read_episode(p).meta["true_goal"] for p in episodes] == [None, [-4.0, 3.0]]
     assert read_manifest(tmp_path / "ds")["ground_truth"] is True
+    assert [read_episode(p).meta["true_strategy"] for p in episodes] == [None, None]  # version 1: no strategy
+    trial = {"experiment": "scenario1_keyboard", "ppid": "P_sim", "session": 1, "trial": 2, "goal": [-4, 3]}
+    strategy = {**trial, "strategy": "near", "strategy_point": [-3.5, 2.25]}
+    truth.write_text(json.dumps({"format": "miracle.ground_truth/2", "trials": [strategy]}))
+    _run(raw, tmp_path / "ds3", _key(tmp_path), truth=truth)
+    meta = read_episode(sorted((tmp_path / "ds3" / "episodes").glob("*.mcap"))[1]).meta
+    assert (meta["true_goal"], meta["true_strategy"], meta["true_strategy_point"]) == (
+        [-4.0, 3.0],
+        "near",
+        [-3.5, 2.25],
+    )
+    for bad in (
+        {**strategy, "strategy": "Near!"},
+        {**strategy, "strategy_point": [1.0, float("nan")]},
+        trial,
+    ):
+        truth.write_text(json.dumps({"format": "miracle.ground_truth/2", "trials": [bad]}))
+        with pytest.raises(RawFolderError, match=r"trial entry 0 lacks .* strategy, strategy_point"):
+            _run(raw, tmp_path / "ds4", _key(tmp_path), truth=truth)
     truth.write_text("{}")
     with pytest.raises(RawFolderError, match="--truth"):
         _run(raw, tmp_path / "ds2", _key(tmp_path), truth=truth)

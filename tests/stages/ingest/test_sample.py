@@ -94,3 +94,26 @@ def test_rerun_on_the_sample_is_byte_identical(
     }
     assert first == second
     assert json.loads(first[Path("manifest.json")])["anonymisation"]["suppressed_participants"] == 1
+
+
+def test_sample_episodes_carry_every_fly_shown_in_goal_order(sample_dataset: Path) -> None:
+    manifest = read_manifest(sample_dataset)
+    episodes = [read_episode(sample_dataset / e["path"]) for e in manifest["episodes"]]
+    goals = np.array([[3.0, -4.0], [-4.0, 3.0]])
+    for ep in episodes:
+        training = ep.meta["block_name"] == "training"
+        active = ep.meta["active_goal_index"]
+        # training shows a fly at both goals (end_1 first, whichever goal the person ended at); the test
+        # block, with one_active_goal_in_test, only the active goal's
+        assert ep.fly_goals == ((0, 1) if training else (active,))
+        assert ep.meta["stimulus"]["flies_shown"] == ("all_goals" if training else "active_goal")
+        for goal, (t, xy) in zip(ep.fly_goals, ep.flies, strict=True):
+            np.testing.assert_array_equal(t, ep.t)  # reconstructed on every row
+            radius = np.hypot(*(xy - goals[goal]).T)
+            nominal = 0.75 if training else 1.5
+            assert np.all(np.abs(radius - nominal) <= 0.5 + 1e-6)
+        # the resolved goal's fly is the /stimulus/pose track, as before
+        np.testing.assert_array_equal(ep.flies[ep.fly_goals.index(active)][1], ep.stimulus_xy)
+    assert {ep.layout for ep in episodes} == {episodes[0].meta["layout"]}  # one scenario: one layout
+    assert re.fullmatch(r"L[0-9a-f]{12}", episodes[0].layout) and episodes[0].room_size_xy == (10.0, 10.0)
+    assert manifest["episodes"][0]["messages"] == 3 + 5 * episodes[0].meta["rows"]["kept"]

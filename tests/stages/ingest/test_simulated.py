@@ -66,11 +66,15 @@ def test_ingest_writes_the_fly_the_simulated_participant_saw(tmp_path: Path) -> 
         spec = FlySpec(
             stim["radius"], stim["speed"], stim["offset"], stim["offset_step"], *stim["height_range"]
         )
-        seed = fly_seed(
-            meta["scenario"], meta["session"], meta["trial"], meta["active_goal_index"], float(t_raw[0])
-        )
-        seen = fly_path(float(t_raw[0]), 121.0, tuple(meta["active_goal"]), spec, seed).at(t_raw)
-        np.testing.assert_allclose(ep.stimulus_xy, seen.xy, atol=1e-6)
+        shown = range(len(meta["goals"])) if meta["block_name"] == "training" else [meta["active_goal_index"]]
+        assert ep.fly_goals == tuple(shown)  # every fly the simulated person was shown, in goal order
+        for goal, (t, xy) in zip(ep.fly_goals, ep.flies, strict=True):
+            seed = fly_seed(meta["scenario"], meta["session"], meta["trial"], goal, float(t_raw[0]))
+            seen = fly_path(float(t_raw[0]), 121.0, tuple(meta["goals"][goal]), spec, seed).at(t_raw)
+            np.testing.assert_allclose(xy, seen.xy, atol=1e-6)
+            np.testing.assert_array_equal(t, ep.t)
+            if goal == meta["active_goal_index"]:
+                np.testing.assert_allclose(ep.stimulus_xy, seen.xy, atol=1e-6)
 
 
 def _raw_times(raw: Path, trial: int, xy: np.ndarray) -> np.ndarray:

@@ -106,3 +106,31 @@ def test_moving_the_goal_changes_nothing_the_participant_does_with_the_same_fly(
     assert beliefs[0][1] == beliefs[1][1]
     final = beliefs[0][1][-1]
     assert final is not None and math.dist(final, CENTRE) < 1.5  # formed from the fly it saw
+
+
+def test_every_fly_shown_is_seen_and_each_kept_apart() -> None:
+    """Two flies in view: both are registered, each near its own circle; the belief is the followed one's."""
+    traits = Traits.draw(np.random.default_rng(2))
+    ctx = TrialContext(
+        start=(0.0, -4.5, 0.0),
+        goals=((-2.0, 2.0), (2.0, 2.0)),
+        goal_index=1,
+        trials_done=8,
+        fly_radius=0.75,
+        fly_speed=1.0,
+        start_time=T0,
+        walls=True,
+    )
+    spec = FlySpec(radius=0.75, speed=1.0, offset=0.5, step=0.005, min_height=0.75, max_height=1.25)
+    flies = tuple(fly_path(T0, 30.0, g, spec, 20 + k) for k, g in enumerate(ctx.goals))
+    rng = np.random.default_rng(4)
+    plan = dataclasses.replace(plan_trial(ctx, traits, rng), eyes=PERFECT)
+    mind = Mind(plan, flies=flies, follow=(1,), memory=Memory(), t0=T0, rng=rng)
+    body = Body(0.0, -4.5, 0.0)  # facing +z: both flies in view
+    for k in range(40):
+        mind.update(T0 + 0.1 * k, body)
+    for goal, (ts, xys) in zip(ctx.goals, mind.seen, strict=True):
+        assert len(ts) == 40
+        assert all(abs(math.dist(p, goal) - 0.75) <= 0.5 + 1e-9 for p in xys)
+    assert mind.ts is mind.seen[1][0] and mind.belief is not None
+    assert math.dist(mind.belief, ctx.goals[1]) < math.dist(mind.belief, ctx.goals[0])

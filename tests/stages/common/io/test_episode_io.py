@@ -17,6 +17,7 @@ from stages.common.io.episode_io import (
     CHANNELS,
     FORMAT_VERSION,
     EpisodeData,
+    FlyRows,
     encode_episode,
     read_episode,
     read_manifest,
@@ -62,6 +63,9 @@ def _meta(**changes: object) -> dict[str, object]:
         "goal_resolution": "single_goal",
         "goal_resolution_error_m": None,
         "true_goal": None,
+        "true_strategy": None,
+        "true_strategy_point": None,
+        "layout": "L0123456789ab",
         "stimulus": {
             "reconstructed": True,
             "radius": 0.75,
@@ -72,6 +76,8 @@ def _meta(**changes: object) -> dict[str, object]:
             "offset": 0.5,
             "offset_step": 0.005,
             "height_range": [0.75, 1.25],
+            "flies_shown": "all_goals",
+            "flies": [{"goal_index": 0, "center": [3.0, -4.0], "rows": N - 5}],
         },
         "rows": {"source": N + 1, "kept": N, "dropped": {"blank": 1}, "repaired": {}},
         "source_format": "define-4col",
@@ -98,6 +104,7 @@ def _data(**changes: object) -> EpisodeData:
         "row_index": np.arange(N) + 1,
         "repaired": ((),) * (N - 1) + (("whitespace_trimmed",),),
         "scene": {"deletions": [], "entities": []},
+        "flies": (FlyRows(0, stimulus, 1.0),),
     }
     fields.update(changes)
     return EpisodeData(**fields)  # type: ignore[arg-type]
