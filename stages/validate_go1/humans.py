@@ -6,25 +6,37 @@ exported policy's training holds them out (they only choose its number of epochs
 ``stages/train/cv.py final_split``), so the policy never fitted their paths. Of their test-block trials
 (the hidden goal, as in DeFINE's test blocks) with a resolved goal and a fly track, ``n`` are chosen,
 dealt round-robin over the people in sorted order, each person's taken in a spread order (index ``i``
-ranked by ``frac(0.618 i)``) so they span sessions.
+ranked by ``frac(0.618 i)``) so they span sessions and layouts.
 
-Each becomes a scenario of group ``human``: the same room (DeFINE's floor, walls just outside it), the
+Each becomes a scenario of group ``human``: the same room (the trial's floor, walls just outside it), the
 person's start position (moved in to 0.4 m from the walls if closer) and heading, the goal with DeFINE's
 0.5 m disc, and the light moving as the fly did: circling the goal at the track's mean radius, from its
 starting angle, at its angular speed (sign included), with the spread of its radius as ``jitter_m``.
+Where the fly's circle left the floor (DeFINE's fly flew through walls: a 1.5 m circle round a goal 1 m
+from a wall), its radius is pulled in to stay ``WALL_CLEARANCE`` inside the walls; the centre, the goal,
+is unchanged. A trial whose circle would shrink below ``MIN_RADIUS`` is skipped.
 The person's path is kept beside the scenario for :mod:`stages.validate_go1.likeness`.
+
+The spread between people, the ceiling of human-likeness: for each chosen trial, the first (by episode
+file) test trial of *another* person, held out or not, with the same layout (``meta["layout"]``), start
+and goal (the settings' values), is its ``peer``; the distance between the two people's paths is what a
+controller could at best hope for. Trials without such a peer have none (a study where every person has a
+layout of their own has no peers at all).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from stages.common.io.dataset import Episode, EpisodeInfo, ReaderError, open_dataset
+from stages.common.io.dataset import Episode, EpisodeInfo, MiracleDataset, ReaderError, open_dataset
 from stages.common.io.splits import participant_folds
 from stages.validate_go1.errors import ScenarioError
+from stages.validate_go1.likeness import path_distances
 from stages.validate_go1.scenarios import LightOrbit, Scenario
 from stages.validate_go1.suite import HIDDEN_GOAL_RADIUS
 
@@ -32,15 +44,30 @@ __all__ = ["HumanTrial", "human_trials"]
 
 FOLDS = 5
 START_MARGIN = 0.4  # m from the walls
+PATH_POINTS = 300  # at most, of a person's path
+WALL_CLEARANCE = 0.05  # m: a light circle is pulled in to stay this far inside the walls
+MIN_RADIUS = 0.3  # m: below this (a goal at a wall) the trial is skipped
+
+Path2 = tuple[tuple[float, float], ...]
 
 
 @dataclass(frozen=True)
 class HumanTrial:
-    """A scenario rebuilt from a person's trial, with the path they walked (room frame, m)."""
+    """A scenario rebuilt from a person's trial, with the path they walked (room frame, m), who walked it
+    (``person``: the index of their pseudonym among the held-out people, sorted), its layout id, and the
+    path of another person on the same layout, start and goal (``peer``, or None)."""
 
     scenario: Scenario
     episode_id: str
-    path: tuple[tuple[float, float], ...]
+    path: Path2
+    person: int = 0
+    layout: str = ""
+    peer: Path2 | None = None
+
+    def record(self) -> dict[str, Any]:
+        """What the report keeps of the trial: the person, the layout, and the people's own spread."""
+        people = None if self.peer is None else path_distances(np.asarray(self.peer), np.asarray(self.path))
+        return {"person": self.person, "layout": self.layout, "people": people}
 
 
 def _orbit(ep: Episode, goal: tuple[float, float]) -> LightOrbit | None:
@@ -72,9 +99,11 @@ def _scenario(name: str, ep: Episode) -> Scenario | None:
         return None
     hx, hy = room[0] / 2 - START_MARGIN, room[1] / 2 - START_MARGIN
     x0, y0 = float(np.clip(ep.xy[0, 0], -hx, hx)), float(np.clip(ep.xy[0, 1], -hy, hy))
-    reach = orbit.radius_m + orbit.jitter_m
-    if abs(goal[0]) + reach > room[0] / 2 or abs(goal[1]) + reach > room[1] / 2:
-        return None  # the fly's circle leaves the floor: the robot's light could not follow it
+    room_left = min(room[0] / 2 - abs(goal[0]), room[1] / 2 - abs(goal[1])) - WALL_CLEARANCE
+    if orbit.radius_m + orbit.jitter_m > room_left:  # the fly's circle leaves the floor: pull it in
+        orbit = replace(orbit, radius_m=round(room_left - orbit.jitter_m, 3))
+        if orbit.radius_m < MIN_RADIUS:
+            return None
     try:
         return Scenario(
             name=name,
@@ -90,15 +119,21 @@ def _scenario(name: str, ep: Episode) -> Scenario | None:
         return None
 
 
-def human_trials(dataset: Path, n: int) -> list[HumanTrial]:
-    """Up to ``n`` scenarios from held-out people's test trials in ``dataset`` (module doc)."""
-    try:
-        ds = open_dataset(dataset)
-        people = ds.participants
-        held_out = participant_folds(people, max(2, min(FOLDS, len(people))))[0]
-        infos = sorted(ds.episodes(block="test", participant=held_out), key=lambda i: i.path)
-    except (ReaderError, OSError, ValueError) as err:
-        raise ScenarioError(f"{dataset}: cannot read human trials ({err}); pass a dataset folder") from err
+def _path(ep: Episode) -> Path2:
+    step = max(1, -(-len(ep.xy) // PATH_POINTS))
+    return tuple((round(float(x), 3), round(float(y), 3)) for x, y in ep.xy[::step])
+
+
+def _trial_key(meta: dict[str, Any]) -> tuple[str, str, str] | None:
+    """Layout, start and goal of a trial (the settings' values), or None when any is missing."""
+    layout, start, goal = meta.get("layout"), meta.get("start"), meta.get("active_goal")
+    if layout is None or start is None or goal is None:
+        return None
+    return str(layout), repr([float(v) for v in start]), repr([float(v) for v in goal])
+
+
+def _spread(infos: Iterable[EpisodeInfo]) -> list[EpisodeInfo]:
+    """Each person's trials in a spread order, dealt round-robin over the people in sorted order."""
     by_person: dict[str, list[EpisodeInfo]] = {}
     for info in infos:
         by_person.setdefault(info.participant, []).append(info)
@@ -106,16 +141,51 @@ def human_trials(dataset: Path, n: int) -> list[HumanTrial]:
         order = sorted(range(len(trials)), key=lambda i: (i * 0.618034) % 1.0)
         by_person[person] = [trials[i] for i in order]
     depth = max(map(len, by_person.values()), default=0)
-    queue = [by_person[p][k] for k in range(depth) for p in sorted(by_person) if k < len(by_person[p])]
-    out: list[HumanTrial] = []
-    for info in queue:
-        if len(out) >= n:
-            break
-        ep = ds.load(info)
-        s = _scenario(f"human{len(out):02d}", ep)
-        if s is not None:
-            path = tuple(
-                (round(float(x), 3), round(float(y), 3)) for x, y in ep.xy[:: max(1, len(ep.xy) // 300)]
+    return [by_person[p][k] for k in range(depth) for p in sorted(by_person) if k < len(by_person[p])]
+
+
+def _peers(ds: MiracleDataset, tests: list[EpisodeInfo]) -> dict[tuple[str, str, str], list[EpisodeInfo]]:
+    """Every test trial by its layout, start and goal (metadata only: fast)."""
+    out: dict[tuple[str, str, str], list[EpisodeInfo]] = {}
+    for info in tests:
+        key = _trial_key(ds.meta(info))
+        if key is not None:
+            out.setdefault(key, []).append(info)
+    return out
+
+
+def human_trials(dataset: Path, n: int) -> list[HumanTrial]:
+    """Up to ``n`` scenarios from held-out people's test trials in ``dataset`` (module doc)."""
+    try:
+        ds = open_dataset(dataset)
+        people = ds.participants
+        held_out = participant_folds(people, max(2, min(FOLDS, len(people))))[0]
+        tests = sorted(ds.episodes(block="test"), key=lambda i: i.path)
+        peers = _peers(ds, tests)
+        out: list[HumanTrial] = []
+        for info in _spread(i for i in tests if i.participant in held_out):
+            if len(out) >= n:
+                break
+            ep = ds.load(info)
+            s = _scenario(f"human{len(out):02d}", ep)
+            if s is None:
+                continue
+            key = _trial_key(ep.meta)
+            other = (
+                next((p for p in peers.get(key, []) if p.participant != info.participant), None)
+                if key
+                else None
             )
-            out.append(HumanTrial(s, str(ep.meta["episode_id"]), path))
+            out.append(
+                HumanTrial(
+                    s,
+                    str(ep.meta["episode_id"]),
+                    _path(ep),
+                    person=sorted(held_out).index(info.participant),
+                    layout=str(ep.meta.get("layout", "")),
+                    peer=None if other is None else _path(ds.load(other)),
+                )
+            )
+    except (ReaderError, OSError, ValueError) as err:
+        raise ScenarioError(f"{dataset}: cannot read human trials ({err}); pass a dataset folder") from err
     return out

@@ -9,13 +9,21 @@ where each went, not how fast (a person walked DeFINE at up to 2 m/s, the Go1 at
   on that alignment (metres; two parallel lines 0.5 m apart are at 0.5 m);
 - ``frechet``: the shortest leash over monotone couplings (Eiter and Mannila 1994),
   ``C(i, j) = max(d(i, j), min(C(i-1, j), C(i, j-1), C(i-1, j-1)))`` (metres).
+
+:func:`likeness_summary` turns a run's per-trial distances into the report's figures: every controller's
+against the people, the people's own spread (the ceiling), and the policy's paired differences.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
-__all__ = ["dtw", "frechet", "path_distances", "resample"]
+__all__ = ["dtw", "frechet", "likeness_summary", "path_distances", "resample"]
+
+CI = Callable[[list[float]], list[float]]
 
 
 def resample(path: np.ndarray, step_m: float = 0.1) -> np.ndarray:
@@ -74,3 +82,70 @@ def path_distances(robot: np.ndarray, human: np.ndarray, step_m: float = 0.1) ->
     """``{"dtw_m", "frechet_m"}`` between two paths after resampling (module doc)."""
     a, b = resample(robot, step_m), resample(human, step_m)
     return {"dtw_m": round(dtw(a, b), 4), "frechet_m": round(frechet(a, b), 4)}
+
+
+def _mean(values: list[float]) -> float:
+    return round(sum(values) / len(values), 4) if values else 0.0
+
+
+def _figure(dtw: list[float], fre: list[float], ci: CI) -> dict[str, Any]:
+    return {
+        "episodes": len(dtw),
+        "dtw_m": _mean(dtw),
+        "dtw_ci95": ci(dtw),
+        "frechet_m": _mean(fre),
+        "frechet_ci95": ci(fre),
+    }
+
+
+def likeness_summary(records: list[dict[str, Any]], controllers: list[str], ci: CI) -> dict[str, Any]:
+    """The human-likeness of a run, over its scenarios built from human trials (``records`` with a
+    ``likeness`` entry; ``ci`` gives a 95% interval of a list's mean):
+
+    - ``likeness[controller]``: mean DTW and Frechet distance to the person's path, with intervals;
+    - ``likeness_people``: how many trials, people and layouts, and the people's own spread (the ceiling:
+      each trial's person against another person on the same layout, start and goal, where there is one);
+    - ``likeness_paired[controller]``: the policy's distance minus the controller's on the same trials,
+      with intervals (negative: the policy is closer to the people), and ``people``: the policy's minus
+      the people's own spread on the trials that have a peer (positive: how far the policy is from the
+      ceiling).
+
+    Empty when no record has a human trial."""
+    rows = [r for r in records if "likeness" in r]
+    if not rows:
+        return {}
+    out: dict[str, Any] = {"likeness": {}, "likeness_paired": {}}
+    for c in controllers:
+        got = [r["likeness"][c] for r in rows if c in r["likeness"]]
+        if got:
+            out["likeness"][c] = _figure([g["dtw_m"] for g in got], [g["frechet_m"] for g in got], ci)
+    humans = [r.get("human", {}) for r in rows]
+    peers = [(r, h["people"]) for r, h in zip(rows, humans, strict=True) if h.get("people")]
+    out["likeness_people"] = {
+        "trials": len(rows),
+        "participants": len({h["person"] for h in humans if "person" in h}),
+        "layouts": len({h["layout"] for h in humans if h.get("layout")}),
+        "with_peer": len(peers),
+        **({"people": _figure([p["dtw_m"] for _, p in peers], [p["frechet_m"] for _, p in peers], ci)}
+           if peers else {}),
+    }  # fmt: skip
+    if "policy" not in out["likeness"]:
+        return out
+    pairs: dict[str, list[tuple[dict[str, float], dict[str, float]]]] = {
+        c: [(r["likeness"]["policy"], r["likeness"][c]) for r in rows if {"policy", c} <= set(r["likeness"])]
+        for c in controllers
+        if c != "policy"
+    }
+    pairs["people"] = [(r["likeness"]["policy"], p) for r, p in peers if "policy" in r["likeness"]]
+    for c, both in pairs.items():
+        if both:
+            dtw = [a["dtw_m"] - b["dtw_m"] for a, b in both]
+            fre = [a["frechet_m"] - b["frechet_m"] for a, b in both]
+            out["likeness_paired"][c] = {
+                "trials": len(both),
+                "dtw_difference_m": _mean(dtw),
+                "dtw_ci95": ci(dtw),
+                "frechet_difference_m": _mean(fre),
+                "frechet_ci95": ci(fre),
+            }
+    return out

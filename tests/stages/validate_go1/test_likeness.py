@@ -10,7 +10,8 @@ import pytest
 
 from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.humans import human_trials
-from stages.validate_go1.likeness import dtw, frechet, path_distances, resample
+from stages.validate_go1.likeness import dtw, frechet, likeness_summary, path_distances, resample
+from stages.validate_go1.report import bootstrap_ci
 from tests.stages.handoff.tiny_dataset import PARTICIPANTS, make_dataset
 
 
@@ -47,6 +48,41 @@ def test_human_trials_rebuild_the_held_out_persons_test_trial(tmp_path: Path) ->
     )
     assert math.dist(s.light_at(0.0)[:2], (3.0, 3.0)) < 1e-3  # the fly started at angle 0
     assert s.start[:2] == trial.path[0] == (0.0, -4.0) and trial.path[-1][1] == pytest.approx(3.0, abs=0.05)
+    # the other person walked the same layout, start and goal: their path is the trial's peer
+    assert trial.layout and trial.person == 0 and trial.peer is not None and trial.peer != trial.path
+    assert trial.peer[0] == (0.0, -4.0) and trial.peer[-1][1] == pytest.approx(3.0, abs=0.05)
+    people = trial.record()["people"]
+    assert people == path_distances(np.asarray(trial.peer), np.asarray(trial.path)) and people["dtw_m"] > 0.1
     assert human_trials(dataset, 0) == []
     with pytest.raises(ScenarioError, match="cannot read human trials"):
         human_trials(tmp_path / "nothing", 3)
+
+
+def _record(person: int, layout: str, people: dict | None, **dtw: float) -> dict:
+    return {
+        "human": {"person": person, "layout": layout, "people": people},
+        "likeness": {c: {"dtw_m": d, "frechet_m": 2 * d} for c, d in dtw.items()},
+    }
+
+
+def test_likeness_summary_gives_the_ceiling_and_paired_differences() -> None:
+    records = [
+        _record(0, "A", {"dtw_m": 0.2, "frechet_m": 0.5}, policy=0.5, circle_fit=0.7, chase=0.4),
+        _record(1, "A", {"dtw_m": 0.4, "frechet_m": 0.9}, policy=0.6, circle_fit=0.9, chase=0.5),
+        _record(1, "B", None, policy=1.0, circle_fit=1.1, chase=1.3),
+        {"name": "no human trial"},
+    ]
+    out = likeness_summary(records, ["policy", "chase", "circle_fit"], bootstrap_ci)
+    like, people, paired = out["likeness"], out["likeness_people"], out["likeness_paired"]
+    assert like["policy"]["episodes"] == 3 and like["policy"]["dtw_m"] == pytest.approx(0.7)
+    assert like["circle_fit"]["frechet_m"] == pytest.approx(2 * 0.9)
+    assert people["trials"] == 3 and people["participants"] == 2 and people["layouts"] == 2
+    assert people["with_peer"] == 2 and people["people"]["dtw_m"] == pytest.approx(0.3)
+    # the policy minus each rule on the same trials: closer than circle_fit on all three, not than chase
+    cf = paired["circle_fit"]
+    assert cf["trials"] == 3 and cf["dtw_difference_m"] == pytest.approx(-0.2) and cf["dtw_ci95"][1] < 0
+    assert paired["chase"]["dtw_difference_m"] == pytest.approx((0.1 + 0.1 - 0.3) / 3, abs=1e-4)  # rounded
+    assert paired["chase"]["dtw_ci95"][0] < 0 < paired["chase"]["dtw_ci95"][1]
+    # and minus the people's own spread where a peer exists: how far from the ceiling
+    assert paired["people"]["trials"] == 2 and paired["people"]["dtw_difference_m"] == pytest.approx(0.25)
+    assert likeness_summary(records[3:], ["policy"], bootstrap_ci) == {}
