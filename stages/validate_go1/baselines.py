@@ -1,6 +1,9 @@
-"""The controllers run on every scenario: the policy and five baselines.
+"""The controllers run on every scenario: the policy, the hybrid ``policy+approach`` and five baselines.
 
-- ``policy``: the :class:`~stages.validate_go1.navigator.Navigator` planning with the policy artifact;
+- ``policy``: the :class:`~stages.validate_go1.navigator.PolicyNavigator`: the learned policy decides
+  where to go and when to stop (``PolicyPlanner.decide``); hand-written code searches and moves the body;
+- ``policy+approach`` (hybrid baseline): walks the policy's plan until it exits, then a hand-written local
+  controller closes in on the cue's circle centre and stops there by a hand rule (the earlier policy mode);
 - ``chase``: walks to where it last saw the light (the cue's ``latest``);
 - ``running_mean``: walks to the mean of its sightings so far (the cue's ``mean``; the earlier
   ``straight`` baseline);
@@ -13,8 +16,10 @@
   body would not fit 0.6 m ahead it turns in place towards the room's centre, then walks straight for a
   second.
 
-Every one but ``random`` searches the same way until it sees the light, stops to declare arrival, and
-shapes its commands the same way: they differ only in the point they walk to, and for the policy, how.
+Every one builds its map of walls and boxes from its own range scans (an empty floor of the room's size
+at first: :mod:`~stages.validate_go1.mapping`). Every one but ``random`` searches the same way until it
+sees the light (:mod:`~stages.validate_go1.search`), and shapes its commands the same way; the hand-written
+ones differ only in the point they walk to and stop at, the policy in who decides.
 """
 
 from __future__ import annotations
@@ -25,8 +30,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stages.common.nav.policy import Policy
+from stages.validate_go1.config import BASELINES, CONTROLLERS
 from stages.validate_go1.gait import Twist
-from stages.validate_go1.navigator import Mode, Navigator
+from stages.validate_go1.mapping import RangeScan
+from stages.validate_go1.navigator import Mode, Navigator, PolicyNavigator
 from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.planning import PolicyPlanner
 from stages.validate_go1.scenarios import Scenario
@@ -34,9 +41,6 @@ from stages.validate_go1.sensing import LightReading
 from stages.validate_go1.steering import FollowParams
 
 __all__ = ["BASELINES", "CONTROLLERS", "RandomWalk", "make_controller"]
-
-CONTROLLERS = ("policy", "chase", "running_mean", "circle_fit", "oracle", "random")
-BASELINES = CONTROLLERS[1:]
 
 
 @dataclass
@@ -54,6 +58,10 @@ class RandomWalk:
     def __post_init__(self) -> None:
         self._left = 0.0
         self._current: Twist = (0.0, 0.0, 0.0)
+
+    def see(self, scan: RangeScan) -> None:
+        """Add a range scan to the map (what it turns away from)."""
+        self.occupancy.add_scan(scan)
 
     def command(self, t: float, x: float, y: float, yaw: float, reading: LightReading) -> Twist:  # noqa: ARG002
         """The next command; ``t`` and ``reading`` are ignored (the walk is blind)."""
@@ -79,18 +87,29 @@ class RandomWalk:
 
 
 def make_controller(
-    name: str, scenario: Scenario, policy: Policy, rng: np.random.Generator
-) -> Navigator | RandomWalk:
-    """A fresh controller ``name`` for one episode of ``scenario``."""
-    occupancy = Occupancy(scenario.room_size, scenario.obstacles)
+    name: str,
+    scenario: Scenario,
+    policy: Policy,
+    rng: np.random.Generator,
+    *,
+    view: tuple[float, float] = (math.radians(55.0), 20.0),
+    ablate: str = "none",
+    seed: int = 0,
+) -> Navigator | PolicyNavigator | RandomWalk:
+    """A fresh controller ``name`` for one episode of ``scenario``, with an empty map of the room's size
+    (walls and boxes come from its scans); ``view``: the light sensor's half angle (rad) and range (m), for
+    the search; ``ablate`` and ``seed``: the learned reward's replacement (``PolicyPlanner``)."""
+    occupancy = Occupancy(scenario.room_size)
     start = (scenario.start[0], scenario.start[1])
     if name == "random":
         return RandomWalk(occupancy, rng)
-    if name == "policy":
-        planner = PolicyPlanner(policy, scenario.room_size, scenario.obstacles)
-        return Navigator(occupancy, start, "policy", planner=planner)
+    if name in ("policy", "policy+approach"):
+        planner = PolicyPlanner(policy, scenario.room_size, ablate=ablate, seed=seed)
+        if name == "policy":
+            return PolicyNavigator(occupancy, start, planner, view=view)
+        return Navigator(occupancy, start, "policy+approach", planner=planner, view=view)
     if name == "oracle":
-        return Navigator(occupancy, start, "oracle", goal=scenario.goal)
+        return Navigator(occupancy, start, "oracle", goal=scenario.goal, view=view)
     if name in ("chase", "running_mean", "circle_fit"):
-        return Navigator(occupancy, start, name)  # type: ignore[arg-type]
+        return Navigator(occupancy, start, name, view=view)  # type: ignore[arg-type]
     raise ValueError(f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}")

@@ -4,13 +4,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 from stages.common.runner.executor import EXECUTORS
-from stages.validate_go1.baselines import BASELINES
 from stages.validate_go1.errors import Go1ConfigError
-from stages.validate_go1.model import ModelChoice
 
-__all__ = ["MODEL_CHOICES", "Go1Config"]
+__all__ = ["ABLATIONS", "BASELINES", "CONTROLLERS", "MODEL_CHOICES", "SENSORS", "Go1Config", "ModelChoice"]
+
+#: The names the options offer live here, so that the config imports nothing heavy (``miracle validate-go1
+#: --help`` loads no MuJoCo); the modules implementing them import them from here.
+CONTROLLERS = ("policy", "policy+approach", "chase", "running_mean", "circle_fit", "oracle", "random")
+BASELINES = CONTROLLERS[1:]
+#: ``--sensor`` choices: the geometric sensor (a ray to the light in the view) or the rendered camera.
+SENSORS = ("geometric", "camera")
+#: ``--ablate-reward`` choices (:mod:`~stages.validate_go1.planning`).
+ABLATIONS = ("none", "zeros", "random")
+ModelChoice = Literal["auto", "menagerie", "builtin"]
 
 MODEL_CHOICES: tuple[ModelChoice, ...] = ("auto", "menagerie", "builtin")
 
@@ -27,6 +36,10 @@ class Go1Config:
     scenario's own ``timeout_s`` wins). ``resume`` keeps the finished scenarios of an earlier run with
     the same settings. ``humans`` is a dataset whose held-out people's test trials become ``human_trials``
     more scenarios (group ``human``), with each controller's distance to the person's path.
+    ``ablate_reward`` replaces the learned reward of ``policy`` and ``policy+approach`` (``zeros`` or
+    ``random``, :mod:`~stages.validate_go1.planning`): the same suite, as the check that the learned part
+    decides. ``sensor`` picks the light sensor (:mod:`~stages.validate_go1.sensing`, or the rendered head
+    camera, :mod:`~stages.validate_go1.camera`).
     """
 
     policy: Path = field(
@@ -50,12 +63,28 @@ class Go1Config:
         default=None,
         metadata={"help": "dataset whose held-out test trials become scenarios too", "metavar": "DATASET"},
     )
-    human_trials: int = field(default=8, metadata={"help": "scenarios built from human trials"})
+    human_trials: int = field(default=30, metadata={"help": "scenarios built from human trials"})
     baselines: tuple[str, ...] = field(
         default=BASELINES,
         metadata={
             "help": f"comma-separated baselines ({', '.join(BASELINES)}) or ''",
             "parse": lambda text: tuple(b.strip() for b in text.split(",") if b.strip()),
+        },
+    )
+    ablate_reward: str = field(
+        default="none",
+        metadata={
+            "help": "replace the learned reward (the check that the learned part decides): "
+            "zeros = every cell's reward 0, random = drawn per cell per episode; none = the learned one",
+            "choices": ABLATIONS,
+        },
+    )
+    sensor: str = field(
+        default="geometric",
+        metadata={
+            "help": "light sensor: geometric = a ray to the light within the view; camera = the head "
+            "camera's rendered image (slower; its cost and agreement with the geometric one are reported)",
+            "choices": SENSORS,
         },
     )
     executor: str = field(default="local", metadata={"help": "where scenarios run", "choices": EXECUTORS})
@@ -81,6 +110,11 @@ class Go1Config:
                 f"--timeout {self.timeout_s}: must be 1-3600 simulated seconds",
             ),
             (not unknown, f"--baselines {unknown}: known baselines are {', '.join(BASELINES)}"),
+            (
+                self.ablate_reward in ABLATIONS,
+                f"--ablate-reward {self.ablate_reward!r}: use one of {', '.join(ABLATIONS)}",
+            ),
+            (self.sensor in SENSORS, f"--sensor {self.sensor!r}: use one of {', '.join(SENSORS)}"),
             (self.executor in EXECUTORS, f"--executor {self.executor!r}: use one of {', '.join(EXECUTORS)}"),
             (1 <= self.workers <= 256, f"--workers {self.workers}: must be 1-256"),
         ]

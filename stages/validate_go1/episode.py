@@ -16,7 +16,8 @@ reading every ``decide_dt`` (100 ms). Around it, each with one job:
 - :func:`score` turns a trace into the metrics, from the trace alone:
   ``spl = success * l_opt / max(l_opt, l)`` with ``l_opt`` the shortest free path from the start to the
   goal circle (the straight line in an empty room) and ``l`` the trunk's planar path length (from the
-  20 Hz poses); ``approach_fraction`` the share of ``l`` walked in ``approach`` mode; the real-time factor
+  20 Hz poses); ``search_fraction``, ``plan_fraction`` and ``approach_fraction`` the shares of ``l``
+  walked searching, along the policy's cells and by a hand-written walk to a cue point; the real-time factor
   is simulated seconds per wall-clock second of the loop.
 """
 
@@ -34,11 +35,12 @@ import numpy as np
 
 from stages.validate_go1.gait import GaitController, Measurement, Twist
 from stages.validate_go1.go1_constants import FEET, LEGS
+from stages.validate_go1.mapping import RangeScan, RangeScanner
 from stages.validate_go1.navigator import Mode
 from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.scenarios import Scenario
 from stages.validate_go1.scene import Scene
-from stages.validate_go1.sensing import LightReading, LightSensor
+from stages.validate_go1.sensing import LightReading, Sensor
 
 __all__ = [
     "FALL_HEIGHT",
@@ -74,6 +76,9 @@ class Controller(Protocol):
 
     mode: Mode
     plans: list[np.ndarray]
+
+    def see(self, scan: RangeScan) -> None:
+        """A range scan (walls and boxes), just before each :meth:`command`."""
 
     def command(self, t: float, x: float, y: float, yaw: float, reading: LightReading) -> Twist: ...
 
@@ -113,7 +118,9 @@ class EpisodeResult:
     spl: float
     final_distance_m: float
     wall_contacts: int
-    approach_fraction: float  # share of the path walked by the close-in controller
+    approach_fraction: float  # share of the path walked by a hand-written walk to a cue point
+    search_fraction: float  # share of the path walked searching (nothing seen yet)
+    plan_fraction: float  # share of the path walked along the policy's cells
     plans: int
     wall_time_s: float
     real_time_factor: float
@@ -227,8 +234,9 @@ def run_episode(
     controller: Controller,
     *,
     gait: GaitController,
-    sensor: LightSensor,
+    sensor: Sensor,
     timeout_s: float,
+    scanner: RangeScanner | None = None,
     record_dt: float = 0.05,
     decide_dt: float = 0.1,
     step: Callable[..., None] = mujoco.mj_step,
@@ -256,6 +264,8 @@ def run_episode(
         if tick % decide_every == 0:
             lit = scenario.light_on(t)
             reading = sensor.read(data, x, y, yaw, lit=lit)
+            if scanner is not None:
+                controller.see(scanner.scan(data, yaw))
             command = controller.command(t, x, y, yaw, reading)
             if len(controller.plans) > len(trace.plan_times):
                 trace.plan_times.append(t)
@@ -282,15 +292,16 @@ def run_episode(
     return trace
 
 
-def _approach_path(trace: Trace) -> float:
+def _path_by_mode(trace: Trace) -> dict[str, float]:
+    """Path length (m) walked in each command mode (the mode of the command in force)."""
     times = np.asarray([c[0] for c in trace.commands])
     modes = [c[4] for c in trace.commands]
-    total = 0.0
+    out: dict[str, float] = {}
     for (t0, x0, y0, _, _), (_, x1, y1, _, _) in zip(trace.pose, trace.pose[1:], strict=False):
         k = int(np.searchsorted(times, t0, side="right")) - 1
-        if k >= 0 and modes[k] == Mode.APPROACH.value:
-            total += math.hypot(x1 - x0, y1 - y0)
-    return total
+        if k >= 0:
+            out[modes[k]] = out.get(modes[k], 0.0) + math.hypot(x1 - x0, y1 - y0)
+    return out
 
 
 def shortest_path(scenario: Scenario) -> float:
@@ -310,7 +321,11 @@ def score(trace: Trace, scenario: Scenario, controller: str, plans: int) -> Epis
     shortest = shortest_path(scenario)
     success = trace.outcome is Outcome.SUCCESS
     spl = shortest / max(shortest, path, 1e-9) if success else 0.0
-    approach = _approach_path(trace)
+    by_mode = _path_by_mode(trace)
+
+    def share(mode: Mode) -> float:
+        return round(min(1.0, by_mode.get(mode.value, 0.0) / path), 4) if path > 0 else 0.0
+
     return EpisodeResult(
         scenario=scenario.name,
         controller=controller,
@@ -322,7 +337,9 @@ def score(trace: Trace, scenario: Scenario, controller: str, plans: int) -> Epis
         spl=round(spl, 4),
         final_distance_m=round(math.dist(tuple(xy[-1]), scenario.goal), 4),
         wall_contacts=trace.wall_contacts,
-        approach_fraction=round(min(1.0, approach / path), 4) if path > 0 else 0.0,
+        approach_fraction=share(Mode.APPROACH),
+        search_fraction=share(Mode.SEARCH),
+        plan_fraction=share(Mode.FOLLOW),
         plans=plans,
         wall_time_s=round(trace.wall_s, 4),
         real_time_factor=round(trace.end_s / trace.wall_s, 3) if trace.wall_s > 0 else 0.0,

@@ -31,20 +31,34 @@ from typing import Literal, Protocol
 import numpy as np
 
 from stages.common.nav.cue import CueSpec, CueTrack, cue_at, observe
+from stages.common.nav.mdp import Grid
 from stages.validate_go1.gait import Twist
+from stages.validate_go1.mapping import RangeScan
 from stages.validate_go1.occupancy import Occupancy
+from stages.validate_go1.planning import Decision
+from stages.validate_go1.search import Search
 from stages.validate_go1.sensing import LightReading
 from stages.validate_go1.steering import CommandShaper, FollowParams, RouteFollower, pursue
 
-__all__ = ["LightMemory", "Mode", "Navigator", "Planner", "Rule", "Search"]
+__all__ = [
+    "Decider",
+    "LightMemory",
+    "Mode",
+    "Navigator",
+    "Planner",
+    "PolicyNavigator",
+    "Rule",
+    "Search",
+    "route_through",
+]
 
 Point = tuple[float, float]
-Rule = Literal["chase", "running_mean", "circle_fit", "oracle", "policy"]
+Rule = Literal["chase", "running_mean", "circle_fit", "oracle", "policy+approach"]
 _CUE_POINT: dict[str, str] = {
     "chase": "latest",
     "running_mean": "mean",
     "circle_fit": "centre",
-    "policy": "centre",
+    "policy+approach": "centre",  # the hybrid baseline's hand-written final approach
 }
 
 
@@ -59,12 +73,30 @@ class Mode(StrEnum):
 
 
 class Planner(Protocol):
-    """What the navigator needs of a policy: its cue settings, and waypoints from a start given the cue."""
+    """What the hybrid navigator needs of a policy: its cue settings, its grid, the blocked cells, and
+    waypoints from a start given the cue."""
 
     @property
     def cue_spec(self) -> CueSpec: ...
 
+    @property
+    def grid(self) -> Grid: ...
+
+    def set_blocked(self, blocked: np.ndarray) -> None: ...
+
     def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray: ...
+
+
+class Decider(Planner, Protocol):
+    """What the policy navigator needs: the learned decision at a cell (contract C), the snapped cue
+    state its decision depends on, and its cell size."""
+
+    @property
+    def cell_size(self) -> float: ...
+
+    def state_key(self, cue: CueTrack) -> tuple[int, ...]: ...
+
+    def decide(self, xy: np.ndarray, cue: CueTrack) -> Decision: ...
 
 
 @dataclass
@@ -96,54 +128,9 @@ class LightMemory:
 
 
 @dataclass
-class Search:
-    """Until the light is seen: dwell ``dwell_s`` turning at each viewpoint, then walk to the next.
-
-    Viewpoints are the room's centre and its four quadrant centres, each moved to where the body fits,
-    those unreachable from the start dropped, and visited in a greedy nearest-by-path order from the
-    start (cycling)."""
-
-    occupancy: Occupancy
-    start: Point
-    params: FollowParams = field(default_factory=FollowParams)
-    dwell_s: float = 3.0
-    turn: float = 0.6  # rad/s while dwelling
-
-    def __post_init__(self) -> None:
-        w, h = self.occupancy.room_size
-        spots = [(0.0, 0.0), (w / 4, h / 4), (-w / 4, h / 4), (-w / 4, -h / 4), (w / 4, -h / 4)]
-        free = [self.occupancy.nearest_free(*s) for s in spots]
-        reachable = [s for s in free if math.isfinite(self.occupancy.path_length(self.start, s))]
-        order: list[Point] = []
-        here = self.start
-        while reachable:
-            nxt = min(reachable, key=lambda s: self.occupancy.path_length(here, s))
-            reachable.remove(nxt)
-            order.append(nxt)
-            here = nxt
-        self.viewpoints = order
-        self._dwelt = 0.0
-        self._follower = RouteFollower(self.occupancy, self.params)
-        self._heading_to: Point | None = None
-
-    def step(self, x: float, y: float, yaw: float) -> Twist:
-        if self._dwelt < self.dwell_s or not self.viewpoints:
-            self._dwelt += self.params.decide_dt
-            return (0.0, 0.0, self.turn)
-        target = self.viewpoints[0]
-        if math.dist((x, y), target) < 0.3:
-            self.viewpoints.append(self.viewpoints.pop(0))
-            self._dwelt, self._heading_to = 0.0, None
-            return (0.0, 0.0, self.turn)
-        if self._heading_to != target:
-            self._follower.set_route(self.occupancy.path((x, y), target) or [target])
-            self._heading_to = target
-        return self._follower.step(x, y, yaw, final=True)
-
-
-@dataclass
 class Navigator:
-    """Cue-driven navigation by one of the rules (module doc)."""
+    """Cue-driven navigation by one of the hand-written rules (module doc); ``policy+approach`` walks the
+    policy's plan, then closes in on the circle centre by hand."""
 
     occupancy: Occupancy
     start: Point
@@ -151,6 +138,7 @@ class Navigator:
     planner: Planner | None = None
     goal: Point | None = None  # the oracle's
     params: FollowParams = field(default_factory=FollowParams)
+    view: tuple[float, float] = (math.radians(55.0), 20.0)  # the light sensor's half angle (rad), range (m)
     replan_distance: float = 0.5  # m
     replan_far: float = 1.5  # m
     replan_every: float = 1.0  # m
@@ -158,14 +146,15 @@ class Navigator:
     plans: list[np.ndarray] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        if (self.rule == "policy") != (self.planner is not None) or (self.rule == "oracle") != (
+        if (self.rule == "policy+approach") != (self.planner is not None) or (self.rule == "oracle") != (
             self.goal is not None
         ):
             raise ValueError(
-                f"navigator: rule {self.rule!r} needs a planner only for 'policy', a goal only for 'oracle'"
+                f"navigator: rule {self.rule!r} needs a planner only for 'policy+approach', a goal only for"
+                " 'oracle'"
             )
         self.memory = LightMemory(self.planner.cue_spec if self.planner is not None else CueSpec())
-        self.search = Search(self.occupancy, self.start, self.params)
+        self.search = Search(self.occupancy, self.start, self.params, *self.view)
         self.follower = RouteFollower(self.occupancy, self.params)
         self.shaper = CommandShaper(self.params)
         self._target: Point | None = None
@@ -173,6 +162,13 @@ class Navigator:
         self._planned_for: Point | None = None
         self._planned_at: Point = (math.inf, math.inf)
         self._on_plan = False
+        self._version = self.occupancy.version
+
+    def see(self, scan: RangeScan) -> None:
+        """Add a range scan to the map (walls and boxes are known only from these) and the light sensor's
+        view from it to the search's looked map."""
+        self.occupancy.add_scan(scan)
+        self.search.see(scan)
 
     def _cue_target(self, t: float) -> tuple[Point | None, CueTrack | None]:
         if self.goal is not None:
@@ -186,6 +182,8 @@ class Navigator:
     def command(self, t: float, x: float, y: float, yaw: float, reading: LightReading) -> Twist:
         """The velocity command for the robot at ``(x, y, yaw)`` at time ``t`` given this tick's reading."""
         self.memory.add(t, reading)
+        if self.occupancy.version != self._version:  # the map changed: route (and plan) again
+            self._version, self._routed_to, self._planned_for = self.occupancy.version, None, None
         raw, cue = self._cue_target(t)
         if raw is None:
             self.mode = Mode.SEARCH
@@ -233,14 +231,98 @@ class Navigator:
         if not (moved or retry):
             return
         assert self.planner is not None
+        self.planner.set_blocked(self.occupancy.blocked_cells(self.planner.grid))
         cells = np.asarray(self.planner.plan(np.array([x, y]), cue), dtype=float).reshape(-1, 2)
-        waypoints = [self.occupancy.nearest_free(float(cx), float(cy)) for cx, cy in cells[1:]]
-        self.plans.append(np.asarray([(x, y), *waypoints], dtype=float))
+        self.plans.append(np.asarray([(x, y), *cells[1:]], dtype=float))
         self._planned_for, self._planned_at = point, (x, y)
-        route: list[Point] = [(x, y)]
-        for wp in waypoints:
-            leg = self.occupancy.path(route[-1], wp)
-            route.extend(leg[1:] if leg else [wp])
+        route = route_through(self.occupancy, (x, y), cells[1:])
         self.follower.set_route(route[1:])
         self._on_plan = len(route) > 1
         self._routed_to = None
+
+
+def route_through(occupancy: Occupancy, start: Point, cells: np.ndarray) -> list[Point]:
+    """From ``start`` through each of ``cells`` (each moved to where the body fits), around obstacles."""
+    route: list[Point] = [start]
+    for cx, cy in cells:
+        wp = occupancy.nearest_free(float(cx), float(cy))
+        leg = occupancy.path(route[-1], wp)
+        route.extend(leg[1:] if leg else [wp])
+    return route
+
+
+@dataclass
+class PolicyNavigator:
+    """The learned policy decides where to go and when to stop; hand-written code only moves the body.
+
+    With nothing seen it searches (:class:`Search`). Once the light has been seen it asks the policy
+    (:meth:`Decider.decide`, contract C) for its decision at the robot's cell, from the cue now, on the
+    blocked cells of the robot's range map: when the cue's snapped state or the map changes, and every
+    ``replan_every`` metres walked. It walks the decision's cells, routed around obstacles (``Mode.FOLLOW``),
+    and stops (``Mode.ARRIVED``) at the cell where the learned policy exits: on reaching the plan's last cell
+    (within ``params.arrive`` of its centre), or at once when the decision at its own cell is ``stop``
+    (then it first steps to that cell's centre). Stopped, it walks again only when a new decision's exit
+    cell is more than one cell away."""
+
+    occupancy: Occupancy
+    start: Point
+    decider: Decider
+    params: FollowParams = field(default_factory=FollowParams)
+    view: tuple[float, float] = (math.radians(55.0), 20.0)  # the light sensor's half angle (rad), range (m)
+    replan_every: float = 1.0  # m
+    mode: Mode = Mode.SEARCH
+    plans: list[np.ndarray] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.memory = LightMemory(self.decider.cue_spec)
+        self.search = Search(self.occupancy, self.start, self.params, *self.view)
+        self.follower = RouteFollower(self.occupancy, self.params)
+        self.shaper = CommandShaper(self.params)
+        self._key: tuple[object, ...] | None = None
+        self._decided_at: Point = (math.inf, math.inf)
+        self._exit: Point | None = None
+        self.decisions = 0
+
+    def see(self, scan: RangeScan) -> None:
+        """Add a range scan to the map (walls and boxes are known only from these) and the light sensor's
+        view from it to the search's looked map."""
+        self.occupancy.add_scan(scan)
+        self.search.see(scan)
+
+    def command(self, t: float, x: float, y: float, yaw: float, reading: LightReading) -> Twist:
+        """The velocity command for the robot at ``(x, y, yaw)`` at time ``t`` given this tick's reading."""
+        self.memory.add(t, reading)
+        if not self.memory.seen:
+            self.mode = Mode.SEARCH
+            return self.shaper(self.search.step(x, y, yaw))
+        cue = self.memory.cue(t)
+        key = (*self.decider.state_key(cue), self.occupancy.version)
+        walked = math.dist((x, y), self._decided_at) > self.replan_every and self.mode is not Mode.ARRIVED
+        if key != self._key or walked or self._exit is None:
+            self._decide(x, y, cue)
+            self._key = key
+        assert self._exit is not None
+        d = math.dist((x, y), self._exit)
+        if self.mode is Mode.ARRIVED or d < self.params.arrive:
+            self.mode = Mode.ARRIVED
+            return self.shaper((0.0, 0.0, 0.0))
+        self.mode = Mode.FOLLOW
+        if self.follower.done:
+            self.follower.set_route([self._exit])
+        return self.shaper(self.follower.step(x, y, yaw, final=True))
+
+    def _decide(self, x: float, y: float, cue: CueTrack) -> None:
+        self.decider.set_blocked(self.occupancy.blocked_cells(self.decider.grid))
+        decision = self.decider.decide(np.array([x, y]), cue)
+        self.decisions += 1
+        cells = np.asarray(decision.waypoints, dtype=float).reshape(-1, 2)
+        self.plans.append(np.asarray([(x, y), *cells[1:]], dtype=float))
+        self._decided_at = (x, y)
+        exit_xy = self.occupancy.nearest_free(float(cells[-1, 0]), float(cells[-1, 1]))
+        moved = self._exit is None or math.dist(exit_xy, self._exit) > self.decider.cell_size
+        if self.mode is Mode.ARRIVED and not moved:
+            return  # stopped where the policy still exits
+        self._exit = exit_xy
+        self.mode = Mode.FOLLOW if self.mode is Mode.ARRIVED else self.mode
+        route = route_through(self.occupancy, (x, y), cells[1:] if len(cells) > 1 else cells)
+        self.follower.set_route(route[1:])

@@ -1,6 +1,11 @@
 """Where the Go1's trunk centre may go: the room map with its walls and boxes, and paths through it.
 
-Two maps of the same room (frame ``room``, metres):
+Two maps of the same room (frame ``room``, metres). The robot builds them from its own range scans
+(:meth:`Occupancy.add_scan`, :mod:`~stages.validate_go1.mapping`): it starts from the empty floor of the
+room's size (the size the policy plans on) and every wall or box a ray hits inside the floor becomes
+occupied; cells the rays crossed are ``known``. Unknown space counts as free until a scan shows otherwise
+(routes are replanned when the map changes: :attr:`Occupancy.version`). An ``Occupancy`` given the
+scenario's boxes (``obstacles``) is the true map, used only to score paths (the shortest free path).
 
 - :class:`Occupancy`, for the local controller: a fine grid (``cell`` 0.1 m) whose cells are free when
   their centre is at least ``clearance`` from every wall and box (``BODY_CLEARANCE``: the Go1's half
@@ -19,10 +24,14 @@ import heapq
 import math
 from dataclasses import dataclass, field
 from itertools import pairwise
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from stages.common.nav.mdp import MOVES, Grid
+
+if TYPE_CHECKING:
+    from stages.validate_go1.mapping import RangeScan
 
 __all__ = ["BODY_CLEARANCE", "BODY_HALF_WIDTH", "Box", "Occupancy", "blocked_cells", "blocked_next_states"]
 
@@ -48,6 +57,7 @@ class Occupancy:
     clearance: float = BODY_CLEARANCE
     cell: float = 0.1
     _free: np.ndarray = field(init=False, repr=False)
+    version: int = field(init=False, default=0)  # bumped whenever a scan adds an obstacle
 
     def __post_init__(self) -> None:
         w, h = self.room_size
@@ -61,11 +71,72 @@ class Occupancy:
         for box in self.obstacles:
             dist = np.minimum(dist, _box_distance(gx, gy, box))
         self._free = dist >= self.clearance
-        self._centres = np.stack([gx[self._free], gy[self._free]], axis=-1)
+        self._occupied = np.zeros_like(self._free)
+        for box in self.obstacles:
+            self._occupied |= _box_distance(gx, gy, box) <= self.cell / 2
+        self._grown = np.zeros_like(self._free)  # occupied grown by BODY_HALF_WIDTH (sensed cells only)
+        self.known = np.zeros_like(self._free)
+        self._cached_centres: np.ndarray | None = None
+        self._clear_disc = _disc(self.clearance / self.cell)
+        self._grow_disc = _disc(BODY_HALF_WIDTH / self.cell + 0.5)
+        self._blocked: tuple[int, Grid, np.ndarray] | None = None
+
+    @property
+    def _centres(self) -> np.ndarray:
+        if self._cached_centres is None:
+            iy, ix = np.nonzero(self._free)
+            self._cached_centres = np.stack([self._xs[ix], self._ys[iy]], axis=-1)
+        return self._cached_centres
 
     @property
     def has_obstacles(self) -> bool:
-        return bool(self.obstacles)
+        return bool(self.obstacles) or bool(self._grown.any())
+
+    def add_scan(self, scan: RangeScan) -> None:
+        """Mark the cells ``scan``'s rays crossed as known, and every hit inside the floor (not on the room's
+        own walls) as an obstacle: the body no longer fits within ``clearance`` of it."""
+        w, h = self.room_size
+        ox, oy = scan.origin
+        reach = np.where(np.isfinite(scan.ranges), scan.ranges, scan.max_range)
+        d = np.arange(0.0, scan.max_range, self.cell / 2)[None, :]
+        c, s = np.cos(scan.angles)[:, None], np.sin(scan.angles)[:, None]
+        px, py = ox + d * c, oy + d * s
+        inside = (d < reach[:, None] - self.cell / 2) & (np.abs(px) < w / 2) & (np.abs(py) < h / 2)
+        ix, iy = self._cells(px[inside], py[inside])
+        self.known[iy, ix] = True
+        hit = np.isfinite(scan.ranges)
+        hx, hy = ox + scan.ranges[hit] * c[hit, 0], oy + scan.ranges[hit] * s[hit, 0]
+        floor = (np.abs(hx) < w / 2 - _WALL_MARGIN) & (np.abs(hy) < h / 2 - _WALL_MARGIN)
+        ix, iy = self._cells(hx[floor], hy[floor])
+        self.known[iy, ix] = True
+        new = ~self._occupied[iy, ix]
+        if not new.any():
+            return
+        cells = set(zip(ix[new].tolist(), iy[new].tolist(), strict=True))
+        for jx, jy in cells:
+            self._occupied[jy, jx] = True
+            _stamp(self._free, jx, jy, self._clear_disc, False)
+            _stamp(self._grown, jx, jy, self._grow_disc, True)
+        self._cached_centres = None
+        self.version += 1
+
+    def _cells(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        w, h = self.room_size
+        ix = np.clip(np.floor((x + w / 2) / (w / self.nx)).astype(np.int64), 0, self.nx - 1)
+        iy = np.clip(np.floor((y + h / 2) / (h / self.ny)).astype(np.int64), 0, self.ny - 1)
+        return ix, iy
+
+    def blocked_cells(self, grid: Grid) -> np.ndarray:
+        """``(S,)`` bool: cells of the policy's ``grid`` overlapping an obstacle grown by the body's half
+        width: the given boxes (:func:`blocked_cells`) and every sensed one (cached per :attr:`version`)."""
+        if self._blocked is not None and self._blocked[0] == self.version and self._blocked[1] is grid:
+            return self._blocked[2]
+        out = blocked_cells(grid, self.obstacles)
+        iy, ix = np.nonzero(self._grown)
+        if len(ix):
+            out[grid.state_of(np.stack([self._xs[ix], self._ys[iy]], axis=-1))] = True
+        self._blocked = (self.version, grid, out)
+        return out
 
     def _cell(self, x: float, y: float) -> tuple[int, int]:
         w, h = self.room_size
@@ -80,6 +151,16 @@ class Occupancy:
         """Whether the body fits with its centre at ``(x, y)`` (to the map's resolution)."""
         ix, iy = self._cell(x, y)
         return bool(self._free[iy, ix])
+
+    def free_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """:meth:`free` of many points at once (same shape as ``x``)."""
+        ix, iy = self._cells(np.ravel(x), np.ravel(y))
+        return np.asarray(self._free[iy, ix]).reshape(np.shape(x))
+
+    def occupied_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Whether each point lies in a cell the map holds a wall or box in (same shape as ``x``)."""
+        ix, iy = self._cells(np.ravel(x), np.ravel(y))
+        return np.asarray(self._occupied[iy, ix]).reshape(np.shape(x))
 
     def nearest_free(self, x: float, y: float) -> tuple[float, float]:
         """``(x, y)`` itself when free, else the nearest free cell centre (the point itself if none is)."""
@@ -155,6 +236,23 @@ class Occupancy:
             out.append(points[j])
             i = j
         return out
+
+
+_WALL_MARGIN = 0.05  # m: hits this close to the floor's edge are the room's own walls
+
+
+def _disc(radius: float) -> np.ndarray:
+    """``(K, 2)`` integer offsets within ``radius`` cells of a cell."""
+    r = math.ceil(radius)
+    dx, dy = np.meshgrid(np.arange(-r, r + 1), np.arange(-r, r + 1), indexing="xy")
+    keep = np.hypot(dx, dy) <= radius
+    return np.stack([dx[keep], dy[keep]], axis=-1)
+
+
+def _stamp(grid: np.ndarray, ix: int, iy: int, disc: np.ndarray, value: bool) -> None:
+    x, y = disc[:, 0] + ix, disc[:, 1] + iy
+    ok = (x >= 0) & (x < grid.shape[1]) & (y >= 0) & (y < grid.shape[0])
+    grid[y[ok], x[ok]] = value
 
 
 def blocked_cells(grid: Grid, obstacles: tuple[Box, ...], half_width: float = BODY_HALF_WIDTH) -> np.ndarray:

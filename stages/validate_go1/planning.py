@@ -1,12 +1,23 @@
-"""The policy artifact as the navigator's planner, on the room's map with its obstacles blocked.
+"""The policy artifact as the robot's decision maker, on the room's grid with the cells the robot found
+blocked.
 
-``PolicyPlanner.plan(start, cue)`` is ``stages.common.nav.policy.Policy.plan`` with one change: the moves
-of the soft value iteration are those of :func:`~stages.validate_go1.occupancy.blocked_next_states`, so no
-plan enters a cell overlapping a box grown by the body's half width. As in ``Policy.plan``, the robot's
-cue now (the light positions it has seen, through ``stages.common.nav.cue`` with the policy's own cue
-spec, snapped as in training by ``stages.common.nav.features.cue_state``) gives the learned reward, held
-for every step of the plan; the navigator replans as more is seen. The greedy policy's cells until it
-exits are the plan.
+:meth:`PolicyPlanner.decide` is the team's contract C (``Decision``: ``stop``, ``p_exit``, ``waypoints``,
+``next_xy``) computed from the policy's own reward: the robot's cue now (the light positions it has seen,
+through ``stages.common.nav.cue`` with the policy's own cue spec, snapped as in training by
+``stages.common.nav.features.cue_state``) gives ``Policy.rewards``, held for every step of a finite-horizon
+soft value iteration (as ``Policy.plan`` does). The moves are those of
+:func:`~stages.validate_go1.occupancy.blocked_next_states`: no move enters a cell the robot's range map
+(:mod:`~stages.validate_go1.mapping`) found blocked. ``stop`` is the soft policy's most likely action at
+the robot's cell being EXIT, ``p_exit`` that action's probability, ``waypoints`` the greedy path from the
+robot's cell until it exits, ``next_xy`` the next cell's centre (None when it stops). The value iteration
+is cached per snapped cue and blocked map: deciding every tick costs one lookup until either changes.
+
+``ablate`` replaces the learned reward as the check that the learned part decides: ``zeros`` sets the
+state and exit rewards of every cell to 0 (only the learned move costs remain); ``random`` draws them once
+per episode, per cell, from normals with the mean and spread of the learned rewards at the first cue seen
+(``default_rng(seed)``).
+
+:meth:`PolicyPlanner.plan` (the cells until exit) serves the hybrid baseline ``policy+approach``.
 """
 
 from __future__ import annotations
@@ -16,40 +27,104 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stages.common.nav.cue import CueSpec, CueTrack
-from stages.common.nav.features import cue_state
-from stages.common.nav.mdp import Grid
+from stages.common.nav.features import CueState, cue_state
+from stages.common.nav.mdp import EXIT, Grid
 from stages.common.nav.policy import Policy, rollout, soft_value_iteration
+from stages.validate_go1.config import ABLATIONS
 from stages.validate_go1.occupancy import Box, blocked_cells, blocked_next_states
 
-__all__ = ["PolicyPlanner"]
+__all__ = ["ABLATIONS", "Decision", "PolicyPlanner"]
+
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The learned policy's decision at the robot's cell (module doc; contract C)."""
+
+    stop: bool
+    p_exit: float
+    waypoints: np.ndarray  # (K, 2) cell centres from the robot's cell until the exit, m
+    next_xy: np.ndarray | None
 
 
 @dataclass
 class PolicyPlanner:
-    """Plans with ``policy`` in a ``room_size`` room with ``obstacles`` (module doc)."""
+    """Decides with ``policy`` in a ``room_size`` room (module doc)."""
 
     policy: Policy
     room_size: tuple[float, float]
     obstacles: tuple[Box, ...] = ()
+    ablate: str = "none"
+    seed: int = 0
     grid: Grid = field(init=False)
 
     def __post_init__(self) -> None:
+        if self.ablate not in ABLATIONS:
+            raise ValueError(f"planner: ablate {self.ablate!r}; use one of {', '.join(ABLATIONS)}")
         self.grid = self.policy.grid(self.room_size)
-        self.blocked = blocked_cells(self.grid, self.obstacles)
-        self._next = blocked_next_states(self.grid, self.blocked)
         self._centres = self.grid.centres()
+        self._cache: dict[tuple[int, int, int], np.ndarray] = {}
+        self._random: tuple[np.ndarray, np.ndarray] | None = None
+        self.blocked: np.ndarray = np.zeros(0, dtype=bool)
+        self.set_blocked(blocked_cells(self.grid, self.obstacles))
 
     @property
     def cue_spec(self) -> CueSpec:
         """The observation model's settings the policy was trained with."""
         return self.policy.features.cue
 
-    def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray:
-        """``(K, 2)`` cell centres from the start's cell until the greedy policy exits, for the cue now
-        (``cue``: one row)."""
-        state = cue_state(self.grid, cue, self.policy.features)
+    def set_blocked(self, blocked: np.ndarray) -> None:
+        """Cells of the policy's grid no move may enter (``(S,)`` bool), e.g. from the range map."""
+        blocked = np.asarray(blocked, dtype=bool).reshape(self.grid.n_states)
+        if np.array_equal(blocked, self.blocked):
+            return
+        self.blocked = blocked
+        self._next = blocked_next_states(self.grid, blocked)
+        self._cache.clear()
+
+    def _rewards(self, state: CueState) -> tuple[np.ndarray, np.ndarray]:
         r, e = self.policy.rewards(self.grid, state)
-        q, _ = soft_value_iteration(r[-1], e[-1], self.policy.move_cost, self._next, self.policy.horizon)
-        start = int(self.grid.state_of(np.asarray(start_xy, dtype=np.float64).reshape(2)))
-        cells: np.ndarray = self._centres[rollout(q, self._next, start)]
-        return cells
+        r, e = np.asarray(r[-1], dtype=np.float64), np.asarray(e[-1], dtype=np.float64)
+        if self.ablate == "zeros":
+            return np.zeros_like(r), np.zeros_like(e)
+        if self.ablate == "random":
+            if self._random is None:
+                z = np.random.default_rng(self.seed).standard_normal((2, r.shape[0]))
+                self._random = (r.mean() + r.std() * z[0], e.mean() + e.std() * z[1])
+            return self._random
+        return r, e
+
+    @property
+    def cell_size(self) -> float:
+        return float(self.grid.cell_size_m)
+
+    def state_key(self, cue: CueTrack) -> tuple[int, int, int]:
+        """The snapped cue (cell ``ix, iy`` and spread bin) the learned reward depends on."""
+        state = cue_state(self.grid, cue, self.policy.features)
+        return (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
+
+    def _q(self, cue: CueTrack) -> np.ndarray:
+        """``Q (H, S, 9)`` for the cue now (cached per snapped cue; cleared when the blocked map changes)."""
+        state = cue_state(self.grid, cue, self.policy.features)
+        key = (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
+        if key not in self._cache:
+            r, e = self._rewards(CueState(state.u[-1:], state.bin[-1:]))
+            horizon = self.policy.horizon
+            self._cache[key] = soft_value_iteration(r, e, self.policy.move_cost, self._next, horizon)[0]
+        return self._cache[key]
+
+    def decide(self, xy: np.ndarray, cue: CueTrack) -> Decision:
+        """The decision at the robot's cell ``xy`` for the cue now (``cue``: one row)."""
+        q = self._q(cue)
+        start = int(self.grid.state_of(np.asarray(xy, dtype=np.float64).reshape(2)))
+        row = q[0, start]
+        top = float(row.max())
+        p = np.exp(row - top)
+        p_exit = float(p[EXIT] / p.sum()) if np.isfinite(top) else 1.0
+        cells = self._centres[rollout(q, self._next, start)]
+        stop = int(np.argmax(row)) == EXIT
+        return Decision(stop, p_exit, cells, None if stop or len(cells) < 2 else cells[1])
+
+    def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray:
+        """``(K, 2)`` cell centres from the start's cell until the greedy policy exits, for the cue now."""
+        return self.decide(start_xy, cue).waypoints

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from stages.common.nav.cue import CueSpec, CueTrack
+from stages.common.nav.mdp import Grid
 from stages.validate_go1.model import RobotModel, resolve_go1
 from stages.validate_go1.scenarios import Scenario
 from stages.validate_go1.scene import Scene, SceneSpec, build_scene
@@ -43,9 +44,14 @@ class LinePlanner:
     """Stand-in for the policy: cells on the straight line from the start to the cue's centre, every 0.5 m."""
 
     cue_spec = CueSpec()
+    grid = Grid((10.0, 10.0))
 
     def __init__(self) -> None:
         self.calls = 0
+        self.blocked: np.ndarray | None = None
+
+    def set_blocked(self, blocked: np.ndarray) -> None:
+        self.blocked = blocked  # a straight line ignores them
 
     def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray:
         self.calls += 1

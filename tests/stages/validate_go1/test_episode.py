@@ -7,6 +7,7 @@ import numpy as np
 from stages.validate_go1.baselines import RandomWalk, make_controller
 from stages.validate_go1.episode import Outcome, Trace, run_episode, score
 from stages.validate_go1.gait import GaitController
+from stages.validate_go1.mapping import RangeScanner
 from stages.validate_go1.navigator import Mode, Navigator
 from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.scenarios import LightOrbit, Push
@@ -18,13 +19,20 @@ def _run(make_scene, s, controller, name="running_mean", timeout=30.0, seed=0):
     scene, data = make_scene(s)
     rng = np.random.default_rng(seed)
     trace = run_episode(
-        scene, data, s, controller, gait=GaitController(), sensor=LightSensor(scene, rng), timeout_s=timeout
+        scene,
+        data,
+        s,
+        controller,
+        gait=GaitController(),
+        sensor=LightSensor(scene, rng),
+        timeout_s=timeout,
+        scanner=RangeScanner(scene, np.random.default_rng([seed, 1])),
     )
     return score(trace, s, name, len(controller.plans)), trace
 
 
 def _nav(s, rule="running_mean"):
-    return Navigator(Occupancy(s.room_size, s.obstacles), s.start[:2], rule)
+    return Navigator(Occupancy(s.room_size), s.start[:2], rule)  # walls and boxes: from its scans
 
 
 def test_walking_to_the_light_reaches_the_goal_and_stops(make_scene) -> None:
@@ -56,11 +64,11 @@ def test_the_hidden_goal_is_found_from_the_circling_light(make_scene) -> None:
     assert chase.outcome == "timeout"  # chasing a light faster than the robot never stops inside
 
 
-def test_policy_navigator_walks_the_plan(make_scene) -> None:
+def test_the_hybrid_navigator_walks_the_plan_then_approaches(make_scene) -> None:
     s = scenario(start=(-2.0, -1.0, 0.0), goal=(1.0, 1.0), friction_scale=0.8, trunk_mass_delta=1.5)
     planner = LinePlanner()
-    nav = Navigator(Occupancy(s.room_size), s.start[:2], "policy", planner=planner)
-    result, trace = _run(make_scene, s, nav, name="policy")
+    nav = Navigator(Occupancy(s.room_size), s.start[:2], "policy+approach", planner=planner)
+    result, trace = _run(make_scene, s, nav, name="policy+approach")
     assert result.outcome == "success"
     assert result.plans >= 1 and len(trace.plan_times) == result.plans
     assert result.approach_fraction < 0.5  # most of the way on the plan's waypoints
@@ -122,4 +130,5 @@ def test_score_is_a_function_of_the_trace() -> None:
     r = score(trace, s, "policy", 1)
     assert r.path_length_m == 7.0 and r.shortest_m == 4.5 and r.spl == round(4.5 / 7.0, 4)
     assert r.approach_fraction == round(4 / 7, 4) and r.wall_contacts == 2 and r.real_time_factor == 4.0
+    assert r.plan_fraction == round(3 / 7, 4) and r.search_fraction == 0.0
     assert score(Trace(pose=trace.pose, outcome=Outcome.FALL), s, "policy", 1).spl == 0.0

@@ -8,8 +8,10 @@ from itertools import pairwise
 import numpy as np
 import pytest
 
-from stages.validate_go1.navigator import LightMemory, Mode, Navigator, Search
+from stages.validate_go1.mapping import RangeScan
+from stages.validate_go1.navigator import LightMemory, Mode, Navigator
 from stages.validate_go1.occupancy import Occupancy
+from stages.validate_go1.search import Search
 from stages.validate_go1.sensing import LightReading
 from stages.validate_go1.steering import CommandShaper, FollowParams, pursue
 from tests.stages.validate_go1.conftest import LinePlanner
@@ -59,14 +61,57 @@ def test_memory_gives_the_cue_of_the_circle_seen() -> None:
     assert cue.scalar("fitted")[0] == 1.0 and len(memory.t) == 40
 
 
-def test_searches_free_reachable_viewpoints_nearest_first() -> None:
-    occ = Occupancy(ROOM, ((0.0, 0.0, 0.6, 0.6),))  # a box on the room's centre
-    search = Search(occ, (3.5, 3.5))
-    assert all(occ.free(*v) for v in search.viewpoints) and len(search.viewpoints) == 5
-    assert math.dist(search.viewpoints[0], (2.5, 2.5)) < 0.2  # the nearest quadrant first, not the centre
-    assert math.dist(search.viewpoints[-1], (0.0, 0.0)) > 0.9  # the centre moved off the box
-    walled = Occupancy(ROOM, ((-2.5, 0.0, 2.5, 0.05), (0.0, -2.5, 0.05, 2.5)))  # the SW quadrant sealed
-    assert len(Search(walled, (3.0, 3.0)).viewpoints) == 4
+def _scan(truth: Occupancy, x: float, y: float, yaw: float, n: int = 90) -> RangeScan:
+    """A range scan of the true map from ``(x, y)`` (ray marching; what RangeScanner does in MuJoCo)."""
+    angles = yaw + np.arange(n) * 2 * math.pi / n
+    w, h = truth.room_size
+    ranges = np.full(n, np.inf)
+    for i, a in enumerate(angles):
+        for d in np.arange(0.0, 8.0, 0.05):
+            px, py = x + d * math.cos(a), y + d * math.sin(a)
+            if abs(px) >= w / 2 or abs(py) >= h / 2 or not truth.free(px, py):
+                ranges[i] = d
+                break
+    return RangeScan((x, y), angles, ranges, 8.0)
+
+
+def test_scans_build_the_map_the_robot_routes_on() -> None:
+    box = (0.0, 0.0, 0.2, 2.0)
+    truth = Occupancy(ROOM, (box,), clearance=1e-3, cell=0.05)
+    sensed = Occupancy(ROOM)
+    assert sensed.segment_free((-3.0, 0.0), (3.0, 0.0)) and sensed.version == 0  # unknown counts as free
+    sensed.add_scan(_scan(truth, -3.0, 0.0, 0.0))
+    assert sensed.version == 1 and not sensed.segment_free((-3.0, 0.0), (3.0, 0.0))
+    assert sensed.occupied_at(np.array([-0.15]), np.array([0.0]))[0]  # the box's face it saw
+    assert not sensed.occupied_at(np.array([0.25]), np.array([0.0]))[0]  # its far side: not seen
+    assert sensed.known[50, 20] and not sensed.known[50, 70]  # in front of the box known, behind it not
+    assert not sensed.occupied_at(np.array([4.95]), np.array([0.0]))[0]  # the room's walls are the edge
+    route = sensed.path((-3.0, 0.0), (3.0, 0.0))
+    assert max(abs(y) for _, y in route) > 2.0  # around the end of the box
+    grid = LinePlanner.grid
+    assert sensed.blocked_cells(grid)[grid.state_of(np.array([-0.15, 0.0]))]
+
+
+def test_search_looks_around_then_walks_to_the_unsearched_side_of_a_partition() -> None:
+    wall = (0.0, -0.5, 0.1, 4.5)  # a partition with a 1 m gap at the top
+    truth = Occupancy(ROOM, (wall,), clearance=1e-3, cell=0.05)
+    occ = Occupancy(ROOM)
+    search = Search(occ, (-3.0, 0.0), view_half_angle=math.radians(45.0))
+    x, y, yaw = -3.0, 0.0, 0.0
+    turned = 0.0
+    for _ in range(200):
+        scan = _scan(truth, x, y, yaw)
+        occ.add_scan(scan)
+        search.see(scan)
+        vx, _, wz = search.step(x, y, yaw)
+        turned += abs(wz) * 0.1 if vx == 0.0 else 0.0
+        yaw += wz * 0.1
+        x, y = x + vx * 0.1 * math.cos(yaw), y + vx * 0.1 * math.sin(yaw)
+    assert turned > math.pi  # it looked around before walking
+    assert search.looked[20, 4] >= search.look_s  # its own side is searched
+    assert search.looked[20, 36] < search.look_s or x > 0.0  # the far side was not, until it went there
+    assert search.targets and search.targets[0][1] > 2.0  # its first place: towards the gap
+    assert y > 1.5 or x > 0.0  # and it walked there
 
 
 def test_nothing_seen_searches_then_each_rule_walks_to_its_point() -> None:
@@ -92,9 +137,9 @@ def test_nothing_seen_searches_then_each_rule_walks_to_its_point() -> None:
         Navigator(Occupancy(ROOM), (0.0, 0.0), "oracle")
 
 
-def test_policy_follows_its_plan_then_approaches_and_arrives() -> None:
+def test_the_hybrid_follows_the_plan_then_approaches_and_arrives() -> None:
     planner = LinePlanner()
-    nav = Navigator(Occupancy(ROOM), (0.0, 0.0), "policy", planner=planner)
+    nav = Navigator(Occupancy(ROOM), (0.0, 0.0), "policy+approach", planner=planner)
     nav.command(0.0, 0.0, 0.0, 0.0, _seen(3.0, 0.0))
     assert nav.mode is Mode.FOLLOW and len(nav.plans) == 1 and planner.calls == 1
     nav.command(0.1, 3.0, 0.0, 0.0, _seen(3.0, 0.0))  # at the light: arrived
@@ -112,3 +157,29 @@ def test_the_route_goes_around_a_box() -> None:
     route = nav.follower.route
     assert len(route) >= 2 and all(occ.segment_free(a, b) for a, b in pairwise([(-3.0, 0.0), *route]))
     assert max(abs(y) for _, y in route) > 2.0  # around the end of the box
+
+
+def test_the_policy_stops_where_the_learned_policy_exits(small_policy) -> None:
+    from stages.common.nav.policy import Policy  # noqa: PLC0415
+    from stages.validate_go1.navigator import PolicyNavigator  # noqa: PLC0415
+    from stages.validate_go1.planning import PolicyPlanner  # noqa: PLC0415
+
+    planner = PolicyPlanner(Policy.load(small_policy), ROOM)
+    nav = PolicyNavigator(Occupancy(ROOM), (-4.0, -4.0), planner)
+    sightings = [_seen(2.0 + 1.5 * math.cos(0.3 * k), 1.0 + 1.5 * math.sin(0.3 * k)) for k in range(40)]
+    for k, r in enumerate(sightings):
+        nav.command(0.1 * k, -4.0, -4.0, 0.0, r)
+    cue = nav.memory.cue(3.9)
+    decision = planner.decide(np.array([-4.0, -4.0]), cue)
+    exit_xy = tuple(decision.waypoints[-1])
+    assert nav._exit is not None and math.dist(nav._exit, exit_xy) < 0.3  # where the learned plan ends
+    assert nav.mode is (Mode.ARRIVED if decision.stop else Mode.FOLLOW)
+    assert planner.decide(np.array(exit_xy), cue).stop or len(decision.waypoints) > 1
+    nav.command(4.0, *nav._exit, 0.0, UNSEEN)  # at the exit cell: stops there, declared
+    assert nav.mode is Mode.ARRIVED and nav.plans
+    zeros = PolicyPlanner(Policy.load(small_policy), ROOM, ablate="zeros")
+    assert zeros.decide(np.array([-4.0, -4.0]), cue).p_exit != decision.p_exit  # the reward matters
+    a, b = (PolicyPlanner(Policy.load(small_policy), ROOM, ablate="random", seed=s) for s in (1, 1))
+    assert np.array_equal(a.decide(np.zeros(2), cue).waypoints, b.decide(np.zeros(2), cue).waypoints)
+    with pytest.raises(ValueError, match="ablate"):
+        PolicyPlanner(Policy.load(small_policy), ROOM, ablate="half")
