@@ -87,6 +87,15 @@ class Go1Config:
             "choices": SENSORS,
         },
     )
+    bridge: str = field(
+        default="none",
+        metadata={
+            "help": "dds: every controller but the random walk runs as a ROS 2 node in its own process, "
+            "over DDS on loopback (docs/DEPLOY.md); none: in-process",
+            "choices": ("none", "dds"),
+        },
+    )
+    dds_domain: int = field(default=42, metadata={"help": "DDS domain id of --bridge dds"})
     executor: str = field(default="local", metadata={"help": "where scenarios run", "choices": EXECUTORS})
     workers: int = field(default=2, metadata={"help": "scenarios simulated at once"})
     record: bool = field(default=True, metadata={"help": "do not write the per-episode MCAP files"})
@@ -115,6 +124,8 @@ class Go1Config:
                 f"--ablate-reward {self.ablate_reward!r}: use one of {', '.join(ABLATIONS)}",
             ),
             (self.sensor in SENSORS, f"--sensor {self.sensor!r}: use one of {', '.join(SENSORS)}"),
+            (self.bridge in ("none", "dds"), f"--bridge {self.bridge!r}: use none or dds"),
+            (0 <= self.dds_domain <= 232, f"--dds-domain {self.dds_domain}: must be 0-232"),
             (self.executor in EXECUTORS, f"--executor {self.executor!r}: use one of {', '.join(EXECUTORS)}"),
             (1 <= self.workers <= 256, f"--workers {self.workers}: must be 1-256"),
         ]

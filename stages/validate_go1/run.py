@@ -27,9 +27,10 @@ from stages.common.io.lock import output_lock
 from stages.common.nav.policy import POLICY_FILE, Policy
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.validate_go1.baselines import make_controller
+from stages.validate_go1.bridge.remote import bridged
 from stages.validate_go1.camera import CameraSensor, make_sensor
 from stages.validate_go1.config import Go1Config
-from stages.validate_go1.episode import run_episode, score
+from stages.validate_go1.episode import Controller, run_episode, score
 from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.gait import GaitController
 from stages.validate_go1.humans import HumanTrial, human_trials
@@ -72,6 +73,8 @@ class _Job:
     human: HumanTrial | None = None
     ablate: str = "none"
     sensor: str = "geometric"
+    bridge: str = "none"
+    dds_domain: int = 42
 
 
 def _run_job(job: _Job) -> dict[str, Any]:
@@ -98,27 +101,36 @@ def _run_job(job: _Job) -> dict[str, Any]:
         rng = np.random.default_rng([job.seed, job.index, k])
         sensor = make_sensor(job.sensor, scene, rng)
         view = getattr(sensor, "view", None)
-        controller = make_controller(
-            name,
-            s,
-            policy,
-            rng,
-            view=(math.radians(view.half_angle_deg), float(view.max_range_m or 20.0))
+        options: dict[str, Any] = {
+            "view": (math.radians(view.half_angle_deg), float(view.max_range_m or 20.0))
             if view
             else (math.pi, 20.0),
-            ablate=job.ablate,
-            seed=job.seed * 1000 + job.index,
-        )
-        trace = run_episode(
-            scene,
-            data,
-            s,
+            "ablate": job.ablate,
+            "seed": job.seed * 1000 + job.index,
+        }
+        controller: Controller = make_controller(name, s, policy, rng, **options)
+        with bridged(  # --bridge dds: the same controller as a ROS 2 node in its own process
+            job.bridge,
             controller,
-            gait=GaitController(),
-            sensor=sensor,
-            timeout_s=s.timeout_s or job.timeout_s,
-            scanner=RangeScanner(scene, np.random.default_rng([job.seed, job.index, k, 1])),
-        )
+            s,
+            name=name,
+            options=options,
+            policy=job.policy,
+            data=data,
+            domain_id=job.dds_domain,
+            out=job.out,
+            record=job.record,
+        ) as controller:
+            trace = run_episode(
+                scene,
+                data,
+                s,
+                controller,
+                gait=GaitController(),
+                sensor=sensor,
+                timeout_s=s.timeout_s or job.timeout_s,
+                scanner=RangeScanner(scene, np.random.default_rng([job.seed, job.index, k, 1])),
+            )
         if isinstance(sensor, CameraSensor):
             record.setdefault("camera", {})[name] = sensor.stats.to_dict()
             sensor.close()
@@ -155,6 +167,7 @@ def _fingerprint(
                 "model": robot.source,
                 "ablate_reward": config.ablate_reward,
                 "sensor": config.sensor,
+                **({"bridge": config.bridge} if config.bridge != "none" else {}),
             }
         ).encode()
     )
@@ -216,6 +229,8 @@ def run(config: Go1Config) -> Result:
                         humans.get(s.name),
                         config.ablate_reward,
                         config.sensor,
+                        config.bridge,
+                        config.dds_domain,
                     )
                 )
         bar = tqdm(

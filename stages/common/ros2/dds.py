@@ -30,6 +30,7 @@ from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
 from schemas.errors import MiracleError
+from stages.common.ros2.names import MAX_DOMAIN_ID
 
 __all__ = [
     "LOOPBACK_CONFIG",
@@ -40,11 +41,12 @@ __all__ = [
     "Inbox",
     "QosProfile",
     "dds_topic",
+    "matched",
     "qos",
+    "wait_matched",
 ]
 
 LOOPBACK_CONFIG = "cyclonedds_loopback.xml"
-MAX_DOMAIN_ID = 232  # the highest id the default RTPS port mapping allows
 
 M = TypeVar("M", bound=IdlStruct)
 # CycloneDDS allows one configured Domain per id per process; every Bus on that id shares it.
@@ -120,7 +122,7 @@ class Inbox(Generic[M]):
 
     def __init__(self, participant: DomainParticipant, reader: DataReader[M]) -> None:
         self.reader = reader
-        self._cond = ReadCondition(reader, ViewState.Any | InstanceState.Alive | SampleState.NotRead)
+        self._cond = ReadCondition(reader, ViewState.Any | InstanceState.Any | SampleState.NotRead)
         self._waitset = WaitSet(participant)
         self._waitset.attach(self._cond)
 
@@ -171,11 +173,19 @@ class Bus:
         p = QOS_PROFILES[profile] if isinstance(profile, str) else profile
         return Inbox(self.participant, DataReader(self.participant, self._topic(name, cls), qos=qos(p)))
 
-    def wait_matched(self, writer: DataWriter[Any], count: int = 1, timeout_s: float = 10.0) -> bool:
-        """Whether ``writer`` matched ``count`` readers within ``timeout_s`` (discovery)."""
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
-            if writer.get_publication_matched_status().current_count >= count:
-                return True
-            time.sleep(0.01)
-        return False
+
+def matched(entity: DataWriter[Any] | DataReader[Any]) -> int:
+    """How many remote readers (of a writer) or writers (of a reader) are matched now."""
+    if isinstance(entity, DataWriter):
+        return int(entity.get_publication_matched_status().current_count)
+    return int(entity.get_subscription_matched_status().current_count)
+
+
+def wait_matched(entities: list[Any], timeout_s: float = 10.0) -> bool:
+    """Whether every writer and reader in ``entities`` has a match within ``timeout_s`` (discovery)."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if all(matched(e) for e in entities):
+            return True
+        time.sleep(0.01)
+    return False

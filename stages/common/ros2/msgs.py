@@ -18,6 +18,7 @@ __all__ = [
     "Bool",
     "Clock",
     "Header",
+    "LaserScan",
     "MapMetaData",
     "OccupancyGrid",
     "Odometry",
@@ -173,6 +174,20 @@ class OccupancyGrid(IdlStruct, typename="nav_msgs::msg::dds_::OccupancyGrid_"):
 
 
 @dataclass
+class LaserScan(IdlStruct, typename="sensor_msgs::msg::dds_::LaserScan_"):
+    header: Header = field(default_factory=Header)
+    angle_min: t.float32 = 0.0
+    angle_max: t.float32 = 0.0
+    angle_increment: t.float32 = 0.0
+    time_increment: t.float32 = 0.0
+    scan_time: t.float32 = 0.0
+    range_min: t.float32 = 0.0
+    range_max: t.float32 = 0.0
+    ranges: t.sequence[t.float32] = field(default_factory=list)
+    intensities: t.sequence[t.float32] = field(default_factory=list)
+
+
+@dataclass
 class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
     clock: Time = field(default_factory=Time)
 
@@ -186,7 +201,7 @@ def ros_name(cls: type[IdlStruct]) -> str:
 ROS_NAME: dict[type[IdlStruct], str] = {
     cls: ros_name(cls)
     for cls in (
-        Bool, Clock, Header, MapMetaData, OccupancyGrid, Odometry, Path, Point, PointStamped, Pose,
+        Bool, Clock, Header, LaserScan, MapMetaData, OccupancyGrid, Odometry, Path, Point, PointStamped, Pose,
         PoseStamped, PoseWithCovariance, Quaternion, String, TFMessage, Time, Transform, TransformStamped,
         Twist, TwistWithCovariance, Vector3,
     )

@@ -39,6 +39,7 @@ def _samples() -> list[object]:
         m.Bool(True),
         m.String('{"mode": "search", "stop": null}'),
         m.Clock(m.Time(60, 999_999_999)),
+        m.LaserScan(_header("head"), 0.0, 6.25, 0.0625, 0.0, 0.125, 0.0, 8.0, [1.5, math.inf, 0.25], []),
         m.TFMessage([tf, tf]),
         grid,
     ]
