@@ -5,16 +5,18 @@ from __future__ import annotations
 import argparse
 
 from pipeline.options import add_config_options, build_config
-from pipeline.runrecord import record_run
-from stages.export import ExportConfig, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "export a training run as a versioned policy artifact (policy.json + reward.npz)"
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.export.config import ExportConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "export",
-        help="export a training run as a versioned policy artifact (policy.json + reward.npz)",
+        help=HELP,
         description=(
             "Write POLICY/policy.json (format version, features, grid, actions, planner, training data "
             "fingerprint, metrics, sha256 per file) and POLICY/reward.npz (no pickle). Load it with "
@@ -26,6 +28,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from pipeline.runrecord import record_run  # noqa: PLC0415 - loaded to run
+    from stages.export import ExportConfig, run  # noqa: PLC0415 - the stage loads when the command runs
+
     config = build_config(ExportConfig, args)
     with record_run("export", config, config.out):
         result = run(config)

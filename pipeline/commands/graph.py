@@ -6,11 +6,13 @@ import argparse
 
 from pipeline.graph import order
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "print the stage graph (what each stage reads and writes)"
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    parser = sub.add_parser("graph", help="print the stage graph (what each stage reads and writes)")
+    parser = sub.add_parser("graph", help=HELP)
     parser.set_defaults(func=_run)
 
 

@@ -9,15 +9,18 @@ from __future__ import annotations
 import argparse
 
 from pipeline.options import add_config_options, build_config
-from stages.handoff import HandoffConfig, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "bundle a dataset for other labs (episodes, schemas, licence, dataset card, checksums)"
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.handoff.config import HandoffConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "handoff",
-        help="bundle a dataset for other labs (episodes, schemas, licence, dataset card, checksums)",
+        help=HELP,
         description=(
             "Write BUNDLE: the dataset's episodes, manifest and reports, the schemas, LICENSE.md, a "
             "dataset card (README.md and index.html, datasheet form, with a figure of every path), "
@@ -32,6 +35,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from stages.handoff import HandoffConfig, run  # noqa: PLC0415 - the stage loads when the command runs
+
     config = build_config(HandoffConfig, args)
     result = run(config)
     bags = f", {result.bags} rosbag2 bags" if result.bags else ""

@@ -6,9 +6,10 @@ import argparse
 import sys
 
 from pipeline.options import add_config_options, build_config
-from stages.ingest import IngestConfig, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "raw DeFINE logs -> anonymised MCAP episodes + manifest"
 
 _EPILOG = """\
 RAW is a DeFINE study folder: <experiment>/<ppid>/S<nnn>/ session folders (several experiments allowed),
@@ -29,9 +30,11 @@ examples:
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.ingest.config import IngestConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "ingest",
-        help="raw DeFINE logs -> anonymised MCAP episodes + manifest",
+        help=HELP,
         description="Turn a DeFINE study folder into an anonymised MCAP dataset (one episode per trial).",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -41,6 +44,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from stages.ingest import IngestConfig, run  # noqa: PLC0415 - the stage loads when the command runs
+
     config = build_config(IngestConfig, args, progress=args.progress and sys.stderr.isatty())
     result = run(config)
     print(result.summary())

@@ -5,15 +5,18 @@ from __future__ import annotations
 import argparse
 
 from pipeline.options import add_config_options, build_config
-from stages.simulate import SimulateConfig, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "write a simulated DeFINE study (the default data) and its ground truth"
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.simulate.config import SimulateConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "simulate",
-        help="write a simulated DeFINE study (the default data) and its ground truth",
+        help=HELP,
         description=(
             "Simulated participants search for the hidden goal with the fly's help and improve over their "
             "trials. Sessions are written in exactly DeFINE's on-disk format under OUT "
@@ -25,6 +28,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from stages.simulate import SimulateConfig, run  # noqa: PLC0415 - the stage loads when the command runs
+
     config = build_config(SimulateConfig, args)
     result = run(config)
     print(

@@ -6,9 +6,10 @@ import argparse
 import sys
 
 from pipeline.options import add_config_options, build_config
-from stages.sweep import SweepConfig, parse_grid
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "a grid of cross-validated training runs (tiers x seeds x curricula x features x stimulus)"
 
 _EPILOG = """\
 Each run is one cross-validated `miracle train` (K folds over participants, baselines on the same held-out
@@ -39,9 +40,11 @@ examples:
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.sweep.config import SweepConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "sweep",
-        help="a grid of cross-validated training runs (tiers x seeds x curricula x features x stimulus)",
+        help=HELP,
         description="Train each point of a grid as executor tasks; compare their cross-validated figures.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -54,6 +57,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 def _run(args: argparse.Namespace) -> int:
     # The wiring imports the training stage (torch): only when a sweep runs, not for every `miracle` call.
     from pipeline.sweep import run_sweep  # noqa: PLC0415
+    from stages.sweep import SweepConfig, parse_grid  # noqa: PLC0415
 
     config = build_config(
         SweepConfig, args, grid=parse_grid(args.grid), progress=args.progress and sys.stderr.isatty()

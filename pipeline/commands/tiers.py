@@ -5,15 +5,18 @@ from __future__ import annotations
 import argparse
 
 from pipeline.options import add_config_options, build_config
-from stages.tiers import TiersConfig, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "assign curriculum tiers by trial index or score (manifest.json, splits.json, reports/tiers.*)"
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.tiers.config import TiersConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "tiers",
-        help="assign curriculum tiers by trial index or score (manifest.json, splits.json, reports/tiers.*)",
+        help=HELP,
         description=(
             "Split the episodes into tiers by trial number (--tier-by index, tier 1 = the latest trials) or "
             "by score (--tier-by quality, tier 1 = the highest-scoring episodes, so best-first trains on the "
@@ -28,6 +31,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from stages.tiers import TiersConfig, run  # noqa: PLC0415 - the stage loads when the command runs
+
     config = build_config(TiersConfig, args)
     result = run(config)
     print(result.text)

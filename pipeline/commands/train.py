@@ -5,16 +5,18 @@ from __future__ import annotations
 import argparse
 
 from pipeline.options import add_config_options, build_config
-from pipeline.runrecord import record_run
-from stages.train import TrainConfig, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "deep MaxEnt IRL from the causal cue, cross-validated over participants, with baselines"
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.train.config import TrainConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "train",
-        help="deep MaxEnt IRL from the causal cue, cross-validated over participants, with baselines",
+        help=HELP,
         description=(
             "Train the reward network by maximum causal entropy IRL on the tiered dataset (run `miracle "
             "tiers` first) in K folds over participants (every participant held out once; epochs chosen on "
@@ -32,6 +34,9 @@ def _fig(cv: dict, model: str, metric: str) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from pipeline.runrecord import record_run  # noqa: PLC0415 - loaded to run
+    from stages.train import TrainConfig, run  # noqa: PLC0415 - the stage loads when the command runs
+
     config = build_config(TrainConfig, args)
     with record_run("train", config, config.out):
         result = run(config)

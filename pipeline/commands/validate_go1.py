@@ -7,10 +7,10 @@ import os
 from pathlib import Path
 
 from pipeline.options import add_config_options, build_config
-from pipeline.runrecord import record_run
-from stages.validate_go1 import Go1Config, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "validate a policy artifact on a simulated Unitree Go1 walking to a light"
 
 _EPILOG = """\
 The Go1 is MuJoCo Menagerie's unitree_go1 when MENAGERIE_ROOT (a folder holding unitree_go1/) or the
@@ -29,9 +29,11 @@ examples:
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.validate_go1.config import Go1Config  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "validate-go1",
-        help="validate a policy artifact on a simulated Unitree Go1 walking to a light",
+        help=HELP,
         description=(
             "Run the policy on a MuJoCo Go1 (trot gait, light sensing, planning on the policy's grid) over "
             "a suite of scenarios (a light hanging by the goal, and a hidden goal the light circles), beside "
@@ -50,6 +52,9 @@ def _env_path(name: str) -> Path | None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from pipeline.runrecord import record_run  # noqa: PLC0415 - loaded to run
+    from stages.validate_go1 import Go1Config, run  # noqa: PLC0415 - the stage loads when the command runs
+
     config = build_config(
         Go1Config,
         args,

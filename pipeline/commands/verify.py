@@ -6,9 +6,10 @@ import argparse
 import sys
 
 from pipeline.options import add_config_options, build_config
-from stages.verify import VerifyConfig, run
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "re-hash and re-validate a dataset; scan it for personal data"
 
 _EPILOG = """\
 Checks, each finding printed as one line '<file>: <problem>':
@@ -28,9 +29,11 @@ Exit 0 when nothing was found, 1 when there are findings, 2 when the folder cann
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.verify.config import VerifyConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "verify",
-        help="re-hash and re-validate a dataset; scan it for personal data",
+        help=HELP,
         description="Verify a dataset written by `miracle ingest` or a bundle written by `miracle handoff`.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -40,6 +43,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from stages.verify import VerifyConfig, run  # noqa: PLC0415 - the stage loads when the command runs
+
     result = run(build_config(VerifyConfig, args, progress=args.progress and sys.stderr.isatty()))
     for finding in result.findings:
         print(finding)

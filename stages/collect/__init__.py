@@ -6,9 +6,16 @@ against the schemas in ``schemas/`` and the study's rules, and writes each finis
 DeFINE's session layout, so ``miracle ingest`` reads it unchanged.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 from stages.collect.config import DEFAULT_PORT, DEFAULT_SETTINGS, CollectConfig
-from stages.collect.run import CollectResult, CollectServer, serve
-from stages.collect.settings import StudySettings, load_settings
+from stages.common.lazy import lazy_exports
+
+if TYPE_CHECKING:  # loaded on first use (stages/common/lazy.py): the config imports cheaply
+    from stages.collect.run import CollectResult, CollectServer, serve
+    from stages.collect.settings import StudySettings, load_settings
 
 __all__ = [
     "DEFAULT_PORT",
@@ -20,3 +27,13 @@ __all__ = [
     "load_settings",
     "serve",
 ]
+lazy_exports(
+    __name__,
+    {
+        "CollectResult": "stages.collect.run",
+        "CollectServer": "stages.collect.run",
+        "StudySettings": "stages.collect.settings",
+        "load_settings": "stages.collect.settings",
+        "serve": "stages.collect.run",
+    },
+)

@@ -4,14 +4,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from stages.common.io.splits import DEFAULT_FOLDS
 from stages.common.nav.features import STIMULUS_MODES
 from stages.common.nav.mdp import FEATURE_KINDS
 from stages.common.runner.executor import EXECUTORS
 from stages.train.errors import TrainConfigError
-from stages.train.evaluate import EvalSettings
-from stages.train.fit import FitSettings
+
+if TYPE_CHECKING:  # torch: loaded when the settings are built, so `miracle train --help` stays light
+    from stages.train.evaluate import EvalSettings
+    from stages.train.fit import FitSettings
 
 __all__ = ["CURRICULA", "TrainConfig"]
 
@@ -99,6 +102,8 @@ class TrainConfig:
 
     def fit_settings(self) -> FitSettings:
         """The IRL optimiser settings of every stage (the one place they are built)."""
+        from stages.train.fit import FitSettings  # noqa: PLC0415 - torch (see the imports)
+
         return FitSettings(
             epochs=self.epochs,
             lr=self.lr,
@@ -110,6 +115,8 @@ class TrainConfig:
 
     def eval_settings(self) -> EvalSettings:
         """How held-out episodes are scored (the one place they are built)."""
+        from stages.train.evaluate import EvalSettings  # noqa: PLC0415 - torch (see the imports)
+
         return EvalSettings(
             horizon=self.horizon,
             success_radius_m=self.success_radius_m,

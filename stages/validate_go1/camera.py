@@ -41,6 +41,7 @@ import mujoco
 import numpy as np
 
 from stages.common.nav.sightings import ViewSpec
+from stages.validate_go1.config import SENSORS
 from stages.validate_go1.errors import Go1ConfigError
 from stages.validate_go1.scene import LIGHT_RADIUS, OCCLUDER_GROUP, Scene
 from stages.validate_go1.sensing import HeadSensor, LightReading, LightSensor, reading_at
@@ -57,8 +58,6 @@ __all__ = [
 
 _SEEN_GROUPS = (OCCLUDER_GROUP, 4)  # walls, boxes and floor; the light's bulb (the marker group)
 _ASPECT = 9 / 16
-#: ``--sensor`` choices: the geometric sensor (a ray to the light in the view) or the rendered camera.
-SENSORS = ("geometric", "camera")
 
 
 def gl_context(width: int, height: int) -> Any:

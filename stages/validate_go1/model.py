@@ -16,11 +16,11 @@ from typing import Literal
 import mujoco
 
 from stages.validate_go1.builtin_model import builtin_go1_xml
+from stages.validate_go1.config import ModelChoice
 from stages.validate_go1.errors import ModelError
 
 __all__ = ["ModelChoice", "RobotModel", "resolve_go1"]
 
-ModelChoice = Literal["auto", "menagerie", "builtin"]
 MENAGERIE_NAME = "unitree_go1"
 
 

@@ -39,7 +39,7 @@ def test_error_becomes_one_line(monkeypatch: pytest.MonkeyPatch, capsys: pytest.
         ns.func = boom
         return ns
 
-    monkeypatch.setattr(cli, "build_parser", lambda: parser)
+    monkeypatch.setattr(cli, "build_parser", lambda *_a: parser)
     monkeypatch.setattr(parser, "parse_args", parse)
     assert cli.main(["graph"]) == 2
     err = capsys.readouterr().err

@@ -32,7 +32,11 @@ def _post(url: str, body: dict[str, Any]) -> dict[str, Any]:
         return result
 
 
-def test_ctrl_c_stops_cleanly_with_finished_trials_on_disk(tmp_path: Path) -> None:
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_stops_cleanly_with_finished_trials_on_disk(
+    tmp_path: Path, stop: signal.Signals
+) -> None:
+    """Ctrl-C and SIGTERM (a service manager, `kill`) stop it alike: the same closing lines, exit 0."""
     raw = tmp_path / "raw"
     command = [sys.executable, "-m", "pipeline", "collect", "--out", str(raw), "--port", "0"]
     proc = subprocess.Popen(
@@ -54,13 +58,14 @@ def test_ctrl_c_stops_cleanly_with_finished_trials_on_disk(tmp_path: Path) -> No
         spec = session["trials"][0]
         trial = {"ppid": "P_240303101010", **walk(spec, (3.0, -4.0), 13.0)}
         assert _post(f"{url}api/sessions/{session['session']}/trials/1", trial)["trial"] == 1
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(stop)
         out, err = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
     assert "1 sessions (0 complete), 1 trials" in out and "1 unfinished, their finished trials kept" in out
+    assert err.strip() == "collect: stopped"
     folder = raw / "scenario1_keyboard" / "P_240303101010" / "S001"
     assert (folder / "player_movement_T001.csv").is_file() and (folder / "trial_results.csv").is_file()
     assert not list(raw.rglob(".tmp-*"))
