@@ -54,8 +54,13 @@ class Sensor(Protocol):
 
 
 def in_field(view: ViewSpec, head: tuple[float, float], yaw: float, point: tuple[float, float]) -> bool:
-    """Whether ``point`` is in ``view`` from ``head`` facing ``yaw`` (training's rule, ``in_view``)."""
-    return bool(view.in_view(np.array([head]), np.array([yaw]), np.array([point]))[0])
+    """Whether ``point`` is in ``view`` from ``head`` facing ``yaw``: training's rule (``ViewSpec.in_view``:
+    the bearing off the heading within the half angle, the distance within the range), for one point."""
+    dx, dy = point[0] - head[0], point[1] - head[1]
+    off = abs((math.atan2(dy, dx) - yaw + math.pi) % (2 * math.pi) - math.pi)
+    if off > math.radians(view.half_angle_deg) + 1e-12:
+        return False
+    return view.max_range_m is None or math.hypot(dx, dy) <= view.max_range_m
 
 
 def wrap(angle: float) -> float:

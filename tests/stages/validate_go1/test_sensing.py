@@ -9,7 +9,7 @@ import numpy as np
 
 from stages.common.nav.sightings import ViewSpec
 from stages.validate_go1.scenarios import LightOrbit
-from stages.validate_go1.sensing import LightSensor
+from stages.validate_go1.sensing import LightSensor, in_field
 from tests.stages.validate_go1.conftest import scenario
 
 
@@ -104,3 +104,18 @@ def test_the_view_is_trainings_rule(make_scene, rng: np.random.Generator) -> Non
         data.mocap_pos[scene.light_mocap] = (*light, 0.6)
         expected = view.in_view(head, np.array([0.3]), np.array([light]))[0]
         assert sensor.read(data, 0.0, 0.0, 0.3).visible == expected
+
+
+def test_in_field_is_view_spec_in_view_point_by_point() -> None:
+    rng = np.random.default_rng(5)
+    for view in (ViewSpec(), ViewSpec(30.0, 4.0), ViewSpec(180.0)):
+        head, yaw, points = (
+            rng.uniform(-5, 5, (500, 2)),
+            rng.uniform(-7, 7, 500),
+            rng.uniform(-5, 5, (500, 2)),
+        )
+        want = view.in_view(head, yaw, points)
+        got = [
+            in_field(view, tuple(h), float(a), tuple(p)) for h, a, p in zip(head, yaw, points, strict=True)
+        ]
+        assert got == want.tolist() and sum(got) > 0
