@@ -8,6 +8,7 @@ regular file below the bundle is listed except the manifest itself. ``sha256sum 
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from pathlib import Path
 
 from miracle_reader.errors import ReaderError
@@ -79,8 +80,9 @@ def read_checksums(root: Path) -> dict[str, str]:
     return sums
 
 
-def check_checksums(root: Path) -> list[str]:
-    """One line per missing, extra or changed file of ``root`` against its manifest (empty: all good)."""
+def check_checksums(root: Path, progress: Callable[[int], None] | None = None) -> list[str]:
+    """One line per missing, extra or changed file of ``root`` against its manifest (empty: all good);
+    ``progress(1)`` after each listed file."""
     root = Path(root)
     expected = read_checksums(root)
     present = set(listed_files(root))
@@ -98,6 +100,8 @@ def check_checksums(root: Path) -> list[str]:
                     f"{path}: changed (sha256 {actual[:12]}..., {CHECKSUMS} says {digest[:12]}...); "
                     "the file was modified or damaged, copy it again from the source"
                 )
+        if progress is not None:
+            progress(1)
     findings.extend(
         f"{root / rel}: extra file not listed in {CHECKSUMS}; remove it, or rebuild the bundle to include it"
         for rel in sorted(present - set(expected))

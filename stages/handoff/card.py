@@ -327,11 +327,18 @@ def _distribution(f: CardFacts, config: HandoffConfig, b: BundleFacts) -> list[s
         "JSON-encoded string (MCAP metadata values are strings): decode each with `json.loads` (the reader "
         "does); the `/episode` message carries the same record as `metadata_json`.",
         f"**Licence.** {lic.name} (`{lic.spdx}`): see `LICENSE.md`.",
-        "**Checking a copy.** `miracle verify BUNDLE` re-hashes every file against `manifest-sha256.txt`, "
-        "validates every message against its schema and scans all text for personal data; "
-        "`sha256sum -c manifest-sha256.txt` checks the hashes alone.",
-        f"**Reading it.** In Python: `pip install {b.reader_wheel}` (the reader, built; or `pip install` a "
-        "copy of `reader/`), then `from miracle_reader import open_dataset` "
+        "**Time.** Every time is seconds from the episode's first kept row (time zero), in the MCAP files "
+        "and the rosbag2 bags alike (a bag's `/clock` starts at 0 too): no wall-clock time or date is "
+        "kept, because when a session took place could identify the person who took part.",
+        "**Checking a copy.** `python -m miracle_reader verify BUNDLE` checks it with the reader alone "
+        "(`mcap`, `numpy` and `pandas`): every file against `manifest-sha256.txt`, every episode's MCAP "
+        "records, CRCs and fields against `manifest.json`, and that `croissant.json` lists exactly the "
+        "episode files. With the MIRACLE pipeline, `miracle verify BUNDLE` also validates every message "
+        "against its schema and scans all text for personal data; `sha256sum -c manifest-sha256.txt` checks "
+        "the hashes alone. `croissant.json` describes the files and their fields for dataset hubs "
+        "(Croissant 1.0).",
+        f"**Reading it.** In Python: `pip install {b.reader_wheel}` (the reader, built; or `pip install "
+        "reader/`), then `from miracle_reader import open_dataset` "
         "(`reader/README.md`; it needs `mcap`, `numpy` and `pandas`, `torch` only for training steps, and "
         "nothing else of MIRACLE). Any MCAP reader works too.",
     ]

@@ -7,8 +7,8 @@ bundle or the new one. An existing ``out`` is replaced only if it is a bundle (i
 
     README.md  index.html  LICENSE.md  CITATION.cff  CHANGELOG.md  bundle.json  manifest.json
     splits.json  info.json  stats.json  manifest-sha256.txt
-    episodes/*.mcap  reports/*  schemas/json/*.json  schemas/msg/*.msg  reader/  foxglove/layout-mcap.json
-    figures/paths.png
+    croissant.json  episodes/*.mcap  reports/*  schemas/json/*.json  schemas/msg/*.msg  reader/
+    foxglove/layout-mcap.json  figures/paths.png
     rosbag2/<episode_id>/{metadata.yaml, <episode_id>.mcap}  ros2/miracle_msgs/...   (--format rosbag2)
     foxglove/layout-rosbag2.json                                                   (--format rosbag2)
 """
@@ -29,6 +29,7 @@ from stages.common.io.atomic import atomic_write_json, atomic_write_text
 from stages.common.io.bagit import CHECKSUMS, check_checksums, write_checksums
 from stages.common.io.dataset import ReaderError, open_dataset, read_episode_meta
 from stages.common.io.episode_io import read_manifest
+from stages.common.io.hashing import sha256_file
 from stages.common.io.lock import output_lock
 from stages.common.io.splits import DEFAULT_FOLDS
 from stages.common.io.splits_file import SPLITS_FILE, splits_record
@@ -39,10 +40,12 @@ from stages.handoff.card_facts import card_facts
 from stages.handoff.card_html import card_html
 from stages.handoff.citation import changelog, citation_cff, dataset_version, ingest_batches
 from stages.handoff.config import HandoffConfig
+from stages.handoff.croissant import croissant_record
 from stages.handoff.dataset_info import dataset_info, dataset_stats
 from stages.handoff.errors import BundleError, HandoffInputError
 from stages.handoff.figures import write_paths_figure
 from stages.handoff.foxglove_layout import LAYOUT_FILES, layout
+from stages.handoff.front_matter import TAGS, front_matter
 from stages.handoff.licence import licence_text
 from stages.handoff.reader_copy import copy_reader
 from stages.handoff.rosbag2 import write_bag
@@ -176,6 +179,25 @@ def _describe(target: Path, version: str) -> float | None:
     return None if median is None else float(median)
 
 
+def _write_croissant(
+    config: HandoffConfig, manifest: dict[str, Any], target: Path, summary: str, version: str
+) -> None:
+    """``croissant.json`` (after ``info.json``, whose features it describes)."""
+    info = json.loads((target / "info.json").read_text(encoding="utf-8"))
+    record = croissant_record(
+        title=config.title,
+        description=summary,
+        licence=config.licence,
+        version=version,
+        manifest=manifest,
+        manifest_sha256=sha256_file(target / "manifest.json"),
+        episode_sizes={e["path"]: (target / e["path"]).stat().st_size for e in manifest["episodes"]},
+        features=info["features"],
+        keywords=TAGS,
+    )
+    atomic_write_json(target / "croissant.json", record)
+
+
 def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> HandoffResult:
     entries = manifest["episodes"]
     bar = tqdm(entries, desc="handoff: episodes", unit="ep", disable=not config.progress)
@@ -199,8 +221,11 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
         episode_bytes, bags, ROS_DISTRO, figure, version, splits, simulation, median_dt, wheel
     )
     card = render_card(card_facts(manifest, metas), config, facts_bundle)
-    atomic_write_text(target / "README.md", card)
+    hub = front_matter(title=config.title, licence=config.licence, episodes=len(entries))
+    atomic_write_text(target / "README.md", hub + card)
     atomic_write_text(target / "index.html", card_html(card, config.title))
+    summary = card.split("\n\n", 2)[1].split(" This card follows", 1)[0]  # the card's first sentence
+    _write_croissant(config, manifest, target, summary, version)
     tool = _version("miracle-nav")
     atomic_write_text(target / "CHANGELOG.md", changelog(version, manifest, batches, tool))
     cff = citation_cff(config.title, config.maintainer, version, config.licence, config.contact)

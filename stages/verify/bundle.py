@@ -4,7 +4,10 @@ A bundle (``miracle handoff``) is a dataset folder plus its card, licence, schem
 optional rosbag2 bags and ``manifest-sha256.txt``. :func:`check_bundle` returns one line per finding:
 
 - fixity: every file listed in ``manifest-sha256.txt`` present and unchanged, no file unlisted
-  (:func:`stages.common.io.bagit.check_checksums`);
+  (the reader's :func:`miracle_reader.fixity.check_checksums`, which ``python -m miracle_reader verify``
+  runs too);
+- croissant: ``croissant.json`` lists exactly the manifest's episode files with their SHA-256
+  (:func:`miracle_reader.verify.croissant_findings`);
 - schemas: ``schemas/json`` of the bundle equal to this version's (the episodes are validated against them);
 - reader: ``reader/`` (sources and the wheel in ``reader/dist``) equal to this version's
   :mod:`miracle_reader`, the reader the episodes were tested with;
@@ -25,6 +28,10 @@ import re
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
+
+from miracle_reader import fixity
+from miracle_reader.errors import ReaderError
+from miracle_reader.verify import CROISSANT, Progress, croissant_findings, no_progress
 
 import schemas
 from schemas.errors import ArtifactError
@@ -65,6 +72,7 @@ ADDED_BY_BUNDLE = (
     "index.html",
     "LICENSE.md",
     "bundle.json",
+    CROISSANT,
     CHECKSUMS,
     "foxglove/",
     "rosbag2/",
@@ -133,7 +141,7 @@ def _reader_findings(folder: Path) -> list[str]:
     return findings
 
 
-def _bag_findings(folder: Path) -> list[str]:
+def _bag_findings(folder: Path, progress: Progress) -> list[str]:
     root = folder / "rosbag2"
     if not root.is_dir():
         return []
@@ -143,17 +151,20 @@ def _bag_findings(folder: Path) -> list[str]:
     bags = {p.name for p in root.iterdir() if p.is_dir()}
     findings = [f"{root / n}: bag missing for manifest episode {n}" for n in sorted(set(expected) - bags)]
     findings += [f"{root / n}: bag of no manifest episode; remove it" for n in sorted(bags - set(expected))]
-    for name in sorted(bags & set(expected)):
-        try:
-            with Reader(root / name) as reader:
-                poses = sum(c.msgcount for c in reader.connections if c.topic == _POSE_TOPIC)
-        except Exception as err:  # rosbags raises several types on damaged bags
-            findings.append(f"{root / name}: rosbags cannot open the bag ({type(err).__name__}: {err})")
-            continue
-        if poses != expected[name]:
-            findings.append(
-                f"{root / name}: {poses} poses on {_POSE_TOPIC}, manifest.json says {expected[name]}"
-            )
+    both = sorted(bags & set(expected))
+    with progress("verify: rosbag2", len(both), "bag") as advance:
+        for name in both:
+            advance(1)
+            try:
+                with Reader(root / name) as reader:
+                    poses = sum(c.msgcount for c in reader.connections if c.topic == _POSE_TOPIC)
+            except Exception as err:  # rosbags raises several types on damaged bags
+                findings.append(f"{root / name}: rosbags cannot open the bag ({type(err).__name__}: {err})")
+                continue
+            if poses != expected[name]:
+                findings.append(
+                    f"{root / name}: {poses} poses on {_POSE_TOPIC}, manifest.json says {expected[name]}"
+                )
     return findings
 
 
@@ -173,9 +184,19 @@ def _require_bundle(folder: Path) -> None:
         raise ArtifactError(msg)
 
 
-def _bundle_findings(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
-    """Schemas, bags and the masked text scan (the fixity check has passed)."""
-    findings = _schema_findings(folder) + _reader_findings(folder)
+def _croissant(folder: Path) -> list[str]:
+    try:
+        episodes = {e["path"]: e["sha256"] for e in read_manifest(folder)["episodes"]}
+    except ArtifactError as err:
+        return [str(err)]
+    return croissant_findings(folder, episodes)
+
+
+def _bundle_findings(
+    folder: Path, scan_text: Callable[[str], list[str]], progress: Progress = no_progress
+) -> list[str]:
+    """Schemas, reader, Croissant record, bags and the masked text scan (the fixity check has passed)."""
+    findings = _schema_findings(folder) + _reader_findings(folder) + _croissant(folder)
     published = _published(folder)
     for rel in listed_files(folder):
         if rel.endswith(_TEXT_SUFFIXES) and not rel.startswith(("schemas/json/", "manifest.json")):
@@ -183,7 +204,7 @@ def _bundle_findings(folder: Path, scan_text: Callable[[str], list[str]]) -> lis
             for value in published:
                 text = text.replace(value, "<published>")
             findings += [f"{folder / rel}: possible personal data: {finding}" for finding in scan_text(text)]
-    return findings + _bag_findings(folder)
+    return findings + _bag_findings(folder, progress)
 
 
 def check_bundle(folder: Path, scan_text: Callable[[str], list[str]]) -> list[str]:
@@ -199,15 +220,24 @@ def _added(finding: str) -> bool:
     return any(where == a or (a.endswith("/") and where.startswith(a)) for a in ADDED_BY_BUNDLE)
 
 
-def verify_bundle(folder: Path, *, progress: bool = False) -> VerifyResult:
+def _fixity(folder: Path, progress: Progress) -> tuple[int, list[str]]:
+    """``(files listed + 1, findings)`` of the reader's fixity check, with a bar over the files."""
+    try:
+        listed = len(fixity.read_checksums(folder))
+        with progress("verify: fixity", listed, "file") as advance:
+            return listed + 1, fixity.check_checksums(folder, progress=advance)
+    except ReaderError as err:
+        return 0, [str(err)]
+
+
+def verify_bundle(folder: Path, *, progress: Progress = no_progress) -> VerifyResult:
     """Every check of a bundle, with the bundle alone: :func:`check_bundle` and the dataset checks."""
     folder = Path(folder)
     _require_bundle(folder)
-    fixity = check_checksums(folder)
-    files = len(listed_files(folder)) + 1
-    if fixity:
-        return VerifyResult(folder, files, 0, 0, tuple(fixity))
+    files, found = _fixity(folder, progress)
+    if found:
+        return VerifyResult(folder, files, 0, 0, tuple(found))
     dataset = verify_dataset(folder, progress=progress)
-    own = _bundle_findings(folder, scan_text_for_personal_data)
+    own = _bundle_findings(folder, scan_text_for_personal_data, progress)
     kept = [f for f in dataset.findings if not _added(f)]
     return VerifyResult(folder, files, dataset.episodes_checked, dataset.messages_checked, (*kept, *own))

@@ -5,13 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from miracle_reader.fixity import CHECKSUMS
+from miracle_reader.errors import ReaderError
+from miracle_reader.verify import folder_kind
 
 from stages.verify.errors import VerifyConfigError
 
 __all__ = ["VerifyConfig"]
-
-_MANIFEST = "manifest.json"  # stages.common.io.episode_io.MANIFEST_NAME (not imported: it loads mcap)
 
 
 @dataclass(frozen=True)
@@ -27,12 +26,7 @@ class VerifyConfig:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dataset", Path(self.dataset))
-        if not self.dataset.is_dir():
-            msg = f"{self.dataset}: not a folder; pass the dataset folder `miracle ingest --out` wrote"
-            raise VerifyConfigError(msg)
-        if not any((self.dataset / name).is_file() for name in (_MANIFEST, CHECKSUMS)):
-            msg = (
-                f"{self.dataset}: neither a dataset nor a bundle (no {_MANIFEST}, no {CHECKSUMS}); pass the "
-                "folder `miracle ingest --out` or `miracle handoff --out` wrote"
-            )
-            raise VerifyConfigError(msg)
+        try:
+            folder_kind(self.dataset)  # the reader's refusal: `python -m miracle_reader verify` says the same
+        except ReaderError as err:
+            raise VerifyConfigError(str(err)) from err

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
+from miracle_reader.verify import Progress, entry_findings, no_progress, unlisted_episodes
 
 import schemas
 from schemas.errors import MiracleError
@@ -60,28 +60,6 @@ def scan_file_names(folder: Path) -> list[str]:
     return findings
 
 
-def _check_entry(rel: str, meta: dict[str, Any], entry: dict[str, Any], messages: int) -> list[str]:
-    expected = {
-        "participant": meta["participant"],
-        "session": meta["session"],
-        "trial": meta["trial"],
-        "block": meta["block"],
-        "block_name": meta["block_name"],
-        "rows": meta["rows"]["kept"],
-        "source_rows": meta["rows"]["source"],
-        "duration_s": meta["duration_s"],
-        "messages": messages,
-    }
-    found = [
-        f"{rel}: manifest says {k}={entry[k]!r}, the episode has {v!r}"
-        for k, v in expected.items()
-        if entry[k] != v
-    ]
-    if Path(rel).stem != meta["episode_id"]:
-        found.append(f"{rel}: file name differs from its episode_id")
-    return found
-
-
 def _check_episode(folder: Path, entry: dict[str, Any]) -> tuple[list[str], int]:
     rel = entry["path"]
     path = folder / rel
@@ -95,7 +73,7 @@ def _check_episode(folder: Path, entry: dict[str, Any]) -> tuple[list[str], int]
         episode = episode_from_contents(path, contents)
     except MiracleError as err:
         return [*findings, f"{rel}: {err}"], 0
-    findings.extend(_check_entry(rel, episode.meta, entry, len(contents.messages)))
+    findings.extend(entry_findings(rel, episode.meta, entry, len(contents.messages)))
     for where, text in mcap_texts(contents):
         findings.extend(_scan(f"{rel} {where}", text))
     return findings, len(contents.messages)
@@ -108,8 +86,9 @@ def _other_files(folder: Path, listed: set[str]) -> Iterator[Path]:
             yield path
 
 
-def verify_dataset(folder: Path, *, progress: bool = False) -> VerifyResult:
-    """Run every check on the dataset ``folder`` (see the module docstring)."""
+def verify_dataset(folder: Path, *, progress: Progress = no_progress) -> VerifyResult:
+    """Run every check on the dataset ``folder`` (see the module docstring); ``progress`` draws a bar
+    over the episodes (:func:`stages.verify.progress.bars`)."""
     folder = Path(folder)
     findings = scan_file_names(folder)
     try:
@@ -119,10 +98,12 @@ def verify_dataset(folder: Path, *, progress: bool = False) -> VerifyResult:
     findings.extend(_scan(MANIFEST_NAME, (folder / MANIFEST_NAME).read_text("utf-8", errors="replace")))
     listed = {e["path"] for e in manifest["episodes"]} | {r["path"] for r in manifest["reports"]}
     messages = 0
-    for entry in tqdm(manifest["episodes"], desc="verify", unit="episode", disable=not progress, leave=False):
-        found, n = _check_episode(folder, entry)
-        findings.extend(found)
-        messages += n
+    with progress("verify: episodes", len(manifest["episodes"]), "ep") as advance:
+        for entry in manifest["episodes"]:
+            found, n = _check_episode(folder, entry)
+            findings.extend(found)
+            messages += n
+            advance(1)
     for report in manifest["reports"]:
         path = folder / report["path"]
         if not path.is_file():
@@ -130,12 +111,13 @@ def verify_dataset(folder: Path, *, progress: bool = False) -> VerifyResult:
         elif sha256_file(path) != report["sha256"]:
             findings.append(f"{report['path']}: SHA-256 differs from the manifest")
     findings.extend(_check_report(folder))
+    findings.extend(unlisted_episodes(folder, listed))
     others = list(_other_files(folder, listed))
     for path in others:
         rel = path.relative_to(folder).as_posix()
         if rel.startswith("episodes/"):
-            findings.append(f"{rel}: in episodes/ but not listed in the manifest")
-        elif path.suffix.lower() in _TEXT_SUFFIXES and path.stat().st_size <= _MAX_TEXT_BYTES:
+            continue
+        if path.suffix.lower() in _TEXT_SUFFIXES and path.stat().st_size <= _MAX_TEXT_BYTES:
             findings.extend(_scan(rel, path.read_text("utf-8", errors="replace")))
     files = len(manifest["episodes"]) + len(manifest["reports"]) + len(others) + 1
     return VerifyResult(folder, files, len(manifest["episodes"]), messages, tuple(findings))

@@ -6,12 +6,14 @@ from __future__ import annotations
 from stages.verify.bundle import is_bundle, verify_bundle
 from stages.verify.config import VerifyConfig
 from stages.verify.dataset import VerifyResult, verify_dataset
+from stages.verify.progress import bars
 
 __all__ = ["run"]
 
 
 def run(config: VerifyConfig) -> VerifyResult:
     """Verify ``config.dataset``; the result lists every finding (none when the dataset is sound)."""
+    progress = bars(config.progress)
     if is_bundle(config.dataset):
-        return verify_bundle(config.dataset, progress=config.progress)
-    return verify_dataset(config.dataset, progress=config.progress)
+        return verify_bundle(config.dataset, progress=progress)
+    return verify_dataset(config.dataset, progress=progress)

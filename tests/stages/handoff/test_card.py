@@ -27,7 +27,7 @@ def test_bundle_card_has_every_datasheet_section_in_order(rosbag_bundle: Path) -
     card = (rosbag_bundle / "README.md").read_text()
     headings = re.findall(r"^## (.+)$", card, flags=re.MULTILINE)
     assert headings == list(SECTIONS)
-    assert card.startswith("# MIRACLE navigation episodes")
+    assert card.split("---\n\n", 1)[1].startswith("# MIRACLE navigation episodes")  # after the hub metadata
     for section in SECTIONS:
         body = card.split(f"## {section}\n", 1)[1].split("\n## ", 1)[0]
         assert len(body.split()) >= 25, f"section {section!r} is too thin to be useful"
