@@ -33,12 +33,14 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from stages.common.io.atomic import atomic_write_json
 from stages.common.ros2 import convert as cv
 from stages.common.ros2 import msgs as m
 from stages.common.ros2 import names
 from stages.common.ros2.bag import BagRecorder
 from stages.common.ros2.dds import Bus, DdsError, DdsSettings, matched
 from stages.validate_go1.bridge.config import DriveConfig
+from stages.validate_go1.bridge.layout import LAYOUT_FILE, robot_run_layout
 from stages.validate_go1.episode import Controller
 from stages.validate_go1.gait import Twist
 from stages.validate_go1.mapping import RangeScan
@@ -286,12 +288,14 @@ def bridged(
 ) -> Iterator[Controller]:
     """``controller`` itself (``bridge`` ``none``, or the random walk), else the same controller
     (``make_controller(name, scenario, policy, rng, **options)``) as a policy node in its own process over
-    DDS on the loopback-only config, recorded to ``out/bags/`` when ``record``; node logs and job files go
-    to ``out/bridge/``."""
+    DDS on the loopback-only config, recorded to ``out/bags/`` (and its Foxglove layout) when ``record``;
+    node logs and job files go to ``out/bridge/``."""
     if bridge == "none" or name in UNBRIDGED:
         yield controller
         return
     tag = f"{scenario.name}__{name}"
+    if record:
+        atomic_write_json(out / "bags" / LAYOUT_FILE, robot_run_layout())
     remote = open_bridge(
         scenario,
         name,
