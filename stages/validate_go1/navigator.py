@@ -30,10 +30,12 @@ from typing import Literal, Protocol
 
 import numpy as np
 
-from stages.common.nav.cue import CueSpec, CueTrack, cue_at, observe
+from stages.common.nav.cue import CueSpec, CueTrack
 from stages.common.nav.mdp import Grid
+from stages.common.nav.sightings import Sightings, SightingStream
 from stages.validate_go1.gait import Twist
 from stages.validate_go1.mapping import RangeScan
+from stages.validate_go1.observations import Observations
 from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.planning import Decision
 from stages.validate_go1.search import Search
@@ -84,7 +86,7 @@ class Planner(Protocol):
 
     def set_blocked(self, blocked: np.ndarray) -> None: ...
 
-    def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray: ...
+    def plan(self, start_xy: np.ndarray, seen: LightMemory, now: float) -> np.ndarray: ...
 
 
 class Decider(Planner, Protocol):
@@ -94,37 +96,45 @@ class Decider(Planner, Protocol):
     @property
     def cell_size(self) -> float: ...
 
-    def state_key(self, cue: CueTrack) -> tuple[int, ...]: ...
+    def state_key(self, seen: LightMemory, now: float) -> tuple[int, ...]: ...
 
-    def decide(self, xy: np.ndarray, cue: CueTrack) -> Decision: ...
+    def decide(self, xy: np.ndarray, seen: LightMemory, now: float) -> Decision: ...
 
 
 @dataclass
 class LightMemory:
-    """The light sightings so far, and the cue they give (``stages.common.nav.cue``, with ``spec``)."""
+    """The light sightings so far, and the cue they give (``stages.common.nav.cue``, with ``spec``), or the
+    observation stream (contract B's :class:`~stages.common.nav.sightings.Sightings`: every tick, the light
+    in view with where it was seen, or out of view; an out-of-view tick's position is never read)."""
 
     spec: CueSpec = field(default_factory=CueSpec)
     t: list[float] = field(default_factory=list)
     xy: list[Point] = field(default_factory=list)
-    _cue: CueTrack | None = None
-    _cue_t: float = -1.0
+
+    def __post_init__(self) -> None:
+        self._observed = Observations(self.spec)  # the cue, updated per sighting in O(1) (H3b)
+        self._ticks = SightingStream(1)  # every tick, appended in amortised O(1)
 
     def add(self, t: float, reading: LightReading) -> None:
         if reading.visible:
             self.t.append(t)
             self.xy.append(reading.estimate)
-            self._cue = None
+            self._observed.add(t, *reading.estimate)
+        self._ticks.add(
+            t, np.asarray(reading.estimate if reading.visible else (0.0, 0.0)), in_view=reading.visible
+        )
 
     @property
     def seen(self) -> bool:
         return bool(self.t)
 
     def cue(self, t: float) -> CueTrack:
-        """The cue at ``t`` (one row), recomputed only after a new sighting."""
-        if self._cue is None or self._cue_t != t:
-            track = observe(np.asarray(self.t), np.asarray(self.xy).reshape(-1, 2))
-            self._cue, self._cue_t = cue_at(track, t, self.spec), t
-        return self._cue
+        """The cue at ``t`` (one row): ``cue_at`` of every sighting, from running sums (no refit)."""
+        return self._observed.cue(t)
+
+    def sightings(self) -> Sightings:
+        """Every tick so far as the observation stream (one light: fly 0)."""
+        return self._ticks.sightings()
 
 
 @dataclass
@@ -198,7 +208,7 @@ class Navigator:
             self._routed_to = None
             return self.shaper((0.0, 0.0, 0.0))
         if self.planner is not None and cue is not None:
-            self._maybe_plan(x, y, raw, cue)
+            self._maybe_plan(x, y, raw, t)
         if not self._on_plan:
             self._route_to(x, y, target)
         twist = self.follower.step(x, y, yaw, final=not self._on_plan)
@@ -221,7 +231,7 @@ class Navigator:
         elif self.follower.route:
             self.follower.route[-1] = target
 
-    def _maybe_plan(self, x: float, y: float, point: Point, cue: CueTrack) -> None:
+    def _maybe_plan(self, x: float, y: float, point: Point, t: float) -> None:
         moved = self._planned_for is None or math.dist(point, self._planned_for) > self.replan_distance
         retry = (
             not self._on_plan
@@ -232,7 +242,7 @@ class Navigator:
             return
         assert self.planner is not None
         self.planner.set_blocked(self.occupancy.blocked_cells(self.planner.grid))
-        cells = np.asarray(self.planner.plan(np.array([x, y]), cue), dtype=float).reshape(-1, 2)
+        cells = np.asarray(self.planner.plan(np.array([x, y]), self.memory, t), dtype=float).reshape(-1, 2)
         self.plans.append(np.asarray([(x, y), *cells[1:]], dtype=float))
         self._planned_for, self._planned_at = point, (x, y)
         route = route_through(self.occupancy, (x, y), cells[1:])
@@ -295,11 +305,10 @@ class PolicyNavigator:
         if not self.memory.seen:
             self.mode = Mode.SEARCH
             return self.shaper(self.search.step(x, y, yaw))
-        cue = self.memory.cue(t)
-        key = (*self.decider.state_key(cue), self.occupancy.version)
+        key = (*self.decider.state_key(self.memory, t), self.occupancy.version)
         walked = math.dist((x, y), self._decided_at) > self.replan_every and self.mode is not Mode.ARRIVED
         if key != self._key or walked or self._exit is None:
-            self._decide(x, y, cue)
+            self._decide(x, y, t)
             self._key = key
         assert self._exit is not None
         d = math.dist((x, y), self._exit)
@@ -311,9 +320,9 @@ class PolicyNavigator:
             self.follower.set_route([self._exit])
         return self.shaper(self.follower.step(x, y, yaw, final=True))
 
-    def _decide(self, x: float, y: float, cue: CueTrack) -> None:
+    def _decide(self, x: float, y: float, t: float) -> None:
         self.decider.set_blocked(self.occupancy.blocked_cells(self.decider.grid))
-        decision = self.decider.decide(np.array([x, y]), cue)
+        decision = self.decider.decide(np.array([x, y]), self.memory, t)
         self.decisions += 1
         cells = np.asarray(decision.waypoints, dtype=float).reshape(-1, 2)
         self.plans.append(np.asarray([(x, y), *cells[1:]], dtype=float))

@@ -4,7 +4,9 @@ blocked.
 :meth:`PolicyPlanner.decide` is the team's contract C (``Decision``: ``stop``, ``p_exit``, ``waypoints``,
 ``next_xy``) computed from the policy's own reward: the robot's cue now (the light positions it has seen,
 through ``stages.common.nav.cue`` with the policy's own cue spec, snapped as in training by
-``stages.common.nav.features.cue_state``) gives ``Policy.rewards``, held for every step of a finite-horizon
+``stages.common.nav.features.cue_state``) gives ``Policy.rewards`` (for a policy trained on the
+sightings stream, contract B, the robot's own detections as :class:`Sightings` give
+``Policy.observation_rewards``), held for every step of a finite-horizon
 soft value iteration (as ``Policy.plan`` does). The moves are those of
 :func:`~stages.validate_go1.occupancy.blocked_next_states`: no move enters a cell the robot's range map
 (:mod:`~stages.validate_go1.mapping`) found blocked. ``stop`` is the soft policy's most likely action at
@@ -22,7 +24,9 @@ per episode, per cell, from normals with the mean and spread of the learned rewa
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -33,8 +37,18 @@ from stages.common.nav.policy import Policy, rollout, soft_value_iteration
 from stages.validate_go1.config import ABLATIONS
 from stages.validate_go1.occupancy import Box, blocked_cells, blocked_next_states
 
-__all__ = ["ABLATIONS", "Decision", "PolicyPlanner"]
+__all__ = ["ABLATIONS", "Decision", "PolicyPlanner", "Seen"]
 
+
+class Seen(Protocol):
+    """What the robot has seen: its sightings' times, the cue at a time, and the sightings stream."""
+
+    @property
+    def t(self) -> Sequence[float]: ...
+
+    def cue(self, now: float) -> CueTrack: ...
+
+    def sightings(self) -> Any: ...
 
 
 @dataclass(frozen=True)
@@ -63,7 +77,7 @@ class PolicyPlanner:
             raise ValueError(f"planner: ablate {self.ablate!r}; use one of {', '.join(ABLATIONS)}")
         self.grid = self.policy.grid(self.room_size)
         self._centres = self.grid.centres()
-        self._cache: dict[tuple[int, int, int], np.ndarray] = {}
+        self._cache: dict[tuple[int, ...], np.ndarray] = {}
         self._random: tuple[np.ndarray, np.ndarray] | None = None
         self.blocked: np.ndarray = np.zeros(0, dtype=bool)
         self.set_blocked(blocked_cells(self.grid, self.obstacles))
@@ -82,9 +96,18 @@ class PolicyPlanner:
         self._next = blocked_next_states(self.grid, blocked)
         self._cache.clear()
 
-    def _rewards(self, state: CueState) -> tuple[np.ndarray, np.ndarray]:
+    def _learned(self, seen: Seen, now: float, state: CueState) -> tuple[np.ndarray, np.ndarray]:
+        """``r, e (S,)`` of the learned reward: from the sightings stream for a sightings policy (contract
+        B, ``Policy.observation_rewards``), else from the snapped cue (``Policy.rewards``)."""
+        if self.policy.feature_kind == "sightings":
+            learned: Any = self.policy  # Policy.observation_rewards: format 3 (contract C)
+            r, e = learned.observation_rewards(self.grid, seen.sightings(), now)
+            return np.asarray(r, dtype=np.float64), np.asarray(e, dtype=np.float64)
         r, e = self.policy.rewards(self.grid, state)
-        r, e = np.asarray(r[-1], dtype=np.float64), np.asarray(e[-1], dtype=np.float64)
+        return np.asarray(r[-1], dtype=np.float64), np.asarray(e[-1], dtype=np.float64)
+
+    def _rewards(self, seen: Seen, now: float, state: CueState) -> tuple[np.ndarray, np.ndarray]:
+        r, e = self._learned(seen, now, state)
         if self.ablate == "zeros":
             return np.zeros_like(r), np.zeros_like(e)
         if self.ablate == "random":
@@ -98,24 +121,37 @@ class PolicyPlanner:
     def cell_size(self) -> float:
         return float(self.grid.cell_size_m)
 
-    def state_key(self, cue: CueTrack) -> tuple[int, int, int]:
-        """The snapped cue (cell ``ix, iy`` and spread bin) the learned reward depends on."""
-        state = cue_state(self.grid, cue, self.policy.features)
+    def _state(self, seen: Seen, now: float) -> CueState:
+        return cue_state(self.grid, seen.cue(now), self.policy.features)
+
+    def state_key(self, seen: Seen, now: float) -> tuple[int, ...]:
+        """What the learned reward depends on: the snapped cue (cell ``ix, iy`` and spread bin); for a
+        sightings policy the number of sightings and the half second (it is recomputed that often)."""
+        if self.policy.feature_kind == "sightings":
+            return (len(seen.t), int(now * 2))
+        state = self._state(seen, now)
         return (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
 
-    def _q(self, cue: CueTrack) -> np.ndarray:
-        """``Q (H, S, 9)`` for the cue now (cached per snapped cue; cleared when the blocked map changes)."""
-        state = cue_state(self.grid, cue, self.policy.features)
-        key = (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
+    def _move_costs(self) -> np.ndarray:
+        costs = getattr(self.policy, "move_costs", None)  # per metre times the move's length (format 3)
+        return np.asarray(costs(self.grid) if costs is not None else self.policy.move_cost)
+
+    def _q(self, seen: Seen, now: float) -> np.ndarray:
+        """``Q (H, S, 9)`` for what was seen by ``now`` (cached per :meth:`state_key`; cleared when the
+        blocked map changes)."""
+        key = self.state_key(seen, now)
         if key not in self._cache:
-            r, e = self._rewards(CueState(state.u[-1:], state.bin[-1:]))
+            if len(self._cache) > 64:
+                self._cache.clear()
+            state = self._state(seen, now)
+            r, e = self._rewards(seen, now, CueState(state.u[-1:], state.bin[-1:]))
             horizon = self.policy.horizon
-            self._cache[key] = soft_value_iteration(r, e, self.policy.move_cost, self._next, horizon)[0]
+            self._cache[key] = soft_value_iteration(r, e, self._move_costs(), self._next, horizon)[0]
         return self._cache[key]
 
-    def decide(self, xy: np.ndarray, cue: CueTrack) -> Decision:
-        """The decision at the robot's cell ``xy`` for the cue now (``cue``: one row)."""
-        q = self._q(cue)
+    def decide(self, xy: np.ndarray, seen: Seen, now: float) -> Decision:
+        """The decision at the robot's cell ``xy`` from what it has seen by ``now``."""
+        q = self._q(seen, now)
         start = int(self.grid.state_of(np.asarray(xy, dtype=np.float64).reshape(2)))
         row = q[0, start]
         top = float(row.max())
@@ -125,6 +161,6 @@ class PolicyPlanner:
         stop = int(np.argmax(row)) == EXIT
         return Decision(stop, p_exit, cells, None if stop or len(cells) < 2 else cells[1])
 
-    def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray:
-        """``(K, 2)`` cell centres from the start's cell until the greedy policy exits, for the cue now."""
-        return self.decide(start_xy, cue).waypoints
+    def plan(self, start_xy: np.ndarray, seen: Seen, now: float) -> np.ndarray:
+        """``(K, 2)`` cell centres from the start's cell until the greedy policy exits."""
+        return self.decide(start_xy, seen, now).waypoints

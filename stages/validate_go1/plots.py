@@ -1,7 +1,8 @@
-"""The PNG of the paths: one panel per scenario with the room, its boxes, the goal circle (green, dashed
-edge), the light (a yellow star where it hangs, or its circle, dotted, with a star where it starts), the
-start, every controller's trunk path, every plan of the policy (thin dotted), and each controller's outcome
-in the panel's title (S success, F fall, T timeout)."""
+"""The PNGs of the paths, one figure per scenario group: a panel per scenario with the room, its boxes,
+the goal circle (green, dashed edge), the light (a yellow star where it hangs, or its circle, dotted, with a
+star where it starts), the start (arrow), every controller's trunk path, every plan of the policy (thin
+dotted), a 1 m scale bar, and in the title the scenario, its room and each controller's outcome
+(S success, F fall, T timeout); one legend per figure names the colours and the short names."""
 
 from __future__ import annotations
 
@@ -18,10 +19,11 @@ from matplotlib.patches import Circle, Rectangle
 
 from stages.common.io.atomic import atomic_write_bytes
 
-__all__ = ["COLOURS", "plot_paths"]
+__all__ = ["COLOURS", "SHORT_NAMES", "plot_paths"]
 
 COLOURS = {
     "policy": "#d62728",
+    "policy+approach": "#e377c2",
     "chase": "#ff7f0e",
     "running_mean": "#1f77b4",
     "circle_fit": "#17becf",
@@ -30,6 +32,8 @@ COLOURS = {
     "human": "#000000",
 }
 _SHORT = {"success": "S", "fall": "F", "timeout": "T"}
+SHORT_NAMES = {"policy": "po", "policy+approach": "pa", "chase": "ch", "running_mean": "rm",
+               "circle_fit": "cf", "oracle": "or", "random": "ra"}  # fmt: skip
 
 
 def _room(ax: Any, s: dict[str, Any]) -> None:
@@ -68,21 +72,31 @@ def _panel(ax: Any, record: dict[str, Any]) -> None:
         if path:
             xs, ys = zip(*path, strict=True)
             ax.plot(xs, ys, lw=1.1, color=COLOURS.get(name, "k"), label=name)
-    outcomes = " ".join(f"{c[:2]}:{_SHORT[r['outcome']]}" for c, r in record["results"].items())
-    ax.set_title(f"{record['name']} ({s.get('group', 'novel')})\n{outcomes}", fontsize=6.5)
+    outcomes = " ".join(
+        f"{SHORT_NAMES.get(c, c[:2])}:{_SHORT[r['outcome']]}" for c, r in record["results"].items()
+    )
     w, h = s["room_size"]
+    ax.set_title(f"{record['name']}  ({fmt_size(w)} x {fmt_size(h)} m)\n{outcomes}", fontsize=10)
     ax.set_xlim(-w / 2 - 0.3, w / 2 + 0.3)
     ax.set_ylim(-h / 2 - 0.3, h / 2 + 0.3)
     ax.set_aspect("equal")
-    ax.tick_params(labelsize=5)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    x0, y0 = -w / 2 + 0.3, -h / 2 + 0.35
+    ax.plot([x0, x0 + 1.0], [y0, y0], color="k", lw=2.5, solid_capstyle="butt", zorder=8)
+    ax.text(x0 + 0.5, y0 + 0.12, "1 m", ha="center", va="bottom", fontsize=9, zorder=8)
 
 
-def plot_paths(path: Path, records: list[dict[str, Any]]) -> None:
-    """Write the paths figure to ``path`` (PNG, atomically)."""
+def fmt_size(v: float) -> str:
+    return f"{v:g}"
+
+
+def plot_paths(path: Path, records: list[dict[str, Any]], title: str = "") -> None:
+    """Write the paths figure of ``records`` to ``path`` (PNG, atomically), titled ``title``."""
     n = max(1, len(records))
-    cols = min(8, n)
+    cols = min(4, n)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.5 * rows + 0.4), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 3.6 * rows + 0.9), squeeze=False)
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax, record in zip(axes.flat, records, strict=False):
@@ -91,17 +105,14 @@ def plot_paths(path: Path, records: list[dict[str, Any]]) -> None:
     for ax in axes.flat[:n]:
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             labels.setdefault(label, handle)
+    names = [f"{SHORT_NAMES.get(k, k)} = {k}" if k in SHORT_NAMES else k for k in labels]
     if labels:
-        fig.legend(
-            list(labels.values()),
-            list(labels),
-            loc="upper center",
-            ncol=len(labels),
-            fontsize=9,
-            frameon=False,
-        )
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (2.5 * rows + 0.4)))
+        fig.legend(list(labels.values()), names, loc="upper center", ncol=min(4, len(labels)), fontsize=10,
+                   frameon=False, bbox_to_anchor=(0.5, 1 - 0.3 / (3.6 * rows + 0.9)))  # fmt: skip
+    if title:
+        fig.suptitle(title, fontsize=13, y=1 - 0.05 / (3.6 * rows + 0.9))
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.9 / (3.6 * rows + 0.9)))
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
+    fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
     plt.close(fig)
     atomic_write_bytes(path, buf.getvalue())

@@ -1,19 +1,27 @@
 """The validation report: ``REPORT/summary.json`` (schema ``miracle.go1_summary``), ``REPORT/paths.png``
-and ``REPORT/index.html``.
+(the hidden-goal scenarios), ``REPORT/paths_<group>.png`` (one per group) and ``REPORT/index.html``.
 
 Aggregates over a set of episodes: ``success_rate = successes / episodes`` with ``success_ci95``, the
 2.5 and 97.5 percentiles of the success rate over ``BOOTSTRAP`` resamples of the scenarios (with
-replacement, ``default_rng(0)``); ``spl`` the mean of each episode's SPL; ``time_to_goal_s`` the mean over
-successful episodes (null when none); ``falls``, ``timeouts`` and ``wall_contacts`` summed;
+replacement, ``default_rng(0)``); ``spl`` the mean of each episode's SPL with ``spl_ci95`` likewise;
+``time_to_goal_s`` the mean over successful episodes (null when none); ``falls``, ``timeouts`` and
+``wall_contacts`` summed; ``search_fraction``, ``plan_fraction`` and ``approach_fraction`` the mean shares
+of the path walked searching, along the policy's cells and by a hand-written walk to a cue point;
 ``real_time_factor = sum(sim time) / sum(wall time)``.
+
+The **headline** is the hidden-goal scenarios only (a light circling a goal nothing marks; not the
+static-light group, which tests walking, nor the human trials, which are for likeness): the policy's and
+every baseline's aggregate there, and the paired differences.
 
 Groups: every scenario ``group`` value, and ``with_push`` / ``with_obstacles`` across groups, for the
 policy (``groups``) and for each baseline (``baselines_by_group``). ``comparisons[group][baseline]`` is the
-policy's success rate minus the baseline's on the same scenarios, with a paired bootstrap 95% interval.
+policy's success rate and SPL minus the baseline's on the same scenarios, each with a paired bootstrap 95%
+interval (the scenarios resampled together).
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -24,6 +32,8 @@ import schemas
 from stages.common.io.atomic import atomic_write_json, atomic_write_text
 from stages.common.io.hashing import sha256_file
 from stages.common.nav.policy import POLICY_FILE, Policy
+from stages.validate_go1.camera import camera_summary
+from stages.validate_go1.likeness import likeness_summary
 from stages.validate_go1.model import RobotModel
 from stages.validate_go1.plots import plot_paths
 from stages.validate_go1.report_html import report_html
@@ -57,12 +67,15 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
         "success_rate": round(len(wins) / len(results), 4) if results else 0.0,
         "success_ci95": bootstrap_ci([float(r["outcome"] == "success") for r in results]),
         "spl": round(_mean([r["spl"] for r in results]), 4),
+        "spl_ci95": bootstrap_ci([float(r["spl"]) for r in results]),
         "falls": sum(r["outcome"] == "fall" for r in results),
         "timeouts": sum(r["outcome"] == "timeout" for r in results),
         "wall_contacts": sum(r["wall_contacts"] for r in results),
         "time_to_goal_s": round(_mean([r["time_to_goal_s"] for r in wins]), 3) if wins else None,
         "path_length_m": round(_mean([r["path_length_m"] for r in results]), 3),
         "approach_fraction": round(_mean([r["approach_fraction"] for r in results]), 4),
+        "search_fraction": round(_mean([r.get("search_fraction", 0.0) for r in results]), 4),
+        "plan_fraction": round(_mean([r.get("plan_fraction", 0.0) for r in results]), 4),
         "sim_time_s": round(sim, 3),
         "wall_time_s": round(wall, 3),
         "real_time_factor": round(sim / wall, 3) if wall > 0 else 0.0,
@@ -87,18 +100,39 @@ def _groups(records: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     return out
 
 
+def _paired(recs: list[dict[str, Any]], baseline: str) -> dict[str, Any]:
+    """The policy's success and SPL minus ``baseline``'s on the same scenarios, with paired intervals."""
+    win = [
+        float(r["results"]["policy"]["outcome"] == "success")
+        - float(r["results"][baseline]["outcome"] == "success")
+        for r in recs
+    ]
+    spl = [float(r["results"]["policy"]["spl"]) - float(r["results"][baseline]["spl"]) for r in recs]
+    return {
+        "success_difference": round(_mean(win), 4),
+        "ci95": bootstrap_ci(win),
+        "spl_difference": round(_mean(spl), 4),
+        "spl_ci95": bootstrap_ci(spl),
+    }
+
+
 def _comparisons(groups: dict[str, list[dict[str, Any]]], baselines: list[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for name, recs in groups.items():
-        win = np.asarray(
-            [[r["results"][c]["outcome"] == "success" for c in ["policy", *baselines]] for r in recs]
-        )
-        per: dict[str, Any] = {}
-        for k, b in enumerate(baselines, start=1):
-            diff = (win[:, 0].astype(float) - win[:, k].astype(float)).tolist()
-            per[b] = {"success_difference": round(_mean(diff), 4), "ci95": bootstrap_ci(diff)}
-        out[name] = per
-    return out
+    return {name: {b: _paired(recs, b) for b in baselines} for name, recs in groups.items()}
+
+
+def _hidden(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The hidden-goal scenarios (the light circles the goal), not those built from human trials."""
+    return [r for r in records if "light_orbit" in r["scenario"] and "human" not in r]
+
+
+def _headline(records: list[dict[str, Any]], baselines: list[str]) -> dict[str, Any]:
+    hidden = _hidden(records)
+    return {
+        "scenarios": "hidden-goal (the light circles a goal nothing marks), human trials excluded",
+        "policy": aggregate([r["results"]["policy"] for r in hidden]),
+        "baselines": {b: aggregate([r["results"][b] for r in hidden]) for b in baselines},
+        "comparisons": {b: _paired(hidden, b) for b in baselines},
+    }
 
 
 def _scenario_row(r: dict[str, Any], baselines: list[str]) -> dict[str, Any]:
@@ -118,6 +152,11 @@ def _scenario_row(r: dict[str, Any], baselines: list[str]) -> dict[str, Any]:
     }
 
 
+def _no_paths(text: str) -> str:
+    """``text`` with every absolute path shortened to its last component (the report names no machine)."""
+    return re.sub(r"(?<![\w.])/(?:[^\s/,;:()]+/)+([^\s/,;:()]+)", r"\1", text)
+
+
 def build_summary(
     records: list[dict[str, Any]], policy: Policy, digest: str, robot: RobotModel, settings: dict[str, Any]
 ) -> dict[str, Any]:
@@ -127,10 +166,11 @@ def build_summary(
     by = {c: [r["results"][c] for r in records] for c in controllers}
     groups = _groups(records)
     summary = {
-        "format_version": 2,
+        "format_version": 3,
+        "headline": _headline(records, baselines),
         **aggregate(by["policy"]),
         "policy": {"sha256": digest, "features": policy.feature_kind},
-        "model": {"source": robot.source, "note": robot.note},
+        "model": {"source": robot.source, "note": _no_paths(robot.note)},
         "settings": settings,
         "groups": {g: aggregate([r["results"]["policy"] for r in recs]) for g, recs in groups.items()},
         "baselines": {c: aggregate(by[c]) for c in baselines},
@@ -141,29 +181,11 @@ def build_summary(
         "comparisons": _comparisons(groups, baselines),
         "scenarios": [_scenario_row(r, baselines) for r in records],
     }
-    likeness = human_likeness(records, controllers)
-    if likeness:
-        summary["likeness"] = likeness
+    cameras = [e for r in records for e in r.get("camera", {}).values()]
+    if cameras:
+        summary["camera"] = camera_summary(cameras)
+    summary.update(likeness_summary(records, controllers, bootstrap_ci))
     return summary
-
-
-def human_likeness(records: list[dict[str, Any]], controllers: list[str]) -> dict[str, Any]:
-    """Per controller, the mean DTW and discrete Frechet distance (m) to the human paths, with their
-    bootstrap 95% intervals, over the scenarios built from human trials."""
-    rows = [r["likeness"] for r in records if "likeness" in r]
-    out: dict[str, Any] = {}
-    for c in controllers:
-        dtw = [row[c]["dtw_m"] for row in rows if c in row]
-        fre = [row[c]["frechet_m"] for row in rows if c in row]
-        if dtw:
-            out[c] = {
-                "episodes": len(dtw),
-                "dtw_m": round(_mean(dtw), 4),
-                "dtw_ci95": bootstrap_ci(dtw),
-                "frechet_m": round(_mean(fre), 4),
-                "frechet_ci95": bootstrap_ci(fre),
-            }
-    return out
 
 
 def write_report(
@@ -177,10 +199,15 @@ def write_report(
         "groups": sorted({str(r["scenario"].get("group", "novel")) for r in records}),
         "timeout_s": config.timeout_s,
         "controllers": list(config.controllers),
+        "sensor": getattr(config, "sensor", "geometric"),
     }
     summary = build_summary(records, policy, sha256_file(Path(config.policy) / POLICY_FILE), robot, settings)
     schemas.validate("miracle.go1_summary", summary, str(out / "summary.json"))
     atomic_write_json(out / "summary.json", summary)
-    plot_paths(out / "paths.png", records)
+    groups = _groups(records)
+    for name, recs in groups.items():
+        plot_paths(out / f"paths_{name}.png", recs, f"group {name}: {len(recs)} scenarios")
+    hidden = _hidden(records)
+    plot_paths(out / "paths.png", hidden or records, "hidden-goal scenarios" if hidden else "all scenarios")
     atomic_write_text(out / "index.html", report_html(summary, config.record))
     return summary

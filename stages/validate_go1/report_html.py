@@ -1,98 +1,147 @@
-"""``REPORT/index.html``: the summary as tables (overall, per group and controller, human-likeness, every
-scenario) and the paths figure."""
+"""``REPORT/index.html``: the hidden-goal headline first, then every group (success and SPL with intervals,
+paired differences against every baseline), human-likeness, one paths figure per group and every scenario.
+Numbers are rounded; a missing value is shown as ``-``; no machine path appears."""
 
 from __future__ import annotations
 
 import html
 from typing import Any
 
-__all__ = ["report_html"]
-
-_ROW_KEYS = (
-    "success_rate",
-    "success_ci95",
-    "spl",
-    "falls",
-    "timeouts",
-    "wall_contacts",
-    "time_to_goal_s",
-    "approach_fraction",
-    "real_time_factor",
-)
+__all__ = ["fmt", "report_html"]
 
 
-def _cell(value: Any) -> str:
-    if isinstance(value, list):
-        value = "-".join(f"{v:.2f}" for v in value)
-    return f"<td>{html.escape(str(value))}</td>"
+def fmt(value: Any, digits: int = 2) -> str:
+    """A plain rounded number (``-`` for a missing one), an interval as ``lo-hi``."""
+    if value is None:
+        return "-"
+    if isinstance(value, list | tuple):
+        return "-".join(fmt(v, digits) for v in value)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return html.escape(str(value))
+    if isinstance(value, int):
+        return str(value)
+    return f"{value:.{digits}f}"
 
 
-def _row(name: str, agg: dict[str, Any]) -> str:
-    return f"<tr><th>{html.escape(name)}</th>{''.join(_cell(agg[k]) for k in ('episodes', *_ROW_KEYS))}</tr>"
+def _signed(value: float) -> str:
+    return f"{value:+.2f}"
 
 
-def _by_group(summary: dict[str, Any]) -> str:
-    controllers = ["policy", *summary["baselines"]]
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in controllers)
-    rows = []
+def _table(head: list[str], rows: list[list[str]]) -> str:
+    h = "".join(f"<th>{html.escape(c)}</th>" for c in head)
+    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>" for row in rows)
+    return f"<table><tr>{h}</tr>{body}</table>"
+
+
+_AGG_HEAD = ["controller", "success", "95% CI", "SPL", "95% CI", "falls", "timeouts", "time to goal, s",
+             "path, m", "search", "plan", "hand approach"]  # fmt: skip
+
+
+def _agg_row(name: str, a: dict[str, Any]) -> list[str]:
+    return [
+        f"<b>{html.escape(name)}</b>",
+        f"{a['successes']}/{a['episodes']} ({fmt(a['success_rate'])})",
+        fmt(a["success_ci95"]),
+        fmt(a["spl"]),
+        fmt(a.get("spl_ci95")),
+        fmt(a["falls"]),
+        fmt(a["timeouts"]),
+        fmt(a["time_to_goal_s"], 1),
+        fmt(a["path_length_m"], 1),
+        fmt(a.get("search_fraction")),
+        fmt(a.get("plan_fraction")),
+        fmt(a["approach_fraction"]),
+    ]
+
+
+def _paired_table(comparisons: dict[str, Any]) -> str:
+    rows = [
+        [
+            f"policy minus <b>{html.escape(b)}</b>",
+            _signed(c["success_difference"]),
+            fmt(c["ci95"]),
+            _signed(c["spl_difference"]),
+            fmt(c["spl_ci95"]),
+        ]
+        for b, c in comparisons.items()
+    ]
+    return _table(["paired on the same scenarios", "success", "95% CI", "SPL", "95% CI"], rows)
+
+
+def _block(policy: dict[str, Any], baselines: dict[str, Any], comparisons: dict[str, Any]) -> str:
+    rows = [_agg_row("policy", policy), *(_agg_row(b, a) for b, a in baselines.items())]
+    return _table(_AGG_HEAD, rows) + (_paired_table(comparisons) if comparisons else "")
+
+
+def _groups(summary: dict[str, Any]) -> str:
+    out = []
     for g, agg in summary["groups"].items():
-        aggs = [agg, *(summary["baselines_by_group"][b][g] for b in summary["baselines"])]
-        cells = "".join(
-            f"<td>{a['successes']}/{a['episodes']} ({_cell(a['success_ci95'])[4:-5]})</td>" for a in aggs
-        )
-        rows.append(f"<tr><th>{html.escape(g)}</th>{cells}</tr>")
-    return f"<table><tr><th>group</th>{head}</tr>{''.join(rows)}</table>"
+        baselines = {b: summary["baselines_by_group"][b][g] for b in summary["baselines"]}
+        figure = f'<p><img src="paths_{html.escape(g)}.png" alt="paths, group {html.escape(g)}"></p>'
+        out.append(f"<h3>{html.escape(g)}</h3>{_block(agg, baselines, summary['comparisons'][g])}{figure}")
+    return "".join(out)
 
 
 def _likeness(summary: dict[str, Any]) -> str:
     like = summary.get("likeness")
     if not like:
         return "<p>No scenarios from human trials in this run (pass <code>--humans DATASET</code>).</p>"
-    rows = "".join(
-        f"<tr><th>{html.escape(c)}</th><td>{v['episodes']}</td><td>{v['dtw_m']:.2f} "
-        f"({v['dtw_ci95'][0]:.2f}-{v['dtw_ci95'][1]:.2f})</td><td>{v['frechet_m']:.2f} "
-        f"({v['frechet_ci95'][0]:.2f}-{v['frechet_ci95'][1]:.2f})</td></tr>"
+    rows = [
+        [html.escape(c), fmt(v["episodes"]), f"{fmt(v['dtw_m'])} ({fmt(v['dtw_ci95'])})",
+         f"{fmt(v['frechet_m'])} ({fmt(v['frechet_ci95'])})"]
         for c, v in like.items()
-    )
-    return f"<table><tr><th></th><th>trials</th><th>DTW, m</th><th>Frechet, m</th></tr>{rows}</table>"
+    ]  # fmt: skip
+    people = summary.get("likeness_people", {}).get("people")
+    if people:
+        rows.append(["two people, same layout (the ceiling)", fmt(people["episodes"]),
+                     f"{fmt(people['dtw_m'])} ({fmt(people['dtw_ci95'])})",
+                     f"{fmt(people['frechet_m'])} ({fmt(people['frechet_ci95'])})"])  # fmt: skip
+    return _table(["", "trials", "DTW, m (95% CI)", "Frechet, m (95% CI)"], rows)
 
 
 def _scenarios(summary: dict[str, Any], recorded: bool) -> str:
     rows = []
+    controllers = ["policy", *summary["baselines"]]
     for s in summary["scenarios"]:
         eps = {"policy": s["policy"], **s["baselines"]}
-        cells = "".join(
-            f"<td>{html.escape(e['outcome'])} ({e['time_to_goal_s'] or '-'} s, SPL {e['spl']})"
-            + (f' <a href="episodes/{html.escape(s["name"])}__{c}.mcap">mcap</a>' if recorded else "")
-            + "</td>"
-            for c, e in eps.items()
-        )
-        label = f"{s['name']} ({s['group']}{', novel' if s['novel'] else ''})"
-        rows.append(f"<tr><th>{html.escape(label)}</th>{cells}</tr>")
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in ("policy", *summary["baselines"]))
-    return f"<table><tr><th>scenario</th>{head}</tr>{''.join(rows)}</table>"
+        cells = []
+        for c in controllers:
+            e = eps[c]
+            link = f' <a href="episodes/{html.escape(s["name"])}__{html.escape(c)}.mcap">mcap</a>'
+            cells.append(
+                f"{html.escape(e['outcome'])} ({fmt(e['time_to_goal_s'], 1)} s, SPL {fmt(e['spl'])})"
+                + (link if recorded else "")
+            )
+        rows.append([f"<b>{html.escape(s['name'])}</b> ({html.escape(s['group'])})", *cells])
+    return _table(["scenario", *controllers], rows)
 
 
 def report_html(summary: dict[str, Any], recorded: bool) -> str:
     """The report page of ``summary`` (links the MCAP files when ``recorded``)."""
-    head = "".join(f"<th>{k}</th>" for k in ("", "episodes", *_ROW_KEYS))
-    overall = _row("policy", summary) + "".join(_row(k, v) for k, v in summary["baselines"].items())
-    model = html.escape(summary["model"]["note"])
+    head = summary["headline"]
+    model = html.escape(summary["model"]["source"])
+    n_hidden = head["policy"]["episodes"]
+    headline = (
+        _block(head["policy"], head["baselines"], head["comparisons"])
+        if n_hidden
+        else "<p>No hidden-goal scenarios in this run.</p>"
+    )
     return f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>MIRACLE Go1 validation</title>
-<style>body{{font-family:sans-serif;margin:2em;max-width:1600px}}
-table{{border-collapse:collapse;margin:1em 0}}
-td,th{{border:1px solid #ccc;padding:4px 8px;font-size:13px;text-align:left}}img{{max-width:100%}}</style>
+<style>body{{font-family:sans-serif;margin:2em;max-width:1500px}}
+table{{border-collapse:collapse;margin:0.6em 0}}
+td,th{{border:1px solid #ccc;padding:4px 8px;font-size:14px;text-align:left}}img{{max-width:100%}}</style>
 </head><body>
 <h1>MIRACLE: Unitree Go1 validation</h1>
-<p>Policy <code>{summary["policy"]["sha256"][:16]}</code>; robot: {model}.
-Success = the robot stops inside the goal circle and stays stopped for 1 s (falls are checked first);
-SPL = success &times; shortest free path to the circle / path length; success intervals are bootstrap 95%
-intervals over scenarios.</p>
-<h2>Overall</h2><table><tr>{head}</tr>{overall}</table>
-<h2>Success by scenario group</h2>{_by_group(summary)}
-<h2>Human-likeness (distance to the human's path in the same trial)</h2>{_likeness(summary)}
-<h2>Paths</h2><img src="paths.png" alt="trunk paths per scenario">
+<p>Policy <code>{summary["policy"]["sha256"][:12]}</code>, Go1 model: {model}. The policy decides where to go
+and when to stop; hand-written code searches, routes around walls and boxes, steers and trots. Success = the
+robot stops inside the goal circle and stays stopped for 1 s (falls are checked first); SPL = success
+&times; shortest free path to the circle / path length. Intervals are bootstrap 95% intervals over
+scenarios; differences are paired on the same scenarios. Path shares: searching, along the policy's cells,
+and a hand-written walk to a cue point.</p>
+<h2>Headline: the hidden-goal scenarios ({n_hidden})</h2>{headline}
+<h2>By scenario group</h2>{_groups(summary)}
+<h2>Human-likeness (distance to the person's path in the same trial)</h2>{_likeness(summary)}
 <h2>Scenarios</h2>{_scenarios(summary, recorded)}
 </body></html>
 """

@@ -96,7 +96,11 @@ def _run_job(job: _Job) -> dict[str, Any]:
         "likeness": {},
     }
     if job.human is not None:
-        record["human"] = {"episode": job.human.episode_id, "path": [list(p) for p in job.human.path[::3]]}
+        record["human"] = {
+            "episode": job.human.episode_id,
+            "path": [list(p) for p in job.human.path[::3]],
+            **job.human.record(),
+        }
     for k, name in enumerate(job.controllers):
         rng = np.random.default_rng([job.seed, job.index, k])
         sensor = make_sensor(job.sensor, scene, rng)
@@ -160,7 +164,9 @@ def _fingerprint(
                 "code": CODE_VERSION,
                 "policy": policy_digest,
                 "scenario": scenario.to_dict(),
-                "human": None if human is None else [human.episode_id, [list(p) for p in human.path]],
+                "human": None
+                if human is None
+                else [human.episode_id, [list(p) for p in human.path], human.record()],
                 "controllers": list(config.controllers),
                 "seed": config.seed,
                 "timeout_s": config.timeout_s,

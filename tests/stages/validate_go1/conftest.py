@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from stages.common.nav.cue import CueSpec, CueTrack
+from stages.common.nav.cue import CueSpec
 from stages.common.nav.mdp import Grid
 from stages.validate_go1.model import RobotModel, resolve_go1
 from stages.validate_go1.scenarios import Scenario
@@ -53,9 +53,9 @@ class LinePlanner:
     def set_blocked(self, blocked: np.ndarray) -> None:
         self.blocked = blocked  # a straight line ignores them
 
-    def plan(self, start_xy: np.ndarray, cue: CueTrack) -> np.ndarray:
+    def plan(self, start_xy: np.ndarray, seen, now: float) -> np.ndarray:
         self.calls += 1
-        start, goal = np.asarray(start_xy, float), cue.point("centre")[0]
+        start, goal = np.asarray(start_xy, float), seen.cue(now).point("centre")[0]
         n = max(1, int(np.linalg.norm(goal - start) / 0.5))
         return start + (goal - start) * (np.arange(n + 1)[:, None] / n)
 

@@ -169,17 +169,21 @@ def test_the_policy_stops_where_the_learned_policy_exits(small_policy) -> None:
     sightings = [_seen(2.0 + 1.5 * math.cos(0.3 * k), 1.0 + 1.5 * math.sin(0.3 * k)) for k in range(40)]
     for k, r in enumerate(sightings):
         nav.command(0.1 * k, -4.0, -4.0, 0.0, r)
-    cue = nav.memory.cue(3.9)
-    decision = planner.decide(np.array([-4.0, -4.0]), cue)
+    seen = nav.memory
+    decision = planner.decide(np.array([-4.0, -4.0]), seen, 3.9)
     exit_xy = tuple(decision.waypoints[-1])
     assert nav._exit is not None and math.dist(nav._exit, exit_xy) < 0.3  # where the learned plan ends
     assert nav.mode is (Mode.ARRIVED if decision.stop else Mode.FOLLOW)
-    assert planner.decide(np.array(exit_xy), cue).stop or len(decision.waypoints) > 1
+    assert planner.decide(np.array(exit_xy), seen, 3.9).stop or len(decision.waypoints) > 1
     nav.command(4.0, *nav._exit, 0.0, UNSEEN)  # at the exit cell: stops there, declared
     assert nav.mode is Mode.ARRIVED and nav.plans
+    stream = seen.sightings()
+    assert len(stream) == 41 and stream.in_view.sum() == 40  # every tick, the unseen one out of view
     zeros = PolicyPlanner(Policy.load(small_policy), ROOM, ablate="zeros")
-    assert zeros.decide(np.array([-4.0, -4.0]), cue).p_exit != decision.p_exit  # the reward matters
+    assert zeros.decide(np.array([-4.0, -4.0]), seen, 3.9).p_exit != decision.p_exit  # the reward matters
     a, b = (PolicyPlanner(Policy.load(small_policy), ROOM, ablate="random", seed=s) for s in (1, 1))
-    assert np.array_equal(a.decide(np.zeros(2), cue).waypoints, b.decide(np.zeros(2), cue).waypoints)
+    assert np.array_equal(
+        a.decide(np.zeros(2), seen, 3.9).waypoints, b.decide(np.zeros(2), seen, 3.9).waypoints
+    )
     with pytest.raises(ValueError, match="ablate"):
         PolicyPlanner(Policy.load(small_policy), ROOM, ablate="half")

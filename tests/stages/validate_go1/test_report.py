@@ -39,3 +39,57 @@ def test_bootstrap_interval_brackets_the_rate_and_narrows_with_more_scenarios() 
     assert many[1] - many[0] < few[1] - few[0]
     assert bootstrap_ci([1.0] * 10) == [1.0, 1.0] and bootstrap_ci([]) == [0.0, 0.0]
     assert bootstrap_ci([0.0, 1.0] * 5) == bootstrap_ci([0.0, 1.0] * 5)  # seeded
+
+
+def _record(name: str, group: str, hidden: bool, outcomes: dict[str, tuple[str, float]]) -> dict:
+    scenario = {"name": name, "room_size": [8.0, 6.0], "start": [-3.0, -2.0, 0.0], "goal": [2.0, 1.0],
+                "group": group, "obstacles": [{"center": [0.0, 0.0], "half_size": [0.1, 1.0]}]}  # fmt: skip
+    if hidden:
+        scenario["light_orbit"] = {"radius_m": 0.75}
+        scenario["goal_radius"] = 0.5
+    else:
+        scenario["light"] = [2.0, 1.15, 0.6]
+    results = {}
+    for c, (outcome, spl) in outcomes.items():
+        ep = _ep(outcome, spl, 10.0 if outcome == "success" else None, 20.0, 1.0)
+        results[c] = {**ep, "scenario": name, "controller": c, "final_distance_m": 0.1, "shortest_m": 5.0,
+                      "plans": 1, "search_fraction": 0.1, "plan_fraction": 0.8}  # fmt: skip
+    paths = {c: [[-3.0, -2.0], [0.0, 0.5], [2.0, 1.0]] for c in outcomes}
+    return {
+        "name": name,
+        "scenario": scenario,
+        "results": results,
+        "paths": paths,
+        "plans": [[[-3, -2], [2, 1]]],
+    }
+
+
+def test_the_headline_is_the_hidden_goal_group_with_paired_differences(tmp_path) -> None:
+    from stages.validate_go1.model import RobotModel  # noqa: PLC0415
+    from stages.validate_go1.plots import plot_paths  # noqa: PLC0415
+    from stages.validate_go1.report import _no_paths, build_summary  # noqa: PLC0415
+    from stages.validate_go1.report_html import report_html  # noqa: PLC0415
+
+    records = [
+        _record("s00", "static_light", False, {"policy": ("success", 0.9), "chase": ("success", 0.9)}),
+        _record("h00", "hidden_goal", True, {"policy": ("success", 0.8), "chase": ("timeout", 0.0)}),
+        _record("h01", "hidden_goal", True, {"policy": ("timeout", 0.0), "chase": ("timeout", 0.0)}),
+    ]
+    robot = RobotModel("builtin", None, "built-in Go1 (no Menagerie model under /home/someone/menagerie)")
+
+    class _Policy:
+        feature_kind = "relative"
+
+    s = build_summary(records, _Policy(), "a" * 64, robot, {"seed": 0})  # type: ignore[arg-type]
+    head = s["headline"]
+    assert head["policy"]["episodes"] == 2 and head["policy"]["success_rate"] == 0.5  # s00 left out
+    assert head["comparisons"]["chase"]["success_difference"] == 0.5
+    assert head["comparisons"]["chase"]["spl_difference"] == pytest.approx(0.4)
+    assert s["comparisons"]["static_light"]["chase"]["spl_difference"] == 0.0
+    assert s["groups"]["hidden_goal"]["spl_ci95"][0] <= 0.4 <= s["groups"]["hidden_goal"]["spl_ci95"][1]
+    assert "/home" not in s["model"]["note"] and _no_paths("at /a/b/c.xml") == "at c.xml"
+    page = report_html(s, recorded=False)
+    assert "None" not in page and "/home" not in page and "paths_hidden_goal.png" in page
+    assert "Headline: the hidden-goal scenarios (2)" in page and "+0.50" in page
+    plot_paths(tmp_path / "p.png", records, "group hidden_goal")
+    assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
