@@ -177,8 +177,8 @@ class Bus:
 def matched(entity: DataWriter[Any] | DataReader[Any]) -> int:
     """How many remote readers (of a writer) or writers (of a reader) are matched now."""
     if isinstance(entity, DataWriter):
-        return int(entity.get_publication_matched_status().current_count)
-    return int(entity.get_subscription_matched_status().current_count)
+        return int(entity.get_publication_matched_status().current_count)  # type: ignore[no-untyped-call]
+    return int(entity.get_subscription_matched_status().current_count)  # type: ignore[no-untyped-call]
 
 
 def wait_matched(entities: list[Any], timeout_s: float = 10.0) -> bool:
