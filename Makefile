@@ -43,7 +43,7 @@ SIMULATION_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),$$(test -f $(SIMULATION_MA
 # A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
 KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
 
-.PHONY: help setup chromium collect demo simulate ingest verify tiers train evaluate export validate-go1 handoff sweep test lint format bench soak clean
+.PHONY: help setup chromium collect demo simulate ingest verify tiers train evaluate study study-demo results export validate-go1 handoff sweep test lint format bench soak clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -98,6 +98,20 @@ train: $(STAMP)  ## deep MaxEnt IRL per curriculum tier
 	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
 	$(MIRACLE) tiers $(DATASET)
 	$(MIRACLE) train $(DATASET) --out $(RUN)
+
+# The study (issue 17): simulated populations x CV repeats x folds x models -> STUDY/summary.json, report.html.
+# `make study` is the full study; `make study-demo` the reduced one `make demo` can run (fewer people, one
+# repeat, fewer epochs: the same code, a smaller sample). REAL: a real DeFINE folder scored by every run.
+STUDY        ?= $(OUT)/study
+REAL         ?= ../shared/define-sample
+STUDY_ARGS   ?=
+REAL_ARG      = $(if $(wildcard $(REAL)/StreamingAssets),--real $(REAL))
+study: $(STAMP) $(RAY_IF_NEEDED)  ## the whole study (populations x repeats x folds x models) -> STUDY/summary.json, report.html
+	$(MIRACLE) study --out $(STUDY) --seed $(SEED) --executor $(EXECUTOR) --workers $(WORKERS) $(REAL_ARG) $(STUDY_ARGS)
+
+study-demo: $(STAMP)  ## the reduced study for make demo (8 people, 1 repeat of 4 folds, 4 epochs) -> STUDY/demo
+	$(MIRACLE) study --out $(STUDY)/demo --seed $(SEED) --participants 8 --trials 8 --repeats 1 --folds 4 \
+	  --epochs 4 --bc-epochs 20 --executor $(EXECUTOR) --workers $(WORKERS) $(STUDY_ARGS)
 
 EVALUATE     ?= $(OUT)/evaluate
 evaluate: $(STAMP)  ## longer evaluation: every curriculum order x fold, and the oracle row (given the circle centre)
