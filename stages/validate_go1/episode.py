@@ -205,11 +205,6 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def _yaw(data: mujoco.MjData) -> float:
-    w, x, y, z = data.qpos[3:7].tolist()
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 def _links(model: mujoco.MjModel) -> list[tuple[int, bool]]:
     """(id, is_geom) of each leg's hip joint (thigh body), knee (calf body) and foot, legs FR, FL, RR, RL."""
     out: list[tuple[int, bool]] = []
@@ -256,10 +251,10 @@ def run_episode(
     trace = Trace()
     command: Twist = (0.0, 0.0, 0.0)
     wall0 = time.perf_counter()
+    meas, yaw = measure(data)  # then once per tick, after the step (the monitor's and the next tick's)
     for tick in range(math.ceil(timeout_s / tick_dt)):
         t = tick * tick_dt
         world.apply(data, t)
-        meas, yaw = measure(data)
         x, y = float(data.qpos[0]), float(data.qpos[1])
         if tick % decide_every == 0:
             lit = scenario.light_on(t)
@@ -277,7 +272,8 @@ def run_episode(
             _record_body(trace, t, data, links)
         data.ctrl[:12] = gait.step(command, meas)
         step(model, data, nstep=nstep)
-        outcome = monitor.check(data, _yaw(data), controller.mode is Mode.ARRIVED)
+        meas, yaw = measure(data)
+        outcome = monitor.check(data, yaw, controller.mode is Mode.ARRIVED)
         if outcome is not None:
             trace.outcome = outcome
             break

@@ -98,7 +98,7 @@ class Occupancy:
         w, h = self.room_size
         ox, oy = scan.origin
         reach = np.where(np.isfinite(scan.ranges), scan.ranges, scan.max_range)
-        d = np.arange(0.0, scan.max_range, self.cell / 2)[None, :]
+        d = np.arange(0.0, min(scan.max_range, float(reach.max(initial=0.0))), self.cell / 2)[None, :]
         c, s = np.cos(scan.angles)[:, None], np.sin(scan.angles)[:, None]
         px, py = ox + d * c, oy + d * s
         inside = (d < reach[:, None] - self.cell / 2) & (np.abs(px) < w / 2) & (np.abs(py) < h / 2)
