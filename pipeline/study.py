@@ -32,7 +32,7 @@ from tqdm.auto import tqdm
 from pipeline.score import score_run
 from pipeline.study_config import StudyConfig
 from pipeline.study_report import write_report
-from pipeline.study_summary import population_from_records, summary_record
+from pipeline.study_summary import population_summary, summary_record
 from schemas import validate
 from schemas.errors import ConfigError
 from stages.common.io.atomic import atomic_write_json, canonical_json
@@ -45,6 +45,7 @@ from stages.tiers import TiersConfig
 from stages.tiers import run as run_tiers
 from stages.train import TrainConfig
 from stages.train import run as run_train
+from stages.train.cv import repeats_from_record
 
 __all__ = ["StudyResult", "run_study"]
 
@@ -152,9 +153,10 @@ def _population(config: StudyConfig, name: str) -> dict[str, Any]:
         steps.once(run_name, _settings(train) | {"after": _settings(sim)}, partial(run_train, train))
         records[run_name] = json.loads((folder / run_name / "scores.json").read_text(encoding="utf-8"))
     named = json.loads((folder / "irl" / "metrics.json").read_text(encoding="utf-8"))["cv"].get("best_rule")
-    entry = population_from_records(
-        records["irl"],
-        records.get("irl_circle"),
+    circle_run = records.get("irl_circle")
+    entry = population_summary(
+        repeats_from_record(records["irl"]),
+        None if circle_run is None else repeats_from_record(circle_run),
         participants=config.participants,
         folds=config.folds,
         strategy=name,

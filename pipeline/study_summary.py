@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from stages.train.cv import Figures, Repeats, repeats_from_record
+from stages.train.cv import Figures, Repeats
 
-__all__ = ["METRICS", "PAIRS", "best_rule", "population_from_records", "population_summary", "summary_record"]
+__all__ = ["METRICS", "PAIRS", "best_rule", "population_summary", "summary_record"]
 
 #: Figures of the study's tables (``summary.json`` ``models.<model>.<metric>``).
 METRICS = ("nll_per_move", "success", "strategy_success", "dtw_to_human_m", "final_distance_m")
@@ -98,29 +98,6 @@ def population_summary(
         "paired": {k: v for k, v in paired.items() if v},
         "spread_between_repeats": spread,
     }
-
-
-def population_from_records(
-    main: Mapping[str, Any],
-    circle: Mapping[str, Any] | None,
-    *,
-    participants: int,
-    folds: int,
-    strategy: str,
-    seed: int = 0,
-    rule: str | None = None,
-) -> dict[str, Any]:
-    """:func:`population_summary` of two ``scores.json`` records (``circle`` ``None``: no ablation run)."""
-    other = None if circle is None else repeats_from_record(circle)
-    return population_summary(
-        repeats_from_record(main),
-        other,
-        participants=participants,
-        folds=folds,
-        strategy=strategy,
-        seed=seed,
-        rule=rule,
-    )
 
 
 def summary_record(
