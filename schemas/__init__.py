@@ -118,5 +118,8 @@ def validate(name: str, record: Any, where: str) -> None:
     error = jsonschema.exceptions.best_match(validator(name).iter_errors(record))
     if error is not None:
         path = "/".join(str(p) for p in error.absolute_path) or "<root>"
-        msg = f"{where}: does not match schema {name!r} at {path}: {error.message[:300]}"
+        message = error.message
+        if error.validator == "not" and isinstance(error.schema, dict) and "description" in error.schema:
+            message = f"{error.instance!r} is refused: {error.schema['description']}"  # not the regex
+        msg = f"{where}: does not match schema {name!r} at {path}: {message[:300]}"
         raise SchemaError(msg)

@@ -54,6 +54,8 @@ def test_a_windows_device_name_is_refused_as_ppid(tmp_path: Path, ppid: str) -> 
 
     status, reason = asyncio.run(run())
     assert status == 422 and "ppid" in reason
+    if "." not in ppid:  # a dot is refused by the pattern already
+        assert f"{ppid!r} is refused: names the session's folder: not a Windows device name" in reason
     assert not (tmp_path / "raw").exists() or files_under(tmp_path / "raw") == []
 
 
