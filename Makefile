@@ -43,7 +43,7 @@ SIMULATION_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),$$(test -f $(SIMULATION_MA
 # A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
 KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
 
-.PHONY: help setup chromium collect demo simulate ingest verify tiers train evaluate study study-demo results export validate-go1 handoff sweep test lint format bench soak clean
+.PHONY: help setup chromium collect demo simulate ingest verify tiers train evaluate study study-demo results results-check export validate-go1 handoff sweep test lint format bench soak clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -112,6 +112,12 @@ study: $(STAMP) $(RAY_IF_NEEDED)  ## the whole study (populations x repeats x fo
 study-demo: $(STAMP)  ## the reduced study for make demo (8 people, 1 repeat of 4 folds, 4 epochs) -> STUDY/demo
 	$(MIRACLE) study --out $(STUDY)/demo --seed $(SEED) --participants 8 --trials 8 --repeats 1 --folds 4 \
 	  --epochs 4 --bc-epochs 20 --executor $(EXECUTOR) --workers $(WORKERS) $(STUDY_ARGS)
+
+results: $(STAMP)  ## regenerate README.md's result tables (between its results markers) from OUT's runs' JSON
+	$(MIRACLE) results --readme README.md --out $(OUT)
+
+results-check: $(STAMP)  ## fail when README.md's result tables differ from OUT's runs' JSON
+	$(MIRACLE) results --readme README.md --out $(OUT) --check
 
 EVALUATE     ?= $(OUT)/evaluate
 evaluate: $(STAMP)  ## longer evaluation: every curriculum order x fold, and the oracle row (given the circle centre)
