@@ -15,7 +15,20 @@ import numpy as np
 from stages.handoff.errors import BundleError
 from stages.handoff.rosmsgs import typestore
 
-__all__ = ["episode_msg", "marker_array", "path_msg", "pose_stamped", "raw_row", "tf_message"]
+__all__ = [
+    "PARTICIPANT_FRAME",
+    "clock_msg",
+    "episode_msg",
+    "marker_array",
+    "participant_tf",
+    "path_msg",
+    "pose_stamped",
+    "raw_row",
+    "tf_message",
+]
+
+#: The TF frame of the participant (child of the pose's frame, ``room``).
+PARTICIPANT_FRAME = "participant"
 
 _T = typestore().types
 # Foxglove LinePrimitive type -> (Marker type, close the loop)
@@ -74,6 +87,27 @@ def tf_message(msg: dict[str, Any]) -> Any:
         transform=transform,
     )
     return _T["tf2_msgs/msg/TFMessage"](transforms=[stamped])
+
+
+def participant_tf(msg: dict[str, Any]) -> Any:
+    """``foxglove.PoseInFrame`` of the participant -> ``tf2_msgs/msg/TFMessage``: the transform from the
+    pose's frame (``room``) to :data:`PARTICIPANT_FRAME` at the pose's stamp."""
+    pose = msg["pose"]
+    transform = _T["geometry_msgs/msg/Transform"](
+        translation=_vec(pose["position"]), rotation=_quat(pose["orientation"])
+    )
+    stamped = _T["geometry_msgs/msg/TransformStamped"](
+        header=_header(msg["timestamp"], msg["frame_id"]),
+        child_frame_id=PARTICIPANT_FRAME,
+        transform=transform,
+    )
+    return _T["tf2_msgs/msg/TFMessage"](transforms=[stamped])
+
+
+def clock_msg(log_time_ns: int) -> Any:
+    """``rosgraph_msgs/msg/Clock`` at ``log_time_ns`` (time since the episode start, as every stamp)."""
+    sec, nsec = divmod(int(log_time_ns), 1_000_000_000)
+    return _T["rosgraph_msgs/msg/Clock"](clock=_time({"sec": sec, "nsec": nsec}))
 
 
 def raw_row(msg: dict[str, Any]) -> Any:

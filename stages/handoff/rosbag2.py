@@ -6,6 +6,8 @@ Topics of a bag (every stamp is time since the episode start, as in the MCAP epi
 | --- | --- | --- |
 | ``/tf_static`` | ``tf2_msgs/msg/TFMessage`` (latched) | ``/tf`` (``foxglove.FrameTransform``) |
 | ``/scene`` | ``visualization_msgs/msg/MarkerArray`` (latched) | ``/scene`` (``foxglove.SceneUpdate``) |
+| ``/clock`` | ``rosgraph_msgs/msg/Clock`` | each participant pose's time (``ros2 bag play`` with sim time) |
+| ``/tf`` | ``tf2_msgs/msg/TFMessage`` | ``room`` -> ``participant`` at each participant pose |
 | ``/participant/pose`` | ``geometry_msgs/msg/PoseStamped`` | ``/participant/pose`` |
 | ``/participant/raw`` | ``miracle_msgs/msg/RawRow`` | ``/participant/raw`` (``miracle.RawRow``) |
 | ``/stimulus/pose`` | ``geometry_msgs/msg/PoseStamped`` | ``/stimulus/pose`` (reconstructed) |
@@ -13,6 +15,8 @@ Topics of a bag (every stamp is time since the episode start, as in the MCAP epi
 | ``/participant/path`` | ``nav_msgs/msg/Path`` | every participant pose, once, at the last one |
 | ``/episode`` | ``miracle_msgs/msg/Episode`` (latched) | ``/episode``: the ``episode`` record and the tier |
 
+Time zero is the episode's first kept row (the MCAP episodes' too): no wall-clock time or date reaches a
+bag, since when a session took place could identify its participant; ``/clock`` runs from 0.
 Chunks are zstd-compressed inside the MCAP file (rosbag2 ``storage`` compression). The bag's
 ``metadata.yaml`` also carries the episode record as ``custom_data["miracle.episode"]`` (JSON); it and
 ``/episode`` carry the manifest's tier (:func:`bag_record`), and ``ros_distro`` names the distribution
@@ -38,7 +42,7 @@ from stages.handoff import ros_convert as conv
 from stages.handoff.errors import BundleError
 from stages.handoff.rosmsgs import ROS_DISTRO, typestore
 
-__all__ = ["TOPICS", "BagSummary", "bag_record", "write_bag"]
+__all__ = ["CLOCK_TOPIC", "TF_TOPIC", "TOPICS", "BagSummary", "bag_record", "write_bag"]
 
 _ZERO = QosTime(0, 0)
 LATCHED = Qos(
@@ -64,6 +68,9 @@ TOPICS: dict[str, _Topic] = {
 }
 PATH_TOPIC = _Topic("/participant/path", "nav_msgs/msg/Path")
 EPISODE_TOPIC = _Topic("/episode", "miracle_msgs/msg/Episode", latched=True)
+CLOCK_TOPIC = _Topic("/clock", "rosgraph_msgs/msg/Clock")
+#: the participant as a TF frame (room -> participant), besides its PoseStamped
+TF_TOPIC = _Topic("/tf", "tf2_msgs/msg/TFMessage")
 
 
 @dataclass(frozen=True)
@@ -170,9 +177,11 @@ def write_bag(episode: Path, bag_dir: Path, tier: int | str | None) -> BagSummar
         last = 0
         for ns, _rank, topic, message in _timeline(decoded, topics):
             ros = converters[topic](message)
-            bag.write(topics[topic], ns, ros)
             if topic == "/participant/pose":
+                bag.write(CLOCK_TOPIC, ns, conv.clock_msg(ns))
+                bag.write(TF_TOPIC, ns, conv.participant_tf(message))
                 poses.append(ros)
+            bag.write(topics[topic], ns, ros)
             last = max(last, ns)
         bag.write(PATH_TOPIC, last, conv.path_msg(poses))
     _fix_metadata_yaml(bag_dir)

@@ -11,7 +11,8 @@ optional rosbag2 bags and ``manifest-sha256.txt``. :func:`check_bundle` returns 
 - schemas: ``schemas/json`` of the bundle equal to this version's (the episodes are validated against them);
 - reader: ``reader/`` (sources and the wheel in ``reader/dist``) equal to this version's
   :mod:`miracle_reader`, the reader the episodes were tested with;
-- rosbag2: one bag per manifest episode, each opened with ``rosbags`` and holding one pose per kept row;
+- rosbag2: one bag per manifest episode, each opened with ``rosbags`` and holding one pose, one ``/clock``
+  and one ``/tf`` (room -> participant) message per kept row;
 - text: every text file the bundle adds (card, licence, layout, bag metadata, ROS package) passed to
   ``scan_text`` (the dataset verifier's personal-data scan) with the bundle's own topic names
   (:data:`KNOWN_TOPICS`, which look like paths) masked first.
@@ -57,6 +58,7 @@ KNOWN_TOPICS = tuple(
         {topic for topic, _, _ in CHANNELS}
         | {
             "/tf_static",
+            "/clock",
             "/episode",
             "/participant/path",
             "/miracle/participant_path",
@@ -88,6 +90,8 @@ _TOPIC_RE = re.compile(
 
 _TEXT_SUFFIXES = (".md", ".html", ".json", ".txt", ".yaml", ".msg", ".xml", ".cff")
 _POSE_TOPIC = "/participant/pose"
+#: bag topics with one message per kept row: the pose, the clock and the participant's TF frame
+_PER_POSE = (_POSE_TOPIC, "/clock", "/tf")
 
 
 def is_bundle(folder: Path) -> bool:
@@ -157,14 +161,17 @@ def _bag_findings(folder: Path, progress: Progress) -> list[str]:
             advance(1)
             try:
                 with Reader(root / name) as reader:
-                    poses = sum(c.msgcount for c in reader.connections if c.topic == _POSE_TOPIC)
+                    counts = {
+                        t: sum(c.msgcount for c in reader.connections if c.topic == t) for t in _PER_POSE
+                    }
             except Exception as err:  # rosbags raises several types on damaged bags
                 findings.append(f"{root / name}: rosbags cannot open the bag ({type(err).__name__}: {err})")
                 continue
-            if poses != expected[name]:
-                findings.append(
-                    f"{root / name}: {poses} poses on {_POSE_TOPIC}, manifest.json says {expected[name]}"
-                )
+            findings += [
+                f"{root / name}: {n} messages on {topic}, manifest.json says {expected[name]} rows"
+                for topic, n in counts.items()
+                if n != expected[name]
+            ]
     return findings
 
 

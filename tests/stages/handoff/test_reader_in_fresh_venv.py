@@ -92,11 +92,17 @@ def _fresh_venv(tmp_path: Path) -> Path:
     return python
 
 
+def _env(tmp_path: Path) -> dict[str, str]:
+    """A bare environment: no PYTHONPATH or pip configuration of this one leaks into the fresh venv."""
+    return {"PATH": os.environ.get("PATH", ""), "HOME": str(tmp_path), "PIP_CONFIG_FILE": os.devnull}
+
+
 def _pip(python: Path, tmp_path: Path, *args: str) -> None:
     """``pip install --no-index ARGS`` with no configuration: nothing comes from a network."""
     install = [python, "-m", "pip", "install", "--no-index", "-q", *args]
-    environ = {"PATH": os.environ.get("PATH", ""), "HOME": str(tmp_path), "PIP_CONFIG_FILE": os.devnull}
-    done = subprocess.run(install, check=False, capture_output=True, text=True, cwd=tmp_path, env=environ)
+    done = subprocess.run(
+        install, check=False, capture_output=True, text=True, cwd=tmp_path, env=_env(tmp_path)
+    )
     assert done.returncode == 0, done.stdout + done.stderr
 
 
@@ -139,7 +145,12 @@ def test_bundle_reader_installs_offline_and_loads_every_episode(rosbag_bundle: P
     (wheel,) = sorted((bundle / "reader" / "dist").glob("miracle_reader-*-py3-none-any.whl"))
     _pip(python, tmp_path, "--no-deps", str(wheel))
     out = subprocess.run(
-        [python, "-c", _LOAD, str(bundle)], check=False, capture_output=True, text=True, cwd=tmp_path
+        [python, "-c", _LOAD, str(bundle)],
+        check=False,
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=_env(tmp_path),
     )
     assert out.returncode == 0, out.stderr[-3000:]
     result = json.loads(out.stdout)
@@ -167,7 +178,14 @@ def test_pip_install_of_the_bundles_reader_folder_leaves_the_bundle_verifying(
         _wheel_of_installed(Requirement(text).name, backends)
     _pip(python, tmp_path, "--find-links", str(backends), str(bundle / "reader"))
     check = "import sys, miracle_reader; print(miracle_reader.open_dataset(sys.argv[1]).check())"
-    out = subprocess.run([python, "-c", check, str(bundle)], check=False, capture_output=True, text=True)
+    out = subprocess.run(
+        [python, "-c", check, str(bundle)], check=False, capture_output=True, text=True, env=_env(tmp_path)
+    )
     assert out.returncode == 0 and out.stdout.strip() == "[]", out.stdout[-3000:] + out.stderr[-3000:]
     result = verify(VerifyConfig(bundle, progress=False))
     assert result.ok, result.findings
+    own = [python, "-m", "miracle_reader", "verify", str(bundle)]  # the installed reader's own check
+    done = subprocess.run(own, check=False, capture_output=True, text=True, env=_env(tmp_path))
+    assert done.returncode == 0 and done.stdout.startswith("verify: ok: 4 episodes"), (
+        done.stdout + done.stderr
+    )

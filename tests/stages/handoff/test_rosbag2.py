@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
@@ -28,6 +29,8 @@ def _messages(bag: Path) -> dict[str, list[Any]]:
     assert types == {
         "/episode": "miracle_msgs/msg/Episode",
         "/tf_static": "tf2_msgs/msg/TFMessage",
+        "/clock": "rosgraph_msgs/msg/Clock",
+        "/tf": "tf2_msgs/msg/TFMessage",
         "/scene": "visualization_msgs/msg/MarkerArray",
         "/participant/pose": "geometry_msgs/msg/PoseStamped",
         "/participant/raw": "miracle_msgs/msg/RawRow",
@@ -72,6 +75,28 @@ def test_bag_carries_the_episode(tiny_dataset: Path, tmp_path: Path) -> None:
     with (tmp_path / "bag" / "bag.mcap").open("rb") as handle:  # the storage's own copy of metadata.yaml
         (record,) = [r for r in make_reader(handle).iter_metadata() if r.name == "rosbag2"]
     assert "ros_distro: jazzy" in record.metadata["serialized_metadata"]
+
+
+def test_bag_has_a_clock_from_zero_and_the_participant_as_a_tf_frame(
+    tiny_dataset: Path, tmp_path: Path
+) -> None:
+    """Issue 20: a /clock topic (``ros2 bag play`` with sim time) and /tf room -> participant at every pose,
+    besides the PoseStamped; time zero is the episode's first kept row (no wall-clock time)."""
+    episode = sorted((tiny_dataset / "episodes").iterdir())[0]
+    write_bag(episode, tmp_path / "bag", tier=1)
+    ep = read_episode(episode)
+    msgs = _messages(tmp_path / "bag")
+    clock = [c.clock.sec + c.clock.nanosec / 1e9 for c in msgs["/clock"]]
+    assert clock == pytest.approx(ep.t.tolist()) and clock[0] == 0.0
+    transforms = [m.transforms[0] for m in msgs["/tf"]]
+    assert {(t.header.frame_id, t.child_frame_id) for t in transforms} == {
+        ("room", ros_convert.PARTICIPANT_FRAME)
+    }
+    xy = [[t.transform.translation.x, t.transform.translation.y] for t in transforms]
+    assert np.allclose(xy, ep.xy)
+    poses = msgs["/participant/pose"]
+    assert [t.transform.rotation.z for t in transforms] == [p.pose.orientation.z for p in poses]
+    assert [t.header.stamp for t in transforms] == [p.header.stamp for p in poses]
 
 
 def test_an_untiered_bag_has_no_null_tier(tiny_dataset: Path, tmp_path: Path) -> None:

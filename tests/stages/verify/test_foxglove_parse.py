@@ -121,7 +121,12 @@ def test_schemas_embedded_in_an_episode_parse() -> None:
 
 def test_schemas_embedded_in_a_go1_recording_parse() -> None:
     scenario = Scenario("t", (10.0, 10.0), (0.0, 0.0, 0.0), goal=(2.5, 0.0), light=(2.5, 0.15, 0.6))
-    result = EpisodeResult("t", "policy", "success", 1.0, 1.0, 2.5, 2.5, 1.0, 0.1, 0, 0.1, 1, 0.5, 2.0)
+    result = EpisodeResult(
+        scenario="t", controller="policy", outcome="success", sim_time_s=1.0, time_to_goal_s=1.0,
+        path_length_m=2.5, shortest_m=2.5, spl=1.0, final_distance_m=0.1, wall_contacts=0,
+        approach_fraction=0.1, search_fraction=0.0, plan_fraction=0.9, plans=1, wall_time_s=0.5,
+        real_time_factor=2.0,
+    )  # fmt: skip
     trace = Trace(
         pose=[(0.0, 0.0, 0.0, 0.3, 0.0), (0.05, 0.01, 0.0, 0.3, 0.0)],
         commands=[(0.0, 0.2, 0.0, 0.0, "follow")],
