@@ -146,6 +146,6 @@ class LightSensor(HeadSensor):
         true = self.truth(data, yaw, lit=lit)
         if not true.visible:
             return true
-        noise_b, noise_r = self.rng.standard_normal(2)
+        noise_b, noise_r = self.rng.standard_normal(2).tolist()
         bearing = true.bearing + self.bearing_sigma * noise_b
         return reading_at(self.head(data), yaw, bearing, true.range * (1.0 + self.range_sigma * noise_r))
