@@ -38,44 +38,47 @@ def resample(path: np.ndarray, step_m: float = 0.1) -> np.ndarray:
     return np.stack([np.interp(at, s, p[:, 0]), np.interp(at, s, p[:, 1])], axis=-1)
 
 
-def _cost(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out: np.ndarray = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+def _diagonals(n: int, m: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Cells ``(i, j)`` of an ``n`` by ``m`` table (1-based, as in the recurrences) by anti-diagonal
+    ``i + j``, in order: every cell's three predecessors lie on the two diagonals before its own."""
+    out = []
+    for k in range(2, n + m + 1):
+        i = np.arange(max(1, k - m), min(n, k - 1) + 1)
+        out.append((i, k - i))
     return out
 
 
+def _table(n: int, m: int, fill: float) -> np.ndarray:
+    t = np.full((n + 1, m + 1), fill)
+    t[0, 0] = 0.0
+    return t
+
+
 def dtw(a: np.ndarray, b: np.ndarray) -> float:
-    """Dynamic time warping distance (module doc), metres."""
-    d = _cost(a, b).tolist()
-    m = len(b)
-    inf = float("inf")
-    prev, sprev = [0.0] + [inf] * m, [0] * (m + 1)
-    for i in range(len(a)):
-        row, srow, cost = [inf] * (m + 1), [0] * (m + 1), d[i]
-        for j in range(1, m + 1):
-            diag, up, left = prev[j - 1], prev[j], row[j - 1]
-            if diag <= up and diag <= left:
-                best, n = diag, sprev[j - 1]
-            elif up <= left:
-                best, n = up, sprev[j]
-            else:
-                best, n = left, srow[j - 1]
-            row[j], srow[j] = cost[j - 1] + best, n + 1
-        prev, sprev = row, srow
-    return float(prev[m] / sprev[m])
+    """Dynamic time warping distance (module doc), metres. Ties between predecessors go to the diagonal,
+    then the step along ``a``, then the step along ``b`` (they set ``K``, not ``D``)."""
+    n, m = len(a), len(b)
+    d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    total, pairs = _table(n, m, np.inf), np.zeros((n + 1, m + 1))
+    for i, j in _diagonals(n, m):  # one anti-diagonal at a time, vectorised along it
+        diag, up, left = total[i - 1, j - 1], total[i - 1, j], total[i, j - 1]
+        take_diag = (diag <= up) & (diag <= left)
+        take_up = ~take_diag & (up <= left)
+        best = np.where(take_diag, diag, np.where(take_up, up, left))
+        count = np.where(take_diag, pairs[i - 1, j - 1], np.where(take_up, pairs[i - 1, j], pairs[i, j - 1]))
+        total[i, j], pairs[i, j] = d[i - 1, j - 1] + best, count + 1
+    return float(total[n, m] / pairs[n, m])
 
 
 def frechet(a: np.ndarray, b: np.ndarray) -> float:
     """Discrete Frechet distance (module doc), metres."""
-    d = _cost(a, b).tolist()
-    m = len(b)
-    inf = float("inf")
-    prev = [0.0] + [inf] * m
-    for i in range(len(a)):
-        row, cost = [inf] * (m + 1), d[i]
-        for j in range(1, m + 1):
-            row[j] = max(cost[j - 1], min(prev[j], row[j - 1], prev[j - 1]))
-        prev = row
-    return float(prev[m])
+    n, m = len(a), len(b)
+    d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    c = _table(n, m, np.inf)
+    for i, j in _diagonals(n, m):
+        prev = np.minimum(np.minimum(c[i - 1, j], c[i, j - 1]), c[i - 1, j - 1])
+        c[i, j] = np.maximum(d[i - 1, j - 1], prev)
+    return float(c[n, m])
 
 
 def path_distances(robot: np.ndarray, human: np.ndarray, step_m: float = 0.1) -> dict[str, float]:

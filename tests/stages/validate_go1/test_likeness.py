@@ -86,3 +86,32 @@ def test_likeness_summary_gives_the_ceiling_and_paired_differences() -> None:
     # and minus the people's own spread where a peer exists: how far from the ceiling
     assert paired["people"]["trials"] == 2 and paired["people"]["dtw_difference_m"] == pytest.approx(0.25)
     assert likeness_summary(records[3:], ["policy"], bootstrap_ci) == {}
+
+
+def _reference(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """DTW (mean matched distance on the best alignment, ties: diagonal, then a, then b) and discrete
+    Frechet by the textbook cell-by-cell recurrences."""
+    n, m, inf = len(a), len(b), float("inf")
+    total = [[inf] * (m + 1) for _ in range(n + 1)]
+    pairs = [[0] * (m + 1) for _ in range(n + 1)]
+    leash = [[inf] * (m + 1) for _ in range(n + 1)]
+    total[0][0] = leash[0][0] = 0.0
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            cost = math.dist(a[i - 1], b[j - 1])
+            options = [(total[i - 1][j - 1], pairs[i - 1][j - 1]), (total[i - 1][j], pairs[i - 1][j]),
+                       (total[i][j - 1], pairs[i][j - 1])]  # fmt: skip
+            best = min(options, key=lambda o: o[0])  # min keeps the first of equals: the tie order
+            total[i][j], pairs[i][j] = cost + best[0], best[1] + 1
+            leash[i][j] = max(cost, min(leash[i - 1][j], leash[i][j - 1], leash[i - 1][j - 1]))
+    return total[n][m] / pairs[n][m], leash[n][m]
+
+
+def test_dtw_and_frechet_equal_the_cell_by_cell_recurrences() -> None:
+    rng = np.random.default_rng(11)
+    for n, m in ((1, 1), (1, 7), (9, 2), (23, 31), (40, 17)):
+        a, b = rng.normal(size=(n, 2)), rng.normal(size=(m, 2))
+        a[: n // 3] = np.round(a[: n // 3])  # some repeated points: ties between predecessors
+        b[: m // 3] = np.round(b[: m // 3])
+        want_dtw, want_frechet = _reference(a, b)
+        assert dtw(a, b) == pytest.approx(want_dtw, rel=1e-12) and frechet(a, b) == want_frechet
