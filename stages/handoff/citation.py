@@ -41,7 +41,7 @@ def ingest_batches(bundle: Path, manifest: dict[str, Any]) -> list[dict[str, Any
     """The ingest reports of the dataset, oldest first: ``[{path, sessions, episodes, participants}]``."""
     found = []
     for report in manifest.get("reports", []):
-        match = _REPORT.match(report["path"])
+        match = _REPORT.fullmatch(report["path"])
         if match is None:
             continue
         try:

@@ -111,7 +111,7 @@ class HandoffConfig:
         if not 1 <= self.workers <= 256:
             msg = f"--workers {self.workers}: must be between 1 and 256"
             raise HandoffConfigError(msg)
-        if self.dataset_version and not SEMVER.match(self.dataset_version):
+        if self.dataset_version and not SEMVER.fullmatch(self.dataset_version):
             msg = f"--dataset-version {self.dataset_version!r}: give MAJOR.MINOR.PATCH, e.g. 2.0.1"
             raise HandoffConfigError(msg)
         if self.simulation is not None:

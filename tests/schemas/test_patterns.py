@@ -7,6 +7,7 @@ break (so ``"abc\\n"`` passed ``^[A-Za-z0-9]+$``); ``jsonschema_rs`` follows ECM
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import jsonschema
@@ -17,6 +18,8 @@ from hypothesis import strategies as st
 
 import schemas
 from schemas import WHOLE_STRING_END
+from stages.handoff.config import HandoffConfig
+from stages.handoff.errors import HandoffConfigError
 
 _TEXT = st.characters(codec="ascii", exclude_characters="\r\n")
 
@@ -97,3 +100,10 @@ def test_validate_refuses_a_ppid_with_a_final_line_break() -> None:
     with pytest.raises(schemas.SchemaError, match="at ppid"):
         schemas.validate("miracle.collect_session", body, "body")
     schemas.validate("miracle.collect_session", {**body, "ppid": "abc"}, "body")
+
+
+def test_a_dataset_version_with_a_final_line_break_is_refused(tmp_path: Path) -> None:
+    """The same loophole in a Python check: ``SEMVER.match`` accepted ``"1.0.0\\n"`` (``$``)."""
+    with pytest.raises(HandoffConfigError, match=r"MAJOR\.MINOR\.PATCH"):
+        HandoffConfig(dataset=tmp_path / "ds", out=tmp_path / "bundle", dataset_version="1.0.0\n")
+    HandoffConfig(dataset=tmp_path / "ds", out=tmp_path / "bundle", dataset_version="1.0.0")
