@@ -84,3 +84,22 @@ def test_a_stage_package_gives_its_run_on_first_use() -> None:
         """
     )
     subprocess.run([sys.executable, "-c", code], cwd=REPO, check=True)
+
+
+def test_every_stage_config_imports_no_heavy_package() -> None:
+    """Each ``stages/<stage>/config.py`` (what the options are generated from), after each in turn."""
+    configs = sorted(p.parent.name for p in (REPO / "stages").glob("*/config.py"))
+    code = textwrap.dedent(
+        f"""
+        import importlib, json, sys
+        seen = {{}}
+        for stage in {configs!r}:
+            importlib.import_module(f"stages.{{stage}}.config")
+            seen[stage] = sorted(m for m in {HEAVY!r} if m in sys.modules)
+        print(json.dumps(seen))
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
+    seen: dict[str, list[str]] = json.loads(out.stdout)
+    assert len(seen) >= 10 and "collect" in seen
+    assert seen == {stage: [] for stage in seen}
