@@ -96,7 +96,41 @@ def _likeness(summary: dict[str, Any]) -> str:
         rows.append(["two people, same layout (the ceiling)", fmt(people["episodes"]),
                      f"{fmt(people['dtw_m'])} ({fmt(people['dtw_ci95'])})",
                      f"{fmt(people['frechet_m'])} ({fmt(people['frechet_ci95'])})"])  # fmt: skip
-    return _table(["", "trials", "DTW, m (95% CI)", "Frechet, m (95% CI)"], rows)
+    n = summary.get("likeness_people", {})
+    counts = (
+        f"<p>{fmt(n.get('trials'))} trials of {fmt(n.get('participants'))} people, "
+        f"{fmt(n.get('layouts'))} layouts.</p>"
+    )
+    paired = [
+        [f"policy minus {html.escape(c)}", fmt(v["trials"]),
+         f"{fmt(v['dtw_difference_m'])} ({fmt(v['dtw_ci95'])})",
+         f"{fmt(v['frechet_difference_m'])} ({fmt(v['frechet_ci95'])})"]
+        for c, v in summary.get("likeness_paired", {}).items()
+    ]  # fmt: skip
+    table = _table(["", "trials", "DTW, m (95% CI)", "Frechet, m (95% CI)"], rows)
+    if not paired:
+        return counts + table
+    head = [
+        "paired, same trials (negative: the policy is closer)",
+        "trials",
+        "DTW difference, m",
+        "Frechet, m",
+    ]
+    return counts + table + _table(head, paired)
+
+
+def _camera(summary: dict[str, Any]) -> str:
+    cam = summary.get("camera")
+    if not cam:
+        return ""
+    return (
+        f"<h2>Camera sensor</h2><p>{fmt(cam['readings'])} readings: {fmt(cam['ms_per_reading'], 1)} ms each; "
+        f"the camera and the geometric sensor agree on whether the light is seen in "
+        f"{fmt(cam['detection_agreement'])} of them (both {fmt(cam['both'])}, camera only "
+        f"{fmt(cam['camera_only'])}, geometric only {fmt(cam['geometric_only'])}); where both see it, "
+        f"bearing error {fmt(cam['bearing_abs_err_deg'], 2)} degrees, range error "
+        f"{fmt(cam['range_abs_err_m'])} m.</p>"
+    )
 
 
 def _scenarios(summary: dict[str, Any], recorded: bool) -> str:
@@ -142,6 +176,7 @@ and a hand-written walk to a cue point.</p>
 <h2>Headline: the hidden-goal scenarios ({n_hidden})</h2>{headline}
 <h2>By scenario group</h2>{_groups(summary)}
 <h2>Human-likeness (distance to the person's path in the same trial)</h2>{_likeness(summary)}
+{_camera(summary)}
 <h2>Scenarios</h2>{_scenarios(summary, recorded)}
 </body></html>
 """

@@ -115,3 +115,38 @@ def test_dtw_and_frechet_equal_the_cell_by_cell_recurrences() -> None:
         b[: m // 3] = np.round(b[: m // 3])
         want_dtw, want_frechet = _reference(a, b)
         assert dtw(a, b) == pytest.approx(want_dtw, rel=1e-12) and frechet(a, b) == want_frechet
+
+
+def test_the_report_shows_the_ceiling_the_paired_differences_and_the_camera() -> None:
+    from stages.validate_go1.model import RobotModel  # noqa: PLC0415
+    from stages.validate_go1.report import build_summary  # noqa: PLC0415
+    from stages.validate_go1.report_html import report_html  # noqa: PLC0415
+    from tests.stages.validate_go1.test_report import _record as report_record  # noqa: PLC0415
+
+    records = []
+    for k, (policy_dtw, chase_dtw) in enumerate(((0.5, 0.8), (0.6, 0.7), (0.9, 1.0))):
+        r = report_record(
+            f"human{k:02d}", "human", True, {"policy": ("success", 0.8), "chase": ("timeout", 0.0)}
+        )
+        r.update(
+            _record(k % 2, "AB"[k % 2], {"dtw_m": 0.3, "frechet_m": 0.6}, policy=policy_dtw, chase=chase_dtw)
+        )
+        cam = {"readings": 100, "ms_per_reading": 12.0, "both": 40, "camera_only": 1, "geometric_only": 3,
+               "neither": 56, "detection_agreement": 0.96, "bearing_abs_err_deg": 0.3,
+               "range_abs_err_m": 0.01}  # fmt: skip
+        r["camera"] = {"policy": cam, "chase": cam}
+        records.append(r)
+
+    class _Policy:
+        feature_kind = "sightings"
+
+    robot = RobotModel("builtin", None, "built-in Go1")
+    s = build_summary(records, _Policy(), "a" * 64, robot, {"seed": 0})  # type: ignore[arg-type]
+    assert s["likeness_paired"]["chase"]["dtw_difference_m"] == pytest.approx(-0.5 / 3, abs=1e-4)
+    assert s["likeness_people"]["people"]["dtw_m"] == pytest.approx(0.3)
+    assert s["camera"]["readings"] == 600 and s["camera"]["detection_agreement"] == pytest.approx(0.96)
+    page = report_html(s, recorded=False)
+    assert (
+        "3 trials of 2 people, 2 layouts" in page and "the ceiling" in page and "policy minus chase" in page
+    )
+    assert "600 readings: 12.0 ms each" in page and "None" not in page
