@@ -21,10 +21,13 @@ Checks, each finding printed as one line '<file>: <problem>':
     hold no date, absolute time, posix/windows path, e-mail address or DeFINE participant id
 
 A bundle (`miracle handoff`, has manifest-sha256.txt) is checked with the bundle alone: every file
-against manifest-sha256.txt (missing, extra, changed), the dataset checks above, its schemas, its rosbag2
-bags (opened with rosbags) and the personal-data scan of every text file it adds.
+against manifest-sha256.txt (missing, extra, changed), the dataset checks above, croissant.json (lists
+exactly the episode files), its schemas, its rosbag2 bags (opened with rosbags) and the personal-data
+scan of every text file it adds. Without the pipeline, `python -m miracle_reader verify FOLDER` runs the
+same fixity, MCAP and Croissant checks with the reader alone.
 
-Exit 0 when nothing was found, 1 when there are findings, 2 when the folder cannot be verified.
+Exit 0 when nothing was found, 1 when there are findings, 2 when the folder cannot be verified (a folder
+with neither manifest.json nor manifest-sha256.txt is refused at once, in one line).
 """
 
 

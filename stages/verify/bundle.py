@@ -237,14 +237,14 @@ def _fixity(folder: Path, progress: Progress) -> tuple[int, list[str]]:
         return 0, [str(err)]
 
 
-def verify_bundle(folder: Path, *, progress: Progress = no_progress) -> VerifyResult:
+def verify_bundle(folder: Path, *, progress: Progress = no_progress, workers: int = 1) -> VerifyResult:
     """Every check of a bundle, with the bundle alone: :func:`check_bundle` and the dataset checks."""
     folder = Path(folder)
     _require_bundle(folder)
     files, found = _fixity(folder, progress)
     if found:
         return VerifyResult(folder, files, 0, 0, tuple(found))
-    dataset = verify_dataset(folder, progress=progress)
+    dataset = verify_dataset(folder, progress=progress, workers=workers)
     own = _bundle_findings(folder, scan_text_for_personal_data, progress)
     kept = [f for f in dataset.findings if not _added(f)]
     return VerifyResult(folder, files, dataset.episodes_checked, dataset.messages_checked, (*kept, *own))

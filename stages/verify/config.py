@@ -23,9 +23,15 @@ class VerifyConfig:
         metadata={"help": "dataset folder (has manifest.json)", "positional": True, "flag": "DATASET"}
     )
     progress: bool = field(default=True, metadata={"help": "no progress bar"})
+    workers: int = field(
+        default=1,
+        metadata={"help": "processes checking episodes (the findings do not depend on it)", "metavar": "N"},
+    )
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dataset", Path(self.dataset))
+        if not 1 <= self.workers <= 256:
+            raise VerifyConfigError(f"--workers {self.workers}: must be between 1 and 256")
         try:
             folder_kind(self.dataset)  # the reader's refusal: `python -m miracle_reader verify` says the same
         except ReaderError as err:

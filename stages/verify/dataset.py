@@ -22,6 +22,7 @@ from schemas.errors import MiracleError
 from stages.common.io.episode_io import MANIFEST_NAME, episode_from_contents, read_manifest, read_mcap
 from stages.common.io.hashing import sha256_file
 from stages.common.io.lock import LOCK_NAME
+from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.verify.scan import scan_text_for_personal_data
 from stages.verify.texts import mcap_texts
 
@@ -60,7 +61,9 @@ def scan_file_names(folder: Path) -> list[str]:
     return findings
 
 
-def _check_episode(folder: Path, entry: dict[str, Any]) -> tuple[list[str], int]:
+def _check_episode(job: tuple[Path, dict[str, Any]]) -> tuple[list[str], int]:
+    """One episode's findings and message count (module level, so a process pool can run it)."""
+    folder, entry = job
     rel = entry["path"]
     path = folder / rel
     if not path.is_file():
@@ -86,9 +89,9 @@ def _other_files(folder: Path, listed: set[str]) -> Iterator[Path]:
             yield path
 
 
-def verify_dataset(folder: Path, *, progress: Progress = no_progress) -> VerifyResult:
+def verify_dataset(folder: Path, *, progress: Progress = no_progress, workers: int = 1) -> VerifyResult:
     """Run every check on the dataset ``folder`` (see the module docstring); ``progress`` draws a bar
-    over the episodes (:func:`stages.verify.progress.bars`)."""
+    over the episodes (:func:`stages.verify.progress.bars`), ``workers`` processes check them."""
     folder = Path(folder)
     findings = scan_file_names(folder)
     try:
@@ -97,13 +100,14 @@ def verify_dataset(folder: Path, *, progress: Progress = no_progress) -> VerifyR
         return VerifyResult(folder, 0, 0, 0, (*findings, str(err)))
     findings.extend(_scan(MANIFEST_NAME, (folder / MANIFEST_NAME).read_text("utf-8", errors="replace")))
     listed = {e["path"] for e in manifest["episodes"]} | {r["path"] for r in manifest["reports"]}
+    jobs = [(folder, entry) for entry in manifest["episodes"]]
+    spec = ExecutorSpec(kind="local", workers=workers)
+    with progress("verify: episodes", len(jobs), "ep") as advance:
+        checked = map_ordered(_check_episode, jobs, spec, progress=advance, describe=lambda j: j[1]["path"])
     messages = 0
-    with progress("verify: episodes", len(manifest["episodes"]), "ep") as advance:
-        for entry in manifest["episodes"]:
-            found, n = _check_episode(folder, entry)
-            findings.extend(found)
-            messages += n
-            advance(1)
+    for found, n in checked:
+        findings.extend(found)
+        messages += n
     for report in manifest["reports"]:
         path = folder / report["path"]
         if not path.is_file():

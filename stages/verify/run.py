@@ -15,5 +15,5 @@ def run(config: VerifyConfig) -> VerifyResult:
     """Verify ``config.dataset``; the result lists every finding (none when the dataset is sound)."""
     progress = bars(config.progress)
     if is_bundle(config.dataset):
-        return verify_bundle(config.dataset, progress=progress)
-    return verify_dataset(config.dataset, progress=progress)
+        return verify_bundle(config.dataset, progress=progress, workers=config.workers)
+    return verify_dataset(config.dataset, progress=progress, workers=config.workers)

@@ -5,13 +5,18 @@ offset but never echoing the match (a finding must not leak what it found). The 
 the dataset's own content (pseudonyms, SHA-256 digests, relative paths, numbers) does not match:
 compact dates need boundaries free of letters, digits and a decimal point (long fractions pass), paths
 need a leading ``/`` not preceded by a word character, ``:`` or ``/`` (so URLs and relative paths pass).
+
+Speed: a pattern runs only where its cheap gate opens. For ASCII text the digit gates are substring
+tests on a copy with every digit made ``0`` (:data:`DIGIT_GATES`: a match of the pattern implies one
+of the substrings there), which ``bytes.find`` does at memory speed; other text uses the regex gates
+(``\\d`` also matches non-ASCII digits). The findings are the same either way.
 """
 
 from __future__ import annotations
 
 import re
 
-__all__ = ["PATTERNS", "scan_text_for_personal_data"]
+__all__ = ["DIGIT_GATES", "PATTERNS", "scan_text_for_personal_data"]
 
 _D = r"(?:0[1-9]|[12]\d|3[01])"
 _M = r"(?:0[1-9]|1[0-2])"
@@ -53,16 +58,40 @@ PATTERNS: tuple[tuple[str, re.Pattern[str] | tuple[str, ...], re.Pattern[str]], 
 )
 
 
-def _gate_open(gate: re.Pattern[str] | tuple[str, ...], text: str) -> bool:
+def _seps(*parts: str | tuple[str, ...]) -> tuple[bytes, ...]:
+    """Every concatenation of one choice per part (a str part is fixed, a tuple lists the choices)."""
+    out = [""]
+    for part in parts:
+        out = [o + c for o in out for c in ((part,) if isinstance(part, str) else part)]
+    return tuple(o.encode("ascii") for o in out)
+
+
+_YMD, _DMY = ("-", "/", ".", "_"), ("-", "/", ".")
+#: kind -> substrings of the digits-as-"0" ASCII text, one of which every match of the kind's pattern
+#: holds (the regex gates of :data:`PATTERNS`, as literal tests)
+DIGIT_GATES: dict[str, tuple[bytes, ...]] = {
+    "date (y-m-d)": _seps("0000", _YMD, "0"),
+    "date (d-m-y)": _seps("0", _DMY, ("0", "00"), _DMY, "0000"),
+    "compact date-time (yymmddHHMMSS)": (b"0" * 12,),
+    "compact date (yyyymmdd)": (b"0" * 8,),
+    "time of day": (b"0:0",),
+}
+_ZERO_DIGITS = bytes.maketrans(b"0123456789", b"0" * 10)
+
+
+def _gate_open(kind: str, gate: re.Pattern[str] | tuple[str, ...], text: str, zeroed: bytes | None) -> bool:
     if isinstance(gate, tuple):
         return any(token in text for token in gate)
+    if zeroed is not None and kind in DIGIT_GATES:
+        return any(token in zeroed for token in DIGIT_GATES[kind])
     return gate.search(text) is not None
 
 
 def scan_text_for_personal_data(text: str) -> list[str]:
     """``["<kind> at offset <n>", ...]`` for every pattern match in ``text`` (empty: nothing found)."""
     findings: list[str] = []
+    zeroed = text.encode("ascii").translate(_ZERO_DIGITS) if text.isascii() else None
     for kind, gate, pattern in PATTERNS:
-        if _gate_open(gate, text):
+        if _gate_open(kind, gate, text, zeroed):
             findings.extend(f"{kind} at offset {m.start()}" for m in pattern.finditer(text))
     return findings

@@ -161,3 +161,27 @@ def test_a_folder_that_is_neither_dataset_nor_bundle_is_refused_at_once(
     assert str(other) in line and "manifest.json" in line and "manifest-sha256.txt" in line
     with pytest.raises(VerifyConfigError, match="neither a dataset nor a bundle"):
         VerifyConfig(other)
+
+
+def test_two_workers_find_exactly_what_one_finds(dataset: Path) -> None:
+    manifest = json.loads((dataset / "manifest.json").read_text())
+    manifest["episodes"][1]["rows"] += 1
+    (dataset / "manifest.json").write_text(json.dumps(manifest))
+    path = dataset / manifest["episodes"][2]["path"]
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    path.write_bytes(bytes(data))
+    one = run(VerifyConfig(dataset, progress=False))
+    two = run(VerifyConfig(dataset, progress=False, workers=2))
+    assert two == one and len(one.findings) >= 2
+    with pytest.raises(VerifyConfigError, match="--workers 0"):
+        VerifyConfig(dataset, workers=0)
+
+
+def test_verify_draws_a_progress_bar_over_the_episodes(
+    dataset: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 20: `miracle verify out/dataset` took 64 s with no output."""
+    assert run(VerifyConfig(dataset, progress=True)).ok
+    err = capsys.readouterr().err
+    assert "verify: episodes" in err and "3/3" in err
