@@ -65,11 +65,12 @@ def _run(args: argparse.Namespace) -> int:
         result = run(config)
     s = result.summary
     base = ", ".join(f"{k} {v['success_rate']:.0%}" for k, v in s["baselines"].items())
-    hidden = s["groups"].get("hidden_goal")
-    if hidden:
+    hidden = s["headline"]["policy"]
+    if hidden["episodes"]:
         lo, hi = hidden["success_ci95"]
         print(
-            f"validate-go1: hidden-goal group: policy {hidden['success_rate']:.0%} (95% CI {lo:.0%}-{hi:.0%})"
+            f"validate-go1: hidden-goal scenarios ({hidden['episodes']}, the headline): policy "
+            f"{hidden['success_rate']:.0%} (95% CI {lo:.0%}-{hi:.0%}), SPL {hidden['spl']:.2f}"
         )
     print(
         f"validate-go1: success {s['successes']}/{s['episodes']} ({s['success_rate']:.1%}), "

@@ -150,7 +150,14 @@ class PolicyPlanner:
         return self._cache[key]
 
     def decide(self, xy: np.ndarray, seen: Seen, now: float) -> Decision:
-        """The decision at the robot's cell ``xy`` from what it has seen by ``now``."""
+        """The decision at the robot's cell ``xy`` from what it has seen by ``now``: the policy's own
+        ``Policy.decide`` (contract C) where the artifact's code has it and the reward is not ablated."""
+        contract = getattr(self.policy, "decide", None)
+        if contract is not None and self.ablate == "none":
+            got = contract(
+                self.room_size, np.asarray(xy, dtype=np.float64), seen.sightings(), now, self.blocked
+            )
+            return Decision(bool(got.stop), float(got.p_exit), np.asarray(got.waypoints), got.next_xy)
         q = self._q(seen, now)
         start = int(self.grid.state_of(np.asarray(xy, dtype=np.float64).reshape(2)))
         row = q[0, start]

@@ -68,12 +68,14 @@ def _panel(ax: Any, record: dict[str, Any]) -> None:
     if human:
         hx, hy = zip(*human, strict=True)
         ax.plot(hx, hy, lw=1.0, ls="--", color=COLOURS["human"], label="human")
-    for name, path in record["paths"].items():
+    for name in sorted(record["paths"], key=lambda c: -list(COLOURS).index(c) if c in COLOURS else 0):
+        path = record["paths"][name]
         if path:
             xs, ys = zip(*path, strict=True)
             ax.plot(xs, ys, lw=1.1, color=COLOURS.get(name, "k"), label=name)
+    ranked = sorted(record["results"], key=lambda c: list(COLOURS).index(c) if c in COLOURS else len(COLOURS))
     outcomes = " ".join(
-        f"{SHORT_NAMES.get(c, c[:2])}:{_SHORT[r['outcome']]}" for c, r in record["results"].items()
+        f"{SHORT_NAMES.get(c, c[:2])}:{_SHORT[record['results'][c]['outcome']]}" for c in ranked
     )
     w, h = s["room_size"]
     ax.set_title(f"{record['name']}  ({fmt_size(w)} x {fmt_size(h)} m)\n{outcomes}", fontsize=10)
@@ -96,7 +98,9 @@ def plot_paths(path: Path, records: list[dict[str, Any]], title: str = "") -> No
     n = max(1, len(records))
     cols = min(4, n)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 3.6 * rows + 0.9), squeeze=False)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(3.6 * cols, 3.9 * rows + 1.0), squeeze=False, layout="constrained"
+    )
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax, record in zip(axes.flat, records, strict=False):
@@ -105,13 +109,13 @@ def plot_paths(path: Path, records: list[dict[str, Any]], title: str = "") -> No
     for ax in axes.flat[:n]:
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             labels.setdefault(label, handle)
-    names = [f"{SHORT_NAMES.get(k, k)} = {k}" if k in SHORT_NAMES else k for k in labels]
+    order = sorted(labels, key=lambda k: list(COLOURS).index(k) if k in COLOURS else len(COLOURS))
+    names = [f"{SHORT_NAMES[k]} = {k}" if k in SHORT_NAMES else k for k in order]
     if labels:
-        fig.legend(list(labels.values()), names, loc="upper center", ncol=min(4, len(labels)), fontsize=10,
-                   frameon=False, bbox_to_anchor=(0.5, 1 - 0.3 / (3.6 * rows + 0.9)))  # fmt: skip
-    if title:
-        fig.suptitle(title, fontsize=13, y=1 - 0.05 / (3.6 * rows + 0.9))
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.9 / (3.6 * rows + 0.9)))
+        fig.legend([labels[k] for k in order], names, loc="outside upper center", ncol=min(4, len(labels)),
+                   fontsize=10, frameon=False, title=title or None, title_fontsize=13)  # fmt: skip
+    elif title:
+        fig.suptitle(title, fontsize=13)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
     plt.close(fig)

@@ -65,13 +65,11 @@ def _scan(truth: Occupancy, x: float, y: float, yaw: float, n: int = 90) -> Rang
     """A range scan of the true map from ``(x, y)`` (ray marching; what RangeScanner does in MuJoCo)."""
     angles = yaw + np.arange(n) * 2 * math.pi / n
     w, h = truth.room_size
-    ranges = np.full(n, np.inf)
-    for i, a in enumerate(angles):
-        for d in np.arange(0.0, 8.0, 0.05):
-            px, py = x + d * math.cos(a), y + d * math.sin(a)
-            if abs(px) >= w / 2 or abs(py) >= h / 2 or not truth.free(px, py):
-                ranges[i] = d
-                break
+    d = np.arange(0.0, 8.0, 0.05)
+    px, py = x + np.cos(angles)[:, None] * d, y + np.sin(angles)[:, None] * d
+    hit = (np.abs(px) >= w / 2) | (np.abs(py) >= h / 2) | ~truth.free_at(px, py)
+    first = np.argmax(hit, axis=1)
+    ranges = np.where(hit.any(axis=1), d[first], np.inf)
     return RangeScan((x, y), angles, ranges, 8.0)
 
 
