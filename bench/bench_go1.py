@@ -21,14 +21,18 @@ and steady on a shared machine, where wall time also counts the time other proce
   the note. No target: the ratio says what the camera costs.
 
 The policy artifact is ``$POLICY`` or ``out/policy`` when present, else the circle-fit baseline (named in
-the rows). Each timing is repeated three times, interleaved, and the best kept (the machine is shared).
+the rows). Everything runs in one spawned process with one BLAS thread, as the validation's workers do
+(``stages/validate_go1/threads.py``). Each timing is repeated three times, interleaved, and the best
+kept (the machine is shared).
 """
 
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import mujoco
@@ -50,6 +54,7 @@ from stages.validate_go1.scenarios import Scenario
 from stages.validate_go1.scene import Scene, SceneSpec, build_scene
 from stages.validate_go1.sensing import LightSensor
 from stages.validate_go1.suite import default_suite
+from stages.validate_go1.threads import one_blas_thread
 
 SUITE = 4
 EPISODE_S = 30.0
@@ -156,6 +161,12 @@ def _camera(robot: RobotModel, s: Scenario) -> tuple[float, float, dict[str, obj
 
 
 def run() -> list[Row]:
+    """Every timing in one spawned process with one BLAS thread, as the validation's workers run."""
+    with one_blas_thread(), ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return pool.submit(_measure).result()
+
+
+def _measure() -> list[Row]:
     folder = Path(os.environ.get("POLICY", "out/policy"))
     policy = Policy.load(folder) if (folder / "policy.json").is_file() else None
     suite = default_suite(0, n_static=0, n_hidden=SUITE)

@@ -42,6 +42,7 @@ from stages.validate_go1.report import write_report
 from stages.validate_go1.scenarios import Scenario, load_scenarios
 from stages.validate_go1.scene import SceneSpec, build_scene
 from stages.validate_go1.suite import default_suite
+from stages.validate_go1.threads import one_blas_thread
 
 __all__ = ["CODE_VERSION", "Result", "run"]
 
@@ -243,9 +244,10 @@ def run(config: Go1Config) -> Result:
             total=len(jobs), desc="go1 scenarios", unit="scenario", disable=not config.progress or not jobs
         )
         spec = ExecutorSpec(config.executor, min(config.workers, max(1, len(jobs))), retries=0)
-        done = iter(
-            map_ordered(_run_job, jobs, spec, progress=bar.update, describe=lambda j: j.scenario.name)
-        )
+        with one_blas_thread():  # each worker process: one BLAS thread (threads.py)
+            done = iter(
+                map_ordered(_run_job, jobs, spec, progress=bar.update, describe=lambda j: j.scenario.name)
+            )
         bar.close()
         full = [r if r is not None else next(done) for r in records]
         summary = write_report(config.out, full, policy, robot, config)
