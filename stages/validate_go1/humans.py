@@ -1,12 +1,15 @@
 """Scenarios built from held-out human trials, so the robot's path can be compared with a person's.
 
-From a dataset (``--humans DATASET``, read with the project's loader) the people of fold 0 of
-``stages.common.io.splits.participant_folds`` (k = 5, or the number of people when fewer) are taken: the
-exported policy's training holds them out (they only choose its number of epochs;
-``stages/train/cv.py final_split``), so the policy never fitted their paths. Of their test-block trials
-(the hidden goal, as in DeFINE's test blocks) with a resolved goal and a fly track, ``n`` are chosen,
-dealt round-robin over the people in sorted order, each person's taken in a spread order (index ``i``
-ranked by ``frac(0.618 i)``) so they span sessions and layouts.
+From a dataset (``--humans DATASET``, read with the project's loader) the people the exported policy never
+trained on are taken. When the policy's training record names this dataset (its ``manifest.json`` hash),
+they are fold 0 of ``stages.common.io.splits.participant_folds`` (k = 5, training's default, or the
+number of people when fewer): the exported policy's training holds them out (they only choose its number
+of epochs; ``stages/train/cv.py final_split``; a policy trained with another ``--folds`` held out another
+fold 0, which the artifact does not record). When it names another dataset, every person of this one is
+new to the policy. Of their test-block trials (the hidden goal, as in DeFINE's test blocks) with a
+resolved goal and a fly track, ``n`` are chosen, dealt round-robin over the people in sorted order, each
+person's taken in a spread order (index ``i`` ranked by ``frac(0.618 i)``) so they span sessions and
+layouts.
 
 Each becomes a scenario of group ``human``: the same room (the trial's floor, walls just outside it), the
 person's start position (moved in to 0.4 m from the walls if closer) and heading, the goal with DeFINE's
@@ -34,13 +37,14 @@ from typing import Any
 import numpy as np
 
 from stages.common.io.dataset import Episode, EpisodeInfo, MiracleDataset, ReaderError, open_dataset
+from stages.common.io.hashing import sha256_file
 from stages.common.io.splits import participant_folds
 from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.likeness import path_distances
 from stages.validate_go1.scenarios import LightOrbit, Scenario
 from stages.validate_go1.suite import HIDDEN_GOAL_RADIUS
 
-__all__ = ["HumanTrial", "human_trials"]
+__all__ = ["HumanTrial", "held_out_people", "human_trials"]
 
 FOLDS = 5
 START_MARGIN = 0.4  # m from the walls
@@ -54,8 +58,9 @@ Path2 = tuple[tuple[float, float], ...]
 @dataclass(frozen=True)
 class HumanTrial:
     """A scenario rebuilt from a person's trial, with the path they walked (room frame, m), who walked it
-    (``person``: the index of their pseudonym among the held-out people, sorted), its layout id, and the
-    path of another person on the same layout, start and goal (``peer``, or None)."""
+    (``person``: the index of their pseudonym among the held-out people, sorted), its layout id, the
+    path of another person on the same layout, start and goal (``peer``, or None), and which people were
+    held out (``held_out``)."""
 
     scenario: Scenario
     episode_id: str
@@ -63,11 +68,13 @@ class HumanTrial:
     person: int = 0
     layout: str = ""
     peer: Path2 | None = None
+    held_out: str = ""  # which people count as held out, and why
 
     def record(self) -> dict[str, Any]:
-        """What the report keeps of the trial: the person, the layout, and the people's own spread."""
+        """What the report keeps of the trial: the person, the layout, the people's own spread, and which
+        people were held out."""
         people = None if self.peer is None else path_distances(np.asarray(self.peer), np.asarray(self.path))
-        return {"person": self.person, "layout": self.layout, "people": people}
+        return {"person": self.person, "layout": self.layout, "people": people, "held_out": self.held_out}
 
 
 def _orbit(ep: Episode, goal: tuple[float, float]) -> LightOrbit | None:
@@ -154,12 +161,24 @@ def _peers(ds: MiracleDataset, tests: list[EpisodeInfo]) -> dict[tuple[str, str,
     return out
 
 
-def human_trials(dataset: Path, n: int) -> list[HumanTrial]:
-    """Up to ``n`` scenarios from held-out people's test trials in ``dataset`` (module doc)."""
+def held_out_people(
+    dataset: Path, people: list[str], training: dict[str, Any] | None
+) -> tuple[list[str], str]:
+    """The people of ``dataset`` the policy never trained on, and why (module doc). ``training`` is the
+    policy artifact's ``training`` record (it holds its dataset's manifest hash)."""
+    trained_on = (training or {}).get("dataset_manifest_sha256")
+    if trained_on and trained_on != sha256_file(dataset / "manifest.json"):
+        return sorted(people), "all: the policy was trained on another dataset"
+    k = max(2, min(FOLDS, len(people)))
+    return participant_folds(people, k)[0], f"fold 0 of {k} participant folds: the policy's epoch choosers"
+
+
+def human_trials(dataset: Path, n: int, training: dict[str, Any] | None = None) -> list[HumanTrial]:
+    """Up to ``n`` scenarios from held-out people's test trials in ``dataset`` (module doc); ``training``:
+    the policy artifact's training record (:func:`held_out_people`)."""
     try:
         ds = open_dataset(dataset)
-        people = ds.participants
-        held_out = participant_folds(people, max(2, min(FOLDS, len(people))))[0]
+        held_out, why = held_out_people(dataset, ds.participants, training)
         tests = sorted(ds.episodes(block="test"), key=lambda i: i.path)
         peers = _peers(ds, tests)
         out: list[HumanTrial] = []
@@ -181,9 +200,10 @@ def human_trials(dataset: Path, n: int) -> list[HumanTrial]:
                     s,
                     str(ep.meta["episode_id"]),
                     _path(ep),
-                    person=sorted(held_out).index(info.participant),
+                    person=held_out.index(info.participant),
                     layout=str(ep.meta.get("layout", "")),
                     peer=None if other is None else _path(ds.load(other)),
+                    held_out=why,
                 )
             )
     except (ReaderError, OSError, ValueError) as err:

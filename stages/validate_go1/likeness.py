@@ -129,6 +129,7 @@ def likeness_summary(records: list[dict[str, Any]], controllers: list[str], ci: 
         "participants": len({h["person"] for h in humans if "person" in h}),
         "layouts": len({h["layout"] for h in humans if h.get("layout")}),
         "with_peer": len(peers),
+        "held_out": next((str(h["held_out"]) for h in humans if h.get("held_out")), ""),
         **({"people": _figure([p["dtw_m"] for _, p in peers], [p["frechet_m"] for _, p in peers], ci)}
            if peers else {}),
     }  # fmt: skip

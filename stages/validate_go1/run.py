@@ -205,7 +205,8 @@ def run(config: Go1Config) -> Result:
         if config.scenarios
         else default_suite(config.seed, config.suite_size, config.hidden_size)
     )
-    trials = human_trials(config.humans, config.human_trials) if config.humans else []
+    training = policy.meta.get("training")
+    trials = human_trials(config.humans, config.human_trials, training) if config.humans else []
     humans: dict[str, HumanTrial] = {t.scenario.name: t for t in trials}
     clash = sorted(set(humans) & {s.name for s in scenarios})
     if clash:

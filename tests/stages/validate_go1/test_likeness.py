@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from stages.common.io.hashing import sha256_file
 from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.humans import human_trials
 from stages.validate_go1.likeness import dtw, frechet, likeness_summary, path_distances, resample
@@ -53,6 +54,13 @@ def test_human_trials_rebuild_the_held_out_persons_test_trial(tmp_path: Path) ->
     assert trial.peer[0] == (0.0, -4.0) and trial.peer[-1][1] == pytest.approx(3.0, abs=0.05)
     people = trial.record()["people"]
     assert people == path_distances(np.asarray(trial.peer), np.asarray(trial.path)) and people["dtw_m"] > 0.1
+    assert trial.record()["held_out"].startswith("fold 0 of 2")
+    # a policy trained on another dataset never saw anyone here: every person's test trial is used
+    both = human_trials(dataset, 5, {"dataset_manifest_sha256": "0" * 64})
+    assert [t.person for t in both] == [0, 1] and both[0].record()["held_out"].startswith("all")
+    assert human_trials(dataset, 5, {"dataset_manifest_sha256": sha256_file(dataset / "manifest.json")}) == [
+        trial
+    ]
     assert human_trials(dataset, 0) == []
     with pytest.raises(ScenarioError, match="cannot read human trials"):
         human_trials(tmp_path / "nothing", 3)
@@ -60,7 +68,7 @@ def test_human_trials_rebuild_the_held_out_persons_test_trial(tmp_path: Path) ->
 
 def _record(person: int, layout: str, people: dict | None, **dtw: float) -> dict:
     return {
-        "human": {"person": person, "layout": layout, "people": people},
+        "human": {"person": person, "layout": layout, "people": people, "held_out": "fold 0 of 5"},
         "likeness": {c: {"dtw_m": d, "frechet_m": 2 * d} for c, d in dtw.items()},
     }
 
@@ -78,6 +86,7 @@ def test_likeness_summary_gives_the_ceiling_and_paired_differences() -> None:
     assert like["circle_fit"]["frechet_m"] == pytest.approx(2 * 0.9)
     assert people["trials"] == 3 and people["participants"] == 2 and people["layouts"] == 2
     assert people["with_peer"] == 2 and people["people"]["dtw_m"] == pytest.approx(0.3)
+    assert people["held_out"] == "fold 0 of 5"
     # the policy minus each rule on the same trials: closer than circle_fit on all three, not than chase
     cf = paired["circle_fit"]
     assert cf["trials"] == 3 and cf["dtw_difference_m"] == pytest.approx(-0.2) and cf["dtw_ci95"][1] < 0
