@@ -80,3 +80,26 @@ def test_bad_study_settings_are_refused_in_one_line() -> None:
         StudyConfig(participants=6, folds=9)
     with pytest.raises(ConfigError, match="repeated"):
         StudyConfig(populations=("centre", "centre"))
+
+
+@pytest.mark.slow
+def test_a_tiny_study_end_to_end_and_its_rerun_skips_what_is_done(tmp_path: Path) -> None:
+    from pipeline.study import run_study  # noqa: PLC0415 (torch)
+
+    config = StudyConfig(
+        out=tmp_path / "study", populations=("centre",), participants=4, trials=2, repeats=1, folds=2,
+        epochs=1, bc_epochs=1, workers=1, progress=False,
+    )  # fmt: skip
+    result = run_study(config)
+    record = result.record
+    validate("miracle.study_summary", record, "summary.json")
+    pop = record["populations"]["centre"]
+    assert pop["repeats"] == 1 and pop["folds"] == 2 and pop["layouts_unseen"] is True
+    assert {"irl", "bc", "uniform", "humans"} <= set(pop["models"]) and "irl-bc" in pop["paired"]
+    assert "Population centre" in result.report.read_text()
+    first = result.summary.read_bytes()
+    stamps = {p.name for p in (tmp_path / "study" / "centre" / ".stamps").iterdir()}
+    assert {"simulate.json", "ingest.json", "tiers.json", "irl.json"} <= stamps
+    mtime = (tmp_path / "study" / "centre" / "dataset" / "manifest.json").stat().st_mtime_ns
+    assert run_study(config).summary.read_bytes() == first  # same settings: nothing redone, same bytes
+    assert (tmp_path / "study" / "centre" / "dataset" / "manifest.json").stat().st_mtime_ns == mtime
