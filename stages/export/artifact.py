@@ -33,8 +33,8 @@ __all__ = ["export_policy", "policy_spec"]
 
 RUN_FILE, METRICS_FILE = "run.json", "metrics.json"
 #: The ``miracle.run`` version this export reads (``stages.train.runfiles.RUN_FORMAT_VERSION``).
-RUN_FORMAT_VERSION = 2
-_KEEP = ("reward/", "reward_cell/", "exit/", "move_cost")
+RUN_FORMAT_VERSION = 3
+_KEEP = ("reward/", "reward_cell/", "exit/", "phi/", "tau/", "rho/", "wall/", "move_cost")
 
 
 def _read_json(path: Path, what: str) -> dict[str, Any]:
@@ -70,7 +70,7 @@ def policy_spec(run: dict[str, Any], metrics: dict[str, Any], files: dict[str, s
         "kind": "miracle.policy",
         "features": run["features"],
         "grid": {
-            "cell_size_m": run["grid"]["cell_size_m"],
+            "cells": run["grid"]["cells"],
             "trained_room_size_xy": run["grid"]["room_size_xy"],
         },
         "mdp": {
@@ -89,10 +89,12 @@ def policy_spec(run: dict[str, Any], metrics: dict[str, Any], files: dict[str, s
             "temperature": 0.0,
             "horizon": mdp["horizon"],
             "waypoints": "cell centres, room frame, metres, from the start cell to the exit cell",
-            "cue": (
-                "Policy.plan(room, start, StimulusTrack | CueTrack | point, now=t): the cue seen up to now "
-                "held for every step of the plan; replan as more is seen"
+            "decide": (
+                "Policy.decide(room, xy, sightings, now, blocked=None) -> Decision(stop, p_exit, waypoints, "
+                "next_xy): from the in-view sightings up to now, held for every step of the plan; stop where "
+                "the policy's most likely action is the exit; call again as more is seen"
             ),
+            "move_costs": "move_cost (8,) in reward.npz: nats per metre of each move",
         },
         "training": run["training"],
         "metrics": {

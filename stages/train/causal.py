@@ -21,35 +21,39 @@ iteration gives the same numbers, ten times slower; ``tests/stages/train/test_ca
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 
-from stages.common.nav.mdp import EXIT, N_MOVES
-from stages.train.data import DemoTensors
-from stages.train.model import RewardModel
+from stages.common.nav.mdp import EXIT, MOVE_TYPE, N_MOVES
 from stages.train.softvi import soft_values, source_visitations
 
 __all__ = ["batch_keys", "causal_nll", "causal_surrogate"]
 
+_TYPE = torch.as_tensor(MOVE_TYPE)
 
-def batch_keys(data: DemoTensors, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """``keys (B, H)``: the row of each (episode, step) among the batch's distinct plans, and the lattice
-    base ``(K,)`` of each plan. A plan depends on the snapped cue alone, so episodes share it."""
+
+def batch_keys(data: Any, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``keys (B, H)``: the row of each (episode, step) among the batch's distinct plans, and the plan key
+    ``(K,)`` of each (``cue_base``: a snapped cue's lattice base, or a sightings plan's index); episodes
+    share a plan where their keys agree."""
     uniq, keys = torch.unique(data.cue_base[idx], return_inverse=True)
     return keys, uniq
 
 
-def causal_nll(model: RewardModel, data: DemoTensors, idx: torch.Tensor) -> torch.Tensor:
+def causal_nll(model: Any, data: Any, idx: torch.Tensor) -> torch.Tensor:
     """``(B,)`` exact causal NLL of episodes ``idx`` (module doc); differentiable in the model (slowly:
     training uses :func:`causal_surrogate`)."""
     keys, base = batch_keys(data, idx)
     r, e = model.key_maps(data, base)
-    v = soft_values(r, e, model.type_cost, data.horizon).v.flatten(2)  # (H + 1, K, S)
-    return _nll(model, data, idx, keys, (r, e, v))
+    tc = model.plan_costs(data, base)
+    v = soft_values(r, e, tc, data.horizon).v.flatten(2)  # (H + 1, K, S)
+    return _nll(tc, data, idx, keys, (r, e, v))
 
 
 def _nll(
-    model: RewardModel,
-    data: DemoTensors,
+    tc: torch.Tensor,
+    data: Any,
     idx: torch.Tensor,
     keys: torch.Tensor,
     rev: tuple[torch.Tensor, torch.Tensor, torch.Tensor],
@@ -63,22 +67,20 @@ def _nll(
     s_next = torch.cat([s[:, 1:], torch.zeros_like(s[:, :1])], dim=1).clamp(min=0)
     t = torch.arange(h)[None, :].expand_as(s)
     r_here = rf[keys, s]
-    move = r_here + model.move_cost()[acts.clamp(0, N_MOVES - 1)] + v[t + 1, keys, s_next]
+    move = r_here + tc[keys, _TYPE[acts.clamp(0, N_MOVES - 1)]] + v[t + 1, keys, s_next]
     q = torch.where(acts == EXIT, r_here + ef[keys, s], move)
     return torch.where(valid, v[t, keys, s] - q, torch.zeros_like(q)).sum(dim=1)
 
 
-def causal_surrogate(
-    model: RewardModel, data: DemoTensors, idx: torch.Tensor
-) -> tuple[torch.Tensor, torch.Tensor]:
+def causal_surrogate(model: Any, data: Any, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """``(B,)`` causal NLL (no autograd) and a scalar whose gradient in the model is the summed NLL's."""
     keys, base = batch_keys(data, idx)
     r, e = model.key_maps(data, base)
-    tc = model.type_cost
+    tc = model.plan_costs(data, base)  # (K, 2) nats per move type in each plan's room
     k, (h, s) = base.shape[0], (data.horizon, data.grid.n_states)
     with torch.no_grad():
         sv = soft_values(r.detach(), e.detach(), tc.detach(), h)
-        nll = _nll(model, data, idx, keys, (r.detach(), e.detach(), sv.v.flatten(2)))
+        nll = _nll(tc.detach(), data, idx, keys, (r.detach(), e.detach(), sv.v.flatten(2)))
         steps, valid = data.steps[idx], data.steps[idx] >= 0
         b_i, t_i = valid.nonzero(as_tuple=True)
         here = (t_i, keys[b_i, t_i], steps[b_i, t_i])
@@ -96,10 +98,17 @@ def causal_surrogate(
         demo_e.index_put_(
             (keys[rows, last], steps[rows, last]), torch.ones(len(rows), dtype=torch.float64), accumulate=True
         )
+        demo_m = torch.zeros(k, 2, dtype=torch.float64)  # demonstrated moves per plan and type
+        mv = (b_i[moved], t_i[moved])
+        demo_m.index_put_(
+            (keys[mv], _TYPE[data.acts[idx][mv]]),
+            torch.ones(len(mv[0]), dtype=torch.float64),
+            accumulate=True,
+        )
     shape = (k, data.grid.ny, data.grid.nx)
     surrogate = (
         ((expected.states - demo_r.reshape(shape)) * r).sum()
         + ((expected.exits - demo_e.reshape(shape)) * e).sum()
-        + ((expected.moves.sum(dim=0) - data.moves[idx].sum(dim=0)) * tc).sum()
+        + ((expected.moves - demo_m) * tc).sum()
     )
     return nll, surrogate

@@ -7,8 +7,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from stages.common.io.splits import DEFAULT_FOLDS
-from stages.common.nav.features import STIMULUS_MODES
+from stages.common.nav.features import STIMULUS_MODES, FeatureSpec
 from stages.common.nav.mdp import FEATURE_KINDS
+from stages.common.nav.sighting_features import SightingSpec
+from stages.common.nav.sightings import DEFAULT_HALF_ANGLE_DEG, ViewSpec
 from stages.common.runner.executor import EXECUTORS
 from stages.train.errors import TrainConfigError
 
@@ -43,9 +45,10 @@ class TrainConfig:
         default="best-first", metadata={"help": "main curriculum order", "choices": CURRICULA}
     )
     features: str = field(
-        default="relative",
+        default="sightings",
         metadata={
-            "help": "relative: cue offset + wall; full: + absolute position; position: the paper's (no cue)",
+            "help": "sightings: the reward reads the in-view sightings (default); circle (relative): the "
+            "circle-fit cue + wall (ablation); full: circle + absolute position; position: the paper's",
             "choices": FEATURE_KINDS,
         },
     )
@@ -80,12 +83,16 @@ class TrainConfig:
             "flag": "--success-radius",
         },
     )
-    lr: float = field(default=1e-3, metadata={"help": "Adam learning rate of the networks"})
+    lr: float = field(default=3e-3, metadata={"help": "Adam learning rate of the networks"})
     cost_lr: float = field(default=5e-2, metadata={"help": "learning rate of the move costs"})
     batch_size: int = field(default=32, metadata={"help": "episodes per Adam step"})
     hidden: tuple[int, ...] = (128, 128)
-    cell_size_m: float = field(
-        default=0.5, metadata={"help": "grid cell size in metres", "flag": "--cell-size"}
+    grid_cells: int = field(
+        default=20, metadata={"help": "grid cells along each room's longer side (cell = room / cells)"}
+    )
+    fov_deg: float = field(
+        default=DEFAULT_HALF_ANGLE_DEG,
+        metadata={"help": "field-of-view half angle of the observer (degrees; Unity's default camera)"},
     )
     dt: float = field(default=0.1, metadata={"help": "resampling step in seconds"})
     horizon: int = field(default=48, metadata={"help": "fixed horizon cap in moves"})
@@ -99,6 +106,11 @@ class TrainConfig:
     progress: bool = field(default=True, metadata={"help": "no progress bars"})
     resume: bool = field(default=True, metadata={"help": "ignore checkpoints of an earlier run"})
     figure_episodes: int = 4
+
+    def feature_spec(self) -> FeatureSpec:
+        """The feature spec of the run (its seconds per step are set per job from the stay model)."""
+        view = ViewSpec(half_angle_deg=self.fov_deg)
+        return FeatureSpec(kind=self.features, stimulus=self.stimulus, sightings=SightingSpec(view=view))
 
     def fit_settings(self) -> FitSettings:
         """The IRL optimiser settings of every stage (the one place they are built)."""
@@ -158,7 +170,12 @@ class TrainConfig:
                 all(1 <= h <= 4096 for h in self.hidden) and self.hidden,
                 f"hidden sizes {self.hidden}: 1-4096 each",
             ),
-            (0.05 <= self.cell_size_m <= 5, f"--cell-size {self.cell_size_m}: must be 0.05-5 m"),
+            (4 <= self.grid_cells <= 100, f"--grid-cells {self.grid_cells}: must be 4-100"),
+            (0 < self.fov_deg <= 180, f"--fov-deg {self.fov_deg}: must be in (0, 180]"),
+            (
+                self.stimulus == "causal" or self.features not in ("default", "sightings"),
+                "--stimulus centre is the circle cue's oracle row; use it with --features circle",
+            ),
             (0.01 <= self.dt <= 5, f"--dt {self.dt}: must be 0.01-5 s"),
             (2 <= self.horizon <= 10_000, f"--horizon {self.horizon}: must be 2-10000 moves"),
             (self.seed >= 0, f"--seed {self.seed}: must be non-negative"),

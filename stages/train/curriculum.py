@@ -23,16 +23,15 @@ from stages.common.io.hashing import sha256_file
 from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.nav.policy import read_weights
-from stages.train.data import DemoTensors, encode
 from stages.train.demos import Demo
 from stages.train.fit import FitSettings, fit_stage
-from stages.train.model import RewardModel
+from stages.train.kinds import encode_for
 from stages.train.runfiles import write_weights
 
 __all__ = ["CHECKPOINT_VERSION", "OrderResult", "curriculum_stages", "train_order"]
 
 #: Part of every checkpoint's fingerprint: bump it when a stage record or the training maths change.
-CHECKPOINT_VERSION = 3
+CHECKPOINT_VERSION = 4
 
 
 def curriculum_stages(order: str, tiers: Sequence[int]) -> list[tuple[int, ...]]:
@@ -49,7 +48,7 @@ class OrderResult:
     """The final model of an order, one record per stage (tiers, episodes, epochs, losses) and the stages
     taken from checkpoints (kept out of the records, so a resumed run writes the same metrics)."""
 
-    model: RewardModel
+    model: Any
     stages: list[dict[str, Any]]
     resumed: list[int] = field(default_factory=list)
 
@@ -75,11 +74,11 @@ def train_order(
     grid: Grid,
     *,
     spec: FeatureSpec,
-    init: RewardModel,
+    init: Any,
     settings: FitSettings,
     folder: Path,
     fingerprint: str,
-    validation: DemoTensors | None = None,
+    validation: Any | None = None,
     progress: bool = True,
 ) -> OrderResult:
     """Train ``order`` on ``demos`` from a copy of ``init``; checkpoints go to ``folder``."""
@@ -96,7 +95,7 @@ def train_order(
             resumed.append(k)
             continue
         chosen = [d for d in demos if d.tier in tiers]
-        data = encode(chosen, grid, spec, settings.horizon)
+        data = encode_for(chosen, grid, spec, settings.horizon)
         desc = f"{order} stage {k}/{len(stages)} tiers {'-'.join(map(str, tiers))}"
         fit = fit_stage(model, data, settings, stage=k, validation=validation, desc=desc, progress=progress)
         record: dict[str, Any] = {

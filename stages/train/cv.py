@@ -58,7 +58,7 @@ METRICS = (
     "strategy_distance_m",
 )
 #: Paired differences (model a minus model b, same episodes).
-PAIRS = (("irl", "bc"), ("irl", "chase"), ("irl", "circle_fit"))
+PAIRS = (("irl", "bc"), ("irl", "rule_circle_fit"))
 
 
 @dataclass(frozen=True)
@@ -305,6 +305,7 @@ def summarise(
     radius: float,
     seed: int,
     folding: Mapping[str, Any] | None = None,
+    best_rule: str | None = None,
 ) -> dict[str, Any]:
     """The ``cv`` section: every model of the main order's folds, paired differences, curriculum orders,
     and (``repeats``) how the folds were drawn and each figure's spread between repeats."""
@@ -312,6 +313,8 @@ def summarise(
     repeats = orders[main]
     models = {m: figs.model(repeats, m, m) for m in MODELS}
     pairs = {f"{a}-{b}": figs.paired(repeats, repeats, a, b, f"{a}-{b}") for a, b in PAIRS}
+    if best_rule is not None:  # named by the training folds' NLL (stages.train.run)
+        pairs["irl-best_rule"] = figs.paired(repeats, repeats, "irl", f"rule_{best_rule}", "irl-best_rule")
     if "none" in orders:
         for order, items in orders.items():
             if order != "none":
@@ -324,6 +327,7 @@ def summarise(
         "stimulus": stimulus,
         "success_radius_m": radius,
         "main_order": main,
+        "best_rule": best_rule,
         "models": {m: v for m, v in models.items() if v},
         "final_distance_quantiles_m": {m: q for m in MODELS if (q := quantiles(repeats, m)) is not None},
         "paired": pairs,

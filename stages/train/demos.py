@@ -6,11 +6,16 @@ cell are a *stay* (counted, not kept as a move); a change of cell is a move (a j
 in one step, e.g. a teleport, is filled by unit moves toward the new cell, diagonal first). The episode
 ends with one exit in its last cell.
 
-The episode's stimulus is what the participant could see of it: the fly samples with their times
-(``stages.common.nav.cue.observe``: every finite sample is taken as seen), kept as a track. The cue at each
-model step is computed from it when the demonstrations are encoded (``stages.train.data``), causally:
-nothing after the step, nothing from the goal. An episode without a single finite stimulus sample (e.g. an
-``ambiguous`` goal, no fly track) raises :class:`NoCueError`; the loader leaves it out and counts it.
+The episode's stimulus is what the participant could see of it:
+:class:`~stages.common.nav.sightings.Sightings`,
+every sample of every fly shown, marked in or out of the field of view from the logged pose and yaw
+(``stages.common.nav.sightings``). The sightings reward reads the in-view samples
+(``stages.train.sightdata``); the circle-fit ablation (``--features circle``) reads the cue of the first
+fly shown (in DeFINE's goal order), from its in-view samples (``stimulus``). Both are computed causally
+when the demonstrations are encoded: nothing after the step, nothing from the goal. An episode without a
+single finite fly sample (e.g. an ``ambiguous`` goal, no fly track) raises :class:`NoCueError`; the loader
+leaves it out and counts it. Each episode carries its own grid (``grid``: its room at a fixed number of
+cells per side), so rooms of different sizes train together.
 
 Ground truth for evaluation: ``meta["true_goal"]`` (a simulator's) where present, else
 ``meta["active_goal"]`` (DeFINE's resolved goal), else none.
@@ -25,6 +30,7 @@ import numpy as np
 
 from stages.common.nav.cue import StimulusTrack, observe
 from stages.common.nav.mdp import MOVES, Grid
+from stages.common.nav.sightings import Sightings, ViewSpec, episode_flies, sightings_from_episode
 from stages.train.errors import DemoError, NoCueError
 
 __all__ = ["Demo", "EpisodeLike", "NoCueError", "demo_from_episode", "demo_from_track", "resample"]
@@ -45,6 +51,8 @@ class EpisodeLike(Protocol):
     def xy(self) -> np.ndarray: ...
     @property
     def stimulus_xy(self) -> np.ndarray: ...
+    @property
+    def yaw(self) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -66,6 +74,8 @@ class Demo:
     trial: int = 0
     block_name: str = ""
     info: dict[str, Any] = field(default_factory=dict)
+    grid: Grid | None = None
+    sightings: Sightings | None = None
 
     def __post_init__(self) -> None:
         if self.states.ndim != 1 or self.moves.shape != (self.states.shape[0] - 1,):
@@ -82,9 +92,11 @@ class Demo:
         return int(self.moves.shape[0])
 
     @property
-    def stimulus_xy(self) -> np.ndarray:
-        """The last stimulus position seen (for figures only; the model reads the cue per step)."""
-        return self.stimulus.xy[-1]
+    def seen(self) -> Sightings:
+        """The in-view sightings (every fly shown)."""
+        if self.sightings is None:
+            raise DemoError(f"{self.episode_id}: no sightings; re-make the demo with demo_from_track")
+        return self.sightings.seen()
 
 
 def resample(t: np.ndarray, xy: np.ndarray, dt: float) -> np.ndarray:
@@ -120,9 +132,13 @@ def demo_from_track(
     *,
     grid: Grid,
     dt: float = 0.1,
+    sightings: Sightings | None = None,
     **extra: Any,
 ) -> Demo:
-    """A :class:`Demo` from a raw track (see the module doc); ``extra`` fills the optional fields."""
+    """A :class:`Demo` from a raw track (see the module doc); ``extra`` fills the optional fields.
+
+    ``sightings``: the episode's observation stream; by default ``stimulus_track`` (one fly, at the track's
+    times) with every sample in view (synthetic walkers, tests)."""
     t, xy = np.asarray(t, dtype=np.float64), np.asarray(xy, dtype=np.float64)
     if t.ndim != 1 or xy.shape != (t.shape[0], 2) or t.shape[0] < 2:
         raise DemoError(f"{episode_id}: need t (N,) and xy (N, 2) with N >= 2, got {t.shape} and {xy.shape}")
@@ -133,9 +149,13 @@ def demo_from_track(
     track = resample(t, xy, dt)
     path, moves, stays = _cell_path(grid.cell_xy(track))
     states = np.array([y * grid.nx + x for x, y in path], dtype=np.int64)
-    seen = observe(t, np.asarray(stimulus_track, dtype=np.float64).reshape(-1, 2))
-    if len(seen) == 0:
+    if sightings is None:
+        fly = np.asarray(stimulus_track, dtype=np.float64).reshape(-1, 2)
+        sightings = sightings_from_episode([(t, fly)], t, xy, np.zeros_like(t), ViewSpec(180.0))
+    if len(sightings) == 0:
         raise NoCueError(f"{episode_id}: no finite stimulus positions (no /stimulus/pose track to observe)")
+    first = sightings.in_view & (sightings.fly == 0)
+    seen = observe(sightings.t, sightings.xy, first)
     n_steps = stays + len(moves)
     return Demo(
         episode_id=episode_id,
@@ -147,6 +167,8 @@ def demo_from_track(
         n_steps=n_steps,
         n_stays=stays,
         track_xy=track,
+        grid=grid,
+        sightings=sightings,
         **extra,
     )
 
@@ -159,10 +181,14 @@ def _truth(meta: dict[str, Any]) -> tuple[np.ndarray | None, str]:
     return None, "none"
 
 
-def demo_from_episode(episode: EpisodeLike, grid: Grid, dt: float = 0.1, tier: int | None = None) -> Demo:
-    """A :class:`Demo` of an ingested episode (``tier`` from the manifest, which is authoritative)."""
+def demo_from_episode(
+    episode: EpisodeLike, grid: Grid, dt: float = 0.1, tier: int | None = None, view: ViewSpec | None = None
+) -> Demo:
+    """A :class:`Demo` of an ingested episode (``tier`` from the manifest, which is authoritative); its
+    sightings: every fly the episode shows, in or out of ``view`` from the logged pose and yaw."""
     meta = episode.meta
     goal, source = _truth(meta)
+    sightings = sightings_from_episode(episode_flies(episode), episode.t, episode.xy, episode.yaw, view)
     return demo_from_track(
         str(meta.get("episode_id", episode.path)),
         str(meta.get("participant", "")),
@@ -171,6 +197,7 @@ def demo_from_episode(episode: EpisodeLike, grid: Grid, dt: float = 0.1, tier: i
         episode.stimulus_xy,
         grid=grid,
         dt=dt,
+        sightings=sightings,
         goal_xy=goal,
         goal_source=source,
         tier=tier,

@@ -4,12 +4,12 @@ Every model walks the held-out episode from the human's start cell, one model st
 happens at wall time ``t0 + t * seconds_per_step`` (the stay model) and sees the cue as it was then
 (``stages.common.nav.cue``: nothing later, nothing from the goal):
 
-- ``irl``: the learned reward, greedy; each step decides from a plan that holds the cue of that step for
-  every later step (``stages.common.nav.policy.Policy.causal_rollout``: exactly what the robot does);
+- ``irl``: the learned reward, greedy; each step decides from the plan in force at that step (the
+  sightings' decision epoch, or the circle cue of that step), held for every later step
+  (``stages.common.nav.policy``: what the robot does);
 - ``bc``: behaviour cloning on the same inputs, greedy;
-- ``chase`` / ``running_mean`` / ``circle_fit``: one cell per step toward the cue's ``latest`` / ``mean`` /
-  ``centre`` point (Kasa circle fit of what was seen so far), exit in its cell;
-- ``oracle_goal``: the same walk toward the true goal (a reference, given the answer);
+- ``rule_<name>``: each hand-written rule (``stages.train.rules``: circle_fit, running_mean, latest, near,
+  first, oracle_goal) as a fitted model in the same soft planner, greedy, scored like IRL;
 - ``uniform``: uniformly random actions (moves into walls excluded), ``samples`` walks;
 - ``humans``: the held-out person's own walk.
 
@@ -18,8 +18,9 @@ Success: the end point (the exit cell's centre; for humans their last recorded p
 meant to end): within the same radius of that strategy point. Final distance in metres. Human-likeness:
 DTW (mean matched distance) and discrete Frechet distance between the model's cell path and the
 human's, in metres.
-NLL of the human's moves and exit (where a model has a likelihood: ``irl``, ``bc``, ``uniform`` = ln 9
-per decision) on the episodes within the horizon: the same episodes and the same decisions for every
+NLL of the human's moves and exit (where a model has a likelihood: ``irl``, ``bc``, the rules,
+``uniform`` = ln 9 per decision) on the episodes within the horizon: the same episodes and the same
+decisions for every
 model. IRL's likelihood is the causal one: decision ``t`` from the plan with the cue of step ``t`` held.
 """
 
@@ -32,29 +33,30 @@ from typing import Any
 import numpy as np
 import torch
 
-from stages.common.nav.mdp import EXIT, MOVES, N_ACTIONS, Grid
+from stages.common.nav.mdp import EXIT, MOVE_TYPE, N_ACTIONS, Grid
 from stages.common.nav.policy import Policy
 from stages.train.bc import BCModel
-from stages.train.data import DemoTensors, demo_cue
 from stages.train.demos import Demo
 from stages.train.model import RewardModel
+from stages.train.rules import RULES
 from stages.train.similarity import dtw, frechet
 from stages.train.softvi import soft_values
 
 __all__ = [
     "MODELS",
+    "RULE_MODELS",
     "CausalPlans",
     "EpisodeResult",
     "EvalSettings",
+    "Scorers",
     "as_policy",
     "causal_plans",
     "evaluate",
-    "walk_to_points",
 ]
 
 #: Every model of the comparison, in report order.
-MODELS = ("irl", "bc", "chase", "running_mean", "circle_fit", "oracle_goal", "uniform", "humans")
-_POINT_OF = {"chase": "latest", "running_mean": "mean", "circle_fit": "centre"}
+RULE_MODELS = tuple(f"rule_{r}" for r in RULES)
+MODELS = ("irl", "bc", *RULE_MODELS, "uniform", "humans")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -84,7 +86,7 @@ class EpisodeResult:
     paths: dict[str, np.ndarray] = field(default_factory=dict)
 
 
-def as_policy(model: RewardModel, grid: Grid, horizon: int) -> Policy:
+def as_policy(model: Any, grid: Grid, horizon: int, spec: Any = None) -> Policy:
     """The numpy planner of ``model`` (what ``miracle export`` writes and the robot loads)."""
     arrays = model.to_arrays()
     networks = {
@@ -95,30 +97,11 @@ def as_policy(model: RewardModel, grid: Grid, horizon: int) -> Policy:
         for name, net in model.mlps().items()
     }
     meta = {
-        "features": model.spec.to_dict(),
+        "features": (spec or model.spec).to_dict(),
         "mdp": {"horizon": horizon},
-        "grid": {"cell_size_m": grid.cell_size_m},
+        "grid": {"cells": max(grid.nx, grid.ny)},
     }
     return Policy(meta=meta, networks=networks, move_cost=arrays["move_cost"].astype(np.float64))
-
-
-def _toward(grid: Grid, s: int, target: np.ndarray) -> int:
-    """The action from ``s`` one cell toward ``target`` (metres), or exit in its cell."""
-    here, there = grid.cell_xy(grid.centres()[s]), grid.cell_xy(target)
-    step = (int(np.sign(there[0] - here[0])), int(np.sign(there[1] - here[1])))
-    return EXIT if step == (0, 0) else MOVES.index(step)
-
-
-def walk_to_points(grid: Grid, start: int, points: np.ndarray) -> np.ndarray:
-    """States of a walk that at step ``t`` moves one cell toward ``points[t]`` and exits in its cell
-    (a step without a point, i.e. nothing seen yet, heads for the room centre)."""
-    nxt, path = grid.next_states(), [int(start)]
-    for p in points:
-        a = _toward(grid, path[-1], p if np.all(np.isfinite(p)) else np.zeros(2))
-        if a == EXIT:
-            break
-        path.append(int(nxt[path[-1], a]))
-    return np.asarray(path, dtype=np.int64)
 
 
 def _uniform_walk(grid: Grid, start: int, horizon: int, rng: np.random.Generator) -> np.ndarray:
@@ -145,7 +128,7 @@ class CausalPlans:
     r: np.ndarray
     e: np.ndarray
     v: np.ndarray
-    move_cost: np.ndarray
+    move_cost: np.ndarray  # (K, 8) nats per move in each plan's room
     next_states: np.ndarray
 
     def q(self, n: int, t: int, s: int) -> np.ndarray:
@@ -153,7 +136,7 @@ class CausalPlans:
         k = int(self.keys[n][t])
         nxt = self.next_states[s]
         ahead = np.where(nxt >= 0, self.v[t + 1, k, np.maximum(nxt, 0)], -np.inf)
-        return np.concatenate([self.r[k, s] + self.move_cost + ahead, [self.r[k, s] + self.e[k, s]]])
+        return np.concatenate([self.r[k, s] + self.move_cost[k] + ahead, [self.r[k, s] + self.e[k, s]]])
 
     def rollout(self, n: int, start: int) -> np.ndarray:
         s, path = int(start), [int(start)]
@@ -173,27 +156,34 @@ class CausalPlans:
         return float(total)
 
 
-def causal_plans(model: RewardModel, data: DemoTensors) -> CausalPlans:
-    """:class:`CausalPlans` of every episode of ``data``."""
-    idx = torch.arange(len(data))
+def causal_plans(model: Any, data: Any, chunk: int = 128) -> CausalPlans:
+    """:class:`CausalPlans` of every episode of ``data`` (DemoTensors or SightTensors; ``model`` any with
+    ``key_maps`` and ``plan_costs``): each episode's distinct plan keys, planned in batches of ``chunk``."""
+    keys: list[np.ndarray] = []
+    plan_keys: list[np.ndarray] = []
+    total = 0
+    for n in range(len(data)):
+        uniq, inverse = np.unique(data.cue_base[n].numpy(), return_inverse=True)
+        keys.append(inverse.reshape(-1) + total)
+        plan_keys.append(uniq)
+        total += len(uniq)
+    all_keys = torch.as_tensor(np.concatenate(plan_keys))
+    rs, es, vs, cs = [], [], [], []
     with torch.no_grad():
-        r, e = model.maps(data, idx)  # (H, N, ny, nx): each step's cue
-        keys: list[np.ndarray] = []
-        rows: list[tuple[int, int]] = []
-        for n in range(len(data)):
-            _, first, inverse = np.unique(data.cue_base[n].numpy(), return_index=True, return_inverse=True)
-            keys.append(inverse.reshape(-1) + len(rows))
-            rows += [(int(t), n) for t in first]
-        t_idx, n_idx = (torch.as_tensor(x) for x in zip(*rows, strict=True))
-        rk, ek = r[t_idx, n_idx], e[t_idx, n_idx]
-        v = soft_values(rk, ek, model.type_cost, data.horizon).v
-    s = data.grid.n_states
+        for lo in range(0, len(all_keys), chunk):
+            base = all_keys[lo : lo + chunk]
+            r, e = model.key_maps(data, base)
+            tc = model.plan_costs(data, base)
+            vs.append(soft_values(r, e, tc, data.horizon).v.flatten(2))
+            rs.append(r.flatten(1))
+            es.append(e.flatten(1))
+            cs.append(tc[:, torch.as_tensor(MOVE_TYPE)])
     return CausalPlans(
         keys=keys,
-        r=rk.reshape(-1, s).numpy(),
-        e=ek.reshape(-1, s).numpy(),
-        v=v.reshape(data.horizon + 1, -1, s).numpy(),
-        move_cost=model.move_cost().detach().numpy(),
+        r=torch.cat(rs).numpy(),
+        e=torch.cat(es).numpy(),
+        v=torch.cat(vs, dim=1).numpy(),
+        move_cost=torch.cat(cs).numpy(),
         next_states=data.grid.next_states(),
     )
 
@@ -222,41 +212,42 @@ def _success(fig: dict[str, Any], radius: float) -> dict[str, Any]:
     return fig
 
 
-def _paths(
-    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors
-) -> dict[str, np.ndarray]:
+@dataclass(frozen=True)
+class Scorers:
+    """What scores an episode: the plans of every planner model (``irl``, ``rule_*``) and BC with its
+    inputs (``bc_data``: the tensors BC was encoded with, same rows as the plans)."""
+
+    plans: dict[str, CausalPlans]
+    bc: BCModel | None
+    bc_data: Any
+    horizon: int
+
+
+def _paths(i: int, d: Demo, sc: Scorers, grid: Grid) -> dict[str, np.ndarray]:
     """Every deterministic model's walk from the human's start cell."""
-    grid, h, start = data.grid, data.horizon, int(d.states[0])
-    cue = demo_cue(d, data.spec, h)
-    paths = {"irl": plans.rollout(i, start)}
-    if bc is not None:
-        paths["bc"] = bc.rollout(data, i, start, grid.next_states())
-    for name, point in _POINT_OF.items():
-        paths[name] = walk_to_points(grid, start, cue.point(point))
-    if d.goal_xy is not None:
-        paths["oracle_goal"] = walk_to_points(grid, start, np.repeat(d.goal_xy[None], h, axis=0))
+    start = int(d.states[0])
+    paths = {name: plans.rollout(i, start) for name, plans in sc.plans.items()}
+    if sc.bc is not None:
+        paths["bc"] = sc.bc.rollout(sc.bc_data, i, start, grid.next_states())
     return paths
 
 
-def _likelihoods(
-    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors
-) -> dict[str, float | None]:
+def _likelihoods(i: int, d: Demo, sc: Scorers) -> dict[str, float | None]:
     """NLL of the human's decisions under each model that has one (``None`` outside the horizon)."""
     nll: dict[str, float | None] = dict.fromkeys(MODELS)
-    if d.n_moves < data.horizon:
-        nll["irl"] = plans.nll(i, d)
+    if d.n_moves < sc.horizon:
+        for name, plans in sc.plans.items():
+            nll[name] = plans.nll(i, d)
         nll["uniform"] = float((d.n_moves + 1) * np.log(N_ACTIONS))
-        if bc is not None:
-            nll["bc"] = float(bc.episode_nll(data, [d], index=i)[0])
+        if sc.bc is not None:
+            nll["bc"] = float(sc.bc.episode_nll(sc.bc_data, [d], index=i)[0])
     return nll
 
 
-def _uniform(i: int, d: Demo, data: DemoTensors, settings: EvalSettings) -> dict[str, Any]:
+def _uniform(i: int, d: Demo, grid: Grid, horizon: int, settings: EvalSettings) -> dict[str, Any]:
     """Means over ``settings.samples`` uniformly random walks (success: the share that succeed)."""
     rngs = [np.random.default_rng([settings.seed, 7, i, j]) for j in range(settings.samples)]
-    walks = [
-        _figures(data.grid, _uniform_walk(data.grid, int(d.states[0]), data.horizon, rng), d) for rng in rngs
-    ]
+    walks = [_figures(grid, _uniform_walk(grid, int(d.states[0]), horizon, rng), d) for rng in rngs]
     out = {k: float(np.mean([w[k] for w in walks])) for k in walks[0]}
     for distance, success in (("final_distance_m", "success"), ("strategy_distance_m", "strategy_success")):
         if distance in out:
@@ -264,40 +255,47 @@ def _uniform(i: int, d: Demo, data: DemoTensors, settings: EvalSettings) -> dict
     return out
 
 
-def _episode(
-    i: int, d: Demo, *, plans: CausalPlans, bc: BCModel | None, data: DemoTensors, settings: EvalSettings
-) -> EpisodeResult:
+def _episode(i: int, d: Demo, sc: Scorers, settings: EvalSettings, fallback: Grid) -> EpisodeResult:
+    grid = d.grid or fallback
     res = EpisodeResult(
         episode_id=d.episode_id,
         participant=d.participant,
         block=d.block_name,
         scenario=str(d.info.get("scenario")),
         tier=d.tier,
-        scored_nll=d.n_moves < data.horizon,
+        scored_nll=d.n_moves < sc.horizon,
         n_actions=d.n_moves + 1,
         n_steps=d.n_steps,
         n_stays=d.n_stays,
     )
     radius = settings.success_radius_m
-    res.paths = _paths(i, d, plans=plans, bc=bc, data=data)
-    nll = _likelihoods(i, d, plans=plans, bc=bc, data=data)
+    res.paths = _paths(i, d, sc, grid)
+    nll = _likelihoods(i, d, sc)
     for name, path in res.paths.items():
-        res.models[name] = _success(_figures(data.grid, path, d) | {"nll": nll[name]}, radius)
-    res.models["uniform"] = _uniform(i, d, data, settings) | {"nll": nll["uniform"]}
-    human = _success(_figures(data.grid, d.states, d, end_xy=d.track_xy[-1]), radius)
+        res.models[name] = _success(_figures(grid, path, d) | {"nll": nll[name]}, radius)
+    res.models["uniform"] = _uniform(i, d, grid, sc.horizon, settings) | {"nll": nll["uniform"]}
+    human = _success(_figures(grid, d.states, d, end_xy=d.track_xy[-1]), radius)
     keep = ("success", "final_distance_m", "strategy_success", "strategy_distance_m")
     res.models["humans"] = {k: v for k, v in human.items() if k in keep}
     return res
 
 
 def evaluate(
-    model: RewardModel,
+    model: RewardModel | Any,
     demos: Sequence[Demo],
-    data: DemoTensors,
+    data: Any,
     settings: EvalSettings,
     bc: BCModel | None = None,
+    *,
+    rules: dict[str, tuple[Any, Any]] | None = None,
+    bc_data: Any = None,
 ) -> list[EpisodeResult]:
-    """Per-episode results of every model on ``demos`` (encoded as ``data``); see the module doc."""
-    plans = causal_plans(model, data)
+    """Per-episode results of every model on ``demos`` (encoded as ``data`` for ``model``; ``rules``:
+    ``{name: (RuleModel, SightTensors of the same demos)}``; ``bc_data``: BC's tensors, default ``data``);
+    see the module doc. This is the one scorer of any trained model on any list of demonstrations."""
+    plans = {"irl": causal_plans(model, data)}
+    for name, (rule, rule_data) in (rules or {}).items():
+        plans[f"rule_{name}"] = causal_plans(rule, rule_data)
+    sc = Scorers(plans=plans, bc=bc, bc_data=data if bc_data is None else bc_data, horizon=data.horizon)
     with torch.no_grad():
-        return [_episode(i, d, plans=plans, bc=bc, data=data, settings=settings) for i, d in enumerate(demos)]
+        return [_episode(i, d, sc, settings, data.grid) for i, d in enumerate(demos)]

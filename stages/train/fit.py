@@ -29,6 +29,9 @@ from tqdm.auto import tqdm
 from stages.train.causal import causal_nll, causal_surrogate
 from stages.train.data import DemoTensors
 from stages.train.model import RewardModel
+
+# ``model`` / ``data`` below: a RewardModel with DemoTensors (circle, position) or a sightings / rule model
+# with SightTensors (``stages.train.sightmodel``, ``sightdata``): both give key_maps and plan_costs.
 from stages.train.softvi import demo_nll, forward_visitations, soft_values, surrogate_loss
 
 __all__ = ["FitSettings", "StageFit", "episode_nll", "fit_stage", "nll_per_move", "one_thread"]
@@ -73,14 +76,13 @@ def schedule_nll(model: RewardModel, data: DemoTensors, idx: torch.Tensor) -> to
     sees later cues through the values; kept for comparison, docs/TRAINING.md)."""
     static = data.static
     r, e = model.maps(data, idx, static=static)
-    sv = soft_values(r, e, model.type_cost, data.horizon)
+    tc = model.episode_costs(data, idx)
+    sv = soft_values(r, e, tc, data.horizon)
     demo = data.demo_of(idx, summed=static)
-    return demo_nll(r, e, model.type_cost, sv, start=data.start[idx], demo=demo)
+    return demo_nll(r, e, tc, sv, start=data.start[idx], demo=demo)
 
 
-def episode_nll(
-    model: RewardModel, data: DemoTensors, objective: str = "causal", batch_size: int = 64
-) -> np.ndarray:
+def episode_nll(model: Any, data: Any, objective: str = "causal", batch_size: int = 64) -> np.ndarray:
     """``(N,)`` exact NLL (moves and exit) of every episode in ``data`` under ``objective``."""
     nll = causal_nll if objective == "causal" else schedule_nll
     out = []
@@ -90,18 +92,16 @@ def episode_nll(
     return np.concatenate(out)
 
 
-def nll_per_move(model: RewardModel, data: DemoTensors, objective: str = "causal") -> float:
+def nll_per_move(model: Any, data: Any, objective: str = "causal") -> float:
     """Summed NLL over summed actions (moves + exits) of ``data``."""
     return float(episode_nll(model, data, objective).sum() / float(data.n_actions.sum()))
 
 
-def _epoch(
-    model: RewardModel, data: DemoTensors, settings: FitSettings, stage: int, *, epoch: int, opt: Any
-) -> float:
+def _epoch(model: Any, data: Any, settings: FitSettings, stage: int, *, epoch: int, opt: Any) -> float:
     """One pass over ``data`` in seeded minibatches; the mean per-action NLL before each step."""
     order = np.random.default_rng([settings.seed, stage, epoch]).permutation(len(data))
     total, count = 0.0, 0.0
-    static = data.static
+    static = settings.objective != "causal" and data.static
     for lo in range(0, len(order), settings.batch_size):
         idx = torch.as_tensor(order[lo : lo + settings.batch_size])
         n_act = float(data.n_actions[idx].sum())
@@ -114,7 +114,7 @@ def _epoch(
             opt.step()
             continue
         r, e = model.maps(data, idx, static=static)
-        tc = model.type_cost
+        tc = model.episode_costs(data, idx)
         with torch.no_grad():
             sv = soft_values(r.detach(), e.detach(), tc.detach(), data.horizon)
             expected = forward_visitations(sv, e.detach(), data.start[idx])
@@ -128,12 +128,12 @@ def _epoch(
 
 
 def fit_stage(
-    model: RewardModel,
-    data: DemoTensors,
+    model: Any,
+    data: Any,
     settings: FitSettings,
     stage: int,
     *,
-    validation: DemoTensors | None = None,
+    validation: Any | None = None,
     desc: str = "train",
     progress: bool = True,
 ) -> StageFit:

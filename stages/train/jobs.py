@@ -3,16 +3,18 @@
 A fold's participants split three ways (``stages.train.cv``): ``test`` (held out, scored), ``validation``
 (inside the training set: chooses the epochs of every stage and of BC) and ``train``. The stay model and
 so the seconds per model step come from the job's own training episodes. The main order's jobs also train
-behaviour cloning. Jobs are independent given the initial weights and run in parallel processes
-(``stages.common.runner.executor``), one torch thread each; results do not depend on which process ran
-which job.
+behaviour cloning and fits every hand-written rule (``stages.train.rules``: four scalars each, by the same
+causal likelihood on the job's training episodes, epochs chosen on its validation episodes); each rule's
+training NLL per move is kept, so the best rule is named by the training folds. Jobs are independent
+given the initial weights and run in parallel processes (``stages.common.runner.executor``), one torch
+thread each; results do not depend on which process ran which job.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -23,13 +25,17 @@ from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.train.bc import train_bc
 from stages.train.curriculum import train_order
-from stages.train.data import encode, seconds_per_step, stay_probability
+from stages.train.data import seconds_per_step, stay_probability
 from stages.train.demos import Demo
 from stages.train.evaluate import EpisodeResult, EvalSettings, evaluate
-from stages.train.fit import FitSettings
-from stages.train.model import RewardModel
+from stages.train.fit import FitSettings, fit_stage, nll_per_move
+from stages.train.kinds import encode_for, encode_rules, new_reward
+from stages.train.rules import RULES, RuleModel
 
-__all__ = ["FoldJob", "FoldOutcome", "new_model", "run_fold_job"]
+__all__ = ["RULE_EPOCHS", "RULE_LR", "FoldJob", "FoldOutcome", "fit_rules", "new_model", "run_fold_job"]
+
+#: Most epochs and the learning rate of a rule's four scalars (the best validation epoch is kept).
+RULE_EPOCHS, RULE_LR = 5, 0.1
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -71,13 +77,33 @@ class FoldOutcome:
     results: list[EpisodeResult]
     seconds: float
     resumed: list[int]
+    rules: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
-def new_model(spec: FeatureSpec, init: dict[str, np.ndarray], hidden: tuple[int, ...]) -> RewardModel:
+def new_model(spec: FeatureSpec, init: dict[str, np.ndarray], hidden: tuple[int, ...]) -> Any:
     """A model of ``spec`` holding ``init``."""
-    model = RewardModel(spec, hidden, 0)
+    model = new_reward(spec, hidden, 0)
     model.load_arrays(init, "initial weights")
     return model
+
+
+def fit_rules(
+    train: Any, validation: Any | None, fit: FitSettings, rules: Sequence[str] = RULES
+) -> tuple[dict[str, RuleModel], dict[str, dict[str, Any]]]:
+    """Every rule fitted on ``train`` (SightTensors), epochs chosen on ``validation``; the models and a
+    record per rule (its scalars, best epoch, training NLL per move)."""
+    settings = replace(fit, epochs=RULE_EPOCHS, lr=RULE_LR, cost_lr=RULE_LR)
+    models, records = {}, {}
+    for name in rules:
+        model = RuleModel(name)
+        run = fit_stage(model, train, settings, stage=0, validation=validation, progress=False)
+        models[name] = model
+        records[name] = {
+            "train_nll_per_move": round(nll_per_move(model, train), 6),
+            "best_epoch": run.best_epoch,
+            "scalars": {k: np.round(v, 6).reshape(-1).tolist() for k, v in model.to_arrays().items()},
+        }
+    return models, records
 
 
 def run_fold_job(job: FoldJob) -> FoldOutcome:
@@ -88,7 +114,7 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
     spec = replace(job.spec, seconds_per_step=seconds_per_step(job.train, job.dt))
     train = [d for d in job.train if d.n_moves < horizon]
     val = [d for d in job.validation if d.n_moves < horizon]
-    val_data = encode(val, job.grid, spec, horizon) if val else None
+    val_data = encode_for(val, job.grid, spec, horizon) if val else None
     result = train_order(
         job.order,
         train,
@@ -102,10 +128,14 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
         progress=job.progress,
     )
     bc, bc_epoch = None, None
+    rules: dict[str, RuleModel] = {}
+    rule_records: dict[str, dict[str, Any]] = {}
     if job.with_bc and job.test:
+        sight_val = encode_rules(val, job.grid, spec, horizon) if val else None
+        rules, rule_records = fit_rules(encode_rules(train, job.grid, spec, horizon), sight_val, job.fit)
         bc, bc_epoch = train_bc(
             train,
-            encode(train, job.grid, spec, horizon),
+            encode_for(train, job.grid, spec, horizon),
             hidden=job.hidden,
             epochs=job.bc_epochs,
             lr=job.fit.lr,
@@ -115,8 +145,14 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
         )
     results: list[EpisodeResult] = []
     if job.test:
+        test_rules = encode_rules(job.test, job.grid, spec, horizon) if rules else None
         results = evaluate(
-            result.model, job.test, encode(job.test, job.grid, spec, horizon), job.evaluation, bc
+            result.model,
+            job.test,
+            encode_for(job.test, job.grid, spec, horizon),
+            job.evaluation,
+            bc,
+            rules={name: (m, test_rules) for name, m in rules.items()},
         )
     return FoldOutcome(
         label=job.label,
@@ -130,4 +166,5 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
         results=results,
         seconds=time.perf_counter() - start,
         resumed=result.resumed,
+        rules=rule_records,
     )

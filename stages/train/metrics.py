@@ -59,6 +59,7 @@ def _fold_record(o: FoldOutcome) -> dict[str, Any]:
         "epochs_chosen_on_validation": all(s.get("validation_nll_per_move") for s in o.stages),
         "bc_best_epoch": o.bc_epoch,
         "seconds_per_step": round(o.spec.seconds_per_step, 6),
+        "rules": o.rules,
         "stay_probability": round(o.stay_probability, 6),
     }
 
@@ -106,7 +107,8 @@ def build_metrics(
             "batch_size": config.batch_size,
             "horizon": config.horizon,
             "dt_s": config.dt,
-            "cell_size_m": config.cell_size_m,
+            "grid_cells": config.grid_cells,
+            "fov_half_angle_deg": config.fov_deg,
             "seed": config.seed,
             "epochs_chosen_on": "validation participants inside each fold's training set (best epoch)",
         },

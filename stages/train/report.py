@@ -18,10 +18,8 @@ import numpy as np
 from matplotlib.patches import Circle
 
 from stages.common.io.atomic import atomic_write_bytes, atomic_write_text
-from stages.common.nav.features import CueState, cue_state
 from stages.common.nav.mdp import Grid
 from stages.train.cv import METRICS
-from stages.train.data import demo_cue
 from stages.train.demos import Demo
 from stages.train.evaluate import MODELS, EpisodeResult, as_policy
 from stages.train.jobs import FoldOutcome, new_model
@@ -30,12 +28,14 @@ __all__ = ["FIGURES", "write_report"]
 
 FIGURES = ("loss_per_stage.png", "reward_moments.png", "rollouts.png")
 LABELS = {
-    "irl": "IRL (causal cue)",
+    "irl": "IRL (learned reward)",
     "bc": "BC (same inputs)",
-    "chase": "chase (fly now)",
-    "running_mean": "running mean",
-    "circle_fit": "circle fit so far",
-    "oracle_goal": "oracle: true goal",
+    "rule_circle_fit": "rule: circle fit so far (fitted)",
+    "rule_running_mean": "rule: running mean (fitted)",
+    "rule_latest": "rule: latest sighting (fitted)",
+    "rule_near": "rule: near side of the circle (fitted)",
+    "rule_first": "rule: first sighting (fitted)",
+    "rule_oracle_goal": "rule: true goal (oracle, fitted)",
     "uniform": "uniform random",
     "humans": "the humans",
 }
@@ -77,23 +77,25 @@ def _loss_figure(final: FoldOutcome) -> bytes:
 def _reward_figure(
     demo: Demo, outcome: FoldOutcome, grid: Grid, horizon: int, hidden: tuple[int, ...]
 ) -> bytes:
-    """The learned r + e at three moments of ``demo``, with the stimulus samples seen by then."""
-    policy = as_policy(new_model(outcome.spec, outcome.weights, hidden), grid, horizon)
-    cue = demo_cue(demo, outcome.spec, horizon)
-    state = cue_state(grid, cue, outcome.spec)
+    """The learned r + e at three moments of ``demo``, with the fly samples seen (in view) by then."""
+    grid = demo.grid or grid
+    policy = as_policy(new_model(outcome.spec, outcome.weights, hidden), grid, horizon, outcome.spec)
     last = min(demo.n_moves, horizon - 1)
     steps = sorted({0, last // 2, last})
+    times = outcome.spec.step_times(demo.t0, horizon)
+    seen_all = demo.seen
     fig, axes = plt.subplots(1, len(steps), figsize=(4 * len(steps), 3.8), squeeze=False)
     for ax, t in zip(axes[0], steps, strict=True):
-        r, e = policy.rewards(grid, CueState(state.u[t : t + 1], state.bin[t : t + 1]))
+        wall = float(times[t])
         im = ax.imshow(
-            (r[0] + e[0]).reshape(grid.ny, grid.nx), origin="lower", extent=_extent(grid), cmap="viridis"
+            policy.reward_map(grid.room_size_xy, demo.sightings.until(wall), now=wall),  # type: ignore[union-attr]
+            origin="lower",
+            extent=_extent(grid),
+            cmap="viridis",
         )
         fig.colorbar(im, ax=ax, fraction=0.046)
-        wall = cue.times[t]
-        seen = demo.stimulus.xy[demo.stimulus.t <= wall]
-        ax.plot(seen[:, 0], seen[:, 1], ".", color="w", ms=2, label="fly seen so far")
-        ax.plot(*cue.point("centre")[t], "wo", mfc="none", ms=9, label="cue centre")
+        seen = seen_all.xy[seen_all.t <= wall]
+        ax.plot(seen[:, 0], seen[:, 1], ".", color="w", ms=2, label="fly seen so far (in view)")
         ax.plot(*grid.centres()[demo.states[min(t, len(demo.states) - 1)]], "bs", label="human now")
         if demo.goal_xy is not None:
             ax.plot(*demo.goal_xy, "rx", ms=9, mew=2, label="goal (not given)")
@@ -102,13 +104,14 @@ def _reward_figure(
     return _png(fig)
 
 
-def _rollout_figure(picks: Sequence[tuple[Demo, EpisodeResult]], grid: Grid) -> bytes:
+def _rollout_figure(picks: Sequence[tuple[Demo, EpisodeResult]], fallback: Grid) -> bytes:
     fig, axes = plt.subplots(1, len(picks), figsize=(4.2 * len(picks), 4.2), squeeze=False)
-    centres = grid.centres()
     for ax, (d, res) in zip(axes[0], picks, strict=True):
+        grid = d.grid or fallback
+        centres = grid.centres()
         ax.plot(d.track_xy[:, 0], d.track_xy[:, 1], color="0.3", lw=2, label="human")
         for name, path in res.paths.items():
-            xy = centres[path] + (MODELS.index(name) - 3) * 0.03
+            xy = centres[path] + (MODELS.index(name) - 4) * 0.02
             ax.plot(xy[:, 0], xy[:, 1], "-", color=_COLOURS[name], lw=1.2, label=LABELS[name])
             ax.plot(*xy[-1], "o", color=_COLOURS[name], ms=4)
         if d.goal_xy is not None:
@@ -198,10 +201,11 @@ def write_report(
         atomic_write_bytes(figs / FIGURES[1], _reward_figure(d, o, grid, horizon, hidden))
         atomic_write_bytes(figs / FIGURES[2], _rollout_figure([(d, r) for d, r, _ in picks], grid))
     ex = metrics["dataset"]["excluded"]
+    kind = metrics["settings"]["features"]
     given = (
-        "the cue as the participant saw it up to each step (causal)"
-        if cv["stimulus"] == "causal"
-        else "given the circle centre (about the goal): the oracle reference, not the hidden-goal task"
+        "given the circle centre (about the goal): the oracle reference, not the hidden-goal task"
+        if cv["stimulus"] != "causal"
+        else f"the fly as the participant could see it up to each step ({kind} features; in view only)"
     )
     page = f"""<!doctype html><html><head><meta charset="utf-8"><title>MIRACLE training run</title>
 <style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto}}

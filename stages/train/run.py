@@ -20,7 +20,6 @@ from schemas import validate
 from stages.common.io.atomic import atomic_write_json, canonical_json
 from stages.common.io.hashing import sha256_bytes, sha256_file
 from stages.common.io.lock import output_lock
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.train.config import CURRICULA, TrainConfig
@@ -35,9 +34,9 @@ from stages.train.cv import (
 )
 from stages.train.demos import Demo
 from stages.train.jobs import FoldJob, FoldOutcome, run_fold_job
+from stages.train.kinds import new_reward
 from stages.train.loading import Excluded, load_demos
 from stages.train.metrics import build_metrics
-from stages.train.model import RewardModel
 from stages.train.report import write_report
 from stages.train.runfiles import WEIGHTS_NAME, run_spec, write_run, write_weights
 
@@ -67,8 +66,8 @@ def _orders(config: TrainConfig) -> list[str]:
 
 def _plan_jobs(config: TrainConfig, demos: Sequence[Demo], grid: Grid, fp: str) -> list[FoldJob]:
     """The final model's job, then one job per (order, fold), main order first."""
-    spec = FeatureSpec(kind=config.features, stimulus=config.stimulus)
-    init = RewardModel(spec, config.hidden, config.seed).to_arrays()
+    spec = config.feature_spec()
+    init = new_reward(spec, config.hidden, config.seed).to_arrays()
     people = sorted({d.participant for d in demos})
 
     def part(names: tuple[str, ...]) -> list[Demo]:
@@ -167,6 +166,21 @@ def _write_model(
     write_run(config.out, spec)
 
 
+def _rule_nll(outcomes: Sequence[FoldOutcome]) -> dict[str, float]:
+    """Each rule's training NLL per move, the mean over the jobs (folds and repeats) that fitted it."""
+    per: dict[str, list[float]] = {}
+    for o in outcomes:
+        for name, rec in o.rules.items():
+            per.setdefault(name, []).append(float(rec["train_nll_per_move"]))
+    return {k: round(sum(v) / len(v), 6) for k, v in sorted(per.items())}
+
+
+def best_rule(outcomes: Sequence[FoldOutcome]) -> str | None:
+    """The rule with the lowest mean training NLL per move over the folds (never the held-out people)."""
+    means = _rule_nll(outcomes)
+    return min(means, key=lambda k: (means[k], k)) if means else None
+
+
 def train_on_demos(
     config: TrainConfig,
     demos: Sequence[Demo],
@@ -197,7 +211,9 @@ def train_on_demos(
         radius=config.success_radius_m,
         seed=config.seed,
         folding=_folding(config, demos),
+        best_rule=best_rule(main_outcomes := [o for o in scored if o.order == config.curriculum]),
     )
+    cv["rules_train_nll_per_move"] = _rule_nll(main_outcomes)
     metrics = build_metrics(
         config, manifest_sha=manifest_sha, demos=demos, excluded=excluded, final=final, folds=scored, cv=cv
     )
@@ -227,7 +243,8 @@ def run(config: TrainConfig) -> TrainResult:
     with output_lock(config.out):
         demos, grid, excluded = load_demos(
             config.dataset,
-            cell_size_m=config.cell_size_m,
+            cells=config.grid_cells,
+            view=config.feature_spec().sightings.view,
             dt=config.dt,
             workers=config.workers,
             progress=config.progress,

@@ -1,6 +1,6 @@
 """The run folder's files: ``run.json`` (what the export needs), ``model.npz`` (final weights), checkpoints.
 
-``RUN/run.json`` (``format: miracle.run`` version 2; read by ``stages.export``) holds the feature spec
+``RUN/run.json`` (``format: miracle.run`` version 3; read by ``stages.export``) holds the feature spec
 (``stages.common.nav.features.FeatureSpec``: kind, stimulus mode, cue spec, seconds per step), the grid and
 MDP settings, the weights' file name and sha256, and the training data's fingerprint (the dataset
 manifest's sha256). Weights are
@@ -23,7 +23,7 @@ from stages.common.nav.policy import weights_bytes
 __all__ = ["RUN_FILE", "RUN_FORMAT_VERSION", "WEIGHTS_NAME", "run_spec", "write_run", "write_weights"]
 
 RUN_FILE = "run.json"
-RUN_FORMAT_VERSION = 2
+RUN_FORMAT_VERSION = 3
 WEIGHTS_NAME = "model.npz"
 
 
@@ -50,7 +50,7 @@ def run_spec(
         "format": "miracle.run",
         "format_version": RUN_FORMAT_VERSION,
         "features": spec.to_dict(),
-        "grid": {**grid.spec(), "room_size_xy": list(grid.room_size_xy)},
+        "grid": {**grid.spec(), "cells": max(grid.nx, grid.ny), "room_size_xy": list(grid.room_size_xy)},
         "mdp": {
             "actions": list(ACTION_NAMES),
             "horizon": horizon,

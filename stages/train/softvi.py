@@ -7,7 +7,9 @@ finite-horizon soft Bellman recursion (``stages.common.nav.policy``) is
 
     V_t(s) = r_t(s) + logsumexp( [c_a + V_{t+1}(s + d_a)]_{a in moves}, e_t(s) ),   V_H = -inf,
 
-with walls blocking moves off the grid, and the policy ``pi_t(a|s) = exp(Q_t(s, a) - V_t(s))``.
+with walls blocking moves off the grid (``c`` is ``(2,)``, shared, or ``(B, 2)``, one pair per episode or
+plan: move costs per metre times each room's cell size), and the policy
+``pi_t(a|s) = exp(Q_t(s, a) - V_t(s))``.
 The logsumexp over the 8 neighbours is a 3 x 3 convolution in shifted exp space: with the episode's
 ``m_t = max_s V_{t+1}(s)``, ``w = exp(V_{t+1} - m_t)`` and the kernel ``K[1+dy, 1+dx] = exp(c_a)`` (zero
 padding is the wall), ``V_t = r_t + m_t + log(conv(w, K) + exp(e_t - m_t))``. Values are kept as logs and the
@@ -47,13 +49,26 @@ __all__ = [
 _FLOOR = 1e-300
 
 
-def _kernel(type_cost: torch.Tensor) -> torch.Tensor:
-    """``(2, 1, 3, 3)``: per move type, ``exp(c_k)`` at each of its moves' offsets."""
-    k = torch.zeros(2, 1, 3, 3, dtype=type_cost.dtype)
-    rows = torch.tensor([1 + dy for _, dy in MOVES])
-    cols = torch.tensor([1 + dx for dx, _ in MOVES])
-    types = torch.as_tensor(MOVE_TYPE)
-    return k.index_put((types, torch.zeros_like(types), rows, cols), torch.exp(type_cost[types]))
+def _ones() -> torch.Tensor:
+    """``(2, 1, 3, 3)``: per move type, ones at each of its moves' offsets (symmetric, so the transposed
+    convolution is the same convolution)."""
+    k = torch.zeros(2, 1, 3, 3, dtype=torch.float64)
+    for (dx, dy), kind in zip(MOVES, MOVE_TYPE.tolist(), strict=True):
+        k[kind, 0, 1 + dy, 1 + dx] = 1.0
+    return k
+
+
+_ONES = _ones()
+
+
+def _exp_cost(type_cost: torch.Tensor) -> torch.Tensor:
+    """``(1 or B, 2, 1, 1)`` ``exp(c_k)`` from costs ``(2,)`` (shared) or ``(B, 2)`` (one pair per map)."""
+    return torch.exp(type_cost.reshape(-1, 2))[:, :, None, None]
+
+
+def _neighbours(w: torch.Tensor, ec: torch.Tensor) -> torch.Tensor:
+    """``(B, 2, ny, nx)``: per move type, ``sum_a exp(c_a) w(s + d_a)`` over its moves (zero off the grid)."""
+    return F.conv2d(w[:, None], _ONES.to(w.dtype), padding=1) * ec
 
 
 @dataclass(frozen=True)
@@ -65,7 +80,7 @@ class SoftVI:
     z: torch.Tensor  # (H, B, ny, nx): conv(w_t, K) + exp(e_t - m_t)
     ee: torch.Tensor  # (H, B, ny, nx): exp(e_t - m_t)
     straight: torch.Tensor  # (H, B, ny, nx): the straight moves' part of conv(w_t, K)
-    kernel: torch.Tensor
+    ec: torch.Tensor  # (1 or B, 2, 1, 1): exp of the move-type costs
     per_step: bool = False  # the rewards had a step axis: visitations are kept per step
 
 
@@ -85,9 +100,9 @@ def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horiz
     differentiable in all inputs."""
     per_step = r.dim() == 4 or e.dim() == 4
     rs, es = _steps(r, horizon), _steps(e, horizon)
+    ec = _exp_cost(type_cost)
     if not (torch.is_grad_enabled() and any(x.requires_grad for x in (r, e, type_cost))):
-        return _soft_values_filled(rs, es, _kernel(type_cost), per_step)
-    kernel = _kernel(type_cost)
+        return _soft_values_filled(rs, es, ec, per_step)
     # last step: only the exit is left, V_{H-1} = r + e (shift m = max e, no moves)
     last = horizon - 1
     m = es[last].amax(dim=(1, 2), keepdim=True)
@@ -104,7 +119,7 @@ def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horiz
     for t in range(horizon - 2, -1, -1):
         m = v.amax(dim=(1, 2), keepdim=True)
         w = torch.exp(v - m)
-        parts = F.conv2d(w[:, None], kernel, padding=1)
+        parts = _neighbours(w, ec)
         ee = torch.exp(es[t] - m)
         z = (parts[:, 0] + parts[:, 1] + ee).clamp_min(_FLOOR)
         v = rs[t] + m + torch.log(z)
@@ -114,10 +129,10 @@ def soft_values(r: torch.Tensor, e: torch.Tensor, type_cost: torch.Tensor, horiz
         ees.append(ee)
         sts.append(parts[:, 0])
     rev = lambda xs: torch.stack(xs[::-1])  # noqa: E731
-    return SoftVI(rev(vs), rev(ws), rev(zs), rev(ees), rev(sts), kernel, per_step)
+    return SoftVI(rev(vs), rev(ws), rev(zs), rev(ees), rev(sts), ec, per_step)
 
 
-def _soft_values_filled(rs: torch.Tensor, es: torch.Tensor, kernel: torch.Tensor, per_step: bool) -> SoftVI:
+def _soft_values_filled(rs: torch.Tensor, es: torch.Tensor, ec: torch.Tensor, per_step: bool) -> SoftVI:
     """:func:`soft_values` without autograd, written into preallocated tensors (no stacking)."""
     h = rs.shape[0]
     v = torch.empty((h + 1, *rs.shape[1:]), dtype=rs.dtype)
@@ -131,18 +146,18 @@ def _soft_values_filled(rs: torch.Tensor, es: torch.Tensor, kernel: torch.Tensor
     for t in range(h - 2, -1, -1):
         m = v[t + 1].amax(dim=(1, 2), keepdim=True)
         torch.exp(v[t + 1] - m, out=w[t])
-        parts = F.conv2d(w[t][:, None], kernel, padding=1)
+        parts = _neighbours(w[t], ec)
         torch.exp(es[t] - m, out=ee[t])
         z[t] = (parts[:, 0] + parts[:, 1] + ee[t]).clamp_min(_FLOOR)
         v[t] = rs[t] + m + torch.log(z[t])
         st[t] = parts[:, 0]
-    return SoftVI(v, w, z, ee, st, kernel, per_step)
+    return SoftVI(v, w, z, ee, st, ec, per_step)
 
 
-def _flipped(kernel: torch.Tensor) -> torch.Tensor:
-    """``(1, 1, 3, 3)`` all moves' kernel flipped: ``conv2d`` with it is the transposed convolution (the
-    flow into each cell from its neighbours), which runs faster on CPU as a plain convolution."""
-    return kernel.sum(dim=0, keepdim=True).flip(dims=(2, 3))
+def _inflow(u: torch.Tensor, ec: torch.Tensor) -> torch.Tensor:
+    """``(B, ny, nx)`` flow into each cell from its neighbours: the transposed convolution, which for the
+    symmetric move kernels is the convolution itself."""
+    return _neighbours(u, ec).sum(dim=1)
 
 
 @dataclass(frozen=True)
@@ -171,7 +186,6 @@ def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Vis
         d = d.reshape(b, ny, nx)
         states, exits = [], []
         straight, moved = torch.zeros_like(d), torch.zeros_like(d)
-        k_all = _flipped(sv.kernel)
         for t in range(sv.w.shape[0]):
             u = d / sv.z[t]
             states.append(d)
@@ -179,7 +193,7 @@ def forward_visitations(sv: SoftVI, e: torch.Tensor, start: torch.Tensor) -> Vis
             if t + 1 == sv.w.shape[0]:
                 break
             straight += u * sv.straight[t]
-            d = F.conv2d(u[:, None], k_all, padding=1)[:, 0] * sv.w[t]
+            d = _inflow(u, sv.ec) * sv.w[t]
             moved += d
         n_straight = straight.sum(dim=(1, 2))
         moves = torch.stack([n_straight, moved.sum(dim=(1, 2)) - n_straight], dim=1)
@@ -200,7 +214,6 @@ def source_visitations(sv: SoftVI, sources: torch.Tensor) -> Visitations:
         d = sources[0].clone()
         states, exits = torch.zeros_like(d), torch.zeros_like(d)
         straight, moved = torch.zeros_like(d), torch.zeros_like(d)
-        k_all = _flipped(sv.kernel)
         for t in range(sv.w.shape[0]):
             u = d / sv.z[t]
             states += d
@@ -208,7 +221,7 @@ def source_visitations(sv: SoftVI, sources: torch.Tensor) -> Visitations:
             if t + 1 == sv.w.shape[0]:
                 break
             straight += u * sv.straight[t]
-            flow = F.conv2d(u[:, None], k_all, padding=1)[:, 0] * sv.w[t]
+            flow = _inflow(u, sv.ec) * sv.w[t]
             moved += flow
             d = flow + sources[t + 1]
         n_straight = straight.sum(dim=(1, 2))
@@ -228,7 +241,7 @@ def surrogate_loss(
     return (
         ((expected.states - demo.states) * r).sum()
         + ((expected.exits - demo.exits) * e).sum()
-        + ((expected.moves - demo.moves).sum(dim=0) * type_cost).sum()
+        + ((expected.moves - demo.moves) * type_cost.reshape(-1, 2)).sum()
     )
 
 
@@ -242,5 +255,5 @@ def demo_nll(
     demo: Visitations,
 ) -> torch.Tensor:
     """``(B,)`` exact NLL of each demonstration: ``V_0(s_0)`` minus the demonstration's return."""
-    ret = _total(demo.states * r) + _total(demo.exits * e) + (demo.moves * type_cost[None]).sum(1)
+    ret = _total(demo.states * r) + _total(demo.exits * e) + (demo.moves * type_cost.reshape(-1, 2)).sum(1)
     return sv.v[0].flatten(1)[torch.arange(start.shape[0]), start] - ret

@@ -17,11 +17,13 @@ or over 0.15 m, where ``CueSpec`` starts trusting the circle fit; the input is t
 Every change of cell or bin is a new plan, so the bins are few. Before the first sample is seen the cue
 is the room's centre cell in bin 0.
 
-Networks and their inputs (``kind``):
+Networks and their inputs (``kind``; the default kind, ``sightings``, reads the sightings themselves and
+has none of these inputs: ``stages.common.nav.sighting_features``, whose sizes travel in ``sightings``):
 
-- ``relative`` (default): ``reward`` (cue offset ``dx, dy, dist`` over ``FEATURE_SCALE_M`` and the
+- ``circle`` (formerly ``relative``; the ablation row): ``reward`` (cue offset ``dx, dy, dist`` over
+  ``FEATURE_SCALE_M`` and the
   spread) + ``reward_cell`` (distance to the nearest wall); ``exit`` (the cue inputs);
-- ``full``: as ``relative`` with the absolute position in ``reward_cell``;
+- ``full``: as ``circle`` with the absolute position in ``reward_cell``;
 - ``position``: the paper's, no stimulus at all: ``reward`` and ``exit`` of ``x, y`` (static).
 
 ``stimulus``: ``causal`` (the default, the cue at each step) or ``centre`` (an oracle reference: the
@@ -38,6 +40,7 @@ import numpy as np
 from schemas.errors import ConfigError
 from stages.common.nav.cue import CueSpec, CueTrack, StimulusTrack, cue_track
 from stages.common.nav.mdp import FEATURE_SCALE_M, Grid, canonical_kind
+from stages.common.nav.sighting_features import SightingSpec
 
 __all__ = [
     "CELL_INPUTS",
@@ -61,7 +64,8 @@ CELL_INPUTS = ("x_over_half_width", "y_over_half_depth", "dist_wall")
 NETWORKS = ("reward", "reward_cell", "exit")
 STIMULUS_MODES = ("causal", "centre")
 _KIND_INPUTS: dict[str, dict[str, tuple[str, ...]]] = {
-    "relative": {"reward": CUE_INPUTS, "reward_cell": ("dist_wall",), "exit": CUE_INPUTS},
+    "sightings": {},
+    "circle": {"reward": CUE_INPUTS, "reward_cell": ("dist_wall",), "exit": CUE_INPUTS},
     "full": {"reward": CUE_INPUTS, "reward_cell": CELL_INPUTS, "exit": CUE_INPUTS},
     "position": {"reward": CELL_INPUTS[:2], "exit": CELL_INPUTS[:2]},
 }
@@ -71,11 +75,12 @@ _KIND_INPUTS: dict[str, dict[str, tuple[str, ...]]] = {
 class FeatureSpec:
     """Everything that turns a stimulus track into reward inputs (stored in the policy artifact)."""
 
-    kind: str = "relative"
+    kind: str = "sightings"
     stimulus: str = "causal"
     seconds_per_step: float = 0.4
     spread_edges_m: tuple[float, ...] = (0.15,)
     cue: CueSpec = field(default_factory=CueSpec)
+    sightings: SightingSpec = field(default_factory=SightingSpec)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kind", canonical_kind(self.kind))
@@ -106,6 +111,7 @@ class FeatureSpec:
         out = asdict(self)
         out["spread_edges_m"] = list(self.spread_edges_m)
         out["cue"] = self.cue.to_dict()
+        out["sightings"] = self.sightings.to_dict()
         out["cue_point"] = "centre"
         out["scale_m"] = FEATURE_SCALE_M
         out["lattice"] = "cue snapped to its cell; spread_cue = lower edge of its spread bin"
@@ -120,6 +126,7 @@ class FeatureSpec:
             seconds_per_step=float(data["seconds_per_step"]),
             spread_edges_m=tuple(float(x) for x in data["spread_edges_m"]),
             cue=CueSpec.from_dict(data["cue"]),
+            sightings=SightingSpec.from_dict(data["sightings"]) if "sightings" in data else SightingSpec(),
         )
 
 

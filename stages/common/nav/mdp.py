@@ -1,7 +1,8 @@
 """The navigation MDP shared by training and planning (numpy only): grid, actions, features.
 
 States are the cells of a grid laid over the room (frame ``room``, origin at the room centre, cell size
-``cell_size_m``, so DeFINE's 10 x 10 m room at 0.5 m is the paper's 20 x 20 = 400 states). Actions are the
+``cell_size_m``; training and the robot use 20 cells along the room's longer side, :meth:`Grid.for_room`,
+so every square room, 6 or 12 m, is the paper's 20 x 20 = 400 states). Actions are the
 8 moves to a neighbouring cell plus ``exit``, which leads to an absorbing zero-reward end state: an episode
 is a sequence of moves ended by one exit. Moves through a wall (off the grid) are not available. Standing
 still is not an MDP action: demonstrations are collapsed to cell changes and the time spent in a cell is
@@ -46,9 +47,13 @@ ACTION_NAMES: tuple[str, ...] = ("E", "NE", "N", "NW", "W", "SW", "S", "SE", "ex
 #: Move type of each move: 0 = straight, 1 = diagonal (each type has its own learned cost).
 MOVE_TYPE = np.array([abs(dx) + abs(dy) - 1 for dx, dy in MOVES], dtype=np.int64)
 FEATURE_SCALE_M = 5.0
-#: ``default`` is an alias of the default kind (``relative``), kept for callers written before the name.
-FEATURE_KINDS = ("default", "position", "relative", "full")
-DEFAULT_FEATURES = "relative"
+#: ``sightings`` (the default): the learned reward reads the in-view sightings themselves
+#: (``stages.common.nav.sighting_features``); ``circle``: the Kasa circle-fit cue (the ablation row;
+#: ``relative`` is its former name); ``full``: circle + absolute position; ``position``: the paper's.
+#: ``default`` is an alias of the default kind.
+FEATURE_KINDS = ("default", "sightings", "circle", "relative", "full", "position")
+DEFAULT_FEATURES = "sightings"
+_ALIASES = {"default": DEFAULT_FEATURES, "relative": "circle"}
 
 
 @dataclass(frozen=True)
@@ -127,13 +132,19 @@ class Grid:
         by, bx = np.divmod(np.asarray(b), self.nx)
         return np.maximum(np.abs(ax - bx), np.abs(ay - by))
 
+    @classmethod
+    def for_room(cls, room_size_xy: tuple[float, float], cells: int = 20) -> Grid:
+        """The grid of a room with ``cells`` square cells along its longer side."""
+        w, h = float(room_size_xy[0]), float(room_size_xy[1])
+        return cls((w, h), max(w, h) / cells)
+
     def spec(self) -> dict[str, float | int]:
         return {"cell_size_m": self.cell_size_m, "nx": self.nx, "ny": self.ny}
 
 
 def canonical_kind(kind: str) -> str:
-    """``kind`` with the alias ``default`` resolved; unknown kinds are refused."""
+    """``kind`` with the aliases ``default`` and ``relative`` resolved; unknown kinds are refused."""
     if kind not in FEATURE_KINDS:
         msg = f"features: unknown kind {kind!r}; use one of {', '.join(FEATURE_KINDS)}"
         raise ConfigError(msg)
-    return DEFAULT_FEATURES if kind == "default" else kind
+    return _ALIASES.get(kind, kind)

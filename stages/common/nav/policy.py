@@ -9,20 +9,29 @@ Folder layout (schema ``miracle.policy``)::
 ``W`` is ``(in, out)``: ``h = relu(x @ W + b)`` for hidden layers, linear output.
 
 Planning is finite-horizon soft value iteration in log space on the grid of the room the policy is used in
-(``stages.common.nav.mdp``), with rewards from the observer's cue (``stages.common.nav.features``: the
-feature spec, the cue spec and the seconds per model step travel in ``policy.json``):
+(``stages.common.nav.mdp``: ``grid.cells`` cells along the room's longer side), with rewards from what the
+observer saw: for ``features.kind == "sightings"`` (format 3's default) the in-view sightings themselves
+(``stages.common.nav.sighting_features``: networks ``phi``, ``tau``, ``rho``, ``wall``), for the circle
+kinds the circle-fit cue (``stages.common.nav.features``: ``reward``, ``reward_cell``, ``exit``). The
+feature spec, the view, the cue spec and the seconds per model step travel in ``policy.json``. Move costs
+are per metre (``move_cost (8,)``): a move costs that times its length in the room's cells.
 
     Q_t(s, a)    = r_t(s) + c_a + V_{t+1}(s')    for the 8 moves (walls block)
     Q_t(s, exit) = r_t(s) + e_t(s)               the absorbing end state is worth 0
     V_t(s)       = logsumexp_a Q_t(s, a),        V_H = -inf (every plan ends by the horizon H)
 
 and the policy is ``pi_t(a|s) = exp(Q_t(s, a) - V_t(s))``; temperature 0 takes the argmax (greedy).
-A robot knows the cue only up to now, so :meth:`Policy.plan` holds the cue seen so far for every future
-step (replan as more is seen); :meth:`Policy.causal_rollout` replays a whole episode that way, each
-step's decision from the cue at that step's wall time, as the training stage's evaluation does.
+A robot knows only what it has seen up to now: :meth:`Policy.decide` (contract C) plans from the
+sightings so far, held for every future step, and returns the decision at the robot's cell: ``stop``
+when the soft policy's most likely action there is the exit (the learned stop: no hand-written final
+approach), ``p_exit``, the most likely path to the exit and its next waypoint. Call it again as more is
+seen (training replans every ``sightings.replan_steps`` model steps; a robot may replan more often).
+:meth:`Policy.plan` gives the path alone; :meth:`Policy.causal_rollout` replays a whole episode, each
+step's decision from the plan in force at that step's wall time, as the training stage's evaluation does.
 
-``reward.npz`` holds one MLP per network of the feature spec (``reward``, ``reward_cell``, ``exit``:
-``{name}/W{i}``, ``{name}/b{i}``) and ``move_cost (8,)``; ``r = reward + reward_cell``, ``e = exit``.
+``reward.npz`` holds one MLP per network of the feature kind (``{name}/W{i}``, ``{name}/b{i}``) and
+``move_cost (8,)`` (nats per metre of each move). Format 2 artifacts (cue networks, costs per move) are
+refused with a message to re-train and re-export.
 """
 
 from __future__ import annotations
@@ -50,12 +59,16 @@ from stages.common.nav.features import (
     cue_state,
     episode_cue,
 )
-from stages.common.nav.mdp import EXIT, N_ACTIONS, N_MOVES, Grid
+from stages.common.nav.mdp import EXIT, MOVES, N_ACTIONS, N_MOVES, Grid
+from stages.common.nav.sighting_features import epochs, mlp, plan_inputs, reward_maps
+from stages.common.nav.sightings import Sightings
 
 __all__ = [
     "POLICY_FILE",
     "POLICY_FORMAT_VERSION",
+    "SIGHT_LAYERS",
     "WEIGHTS_FILE",
+    "Decision",
     "Policy",
     "causal_rollout",
     "mlp_forward",
@@ -67,7 +80,11 @@ __all__ = [
 ]
 
 #: 2: rewards from the observer's cue per step (feature spec, cue spec, seconds per step in policy.json)
-POLICY_FORMAT_VERSION = 2
+#: 3: the sightings reward (default), grids of ``cells`` per room side, move costs per metre, decide()
+POLICY_FORMAT_VERSION = 3
+#: Input and output sizes of the sightings networks, from the spec's ``phi_out``.
+SIGHT_LAYERS = {"phi": (3, None), "tau": (2, 1), "rho": (None, 2), "wall": (1, 1)}
+_MOVE_LENGTH = np.array([np.hypot(dx, dy) for dx, dy in MOVES])
 POLICY_FILE = "policy.json"
 WEIGHTS_FILE = "reward.npz"
 
@@ -121,13 +138,8 @@ def read_weights(path: Path) -> dict[str, np.ndarray]:
 
 
 def mlp_forward(layers: Layers, x: np.ndarray) -> np.ndarray:
-    """``(N,)`` output of the MLP ``layers`` (ReLU between layers, linear last) on inputs ``(N, in)``."""
-    h = np.asarray(x, dtype=np.float64)
-    for i, (w, b) in enumerate(layers):
-        h = h @ w + b
-        if i < len(layers) - 1:
-            h = np.maximum(h, 0.0)
-    return h[:, 0]
+    """``(N,)`` output of the one-output MLP ``layers`` (ReLU between layers, linear last) on ``(N, in)``."""
+    return np.asarray(mlp(layers, x)[:, 0])
 
 
 def soft_value_iteration(
@@ -181,7 +193,7 @@ def _fail(folder: Path, problem: str) -> ArtifactError:
     return ArtifactError(f"{folder}: {problem}; re-export it with `miracle export RUN --out {folder}`")
 
 
-def _layers(weights: Any, prefix: str, n_inputs: int, folder: Path) -> Layers:
+def _layers(weights: Any, prefix: str, n_inputs: int, folder: Path, n_out: int = 1) -> Layers:
     layers: Layers = []
     expected_in = n_inputs
     while f"{prefix}/W{len(layers)}" in weights:
@@ -193,8 +205,10 @@ def _layers(weights: Any, prefix: str, n_inputs: int, folder: Path) -> Layers:
             raise _fail(folder, msg)
         layers.append((w.astype(np.float64), b.astype(np.float64)))
         expected_in = w.shape[1]
-    if not layers or expected_in != 1:
-        raise _fail(folder, f"{WEIGHTS_FILE} holds no complete {prefix!r} network ending in one output")
+    if not layers or expected_in != n_out:
+        raise _fail(
+            folder, f"{WEIGHTS_FILE} holds no complete {prefix!r} network ending in {n_out} output(s)"
+        )
     return layers
 
 
@@ -248,12 +262,29 @@ def unique_states(state: CueState) -> tuple[CueState, np.ndarray]:
 
 
 @dataclass(frozen=True)
+class Decision:
+    """The learned policy's decision at the robot's cell (contract C): ``stop`` (its most likely action
+    there is the exit), ``p_exit`` (the exit's probability), ``waypoints (K, 2)`` (the most likely path to
+    the exit, cell centres in metres, from the robot's cell) and ``next_xy`` (the next waypoint; None
+    when stopping)."""
+
+    stop: bool
+    p_exit: float
+    waypoints: np.ndarray
+    next_xy: np.ndarray | None
+
+
+Observation = Sightings | CueTrack | StimulusTrack | np.ndarray
+
+
+@dataclass(frozen=True)
 class Policy:
-    """A loaded policy: its networks (by name), move costs, the feature spec and the MDP settings."""
+    """A loaded policy: its networks (by name), move costs per metre, the feature spec and the MDP
+    settings."""
 
     meta: dict[str, Any]
     networks: dict[str, Layers]
-    move_cost: np.ndarray
+    move_cost: np.ndarray  # (8,) nats per metre of each move
 
     @classmethod
     def load(cls, folder: Path) -> Policy:
@@ -270,11 +301,16 @@ class Policy:
             spec = FeatureSpec.from_dict(meta["features"])
         except (KeyError, TypeError, ValueError, ConfigError) as err:
             raise _fail(folder, f"{POLICY_FILE} features are not a valid feature spec ({err})") from err
-        networks = {
-            name: _layers(weights, name, len(spec.inputs(name)), folder)
-            for name in NETWORKS
-            if spec.inputs(name)
-        }
+        if spec.kind == "sightings":
+            p = spec.sightings.phi_out
+            sizes = {n: (i or 2 * p + 2, o or p) for n, (i, o) in SIGHT_LAYERS.items()}
+            networks = {n: _layers(weights, n, i, folder, o) for n, (i, o) in sizes.items()}
+        else:
+            networks = {
+                name: _layers(weights, name, len(spec.inputs(name)), folder)
+                for name in NETWORKS
+                if spec.inputs(name)
+            }
         return cls(meta=meta, networks=networks, move_cost=move_cost.astype(np.float64))
 
     @property
@@ -295,8 +331,75 @@ class Policy:
         return int(self.meta["mdp"]["horizon"])
 
     def grid(self, room_size_xy: tuple[float, float]) -> Grid:
-        """The planning grid for a room of ``room_size_xy`` metres at the trained cell size."""
-        return Grid((float(room_size_xy[0]), float(room_size_xy[1])), float(self.meta["grid"]["cell_size_m"]))
+        """The planning grid for a room of ``room_size_xy`` metres: the trained number of cells along its
+        longer side."""
+        return Grid.for_room(
+            (float(room_size_xy[0]), float(room_size_xy[1])), int(self.meta["grid"]["cells"])
+        )
+
+    def move_costs(self, grid: Grid) -> np.ndarray:
+        """``(8,)`` nats per move on ``grid`` (the costs per metre times each move's length)."""
+        return np.asarray(self.move_cost * grid.cell_size_m * _MOVE_LENGTH)
+
+    def _sight_rewards(self, grid: Grid, seen: Sightings, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``r, e (T, S)`` of plans made at ``times`` from the in-view sightings ``seen``."""
+        spec = self.features.sightings
+        plans = [plan_inputs(seen, float(t), grid, spec, seen.n_flies) for t in times]
+        return reward_maps(self.networks, grid, spec, plans)
+
+    def _circle_track(self, obs: Observation) -> CueTrack | StimulusTrack | np.ndarray:
+        """What the circle kinds read: sightings become the first fly's in-view samples."""
+        if isinstance(obs, Sightings):
+            seen = obs.seen()
+            first = seen.fly == 0
+            return StimulusTrack(seen.t[first], seen.xy[first])
+        return obs
+
+    def observation_rewards(
+        self, grid: Grid, obs: Observation, now: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``r, e (S,)`` of a plan made at ``now`` from ``obs`` (sightings for the sightings kind; for the
+        circle kinds also a cue track, a stimulus track or a point, as :meth:`cue_of` takes)."""
+        if self.feature_kind == "sightings":
+            if not isinstance(obs, Sightings):
+                raise ConfigError("policy: a sightings policy reads Sightings (stages.common.nav.sightings)")
+            seen = obs.seen()
+            t = float(now) if now is not None else (float(obs.t[-1]) if len(obs) else 0.0)
+            r, e = self._sight_rewards(grid, seen, np.array([t]))
+            return r[0], e[0]
+        state = cue_state(grid, self.cue_of(self._circle_track(obs), now), self.features)
+        r, e = self.rewards(grid, CueState(state.u[-1:], state.bin[-1:]))
+        return r[0], e[0]
+
+    def decide(
+        self,
+        room_size_xy: tuple[float, float],
+        xy: np.ndarray,
+        sightings: Observation,
+        now: float,
+        blocked: np.ndarray | None = None,
+    ) -> Decision:
+        """The decision at ``xy`` (metres) at time ``now`` from what was seen up to then (module doc).
+        ``blocked``: cells the robot may not enter (``(S,)`` or ``(ny, nx)`` bool), never planned into."""
+        grid = self.grid(room_size_xy)
+        r, e = self.observation_rewards(grid, sightings, now)
+        nxt = grid.next_states()
+        if blocked is not None:
+            cells = np.asarray(blocked, dtype=bool).reshape(-1)
+            if cells.shape != (grid.n_states,):
+                raise ConfigError(f"decide: blocked has {cells.size} cells, the grid {grid.n_states}")
+            nxt = np.where((nxt >= 0) & cells[np.maximum(nxt, 0)], -1, nxt)
+        q, v = soft_value_iteration(r, e, self.move_costs(grid), nxt, self.horizon)
+        s = int(grid.state_of(np.asarray(xy, dtype=np.float64).reshape(2)))
+        p = np.exp(q[0, s] - v[0, s])
+        path = grid.centres()[rollout(q, nxt, s)]
+        stop = int(np.argmax(q[0, s])) == EXIT
+        return Decision(
+            stop=stop,
+            p_exit=float(p[EXIT]),
+            waypoints=path,
+            next_xy=None if stop else path[min(1, len(path) - 1)],
+        )
 
     def cue_of(self, cue: CueTrack | StimulusTrack | np.ndarray, now: float | None = None) -> CueTrack:
         """A :class:`CueTrack` from what the caller has: a cue track as is; a stimulus track's cue at
@@ -326,19 +429,23 @@ class Policy:
         return np.asarray(r), np.asarray(out["exit"])
 
     def reward_map(
-        self, room_size_xy: tuple[float, float], cue: CueTrack | StimulusTrack | np.ndarray
+        self, room_size_xy: tuple[float, float], cue: Observation, now: float | None = None
     ) -> np.ndarray:
-        """``(ny, nx)`` reward of ending the episode in each cell, ``r(s) + e(s)``, at the cue (first row)."""
+        """``(ny, nx)`` reward of ending the episode in each cell, ``r(s) + e(s)``, from what was seen by
+        ``now`` (a cue track: its first row)."""
         grid = self.grid(room_size_xy)
-        state = cue_state(grid, self.cue_of(cue), self.features)
-        r, e = self.rewards(grid, CueState(state.u[:1], state.bin[:1]))
-        return (r[0] + e[0]).reshape(grid.ny, grid.nx)
+        if isinstance(cue, CueTrack):
+            state = cue_state(grid, cue, self.features)
+            r1, e1 = self.rewards(grid, CueState(state.u[:1], state.bin[:1]))
+            return (r1[0] + e1[0]).reshape(grid.ny, grid.nx)
+        r, e = self.observation_rewards(grid, cue, now)
+        return (r + e).reshape(grid.ny, grid.nx)
 
     def plan(
         self,
         room_size_xy: tuple[float, float],
         start_xy: np.ndarray,
-        cue: CueTrack | StimulusTrack | np.ndarray,
+        cue: Observation,
         *,
         now: float | None = None,
         temperature: float = 0.0,
@@ -348,7 +455,9 @@ class Policy:
         """``(K, 2)`` cell-centre waypoints (room frame, metres) from the start cell until the policy exits.
 
         ``cue``: a :class:`StimulusTrack` of what the robot saw (its cue at ``now``, default the last
-        sample), a one-row :class:`CueTrack`, or a point ``(2,)`` taken as a known centre; the cue is held
+        sample), a one-row :class:`CueTrack`, or a point ``(2,)`` taken as a known centre (circle kinds);
+        :class:`Sightings` (every kind: the sightings kind reads them, the circle kinds the first fly's
+        in-view samples); what was seen is held
         for every step of the plan (replan when more is seen). A :class:`CueTrack` with one row per step
         gives the time-varying reward of training instead. ``max_steps`` is the horizon in moves (default:
         the policy's trained horizon).
@@ -357,15 +466,17 @@ class Policy:
         horizon = self.horizon if max_steps is None else int(max_steps)
         if horizon < 1:
             raise ConfigError(f"plan: max_steps must be at least 1, got {max_steps}")
-        track = self.cue_of(cue, now)
-        state = cue_state(grid, track, self.features)
-        r, e = self.rewards(grid, state)
-        if len(state.bin) >= horizon:
-            r, e = r[:horizon], e[:horizon]
+        if isinstance(cue, CueTrack) and self.feature_kind != "sightings":
+            state = cue_state(grid, cue, self.features)
+            r, e = self.rewards(grid, state)
+            if len(state.bin) >= horizon:
+                r, e = r[:horizon], e[:horizon]
+            else:
+                r, e = r[-1], e[-1]
         else:
-            r, e = r[-1], e[-1]
+            r, e = self.observation_rewards(grid, cue, now)
         nxt = grid.next_states()
-        q, _ = soft_value_iteration(r, e, self.move_cost, nxt, horizon)
+        q, _ = soft_value_iteration(r, e, self.move_costs(grid), nxt, horizon)
         start = int(grid.state_of(np.asarray(start_xy, dtype=np.float64).reshape(2)))
         return grid.centres()[rollout(q, nxt, start, temperature, rng)]
 
@@ -373,24 +484,41 @@ class Policy:
         self,
         grid: Grid,
         start: int,
-        track: StimulusTrack,
+        track: StimulusTrack | Sightings,
         t0: float,
         *,
         temperature: float = 0.0,
         rng: np.random.Generator | None = None,
+        replan_until: int | None = None,
     ) -> np.ndarray:
-        """States of a replay from ``start`` (state index) with the cue as seen at each step's wall time
-        (``t0 + t * seconds_per_step``), each step planned with that cue held (:func:`causal_rollout`)."""
+        """States of a replay from ``start`` (state index) where each step decides from the plan in force
+        at its wall time (``t0 + t * seconds_per_step``): the circle cue of that step, or for the
+        sightings kind the plan of its decision epoch (every ``replan_steps`` steps when a new in-view
+        sighting arrived, as training; no new plan after step ``replan_until``, default the horizon's last:
+        a logged episode ends, and nothing is seen after it), held for every later step
+        (:func:`causal_rollout`)."""
         spec = self.features
-        cue = episode_cue(track, spec.step_times(t0, self.horizon), spec)
-        distinct, keys = unique_states(cue_state(grid, cue, spec))
-        r, e = self.rewards(grid, distinct)
+        times = spec.step_times(t0, self.horizon)
+        if spec.kind == "sightings":
+            if not isinstance(track, Sightings):
+                raise ConfigError("causal_rollout: a sightings policy replays Sightings")
+            seen = track.seen()
+            until = self.horizon - 1 if replan_until is None else int(replan_until)
+            steps = epochs(seen.t, times, spec.sightings.replan_steps, until)
+            uniq, keys = np.unique(steps, return_inverse=True)
+            r, e = self._sight_rewards(grid, seen, times[uniq])
+        else:
+            obs = self._circle_track(track)
+            cue = episode_cue(obs, times, spec)  # type: ignore[arg-type]
+            distinct, keys = unique_states(cue_state(grid, cue, spec))
+            r, e = self.rewards(grid, distinct)
         nxt = grid.next_states()
+        costs = self.move_costs(grid)
         cache: dict[int, np.ndarray] = {}
 
         def q_of(k: int) -> np.ndarray:
             if k not in cache:
-                cache[k] = soft_value_iteration(r[k], e[k], self.move_cost, nxt, self.horizon)[0]
+                cache[k] = soft_value_iteration(r[k], e[k], costs, nxt, self.horizon)[0]
             return cache[k]
 
         return causal_rollout(q_of, keys, nxt, start, temperature=temperature, rng=rng)
@@ -407,6 +535,8 @@ def _read_meta(folder: Path) -> dict[str, Any]:
     version = meta.get("format_version") if isinstance(meta, dict) else None
     if version != POLICY_FORMAT_VERSION:
         msg = f"{POLICY_FILE} has format_version {version!r}, this code reads {POLICY_FORMAT_VERSION}"
+        if isinstance(version, int) and version < POLICY_FORMAT_VERSION:
+            msg += " (an older policy: re-train with `miracle train` and re-export)"
         raise _fail(folder, msg)
     try:
         validate("miracle.policy", meta, str(spec))

@@ -27,7 +27,7 @@ def test_cli_export_is_valid_and_deterministic(run_dir: Path, tmp_path: Path) ->
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
     spec = json.loads((tmp_path / "a" / POLICY_FILE).read_text())
     validate("miracle.policy", spec, "policy.json")
-    assert spec["features"]["kind"] == "relative" and spec["features"]["stimulus"] == "causal"
+    assert spec["features"]["kind"] == "sightings" and spec["features"]["stimulus"] == "causal"
     assert spec["features"]["seconds_per_step"] > 0.1 and len(spec["actions"]) == 9
     assert "nll_per_move" in spec["metrics"]["heldout"]
     assert (tmp_path / "a" / "run_record.json").is_file()

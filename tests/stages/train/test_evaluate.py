@@ -9,55 +9,55 @@ from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.train.bc import train_bc
 from stages.train.cv import plan_folds
-from stages.train.data import encode
-from stages.train.evaluate import EvalSettings, as_policy, causal_plans, evaluate, walk_to_points
-from stages.train.model import RewardModel
+from stages.train.evaluate import MODELS, RULE_MODELS, EvalSettings, as_policy, causal_plans, evaluate
+from stages.train.fit import FitSettings
+from stages.train.jobs import fit_rules
+from stages.train.kinds import encode_for, encode_rules, new_reward
 from stages.train.stats import ratio_ci
 from stages.train.synthetic import synthetic_demos
 
 GRID = Grid((10.0, 10.0), 0.5)
-SPEC = FeatureSpec(seconds_per_step=0.4)
 H = 40
 
 
-@pytest.fixture(scope="module")
-def scored() -> tuple:
+@pytest.fixture(scope="module", params=["circle", "sightings"])
+def scored(request: pytest.FixtureRequest) -> tuple:
+    spec = FeatureSpec(kind=request.param, seconds_per_step=0.4)
     demos = synthetic_demos(np.random.default_rng(4), 10, GRID)
-    data = encode(demos, GRID, SPEC, H)
-    model = RewardModel(SPEC, (16, 16), seed=2)
+    data = encode_for(demos, GRID, spec, H)
+    model = new_reward(spec, (16, 16), seed=2)
     bc, _ = train_bc(demos, data, hidden=(16, 16), epochs=2, lr=1e-3, seed=0, progress=False)
+    sight = encode_rules(demos, GRID, spec, H)
+    fit = FitSettings(epochs=1, lr=0.1, cost_lr=0.1, batch_size=5, horizon=H, seed=0)
+    rules, _ = fit_rules(sight, None, fit)
     settings = EvalSettings(horizon=H, success_radius_m=0.5, seed=0, samples=2)
-    return demos, data, model, evaluate(model, demos, data, settings, bc)
-
-
-def test_walk_to_points_ends_in_the_points_cell() -> None:
-    start = int(GRID.state_of(np.array([-4.0, -4.0])))
-    goal = np.array([2.1, 3.3])
-    path = walk_to_points(GRID, start, np.repeat(goal[None], 40, axis=0))
-    assert path[-1] == GRID.state_of(goal) and np.all(GRID.chebyshev(path[:-1], path[1:]) == 1)
-    assert len(walk_to_points(GRID, start, np.repeat(goal[None], 3, axis=0))) == 4  # the horizon stops it
+    results = evaluate(model, demos, data, settings, bc, rules={k: (m, sight) for k, m in rules.items()})
+    return spec, demos, data, model, results
 
 
 def test_one_success_function_and_the_same_decisions_for_every_model(scored: tuple) -> None:
-    demos, _, _, results = scored
+    _, demos, _, _, results = scored
     for d, r in zip(demos, results, strict=True):
-        for name in ("irl", "bc", "chase", "running_mean", "circle_fit", "oracle_goal", "humans"):
+        assert set(r.models) == set(MODELS)
+        for name in ("irl", "bc", *RULE_MODELS, "humans"):
             m = r.models[name]
             assert m["success"] == float(m["final_distance_m"] <= 0.5), name
-        assert r.models["oracle_goal"]["success"] == 1.0
         end = d.track_xy[-1]
         assert r.models["humans"]["final_distance_m"] == pytest.approx(np.linalg.norm(end - d.goal_xy))
-        with_nll = {n for n in ("irl", "bc", "uniform") if r.models[n]["nll"] is not None}
-        assert with_nll == ({"irl", "bc", "uniform"} if r.scored_nll else set())
+        likely = ("irl", "bc", "uniform", *RULE_MODELS)
+        with_nll = {n for n in likely if r.models[n]["nll"] is not None}
+        assert with_nll == (set(likely) if r.scored_nll else set())
         assert r.scored_nll == (d.n_moves < H) and r.n_actions == d.n_moves + 1
 
 
 def test_evaluation_replays_what_the_numpy_planner_does(scored: tuple) -> None:
-    demos, data, model, results = scored
-    policy = as_policy(model, GRID, H)
+    spec, demos, data, model, results = scored
+    policy = as_policy(model, GRID, H, spec)
     plans = causal_plans(model, data)
     for i, d in enumerate(demos):
-        robot = policy.causal_rollout(GRID, int(d.states[0]), d.stimulus, d.t0)
+        seen = d.sightings if spec.kind == "sightings" else d.stimulus
+        # the log ends with the episode: no plan after the human's last step
+        robot = policy.causal_rollout(GRID, int(d.states[0]), seen, d.t0, replan_until=min(d.n_moves, H - 1))
         assert np.array_equal(robot, plans.rollout(i, int(d.states[0])))
         assert np.array_equal(robot, results[i].paths["irl"])
 
@@ -86,7 +86,7 @@ def test_the_training_loss_is_the_scored_causal_likelihood(scored: tuple) -> Non
 
     from stages.train.causal import causal_nll  # noqa: PLC0415
 
-    demos, data, model, results = scored
+    _, demos, data, model, results = scored
     loss = causal_nll(model, data, torch.arange(len(demos))).detach().numpy()
     for i, r in enumerate(results):
         if r.scored_nll:

@@ -22,7 +22,7 @@ def test_an_episode_without_a_fly_is_left_out_and_counted(tmp_path: Path) -> Non
         ds / entry["path"],
         dataclasses.replace(data, meta=meta, stimulus_xy=np.full_like(data.stimulus_xy, np.nan)),
     )
-    demos, grid, excluded = load_demos(ds, cell_size_m=0.5, dt=0.1, workers=1, progress=False)
+    demos, grid, excluded = load_demos(ds, cells=20, dt=0.1, workers=1, progress=False)
     assert len(demos) == 3 and grid.nx == 20
     assert [e.reason for e in excluded] == ["no stimulus samples to observe (goal_resolution ambiguous)"]
     assert excluded[0].episode == meta["episode_id"]

@@ -16,7 +16,7 @@ from stages.train.fit import FitSettings, fit_stage
 from stages.train.model import RewardModel
 
 GRID = Grid((4.0, 4.0), 0.5)  # 8 x 8 cells
-SPEC = FeatureSpec(seconds_per_step=0.4)
+SPEC = FeatureSpec(kind="circle", seconds_per_step=0.4)
 H = 16
 
 

@@ -31,6 +31,7 @@ def test_cli_tiers_train_export(tmp_path: Path) -> None:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     validate("miracle.metrics", metrics, "metrics.json")
     assert metrics["cv"]["folds"] == 2 and metrics["cv"]["stimulus"] == "causal"
+    assert metrics["settings"]["features"] == "sightings"  # the default
     assert not any(f["epochs_chosen_on_validation"] for f in metrics["folds"])  # two folds: no room for it
     assert (
         metrics["dataset"]["manifest_sha256"]
@@ -56,6 +57,7 @@ def test_cross_validation_holds_out_everyone_once_and_counts_the_left_out(tmp_pa
         tmp_path / "ds",
         tmp_path / "run",
         curriculum="none",
+        features="circle",  # the sightings reward learns more slowly (test_decide.py trains it longer)
         epochs=8,
         folds=5,
         horizon=40,
@@ -80,8 +82,11 @@ def test_cross_validation_holds_out_everyone_once_and_counts_the_left_out(tmp_pa
     assert irl["nll_per_move"]["mean"] < 0.8 * uniform["nll_per_move"]["mean"]
     lo, hi = irl["success"]["ci95"]
     assert lo <= irl["success"]["mean"] <= hi
-    assert cv["models"]["oracle_goal"]["success"]["mean"] == 1.0
-    assert {"irl-bc", "irl-chase"} <= set(cv["paired"])
+    assert cv["models"]["rule_oracle_goal"]["success"]["mean"] >= 0.9  # the true goal, fitted scalars
+    assert cv["best_rule"] in {"circle_fit", "running_mean", "latest", "near", "first", "oracle_goal"}
+    rules = cv["rules_train_nll_per_move"]
+    assert rules[cv["best_rule"]] == min(rules.values())  # named by the training folds' NLL
+    assert {"irl-bc", "irl-rule_circle_fit", "irl-best_rule"} <= set(cv["paired"])
     assert (tmp_path / "run" / "model.npz").is_file()
     assert (
         "excluded" in (tmp_path / "run" / "report.html").read_text().lower()

@@ -18,7 +18,7 @@ from stages.train.data import encode
 from stages.train.demos import demo_from_track
 
 GRID = Grid((10.0, 10.0), 0.5)
-SPEC = FeatureSpec(seconds_per_step=0.4)
+SPEC = FeatureSpec(kind="circle", seconds_per_step=0.4)
 
 
 def _fly(t: np.ndarray, centre: tuple[float, float], radius: float = 1.2) -> np.ndarray:
@@ -73,7 +73,7 @@ def test_the_lattice_gives_the_numbers_the_robot_computes() -> None:
 def test_centre_mode_holds_the_whole_tracks_centre_from_the_first_step() -> None:
     t = np.arange(200) * 0.1
     track = observe(t, _fly(t, (0.7, -1.3)))
-    oracle = episode_cue(track, SPEC.step_times(0.0, 10), FeatureSpec(stimulus="centre"))
+    oracle = episode_cue(track, SPEC.step_times(0.0, 10), FeatureSpec(kind="circle", stimulus="centre"))
     np.testing.assert_allclose(oracle.point("centre"), np.repeat([[0.7, -1.3]], 10, axis=0), atol=1e-6)
     causal = episode_cue(track, SPEC.step_times(0.0, 10), SPEC)
     assert np.linalg.norm(causal.point("centre")[0] - [0.7, -1.3]) > 0.5  # one sample: not the centre

@@ -1,4 +1,5 @@
-"""The policy artifact loads with numpy alone, plans to the stimulus, and refuses tampering."""
+"""The policy artifact (here the circle-cue kind, planning to a point) loads with numpy alone, plans to the
+stimulus, and refuses tampering; the sightings kind's decide() is test_decide.py."""
 
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ ROOM = (10.0, 10.0)
 
 @pytest.fixture(scope="module")
 def policy_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return make_policy(tmp_path_factory.mktemp("policy"))
+    return make_policy(tmp_path_factory.mktemp("policy"), features="circle")
 
 
 @pytest.fixture
@@ -50,7 +51,7 @@ def test_greedy_plans_reach_the_stimulus(policy_dir: Path) -> None:
         path = policy.plan(ROOM, start, stim)
         assert np.allclose(path[0], policy.grid(ROOM).centres()[policy.grid(ROOM).state_of(start)])
         steps = np.abs(np.diff(path, axis=0)).max(axis=1)
-        assert np.allclose(steps, 0.5)  # one cell per move, diagonals included
+        assert np.allclose(steps, 0.5)  # one cell per move, diagonals included (10 m / 20 cells)
         reached += np.abs(path[-1] - stim).max() <= 0.75
     assert reached >= 16
 
@@ -60,7 +61,7 @@ def test_plan_in_another_room_and_sampling(policy_dir: Path) -> None:
     room = (6.0, 8.0)
     path = policy.plan(room, np.array([-2.5, -3.5]), np.array([2.0, 3.0]))
     assert np.all(np.abs(path) <= np.array(room) / 2)
-    assert policy.reward_map(room, np.array([2.0, 3.0])).shape == (16, 12)
+    assert policy.reward_map(room, np.array([2.0, 3.0])).shape == (20, 15)  # 20 cells on the longer side
     a = policy.plan(room, np.zeros(2), np.array([2.0, 3.0]), temperature=1.0, rng=np.random.default_rng(3))
     b = policy.plan(room, np.zeros(2), np.array([2.0, 3.0]), temperature=1.0, rng=np.random.default_rng(3))
     assert np.array_equal(a, b)
@@ -89,6 +90,9 @@ def test_wrong_version_and_missing_files_refused(copy: Path) -> None:
     spec = json.loads((copy / POLICY_FILE).read_text())
     (copy / POLICY_FILE).write_text(json.dumps({**spec, "format_version": 99}))
     with pytest.raises(ArtifactError, match="format_version 99"):
+        Policy.load(copy)
+    (copy / POLICY_FILE).write_text(json.dumps({**spec, "format_version": 2}))
+    with pytest.raises(ArtifactError, match="an older policy: re-train with `miracle train` and re-export"):
         Policy.load(copy)
     (copy / POLICY_FILE).write_text(json.dumps(spec))
     (copy / WEIGHTS_FILE).unlink()
