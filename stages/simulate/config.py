@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from stages.simulate.errors import SimulateConfigError
+from stages.simulate.strategy import STRATEGY_CHOICES
 
 __all__ = ["BUILDS", "SimulateConfig"]
 
@@ -20,10 +21,12 @@ class SimulateConfig:
     """What ``miracle simulate`` writes.
 
     ``out`` receives ``<scenario>_<locomotion>/<ppid>/S001/`` session folders in DeFINE's format; the true
-    goal of every trial goes to ``truth_out`` only. ``random_goal_share`` is the share of participants whose
-    session uses goals and starts drawn at random inside the room (scenario ``random_scenario``) instead of
-    DeFINE's scenario1 with its two fixed goals. Fields with a ``help`` are ``miracle simulate`` options
-    (``pipeline.options``).
+    goal of every trial, each participant's strategy and the point they meant to end at go to
+    ``truth_out`` only. ``random_goal_share`` is the share of participants whose session uses its own
+    goals and starts drawn at random inside its own room, ``room_min_m``-``room_max_m`` wide (scenario
+    ``random_scenario``), instead of DeFINE's scenario1 with its two fixed goals in a 10 m room.
+    ``strategy`` is how the participants read the fly (:mod:`stages.simulate.strategy`). Fields with a
+    ``help`` are ``miracle simulate`` options (``pipeline.options``).
     """
 
     out: Path = field(metadata={"help": "folder for the DeFINE session folders"})
@@ -36,8 +39,24 @@ class SimulateConfig:
     )
     n_testing: int = field(default=15, metadata={"help": "trials in the test block", "flag": "--test-trials"})
     random_goal_share: float = field(
-        default=0.6,
-        metadata={"help": "share of sessions with random goals and starts instead of scenario1's fixed ones"},
+        default=1.0,
+        metadata={
+            "help": "share of sessions with their own random goals, starts and room instead of scenario1's"
+        },
+    )
+    strategy: str = field(
+        default="centre",
+        metadata={
+            "help": "how people read the fly: centre (DeFINE's instruction), near (the near side of its "
+            "path), first (anchored on the first sighting), mixed (each person one of them)",
+            "choices": STRATEGY_CHOICES,
+        },
+    )
+    room_min_m: float = field(
+        default=6.0, metadata={"help": "smallest random room (square, metres)", "flag": "--room-min"}
+    )
+    room_max_m: float = field(
+        default=12.0, metadata={"help": "largest random room (square, metres)", "flag": "--room-max"}
     )
     random_scenario: str = "scenario4"
     force: bool = field(
@@ -68,6 +87,15 @@ class SimulateConfig:
             raise SimulateConfigError(msg)
         if not 0.0 <= self.random_goal_share <= 1.0:
             msg = f"--random-goal-share {self.random_goal_share}: must be between 0 and 1"
+            raise SimulateConfigError(msg)
+        if self.strategy not in STRATEGY_CHOICES:
+            msg = f"--strategy {self.strategy!r}: use one of {', '.join(STRATEGY_CHOICES)}"
+            raise SimulateConfigError(msg)
+        if not 6.0 <= self.room_min_m <= self.room_max_m <= 40.0:
+            msg = (
+                f"--room-min {self.room_min_m} / --room-max {self.room_max_m}: need 6 <= min <= max <= 40 m "
+                "(a random layout needs 6 m)"
+            )
             raise SimulateConfigError(msg)
         if not self.random_scenario.isalnum():
             msg = f"random scenario name {self.random_scenario!r}: use letters and digits only (no '_')"

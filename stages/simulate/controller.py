@@ -39,8 +39,11 @@ def _bearing(body: Body, target: Point) -> tuple[float, float]:
 class Controller:
     """Key presses of one participant in one trial (stateful; deterministic for its ``rng``)."""
 
-    def __init__(self, plan: TrialPlan, traits: Traits, t0: float, rng: np.random.Generator) -> None:
+    def __init__(
+        self, plan: TrialPlan, traits: Traits, t0: float, rng: np.random.Generator, half: float = 5.0
+    ) -> None:
         self.plan, self.traits, self.rng = plan, traits, rng
+        self.half = half  # half the room's width: detours stay 0.8 m inside the walls
         self.targets: list[Point] = []
         self.belief: Point | None = None
         self.ready = False
@@ -65,7 +68,7 @@ class Controller:
             dx, dz = belief[0] - body.x, belief[1] - body.z
             length = math.hypot(dx, dz) or 1.0
             ux, uz = dx / length, dz / length
-            lim = 4.2
+            lim = self.half - 0.8
             for u, side in self.plan.detours if length > 2.5 else ():
                 px, pz = body.x + u * dx - uz * side, body.z + u * dz + ux * side
                 self.targets.append((min(lim, max(-lim, px)), min(lim, max(-lim, pz))))

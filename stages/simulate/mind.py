@@ -2,11 +2,13 @@
 
 At every decision (controller tick) the participant looks: every fly shown that is in view
 (:class:`~stages.simulate.perception.Eyes`) is registered where it seems to be, each fly's sightings kept
-apart (the flies are told apart by where they circle); the belief is made from the fly they follow. Every ``update_s`` seconds
-(their own pace) they re-think the centre from everything registered so far
-(:func:`~stages.simulate.perception.believe`), blended with a remembered place near it; once the belief
-lies within ``commit_m`` of them they stop re-thinking and walk to it (a participant with a large
-``commit_m`` keeps the belief they formed from afar). Before the fly is seen they head for a remembered
+apart (the flies are told apart by where they circle); the belief is made from the fly they follow.
+Every ``update_s`` seconds (their own pace) they re-think the centre from everything registered so far
+(:func:`~stages.simulate.perception.believe`), blended with a remembered place near it, and their strategy
+(:class:`~stages.simulate.strategy.Strategy`) turns that centre into where they go (the centre itself, the
+near side of the circle, or near the first sighting). Once that target lies within ``commit_m`` of them
+they stop re-thinking and walk to it (a participant with a large ``commit_m`` keeps the belief they formed
+from afar). Before the fly is seen they head for a remembered
 place if they have one (once there with nothing in sight, they give it up), else look around and then
 explore. A participant who follows another fly first switches to theirs when that belief is within 2 m,
 and starts over from what they saw of their own fly meanwhile. Only seen positions reach the belief.
@@ -22,6 +24,7 @@ from stages.common.nav.fly import FlyPath
 from stages.simulate.motion import Body
 from stages.simulate.participant import Point, TrialPlan
 from stages.simulate.perception import Memory, believe
+from stages.simulate.strategy import CENTRE, Strategy
 
 __all__ = ["Mind"]
 
@@ -41,12 +44,16 @@ class Mind:
         t0: float,
         rng: np.random.Generator,
         half: float = 5.0,
+        strategy: Strategy | None = None,
     ) -> None:
         self.plan, self.flies, self.follow, self.memory, self.rng = plan, flies, list(follow), memory, rng
         self.t0, self.half = t0, half
         self.seen: list[tuple[list[float], list[Point]]] = [([], []) for _ in flies]
         self.first_seen_at: list[float | None] = [None for _ in flies]
-        self.belief: Point | None = None
+        self.strategy = strategy or CENTRE
+        self.belief: Point | None = None  # where the person goes (their strategy's target)
+        self.centre: Point | None = None  # the believed centre of the followed fly's circle
+        self.decided_at: Point | None = None  # where they stood when they last re-thought from sightings
         self.from_memory = False
         self.committed = False
         self.next_update = t0
@@ -102,7 +109,10 @@ class Mind:
             t_arr, xy_arr = np.array(self.ts), np.array(self.xys)
             raw = believe(t_arr, xy_arr, plan.bias)
             near = self.memory.nearest(raw, 2.5) if raw is not None else None
-            self.belief = believe(t_arr, xy_arr, plan.bias, near) if near is not None else raw
+            centre = believe(t_arr, xy_arr, plan.bias, near) if near is not None else raw
+            if centre is not None:
+                self.centre, self.decided_at = centre, (body.x, body.z)
+                self.belief = self.strategy.target(centre, xy_arr, self.decided_at)
             self.from_memory = False
         elif self.belief is None:
             self.belief = self._fallback(t)
@@ -132,5 +142,5 @@ class Mind:
             self.memory_tried, self.next_update = True, t
         if len(self.follow) > 1 and self.ts and away < 2.0:
             self.follow.pop(0)  # this was the other fly: switch to one's own and start over
-            self.belief, self.next_update = None, t
+            self.belief, self.centre, self.decided_at, self.next_update = None, None, None, t
         return self.belief

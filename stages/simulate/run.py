@@ -27,7 +27,7 @@ from stages.simulate.study import design_study
 __all__ = ["MARKER", "TRUTH_FORMAT", "SimulateResult", "ThirdSummary", "run"]
 
 MARKER = ".miracle-simulate.json"
-TRUTH_FORMAT = "miracle.ground_truth/1"
+TRUTH_FORMAT = "miracle.ground_truth/2"
 _IGNORED = {LOCK_NAME, MARKER, ".simulated"}
 
 
@@ -119,6 +119,8 @@ def run(config: SimulateConfig) -> SimulateResult:
                         "session": spec.session_num,
                         "trial": tr.trial_num,
                         "goal": [float(tr.goal[0]), float(tr.goal[1])],
+                        "strategy": spec.strategy.name,
+                        "strategy_point": [tr.strategy_point[0], tr.strategy_point[1]],
                     }
                 )
                 trials += 1
@@ -132,7 +134,7 @@ def run(config: SimulateConfig) -> SimulateResult:
             "participants": config.participants,
             "seed": config.seed,
             "build": config.build,
-        }
+        }  # never the strategy: the marker sits beside the raw logs
         atomic_write_json(out / MARKER, marker)
     thirds = _thirds(per_trial, config.n_trials)
     return SimulateResult(

@@ -9,7 +9,9 @@ test -> walls removed, fly radius ``fly_test_radius``, one goal active at random
 ``use_fog_in_test``, ``distance`` to it. Each fly moves as :mod:`stages.common.nav.fly` says, seeded as
 ingest seeds its reconstruction (scenario label, session, trial, goal index, the logged start time), so
 ingest writes the fly the participant saw. What the participant believed at the end of a trial is
-remembered (:class:`~stages.simulate.perception.Memory`) and shapes later beliefs.
+remembered (:class:`~stages.simulate.perception.Memory`) and shapes later beliefs. The room is the
+environment's ``room_size`` (square: width = depth), as DeFINE builds it. Each trial's ground truth is the
+goal and the participant's strategy point (:meth:`~stages.simulate.strategy.Strategy.intended`).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from stages.simulate.participant import Point, Traits, TrialContext
 from stages.simulate.people import Operator
 from stages.simulate.perception import Memory
 from stages.simulate.settings import SessionSettings
+from stages.simulate.strategy import CENTRE, Strategy
 from stages.simulate.trial import TrialTrack, run_trial
 
 __all__ = ["SessionRecord", "SessionSpec", "TrialResult", "float_duration", "simulate_session"]
@@ -54,6 +57,7 @@ class SessionSpec:
     operator: Operator
     n_training: int
     n_testing: int
+    strategy: Strategy = CENTRE
 
 
 @dataclass(frozen=True)
@@ -69,6 +73,7 @@ class TrialResult:
     score: float
     track: TrialTrack
     goal: Point
+    strategy_point: Point
 
     @property
     def duration(self) -> float:
@@ -154,6 +159,7 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
     trials: list[TrialResult] = []
     previous_goal = int(rng.integers(len(st.goals)))
     memory = Memory()
+    half = float(env["room_size"][0]) / 2.0
     for i in range(spec.n_training + spec.n_testing):
         training = i < spec.n_training
         goal_index = previous_goal = _goal_for(training, previous_goal, len(st.goals), rng)
@@ -170,6 +176,7 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
             start_time=t,
             walls=training or not env["remove_walls_for_test"],
             novelty=0.0 if training else 0.25 * math.exp(-(i - spec.n_training) / 3.0),
+            half=half,
             fog=not training and bool(env.get("use_fog_in_test", False)),
         )
         track = run_trial(
@@ -183,9 +190,13 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
             flies=flies,
             own=shown.index(goal_index),
             memory=memory,
+            strategy=spec.strategy,
         )
-        if track.belief is not None and track.observations:
-            memory.remember(track.belief)
+        if track.centre is not None and track.observations:
+            memory.remember(track.centre)  # where they believe the goal is (their strategy aside)
+        own_fly = flies[shown.index(goal_index)]
+        first_fly = None if track.first_seen is None else own_fly.position(track.first_seen)
+        point = spec.strategy.intended(st.goals[goal_index], radius, track.decided_at, first_fly)
         active = None if training else goal_index
         deadzone = float((st.score or st.scenario).get("distance_deadzone", 0))
         distance = final_distance(track.end_x, track.end_z, st.goals, active, deadzone)
@@ -200,6 +211,7 @@ def simulate_session(spec: SessionSpec, traits: Traits, rng: np.random.Generator
                 score=_score(spec, float_duration(t, track.end_time), distance),
                 track=track,
                 goal=st.goals[goal_index],
+                strategy_point=(float(point[0]), float(point[1])),
             )
         )
         log.append((track.end_time, "Log", "Ending trial"))

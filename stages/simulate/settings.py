@@ -21,6 +21,7 @@ __all__ = [
     "environment_settings",
     "locomotion_settings",
     "random_layout",
+    "room_width",
     "scenario_settings",
 ]
 
@@ -102,8 +103,9 @@ def scenario_settings(
     return head
 
 
-def environment_settings(build: str, fog_in_test: bool) -> dict[str, Any]:
-    """``environmentSettings.json``: the release build's ``default.json``, or the legacy session copy."""
+def environment_settings(build: str, fog_in_test: bool, room_m: float = 10.0) -> dict[str, Any]:
+    """``environmentSettings.json``: the release build's ``default.json``, or the legacy session copy, for a
+    square room ``room_m`` wide (DeFINE's ``room_size`` ``[width, height, depth]``; its files say 10 m)."""
     env: dict[str, Any] = {
         "remove_walls_for_test": True,
         "use_fog_in_test": fog_in_test,
@@ -120,7 +122,7 @@ def environment_settings(build: str, fog_in_test: bool) -> dict[str, Any]:
         "fly_min_height": 0.75,
         "fly_max_height": 1.25,
         "fly_offset_step_size": 0.005,
-        "room_size": [10, 4, 10],
+        "room_size": [_num(room_m), 4, _num(room_m)],
     }
     if build == "release":
         env |= {
@@ -137,28 +139,35 @@ def locomotion_settings() -> dict[str, Any]:
     return {"locomotion": "keyboard", "speed": 3, "rotation_speed": 85}
 
 
+def room_width(rng: np.random.Generator, low: float, high: float) -> float:
+    """A square room's width drawn uniformly from ``[low, high]`` metres, on a 0.5 m grid."""
+    return float(min(high, max(low, 0.5 * round(float(rng.uniform(low, high)) * 2.0))))
+
+
 def random_layout(
     rng: np.random.Generator, half: float = 5.0
 ) -> tuple[tuple[tuple[float, float, float], ...], tuple[tuple[float, float], ...]]:
-    """Starts and goals an experimenter might type into a custom scenario file.
+    """Starts and goals an experimenter might type into a custom scenario file for a room ``2 half`` wide.
 
-    One or two goals anywhere inside the room (at least 1 m from the walls, 4 m apart, 0.1 m grid), one or
-    two starts near a wall facing roughly into the room (heading on a 5 degree grid), each start at least
-    3.5 m from every goal.
+    One or two goals anywhere inside the room (at least 1 m from the walls, ``min(4, 0.9 half)`` m apart,
+    0.1 m grid), one or two starts near a wall facing roughly into the room (heading on a 5 degree grid),
+    each start at least ``min(3.5, half)`` m from every goal (4 m and 3.5 m in a 10 m room).
     """
+    apart, away = min(4.0, 0.9 * half), min(3.5, half)
+    n_goals = int(rng.choice([1, 2], p=[0.35, 0.65]))  # drawn once: retries favour no count
+    n_starts = int(rng.choice([1, 2], p=[0.6, 0.4]))
     while True:
-        n_goals = int(rng.choice([1, 2], p=[0.35, 0.65]))
         goals = [tuple(np.round(rng.uniform(-half + 1.0, half - 1.0, 2), 1)) for _ in range(n_goals)]
-        if n_goals == 2 and np.hypot(*(np.subtract(goals[0], goals[1]))) < 4.0:
+        if n_goals == 2 and np.hypot(*(np.subtract(goals[0], goals[1]))) < apart:
             continue
         starts = []
-        for _ in range(int(rng.choice([1, 2], p=[0.6, 0.4]))):
+        for _ in range(n_starts):
             side = rng.uniform(-half + 0.5, half - 0.5)
             edge = rng.choice([-1.0, 1.0]) * rng.uniform(half - 0.9, half - 0.5)
             x, z = (side, edge) if rng.random() < 0.5 else (edge, side)
             into = np.degrees(np.arctan2(-x, -z)) + rng.normal(0.0, 25.0)
             starts.append((round(float(x), 1), round(float(z), 1), float(5 * round(into / 5) % 360)))
-        far = all(np.hypot(s[0] - g[0], s[1] - g[1]) >= 3.5 for s in starts for g in goals)
+        far = all(np.hypot(s[0] - g[0], s[1] - g[1]) >= away for s in starts for g in goals)
         if far:
             goal_t = tuple((float(g[0]), float(g[1])) for g in goals)
             return tuple(starts), goal_t

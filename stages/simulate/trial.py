@@ -23,6 +23,7 @@ from stages.simulate.mind import Mind
 from stages.simulate.motion import Body, FrameClock, Locomotion, step_body
 from stages.simulate.participant import Point, Traits, TrialContext, plan_trial
 from stages.simulate.perception import Memory
+from stages.simulate.strategy import Strategy
 
 __all__ = ["TrialTrack", "run_trial"]
 
@@ -42,6 +43,9 @@ class TrialTrack:
     end_z: float
     belief: Point | None
     observations: int
+    centre: Point | None = None
+    decided_at: Point | None = None
+    first_seen: float | None = None
 
 
 def run_trial(
@@ -56,14 +60,26 @@ def run_trial(
     flies: tuple[FlyPath, ...],
     own: int,
     memory: Memory,
+    strategy: Strategy | None = None,
 ) -> TrialTrack:
     """Simulate one trial from ``ctx.start_time``; deterministic for ``rng``. ``flies`` are the flies in
-    the room, ``own`` the index of the one the participant goes for (another may be followed first)."""
+    the room, ``own`` the index of the one the participant goes for (another may be followed first).
+    The track ends with the final target (``belief``), the believed centre, where the participant last
+    re-thought and when they first saw their own fly (what the ground truth's strategy point needs)."""
     plan = plan_trial(ctx, traits, rng)
     other = (own + 1) % len(flies)
     follow = (other, own) if plan.other_fly_first and len(flies) > 1 else (own,)
-    ctrl = Controller(plan, traits, ctx.start_time, rng)
-    mind = Mind(plan, flies=flies, follow=follow, memory=memory, t0=ctx.start_time, rng=rng, half=ctx.half)
+    ctrl = Controller(plan, traits, ctx.start_time, rng, half=ctx.half)
+    mind = Mind(
+        plan,
+        flies=flies,
+        follow=follow,
+        memory=memory,
+        t0=ctx.start_time,
+        rng=rng,
+        half=ctx.half,
+        strategy=strategy,
+    )
     body = Body(float(ctx.start[0]), float(ctx.start[1]), float(ctx.start[2]) % 360.0)
     wall = ctx.half if ctx.walls else None
     t = ctx.start_time
@@ -94,4 +110,15 @@ def run_trial(
         zs.append(body.z)
         yaws.append(body.yaw)
     arrays = (np.array(ts), np.array(xs), np.array(zs), np.array(yaws))
-    return TrialTrack(*arrays, t, body.x, body.z, mind.belief, len(mind.ts))
+    mine = len(mind.follow) == 1  # the participant got to their own fly
+    return TrialTrack(
+        *arrays,
+        t,
+        body.x,
+        body.z,
+        mind.belief,
+        len(mind.seen[own][0]),
+        centre=mind.centre if mine else None,
+        decided_at=mind.decided_at if mine else None,
+        first_seen=mind.first_seen_at[own],
+    )

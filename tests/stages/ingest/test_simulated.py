@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,7 @@ def test_simulated_mixed_study_round_trip(tmp_path: Path) -> None:
             build="mixed",
             n_training=3,
             n_testing=3,
+            strategy="mixed",
             progress=False,
         )
     )
@@ -40,6 +42,19 @@ def test_simulated_mixed_study_round_trip(tmp_path: Path) -> None:
     resolved = [m for m in metas if m["active_goal"] is not None]
     assert len(resolved) >= 15
     assert all(m["active_goal"] == m["true_goal"] for m in resolved)
+    # the truth's strategies, one per person (three people: all three dealt), and their points joined
+    people = {m["participant"]: m["true_strategy"] for m in metas}
+    assert sorted(people.values()) == ["centre", "first", "near"]
+    assert all(len(m["true_strategy_point"]) == 2 for m in metas)
+    assert all(m["true_strategy_point"] == m["true_goal"] for m in metas if m["true_strategy"] == "centre")
+    # every participant their own layout and room, read from the session's own settings files
+    for who in people:
+        mine = [m for m in metas if m["participant"] == who]
+        assert len({m["layout"] for m in mine}) == 1 and 6 <= mine[0]["room_size"][0] <= 12
+    assert len({m["layout"] for m in metas}) == 3
+    raw_rooms = sorted(json.loads(p.read_text())["room_size"] for p in raw.rglob("environmentSettings.json"))
+    rooms = {json.dumps([float(v) for v in r]) for r in raw_rooms}
+    assert {json.dumps(m["room_size"]) for m in metas} == rooms
     assert verify_dataset(tmp_path / "ds").findings == ()
 
 

@@ -3,6 +3,7 @@ no walls) is harder, with a spread of outcomes that covers the real DeFINE parti
 
 from __future__ import annotations
 
+import json
 import statistics
 
 import numpy as np
@@ -16,6 +17,7 @@ from tests.stages.simulate.helpers import movement, results, sessions
 def trials(default_study: SimulateResult) -> list[dict[str, float]]:
     out = []
     for session in sessions(default_study.out):
+        room = json.loads((session / "environmentSettings.json").read_text())["room_size"]
         for res in results(session):
             rows = movement(session, int(res["trial_num"]))
             x = np.array([float(r["pos_x"]) for r in rows])
@@ -34,6 +36,7 @@ def trials(default_study: SimulateResult) -> list[dict[str, float]]:
                     / max(0.5, float(np.hypot(x[-1] - x[0], z[-1] - z[0]))),
                     "still": float(np.mean(speed < 0.05)),
                     "max_abs": float(max(np.abs(x).max(), np.abs(z).max())),
+                    "half": room[0] / 2.0,
                     "top_speed": float(np.percentile(speed, 99)),
                 }
             )
@@ -70,7 +73,9 @@ def test_test_block_is_harder_and_its_spread_covers_the_real_participant(
     people = [trials[i * 30 : (i + 1) * 30] for i in range(15)]
     train = [statistics.median(t["distance"] for t in p if t["block"] == 1) for p in people]
     test = [statistics.median(t["distance"] for t in p if t["block"] == 2) for p in people]
-    assert min(train) < 0.3 and max(train) < 1.0
+    # the worst: a slow learner who overjudges depth by 28 % and commits from 5.5 m away, 1.75 m off in an
+    # 11 m room (larger rooms, longer sight lines, larger depth errors)
+    assert min(train) < 0.3 and max(train) < 2.0 and statistics.median(train) < 0.6
     assert min(test) < 0.6 and max(test) > 2.9
 
 
@@ -86,8 +91,12 @@ def test_durations_like_defines(trials: list[dict[str, float]]) -> None:
 def test_locomotion_limits_and_walls(trials: list[dict[str, float]]) -> None:
     assert max(t["top_speed"] for t in trials) < 2.6  # 2 m/s, plus frame-time rounding of 1 ms
     assert statistics.fmean(t["top_speed"] for t in trials) > 1.7
-    assert max(t["max_abs"] for t in trials if t["block"] == 1) <= 4.7 + 1e-4  # walls (body radius 0.3)
-    assert max(t["max_abs"] for t in trials if t["block"] == 2) < 9.0  # no walls: some overshoot the goal
+    # walls (body radius 0.3) in each participant's own room, 6-12 m wide; the test block has none
+    assert all(t["max_abs"] <= t["half"] - 0.3 + 1e-4 for t in trials if t["block"] == 1)
+    assert {t["half"] for t in trials} <= {v / 4 for v in range(12, 25)} and len(
+        {t["half"] for t in trials}
+    ) > 5
+    assert max(t["max_abs"] - t["half"] for t in trials if t["block"] == 2) < 6.0  # some overshoot the goal
 
 
 def test_individual_differences(trials: list[dict[str, float]], default_study: SimulateResult) -> None:

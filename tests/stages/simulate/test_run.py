@@ -68,6 +68,9 @@ def test_rerun_replaces_a_previous_simulation(tmp_path: Path) -> None:
         ({"random_goal_share": 1.5}, "--random-goal-share 1.5"),
         ({"n_training": 0, "n_testing": 0}, "at least one trial"),
         ({"random_scenario": "my_scenario"}, "no '_'"),
+        ({"strategy": "nearest"}, "--strategy 'nearest'"),
+        ({"room_min_m": 5.0}, "--room-min 5.0"),
+        ({"room_min_m": 11.0, "room_max_m": 10.0}, "min <= max"),
     ],
 )
 def test_config_errors(tmp_path: Path, kwargs: dict[str, object], match: str) -> None:
@@ -81,18 +84,23 @@ def test_truth_inside_out_is_refused(tmp_path: Path) -> None:
 
 
 def test_random_goal_sessions(small_release: SimulateResult, tmp_path: Path) -> None:
+    """By default every participant has their own layout in their own room; scenario1 keeps its own."""
     fixed = [list(map(float, g)) for g in SCENARIO1_GOALS]
-    layouts = {s.parts[-3]: [list(map(float, g)) for g in goals(s)] for s in sessions(small_release.out)}
-    assert layouts["scenario1_keyboard"] == fixed
-    randoms = [s for s in sessions(small_release.out) if s.parts[-3] == "scenario4_keyboard"]
-    assert randoms
+    randoms = sessions(small_release.out)
+    assert {s.parts[-3] for s in randoms} == {"scenario4_keyboard"}
+    layouts = []
     for s in randoms:
         gs = [list(map(float, g)) for g in goals(s)]
-        assert gs != fixed and all(abs(v) <= 4.0 for g in gs for v in g)
+        room = json.loads((s / "environmentSettings.json").read_text())["room_size"]
+        assert 6 <= room[0] == room[2] <= 12 and room[1] == 4
+        assert gs != fixed and all(abs(v) <= room[0] / 2 - 1.0 for g in gs for v in g)
+        layouts.append((json.dumps(gs), room[0]))
+    assert len(set(layouts)) == len(layouts)
     none = simulate(tmp_path / "none", random_goal_share=0.0, **TINY)
     assert {s.parts[-3] for s in sessions(none.out)} == {"scenario1_keyboard"}
-    everyone = simulate(tmp_path / "all", random_goal_share=1.0, **TINY)
-    assert {s.parts[-3] for s in sessions(everyone.out)} == {"scenario4_keyboard"}
+    for s in sessions(none.out):
+        assert [list(map(float, g)) for g in goals(s)] == fixed
+        assert json.loads((s / "environmentSettings.json").read_text())["room_size"] == [10, 4, 10]
 
 
 def test_mixed_build_has_both_formats(tmp_path: Path) -> None:

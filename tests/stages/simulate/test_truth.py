@@ -15,8 +15,9 @@ def test_shape_and_order(small_release: SimulateResult) -> None:
     keys = [(t["experiment"], t["ppid"], t["session"], t["trial"]) for t in doc["trials"]]
     assert keys == sorted(keys) and len(set(keys)) == len(keys) == small_release.trials
     for item in doc["trials"]:
-        assert set(item) == {"experiment", "ppid", "session", "trial", "goal"}
+        assert set(item) == {"experiment", "ppid", "session", "trial", "goal", "strategy", "strategy_point"}
         assert len(item["goal"]) == 2 and all(isinstance(v, float) for v in item["goal"])
+        assert item["strategy"] == "centre" and item["strategy_point"] == item["goal"]  # the default
 
 
 def test_truth_matches_trial_results_distance(
