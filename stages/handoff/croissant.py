@@ -17,6 +17,7 @@ exactly the manifest's, with the same SHA-256 (:func:`miracle_reader.verify.croi
 from __future__ import annotations
 
 from typing import Any
+from urllib.parse import quote
 
 from stages.handoff.citation import PAPER
 from stages.handoff.licence import LICENCES
@@ -113,7 +114,7 @@ def _field(
 ) -> dict[str, Any]:
     return {
         "@type": "cr:Field",
-        "@id": f"{record}/{name}",
+        "@id": f"{record}/{quote(name)}",  # an IRI: DeFINE's column names have spaces
         "name": name,
         "description": description,
         "dataType": data_type,
