@@ -111,7 +111,7 @@ def _episode(scene: Scene, s: Scenario, policy: Policy | None) -> tuple[float, f
 
 
 def _cue_times() -> tuple[float, float]:
-    """Seconds per tick's cue with SIGHTINGS seen: (incremental, batch refit)."""
+    """CPU seconds per tick's cue with SIGHTINGS seen: (incremental, batch refit)."""
     rng = np.random.default_rng(0)
     t = 0.1 * np.arange(SIGHTINGS)
     xy = np.stack([np.cos(t), np.sin(t)], axis=1) * 1.5 + rng.normal(0, 0.05, (SIGHTINGS, 2))
@@ -119,15 +119,15 @@ def _cue_times() -> tuple[float, float]:
     for k in range(SIGHTINGS - 1):
         obs.add(float(t[k]), *xy[k])
     n = 200
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for k in range(n):  # add one, then the cue: what a tick with a sighting costs
         obs.add(float(t[-1]) + k, *xy[-1])
         obs.cue(float(t[-1]) + k)
-    incremental = (time.perf_counter() - t0) / n
-    t0 = time.perf_counter()
+    incremental = (time.process_time() - t0) / n
+    t0 = time.process_time()
     for k in range(n):
         cue_at(observe(t, xy), float(t[-1]) + k, CueSpec())
-    return incremental, (time.perf_counter() - t0) / n
+    return incremental, (time.process_time() - t0) / n
 
 
 def _camera(robot: RobotModel, s: Scenario) -> tuple[float, float, dict[str, object]] | None:
