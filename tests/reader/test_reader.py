@@ -15,6 +15,7 @@ from mcap.writer import CompressionType, Writer
 from miracle_reader import ReaderError, decode_episode, open_dataset
 
 import schemas
+from schemas.errors import ArtifactError
 from stages.common.io.episode_io import (
     CHANNELS,
     FORMAT_VERSION,
@@ -122,6 +123,10 @@ def test_damaged_files_name_the_file(tmp_path: Path) -> None:
         ReaderError, match=r"b\.mcap: episode format version 2; .* reads 3 .*re-run `miracle ingest`"
     ):
         decode_episode(v2, tmp_path / "b.mcap")
+    with pytest.raises(
+        ArtifactError, match=r"c\.mcap: episode format version 2; this MIRACLE reads version 3"
+    ):
+        read_episode(_write(tmp_path / "c.mcap", v2))  # the strict reader, in one line
 
 
 def test_reader_imports_nothing_of_the_project(tmp_path: Path) -> None:
