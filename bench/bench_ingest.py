@@ -26,6 +26,7 @@ from mcap.writer import CompressionType, Writer
 
 import schemas
 from bench.rows import Row
+from stages.common.io.episode_contents import fly_channel
 from stages.common.io.episode_io import CHANNELS, CHUNK_SIZE, LIBRARY, read_mcap
 from stages.ingest import IngestConfig
 from stages.ingest import run as ingest
@@ -35,21 +36,22 @@ from stages.simulate import run as simulate
 REPEATS = 5
 PARTICIPANTS = int(os.environ.get("BENCH_PARTICIPANTS", "4"))
 
-Replay = list[list[tuple[int, int, bytes]]]
+#: Per episode: the goal number of each fly channel (format 3), then every message.
+Replay = list[tuple[list[int], list[tuple[int, int, bytes]]]]
 
 
 def _bare(messages: Replay, folder: Path) -> tuple[float, float]:
     """Wall and CPU seconds to write every episode's messages with a bare Writer loop."""
     folder.mkdir(parents=True, exist_ok=True)
     start, cpu = time.perf_counter(), time.process_time()
-    for n, episode in enumerate(messages):
+    for n, (flies, episode) in enumerate(messages):
         with (folder / f"{n}.mcap").open("wb") as handle:
             writer = Writer(
                 handle, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD, enable_data_crcs=True
             )
             writer.start(profile="", library=LIBRARY)
             ids: dict[str, int] = {}
-            for topic, name, meta in CHANNELS:
+            for topic, name, meta in (*CHANNELS, *map(fly_channel, flies)):
                 if name not in ids:
                     ids[name] = writer.register_schema(name, "jsonschema", schemas.schema_bytes(name))
                 writer.register_channel(topic, "json", ids[name], dict(meta))
@@ -86,8 +88,13 @@ def run() -> list[Row]:
                     cpu[1] = min(cpu[1], used)
             if not replay:
                 episodes = sorted((root / f"ds-{rep}-1" / "episodes").glob("*.mcap"))
+                contents = [read_mcap(p) for p in episodes]
                 replay = [
-                    [(m.channel_id, m.log_time, m.data) for m in read_mcap(p).messages] for p in episodes
+                    (
+                        [int(c.metadata["goal"][4:]) for c in mcap.channels.values() if "goal" in c.metadata],
+                        [(m.channel_id, m.log_time, m.data) for m in mcap.messages],
+                    )
+                    for mcap in contents
                 ]
             seconds, used = _bare(replay, root / f"bare-{rep}")
             best[0], cpu[0] = min(best[0], seconds), min(cpu[0], used)
