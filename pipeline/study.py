@@ -152,7 +152,8 @@ def _population(config: StudyConfig, name: str) -> dict[str, Any]:
         train = _train_config(config, dataset, folder / run_name, features)
         steps.once(run_name, _settings(train) | {"after": _settings(sim)}, partial(run_train, train))
         records[run_name] = json.loads((folder / run_name / "scores.json").read_text(encoding="utf-8"))
-    named = json.loads((folder / "irl" / "metrics.json").read_text(encoding="utf-8"))["cv"].get("best_rule")
+    cv = json.loads((folder / "irl" / "metrics.json").read_text(encoding="utf-8"))["cv"]
+    named = cv.get("best_rule")
     circle_run = records.get("irl_circle")
     entry = population_summary(
         repeats_from_record(records["irl"]),
@@ -163,6 +164,7 @@ def _population(config: StudyConfig, name: str) -> dict[str, Any]:
         seed=config.seed,
         rule=None if named is None else f"rule_{named}",
     )
+    entry["layouts_unseen"] = bool(cv.get("repeats", {}).get("layouts_unseen", False))
     if circle is None:
         entry["notes"] = ["no irl_circle: the default features are the circle-fit features"]
     return entry

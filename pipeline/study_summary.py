@@ -91,7 +91,7 @@ def population_summary(
         "episodes": len(main[0]),
         "repeats": len(main),
         "folds": folds,
-        "layouts_unseen": True,
+        "layouts_unseen": True,  # the caller sets the run's own record (cv.repeats.layouts_unseen)
         "best_rule": rule,
         "best_rule_source": source if rule is not None else None,
         "models": models,

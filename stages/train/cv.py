@@ -7,7 +7,9 @@ shuffled with ``default_rng([fold_seed, repeat])`` and dealt one by one into the
 participants so far: the assignment depends on the study seed and the repeat index only, so a new key gives
 the same folds (as pseudonyms renamed). Only an episode without any layout (no goals recorded) falls back
 to its participant as the group, named by the pseudonym: then the key still decides who lands where, and
-the ``cv.repeats`` record says so. Fold ``i`` is held out (test); fold ``i + 1`` (cyclically) is the
+the ``cv.repeats`` record says so; with fewer layout groups than folds (everyone in one fixed layout) the
+folds cannot hold layouts out and fall back to single participants (``layouts_unseen: false``). Fold ``i``
+is held out (test); fold ``i + 1`` (cyclically) is the
 validation set that chooses epochs; the rest trains (with only two folds every stage trains its full
 epochs). Every participant is held out exactly once per repeat.
 
@@ -39,6 +41,7 @@ __all__ = [
     "Fold",
     "final_split",
     "layout_of",
+    "layouts_held_out",
     "plan_folds",
     "repeated_ratio_ci",
     "repeats_from_record",
@@ -121,12 +124,13 @@ def plan_folds(
     seed: int = 0,
 ) -> list[Fold]:
     """``k`` folds of repeat ``repeat`` (module doc); ``layouts``: each participant's layout ids."""
-    groups = _groups(participants, layouts or {})
     if k < 2:
         raise TrainConfigError(f"--folds {k}: need at least 2 folds")
-    if len(groups) < k:
-        msg = f"{len(groups)} layout groups of participants cannot fill {k} folds; use --folds {len(groups)}"
-        raise TrainConfigError(msg)
+    people = sorted(set(participants))
+    if len(people) < k:
+        raise TrainConfigError(f"{len(people)} participants cannot fill {k} folds; use --folds {len(people)}")
+    held_out = layouts_held_out(people, layouts or {}, k)
+    groups = _groups(people, layouts or {}) if held_out else [[p] for p in people]
     order = np.random.default_rng([seed, repeat]).permutation(len(groups))
     parts: list[list[str]] = [[] for _ in range(k)]
     for g in order:
@@ -139,6 +143,15 @@ def plan_folds(
         validation = tuple(sorted(parts[val])) if k > 2 else ()
         out.append(Fold(i, tuple(sorted(parts[i])), validation, train, repeat))
     return out
+
+
+def layouts_held_out(
+    participants: Iterable[str], layouts: Mapping[str, Iterable[str | None]], k: int
+) -> bool:
+    """Whether ``k`` folds can hold layouts out: at least ``k`` groups of participants sharing layouts. With
+    fewer (e.g. DeFINE's fixed ``scenario1`` for everyone) the folds fall back to one participant per
+    group, named by the pseudonym (the key then decides the folds), and ``cv.repeats`` says so."""
+    return len(_groups(participants, layouts)) >= k
 
 
 def key_decides(participants: Iterable[str], layouts: Mapping[str, Iterable[str | None]]) -> list[str]:

@@ -130,9 +130,10 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
     bc, bc_epoch = None, None
     rules: dict[str, RuleModel] = {}
     rule_records: dict[str, dict[str, Any]] = {}
-    if job.with_bc and job.test:
+    if job.with_bc and (job.test or job.fold is None):  # the final model's rules go to RUN/rules.json
         sight_val = encode_rules(val, job.grid, spec, horizon) if val else None
         rules, rule_records = fit_rules(encode_rules(train, job.grid, spec, horizon), sight_val, job.fit)
+    if job.with_bc and job.test:
         bc, bc_epoch = train_bc(
             train,
             encode_for(train, job.grid, spec, horizon),

@@ -28,6 +28,7 @@ from stages.train.cv import (
     final_split,
     key_decides,
     layout_of,
+    layouts_held_out,
     plan_folds,
     scores_record,
     summarise,
@@ -43,6 +44,7 @@ from stages.train.runfiles import WEIGHTS_NAME, run_spec, write_run, write_weigh
 __all__ = ["TrainResult", "run", "train_on_demos"]
 
 FINAL = "final"
+RULES_FILE = "rules.json"  # the final model's fitted rules, their scalars (stages.train.score)
 SCORES_FILE = "scores.json"  # every held-out episode's figures per model and repeat (stages.train.cv)
 
 
@@ -126,7 +128,7 @@ def _folding(config: TrainConfig, demos: Sequence[Demo]) -> dict[str, Any]:
     layouts = _layouts(demos)
     return {
         "fold_seed": config.fold_seed,
-        "layouts_unseen": True,
+        "layouts_unseen": layouts_held_out(layouts, layouts, config.folds),
         "layouts": len({x for v in layouts.values() for x in v if x is not None}),
         "participants_without_layout": len(key_decides(layouts, layouts)),
         "test_participants": [
@@ -164,6 +166,10 @@ def _write_model(
         training=training,
     )
     write_run(config.out, spec)
+    rules = {name: rec["scalars"] for name, rec in sorted(final.rules.items())}
+    atomic_write_json(
+        config.out / RULES_FILE, {"format": "miracle.rules", "format_version": 1, "rules": rules}
+    )
 
 
 def _rule_nll(outcomes: Sequence[FoldOutcome]) -> dict[str, float]:

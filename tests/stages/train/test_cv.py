@@ -9,7 +9,14 @@ import numpy as np
 import pytest
 
 from schemas import validate
-from stages.train.cv import Figures, layout_of, plan_folds, repeated_ratio_ci, repeats_from_record
+from stages.train.cv import (
+    Figures,
+    layout_of,
+    layouts_held_out,
+    plan_folds,
+    repeated_ratio_ci,
+    repeats_from_record,
+)
 from stages.train.errors import TrainConfigError
 from stages.train.stats import ratio_ci
 
@@ -53,10 +60,13 @@ def test_repeats_draw_other_folds_and_a_seed_repeats_itself() -> None:
     assert draws[1] == _test_sets(plan_folds(LAYOUTS, 5, layouts=LAYOUTS, repeat=1, seed=0))
 
 
-def test_too_few_layout_groups_for_the_folds_is_refused() -> None:
+def test_too_few_layout_groups_fall_back_to_participants_and_say_so() -> None:
     layouts = {f"p-{i}": {"one" if i < 5 else "two"} for i in range(9)}
-    with pytest.raises(TrainConfigError, match="2 layout groups of participants cannot fill 5 folds"):
-        plan_folds(layouts, 5, layouts=layouts)
+    assert not layouts_held_out(layouts, layouts, 5) and layouts_held_out(layouts, layouts, 2)
+    folds = plan_folds(layouts, 5, layouts=layouts)
+    assert sorted(p for f in folds for p in f.test) == sorted(layouts) and all(f.test for f in folds)
+    with pytest.raises(TrainConfigError, match="3 participants cannot fill 5 folds"):
+        plan_folds(["a", "b", "c"], 5)
 
 
 def test_layout_from_meta_else_from_room_and_goals() -> None:
