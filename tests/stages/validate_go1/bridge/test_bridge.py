@@ -38,7 +38,7 @@ def _commands(mcap_file: Path) -> list[tuple[float, float, float]]:
 @pytest.mark.slow
 def test_bridge_gives_the_in_process_outcome_and_ros2_bags(small_policy: Path, tmp_path: Path) -> None:
     rooms = _rooms(tmp_path)
-    settings = {"model": "builtin", "baselines": (), "timeout_s": 8.0, "progress": False}
+    settings = {"model": "builtin", "baselines": (), "timeout_s": 5.0, "progress": False}
     local = run(Go1Config(small_policy, tmp_path / "local", scenarios=rooms, **settings))
     dds = run(
         Go1Config(small_policy, tmp_path / "dds", scenarios=rooms, bridge="dds", dds_domain=77, **settings)
