@@ -196,7 +196,8 @@ class RemoteController:
                 raise DdsError(
                     f"the policy node did not answer t={ns / _NS:.2f} s within {self.timeout_s:g} s"
                 )
-            self.state_in.wait(0.05)
+            if not self.state_in.wait(0.05):
+                self._alive()  # a node that died fails the episode now, not after the timeout
 
     def close(self) -> None:
         """Stop the node (SIGTERM, then kill after 10 s) and finish the recording."""

@@ -15,11 +15,13 @@ import numpy as np
 import pytest
 
 from stages.common.ros2 import msgs as m
-from stages.common.ros2.dds import Bus
+from stages.common.ros2.dds import Bus, DdsError
 from stages.validate_go1.bridge.config import DriveConfig
 from stages.validate_go1.bridge.node import PolicyNode, Room
+from stages.validate_go1.bridge.remote import open_bridge
 from stages.validate_go1.navigator import Mode
 from stages.validate_go1.sensing import LightReading
+from stages.validate_go1.suite import default_suite
 from tests.stages.validate_go1.bridge.helpers import LoopbackRobot, fresh_settings
 
 ROOT = Path(__file__).resolve().parents[4]
@@ -171,3 +173,21 @@ def test_drive_stops_cleanly_on_sigterm(small_policy: Path) -> None:
     tail = [s for s in robot.states() if s["hold"] == "stopped"]
     assert tail and tail[-1]["cmd"] == [0.0, 0.0, 0.0]
     assert last == [] or (last[-1].linear.x == 0.0 and last[-1].angular.z == 0.0)
+
+
+def test_a_node_that_cannot_start_fails_the_episode_in_one_line(tmp_path: Path) -> None:
+    settings, _ = fresh_settings()
+    room = default_suite(0, 0, 1)[0]
+    with pytest.raises(
+        DdsError, match=r"the policy node exited \(1\): .*no policy.json.*\(log .*h00__policy.log\)"
+    ):
+        open_bridge(
+            room,
+            "policy",
+            tmp_path / "missing",
+            None,
+            options={},
+            settings=settings,
+            workdir=tmp_path,
+            bag=None,
+        )  # type: ignore[arg-type]
