@@ -98,3 +98,14 @@ def test_the_person_is_the_same_whatever_their_strategy(by_strategy: dict[str, S
         for path in (p for p in Path(result.out).rglob("*") if p.is_file()):
             data = path.read_bytes().lower()
             assert b"strateg" not in data and b"anchor" not in data, path
+
+
+def test_mixed_reruns_are_byte_identical(tmp_path: Path) -> None:
+    tiny = {"participants": 3, "n_training": 2, "n_testing": 1, "strategy": "mixed", "seed": 11}
+    runs = [simulate(tmp_path / name, **tiny) for name in ("a", "b")]
+    trees = [
+        {p.relative_to(r.out): p.read_bytes() for p in Path(r.out).rglob("*") if p.is_file()} for r in runs
+    ]
+    assert trees[0] == trees[1] and runs[0].truth_out.read_bytes() == runs[1].truth_out.read_bytes()
+    dealt = [t["strategy"] for t in json.loads(runs[0].truth_out.read_text())["trials"]]
+    assert sorted(set(dealt)) == sorted(STRATEGIES)  # three people: one of each
