@@ -124,7 +124,7 @@ evaluate: $(STAMP)  ## longer evaluation: every curriculum order x fold, and the
 	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
 	$(MIRACLE) tiers $(DATASET)
 	$(MIRACLE) train $(DATASET) --out $(EVALUATE)/ablation --ablation
-	$(MIRACLE) train $(DATASET) --out $(EVALUATE)/centre --stimulus centre
+	$(MIRACLE) train $(DATASET) --out $(EVALUATE)/centre --features circle --stimulus centre
 
 export: $(STAMP)  ## export the versioned policy artifact
 	$(MIRACLE) export $(RUN) --out $(POLICY)

@@ -32,10 +32,20 @@ from stages.train.fit import FitSettings, fit_stage, nll_per_move
 from stages.train.kinds import encode_for, encode_rules, new_reward
 from stages.train.rules import RULES, RuleModel
 
-__all__ = ["RULE_EPOCHS", "RULE_LR", "FoldJob", "FoldOutcome", "fit_rules", "new_model", "run_fold_job"]
+__all__ = [
+    "RULE_BATCH",
+    "RULE_EPOCHS",
+    "RULE_LR",
+    "FoldJob",
+    "FoldOutcome",
+    "fit_rules",
+    "new_model",
+    "run_fold_job",
+]
 
-#: Most epochs and the learning rate of a rule's four scalars (the best validation epoch is kept).
-RULE_EPOCHS, RULE_LR = 5, 0.1
+#: Most epochs, learning rate and minibatch of a rule's four scalars (the best validation epoch is kept);
+#: small batches give the scalars enough Adam steps on a small training fold at the same cost per epoch.
+RULE_EPOCHS, RULE_LR, RULE_BATCH = 6, 0.1, 8
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -92,7 +102,7 @@ def fit_rules(
 ) -> tuple[dict[str, RuleModel], dict[str, dict[str, Any]]]:
     """Every rule fitted on ``train`` (SightTensors), epochs chosen on ``validation``; the models and a
     record per rule (its scalars, best epoch, training NLL per move)."""
-    settings = replace(fit, epochs=RULE_EPOCHS, lr=RULE_LR, cost_lr=RULE_LR)
+    settings = replace(fit, epochs=RULE_EPOCHS, lr=RULE_LR, cost_lr=RULE_LR, batch_size=RULE_BATCH)
     models, records = {}, {}
     for name in rules:
         model = RuleModel(name)

@@ -32,6 +32,9 @@ from stages.common.nav.mdp import MOVE_TYPE
 from stages.train.errors import CheckpointError
 
 MOVE_LENGTH = torch.tensor([1.0, 2.0**0.5], dtype=torch.float64)
+#: Initial move cost, nats per metre (every model): with zero costs a fresh planner values the many long
+#: paths over stopping and the first epochs go to undoing that; -2 per metre (-1 per move in a 10 m room).
+INIT_COST_PER_M = -2.0
 
 if TYPE_CHECKING:
     from stages.train.data import DemoTensors
@@ -118,7 +121,7 @@ class RewardModel(Weighted):
         self.nets = nn.ModuleDict(
             {name: MLP(len(spec.inputs(name)), hidden, gen) for name in NETWORKS if spec.inputs(name)}
         )
-        self.type_cost = nn.Parameter(torch.zeros(2, dtype=torch.float64))
+        self.type_cost = nn.Parameter(torch.full((2,), INIT_COST_PER_M, dtype=torch.float64))
         self.move_type = torch.as_tensor(MOVE_TYPE)
 
     def move_cost(self) -> torch.Tensor:

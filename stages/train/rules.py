@@ -26,7 +26,7 @@ from torch import nn
 from stages.common.nav.cue import CueSpec, cue_at, observe
 from stages.common.nav.sightings import Sightings
 from stages.train.errors import CheckpointError
-from stages.train.model import costs_for
+from stages.train.model import INIT_COST_PER_M, costs_for
 
 __all__ = ["RULES", "RuleModel", "rule_targets"]
 
@@ -77,7 +77,7 @@ class RuleModel(nn.Module):
         self.rule = rule
         self.slope = nn.Parameter(torch.tensor(1.0, dtype=torch.float64))
         self.bias = nn.Parameter(torch.tensor(0.0, dtype=torch.float64))
-        self.type_cost = nn.Parameter(torch.zeros(2, dtype=torch.float64))
+        self.type_cost = nn.Parameter(torch.full((2,), INIT_COST_PER_M, dtype=torch.float64))
 
     def network_parameters(self) -> list[nn.Parameter]:
         return [self.slope, self.bias]

@@ -21,7 +21,7 @@ from torch import nn
 
 from stages.common.nav.mdp import MOVE_TYPE
 from stages.common.nav.sighting_features import STD_EPS, SightingSpec
-from stages.train.model import MLP, Weighted, costs_for, gather_rooms
+from stages.train.model import INIT_COST_PER_M, MLP, Weighted, costs_for, gather_rooms
 from stages.train.sightdata import SightTensors
 
 __all__ = ["SIGHT_NETWORKS", "SightingsReward"]
@@ -45,7 +45,12 @@ class SightingsReward(Weighted):
                 "wall": MLP(1, _WALL_HIDDEN, gen),
             }
         )
-        self.type_cost = nn.Parameter(torch.zeros(2, dtype=torch.float64))
+        with torch.no_grad():  # start from a flat reward (r = e = 0): the first epochs learn, not unlearn
+            for name in ("rho", "wall"):
+                last = self.nets[name].linears[-1]
+                last.weight.zero_()
+                last.bias.zero_()
+        self.type_cost = nn.Parameter(torch.full((2,), INIT_COST_PER_M, dtype=torch.float64))
         self.move_type = torch.as_tensor(MOVE_TYPE)
 
     def network_parameters(self) -> list[nn.Parameter]:

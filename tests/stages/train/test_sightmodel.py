@@ -40,9 +40,27 @@ def _seen(xy: np.ndarray, fly: np.ndarray | None = None, n_flies: int = 1) -> Si
     return Sightings(np.linspace(0.0, 4.0, n), xy, fly, np.ones(n, dtype=bool), n_flies)
 
 
+def _untrained(seed: int) -> SightingsReward:
+    """A model whose output layers are random (a fresh one starts flat: r = e = 0)."""
+    model = SightingsReward(SPEC, seed=seed)
+    gen = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for name in ("rho", "wall"):
+            last = model.nets[name].linears[-1]
+            last.weight.copy_(torch.randn(last.weight.shape, generator=gen))
+    return model
+
+
+def test_a_fresh_model_starts_from_a_flat_reward() -> None:
+    demo = synthetic_demos(np.random.default_rng(0), 1, GRID)[0]
+    data = encode_sightings([demo], GRID, SPEC, 0.3, 4)
+    r, e = SightingsReward(SPEC, seed=4).key_maps(data, torch.tensor([0]))
+    assert float(r.detach().abs().max()) == 0.0 and float(e.detach().abs().max()) == 0.0
+
+
 @pytest.fixture(scope="module")
 def model() -> SightingsReward:
-    return SightingsReward(SPEC, seed=4)
+    return _untrained(4)
 
 
 def test_no_hand_written_estimator_is_imported_on_the_sightings_path() -> None:
@@ -103,7 +121,7 @@ def test_out_of_view_positions_and_later_samples_never_reach_the_inputs() -> Non
 def test_surrogate_gradient_is_the_causal_nll_gradient() -> None:
     demos = [d for d in synthetic_demos(np.random.default_rng(1), 10, GRID) if d.n_moves < 16][:4]
     data = encode_sightings(demos, GRID, SPEC, 0.3, 16)
-    model = SightingsReward(SPEC, seed=3)
+    model = _untrained(3)
     with torch.no_grad():
         model.type_cost.copy_(torch.tensor([-0.6, -2.2], dtype=torch.float64))
     idx = torch.arange(len(demos))
