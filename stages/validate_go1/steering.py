@@ -6,7 +6,8 @@
 
 :class:`RouteFollower` walks a polyline (a policy's waypoints or a path from
 :class:`~stages.validate_go1.occupancy.Occupancy`): it drops the points the robot has passed (within
-``reach``, and those before the nearest of the next ``window``) and aims at the first point beyond
+``reach``, and those before the nearest of the next ``window`` when that one is within ``lookahead``)
+and aims at the first point beyond
 ``lookahead`` (pure pursuit), or at the last one before it when the straight way there is not free.
 
 :class:`CommandShaper` smooths what reaches the gait: the yaw rate is capped at ``max_turn``, each
@@ -83,9 +84,11 @@ class RouteFollower:
     def step(self, x: float, y: float, yaw: float, *, final: bool) -> Twist:
         """The command towards the route's next point; ``final``: slow down on the last one."""
         p, route = self.params, self.route
-        if len(route) > 1:  # from the nearest of the next points: a point cut past is passed
-            window = route[: self.window]
-            del route[: min(range(len(window)), key=lambda i: math.dist((x, y), window[i]))]
+        if len(route) > 1:  # from the nearest of the next points within the lookahead: a point cut past
+            window = route[: self.window]  # is passed (a far later point, round a wall, is not)
+            near = min(range(len(window)), key=lambda i: math.dist((x, y), window[i]))
+            if math.dist((x, y), window[near]) < p.lookahead:
+                del route[:near]
         while route and (len(route) > 1 or not final) and math.dist((x, y), route[0]) < p.reach:
             route.pop(0)
         if not route:

@@ -13,7 +13,7 @@ from stages.validate_go1.navigator import LightMemory, Mode, Navigator
 from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.search import Search
 from stages.validate_go1.sensing import LightReading
-from stages.validate_go1.steering import CommandShaper, FollowParams, pursue
+from stages.validate_go1.steering import CommandShaper, FollowParams, RouteFollower, pursue
 from tests.stages.validate_go1.conftest import LinePlanner
 
 UNSEEN = LightReading(False)
@@ -185,3 +185,13 @@ def test_the_policy_stops_where_the_learned_policy_exits(small_policy) -> None:
     )
     with pytest.raises(ValueError, match="ablate"):
         PolicyPlanner(Policy.load(small_policy), ROOM, ablate="half")
+
+
+def test_a_route_round_a_wall_is_not_cut_short_by_a_nearer_later_point() -> None:
+    occ = Occupancy((12.0, 9.0), ((-2.5, -1.0, 3.5, 0.1),))  # a wall from the west wall to x = 1
+    follower = RouteFollower(occ)
+    follower.set_route([(1.05, -0.75), (1.05, -1.15), (0.75, -1.35), (-3.0, -3.0)])
+    follower.step(-4.0, 3.0, 0.0, final=True)  # the goal, behind the wall, is nearer than the corner
+    assert follower.route[0] == (1.05, -0.75)
+    follower.step(1.0, -0.9, 0.0, final=True)  # at the corner: the points it cut past are passed
+    assert follower.route[0] != (1.05, -0.75) and follower.route[-1] == (-3.0, -3.0)
