@@ -144,7 +144,7 @@ class _Agent:
         )
         self.person, self.goal = person, own
         self.plan = plan_trial(ctx, person.traits, rng)
-        self.ctrl = Controller(self.plan, person.traits, ctx.start_time, rng)
+        self.ctrl = Controller(self.plan, person.traits, ctx.start_time, rng, half=ctx.half)
         self.mind = self._mind(ctx, own if len(self.flies) == len(goals) else 0, rng)
 
     def _own_goal(self, person: _Person, spec: dict[str, Any], goals: tuple[tuple[float, float], ...]) -> int:
