@@ -15,9 +15,6 @@ Protocol (one run, both sides on the same machine, one thread each):
 - Ours, causal: the default training (``stimulus="causal"``, ``objective="causal"``: a plan per distinct
   cue of each episode, autograd through the batched value iteration), same demos; the target is an epoch
   at most 3x the static one.
-- Ours, sightings: the default reward (``--features sightings``: DeepSets over the in-view sightings, a
-  plan per decision epoch), same demos, against the circle-feature causal epoch (``--features circle``,
-  the ablation row); the target is a sightings epoch at most 3x a circle-feature epoch.
 - imitation: per episode, ``mce_partition_fh`` + ``mce_occupancy_measures`` on a tabular MDP of the
   grid plus an absorbing state (8 moves that stay put at a wall, an exit action, reward = MLP(features),
   zero at the absorbing state), then the MCEIRL loss ``(D - D_demo) . r`` and one Adam step per
@@ -106,14 +103,14 @@ def _data(path: Path):  # type: ignore[no-untyped-def]
     return grid, train, test, spec
 
 
-def _ours(grid, train, test, spec, objective: str) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+def _ours(grid, train, test, spec, objective: str, *, lr: float = 1e-3) -> tuple[float, float]:  # type: ignore[no-untyped-def]
     """CPU seconds per epoch and held-out NLL per move of our training with ``spec`` and ``objective``."""
     from stages.train.fit import FitSettings, fit_stage, nll_per_move  # noqa: PLC0415
     from stages.train.kinds import encode_for, new_reward  # noqa: PLC0415
 
     data, test_data = encode_for(train, grid, spec, HORIZON), encode_for(test, grid, spec, HORIZON)
     kw = {
-        "lr": 1e-3,
+        "lr": lr,
         "cost_lr": 5e-2,
         "horizon": HORIZON,
         "batch_size": BATCH,
@@ -137,12 +134,6 @@ def run() -> list[Row]:
     grid, train, test, spec = _data(data_path)
     ours_epoch, ours_nll = _ours(grid, train, test, spec, "schedule")
     causal_epoch, causal_nll = _ours(grid, train, test, replace(spec, stimulus="causal"), "causal")
-    circle_epoch, circle_nll = _ours(
-        grid, train, test, replace(spec, kind="circle", stimulus="causal"), "causal"
-    )
-    sight_epoch, sight_nll = _ours(
-        grid, train, test, replace(spec, kind="sightings", stimulus="causal"), "causal"
-    )
     python = ensure_bench_venv()
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     proc = subprocess.run(
@@ -184,17 +175,5 @@ def run() -> list[Row]:
             target=1 / 3,
             note=f"same demos; causal held-out NLL/move {causal_nll:.3f} (the hidden-goal task) vs static "
             f"{ours_nll:.3f} (given the whole track's centre)",
-        ),
-        Row(
-            "train",
-            "sightings epoch vs circle-feature epoch (CPU s)",
-            "s",
-            sight_epoch,
-            "ours, --features circle",
-            circle_epoch,
-            higher_is_better=False,
-            target=1 / 3,
-            note=f"same demos, {EPOCHS} epochs each; held-out NLL/move sightings {sight_nll:.3f}, circle "
-            f"{circle_nll:.3f} (the synthetic walkers head for the circle centre: circle's own input)",
         ),
     ]

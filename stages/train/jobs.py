@@ -45,7 +45,7 @@ __all__ = [
 
 #: Most epochs, learning rate and minibatch of a rule's four scalars (the best validation epoch is kept);
 #: small batches give the scalars enough Adam steps on a small training fold at the same cost per epoch.
-RULE_EPOCHS, RULE_LR, RULE_BATCH = 6, 0.1, 8
+RULE_EPOCHS, RULE_LR, RULE_BATCH = 4, 0.1, 8
 
 
 @dataclass(frozen=True, kw_only=True)

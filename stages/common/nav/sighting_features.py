@@ -75,7 +75,7 @@ class SightingSpec:
     """Sizes of the sightings reward (stored in the policy artifact)."""
 
     max_per_fly: int = 16
-    replan_steps: int = 4
+    replan_steps: int = 6
     sub: int = 2
     phi_hidden: tuple[int, ...] = (32,)
     phi_out: int = 16
