@@ -299,6 +299,13 @@ def read_manifest(dataset: Path) -> dict[str, Any]:
     except (OSError, ValueError, RecursionError) as err:  # RecursionError: JSON nested too deep
         msg = f"{path}: unreadable manifest ({err}); re-run `miracle ingest` to rewrite it"
         raise ArtifactError(msg) from err
+    version = manifest.get("format_version") if isinstance(manifest, dict) else None
+    if isinstance(version, int) and version != FORMAT_VERSION:
+        msg = (
+            f"{path}: dataset format version {version}; this MIRACLE reads version {FORMAT_VERSION}: re-run "
+            "`miracle ingest` on the raw data into a new --out"
+        )
+        raise ArtifactError(msg)
     schemas.validate("miracle.manifest", manifest, str(path))
     return manifest
 

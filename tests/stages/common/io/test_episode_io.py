@@ -250,3 +250,9 @@ def test_manifest_round_trip_and_validation(tmp_path: Path) -> None:
         read_manifest(tmp_path)
     with pytest.raises(InputError, match="does not exist"):
         write_manifest(tmp_path / "missing", manifest)
+
+
+def test_a_dataset_of_another_format_version_is_refused_in_one_line(tmp_path: Path) -> None:
+    (tmp_path / "manifest.json").write_text(json.dumps({"format_version": 2, "episodes": []}))
+    with pytest.raises(ArtifactError, match=r"dataset format version 2; this MIRACLE reads version 3"):
+        read_manifest(tmp_path)
