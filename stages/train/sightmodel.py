@@ -47,7 +47,7 @@ class SightingsReward(Weighted):
         )
         with torch.no_grad():  # start from a flat reward (r = e = 0): the first epochs learn, not unlearn
             for name in ("rho", "wall"):
-                last = self.nets[name].linears[-1]
+                last = self.mlps()[name].linears[-1]
                 last.weight.zero_()
                 last.bias.zero_()
         self.type_cost = nn.Parameter(torch.full((2,), INIT_COST_PER_M, dtype=torch.float64))
