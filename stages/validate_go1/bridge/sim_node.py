@@ -35,7 +35,9 @@ def main(argv: list[str]) -> int:
     config = DriveConfig(**job["node"])
     policy = Policy.load(config.policy)
     name = str(job["controller"])
-    options: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in job.get("options", {}).items()}
+    options: dict[str, Any] = {
+        k: tuple(v) if isinstance(v, list) else v for k, v in job.get("options", {}).items()
+    }
 
     def make(room: Room) -> Controller:  # noqa: ARG001 - the scenario knows the room, as in-process
         return make_controller(name, scenario, policy, np.random.default_rng(0), **options)
