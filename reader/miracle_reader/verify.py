@@ -5,12 +5,13 @@ finding is one line ``<file>: <problem>``. :func:`verify` checks:
 
 - fixity: a bundle's every file against ``manifest-sha256.txt`` (missing, extra, changed;
   :func:`miracle_reader.fixity.check_checksums`), a dataset's episodes against ``manifest.json``;
+- every report ``manifest.json`` lists: present, its SHA-256 the manifest's (:func:`report_findings`);
 - every episode: present, its SHA-256 the manifest's, its MCAP records and CRCs sound, its channels,
   timing and every field the reader decodes (:func:`miracle_reader.episode.decode_episode`), and its
   metadata agreeing with its manifest entry (:func:`entry_findings`); no file in ``episodes/`` unlisted;
 - a bundle's ``croissant.json`` lists exactly the manifest's episode files, with their SHA-256.
 
-``miracle verify`` (the pipeline) runs the same fixity, entry and Croissant checks (this code), and on
+``miracle verify`` (the pipeline) runs the same fixity, report, entry and Croissant checks (this code), and on
 top validates every message against its JSON Schema and scans all text for personal data.
 A folder that is neither a dataset nor a bundle is refused at once (:func:`folder_kind`).
 """
@@ -26,7 +27,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any, Protocol
 
 from miracle_reader.errors import ReaderError
-from miracle_reader.fixity import CHECKSUMS, check_checksums, listed_files, read_checksums
+from miracle_reader.fixity import CHECKSUMS, check_checksums, listed_files, read_checksums, sha256_file
 
 __all__ = [
     "BUNDLE",
@@ -39,6 +40,7 @@ __all__ = [
     "entry_findings",
     "folder_kind",
     "no_progress",
+    "report_findings",
     "unlisted_episodes",
     "verify",
 ]
@@ -133,6 +135,18 @@ def entry_findings(
     if PurePosixPath(rel).stem != meta.get("episode_id"):
         found.append(f"{rel}: file name differs from its episode_id")
     return found
+
+
+def report_findings(folder: Path, reports: list[dict[str, Any]]) -> list[str]:
+    """A finding for every report ``manifest.json`` lists that is missing or whose SHA-256 differs."""
+    findings = []
+    for report in reports:
+        path = Path(folder) / report["path"]
+        if not path.is_file():
+            findings.append(f"{report['path']}: listed in the manifest but missing")
+        elif sha256_file(path) != report["sha256"]:
+            findings.append(f"{report['path']}: SHA-256 differs from the manifest")
+    return findings
 
 
 def unlisted_episodes(folder: Path, listed: set[str]) -> list[str]:
@@ -241,9 +255,10 @@ def verify(folder: Path, *, progress: Progress = no_progress) -> Verification:
             findings += found
             frames += n
             advance(1)
+    findings += report_findings(folder, manifest.get("reports", []))
     findings += unlisted_episodes(folder, {e["path"] for e in entries})
     if kind == BUNDLE:
         findings += croissant_findings(folder, {e["path"]: e["sha256"] for e in entries})
     else:
-        files = len(entries) + 1
+        files = len(entries) + len(manifest.get("reports", [])) + 1
     return Verification(folder, kind, files, len(entries), frames, tuple(findings))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from miracle_reader.verify import Progress, entry_findings, no_progress, unlisted_episodes
+from miracle_reader.verify import Progress, entry_findings, no_progress, report_findings, unlisted_episodes
 
 import schemas
 from schemas.errors import MiracleError
@@ -108,12 +108,7 @@ def verify_dataset(folder: Path, *, progress: Progress = no_progress, workers: i
     for found, n in checked:
         findings.extend(found)
         messages += n
-    for report in manifest["reports"]:
-        path = folder / report["path"]
-        if not path.is_file():
-            findings.append(f"{report['path']}: listed in the manifest but missing")
-        elif sha256_file(path) != report["sha256"]:
-            findings.append(f"{report['path']}: SHA-256 differs from the manifest")
+    findings.extend(report_findings(folder, manifest["reports"]))
     findings.extend(_check_report(folder))
     findings.extend(unlisted_episodes(folder, listed))
     others = list(_other_files(folder, listed))

@@ -125,3 +125,18 @@ def test_the_text_progress_bar_draws_and_clears() -> None:
             advance(1)
     shown = stream.getvalue()
     assert "verify: episodes [" in shown and "4/4 ep" in shown and shown.endswith("\r")
+
+
+def test_a_changed_report_of_a_dataset_is_caught(tmp_path: Path) -> None:
+    from stages.tiers import TiersConfig  # noqa: PLC0415
+    from stages.tiers import run as tiers  # noqa: PLC0415
+    from tests.stages.handoff.tiny_dataset import make_dataset  # noqa: PLC0415
+
+    dataset = make_dataset(tmp_path / "ds")
+    tiers(TiersConfig(dataset, count=2, workers=1, progress=False))
+    report = json.loads((dataset / "manifest.json").read_text())["reports"][0]["path"]
+    assert verify(dataset).ok
+    (dataset / report).write_bytes((dataset / report).read_bytes() + b" ")
+    expected = f"{report}: SHA-256 differs from the manifest"
+    assert verify(dataset).findings == (expected,)
+    assert expected in pipeline_verify(VerifyConfig(dataset, progress=False)).findings
