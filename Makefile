@@ -100,8 +100,9 @@ train: $(STAMP)  ## deep MaxEnt IRL per curriculum tier
 	$(MIRACLE) train $(DATASET) --out $(RUN)
 
 # The study (issue 17): simulated populations x CV repeats x folds x models -> STUDY/summary.json, report.html.
-# `make study` is the full study; `make study-demo` the reduced one `make demo` can run (fewer people, one
-# repeat, fewer epochs: the same code, a smaller sample). REAL: a real DeFINE folder scored by every run.
+# `make study` is the full study; `make study-demo` the reduced one `make demo` can run (two populations,
+# fewer people, one repeat, fewer epochs: the same code, a smaller sample). REAL: a real DeFINE folder
+# scored by every population's run.
 STUDY        ?= $(OUT)/study
 REAL         ?= ../shared/define-sample
 STUDY_ARGS   ?=
@@ -109,9 +110,10 @@ REAL_ARG      = $(if $(wildcard $(REAL)/StreamingAssets),--real $(REAL))
 study: $(STAMP) $(RAY_IF_NEEDED)  ## the whole study (populations x repeats x folds x models) -> STUDY/summary.json, report.html
 	$(MIRACLE) study --out $(STUDY) --seed $(SEED) --executor $(EXECUTOR) --workers $(WORKERS) $(REAL_ARG) $(STUDY_ARGS)
 
-study-demo: $(STAMP)  ## the reduced study for make demo (8 people, 1 repeat of 4 folds, 4 epochs) -> STUDY/demo
-	$(MIRACLE) study --out $(STUDY)/demo --seed $(SEED) --participants 8 --trials 8 --repeats 1 --folds 4 \
-	  --epochs 4 --bc-epochs 20 --executor $(EXECUTOR) --workers $(WORKERS) $(STUDY_ARGS)
+study-demo: $(STAMP)  ## the reduced study for make demo (centre and mixed, 6 people, 1 repeat of 3 folds) -> STUDY/demo
+	$(MIRACLE) study --out $(STUDY)/demo --seed $(SEED) --populations centre,mixed --participants 6 \
+	  --trials 6 --repeats 1 --folds 3 --epochs 2 --bc-epochs 10 --executor $(EXECUTOR) --workers $(WORKERS) \
+	  $(STUDY_ARGS)
 
 results: $(STAMP)  ## regenerate README.md's result tables (between its results markers) from OUT's runs' JSON
 	$(MIRACLE) results --readme README.md --out $(OUT)
