@@ -41,6 +41,7 @@ from stages.validate_go1.recorder import write_run
 from stages.validate_go1.report import write_report
 from stages.validate_go1.scenarios import Scenario, load_scenarios
 from stages.validate_go1.scene import SceneSpec, build_scene
+from stages.validate_go1.sensing import view_of
 from stages.validate_go1.suite import default_suite
 from stages.validate_go1.threads import one_blas_thread
 
@@ -104,7 +105,7 @@ def _run_job(job: _Job) -> dict[str, Any]:
         }
     for k, name in enumerate(job.controllers):
         rng = np.random.default_rng([job.seed, job.index, k])
-        sensor = make_sensor(job.sensor, scene, rng)
+        sensor = make_sensor(job.sensor, scene, rng, view_of(policy))  # the policy's own field of view
         view = getattr(sensor, "view", None)
         options: dict[str, Any] = {
             "view": (math.radians(view.half_angle_deg), float(view.max_range_m or 20.0))

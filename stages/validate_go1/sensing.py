@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -32,7 +32,16 @@ import numpy as np
 from stages.common.nav.sightings import ViewSpec
 from stages.validate_go1.scene import LIGHT_RADIUS, OCCLUDER_GROUP, Scene
 
-__all__ = ["HeadSensor", "LightReading", "LightSensor", "Sensor", "ViewSpec", "in_field", "reading_at"]
+__all__ = [
+    "HeadSensor",
+    "LightReading",
+    "LightSensor",
+    "Sensor",
+    "ViewSpec",
+    "in_field",
+    "reading_at",
+    "view_of",
+]
 
 
 @dataclass(frozen=True)
@@ -61,6 +70,15 @@ def in_field(view: ViewSpec, head: tuple[float, float], yaw: float, point: tuple
     if off > math.radians(view.half_angle_deg) + 1e-12:
         return False
     return view.max_range_m is None or math.hypot(dx, dy) <= view.max_range_m
+
+
+def view_of(policy: Any) -> ViewSpec:
+    """The field of view a policy was trained with (its feature spec's, contract B), else the default."""
+    try:
+        view = policy.features.sightings.view
+    except (AttributeError, KeyError, ValueError):
+        return ViewSpec()
+    return view if isinstance(view, ViewSpec) else ViewSpec()
 
 
 def wrap(angle: float) -> float:

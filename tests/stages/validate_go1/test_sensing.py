@@ -9,7 +9,7 @@ import numpy as np
 
 from stages.common.nav.sightings import ViewSpec
 from stages.validate_go1.scenarios import LightOrbit
-from stages.validate_go1.sensing import LightSensor, in_field
+from stages.validate_go1.sensing import LightSensor, in_field, view_of
 from tests.stages.validate_go1.conftest import scenario
 
 
@@ -119,3 +119,11 @@ def test_in_field_is_view_spec_in_view_point_by_point() -> None:
             in_field(view, tuple(h), float(a), tuple(p)) for h, a, p in zip(head, yaw, points, strict=True)
         ]
         assert got == want.tolist() and sum(got) > 0
+
+
+def test_the_robot_sees_with_the_policys_own_field_of_view() -> None:
+    from types import SimpleNamespace  # noqa: PLC0415
+
+    trained = SimpleNamespace(features=SimpleNamespace(sightings=SimpleNamespace(view=ViewSpec(30.0, 6.0))))
+    assert view_of(trained) == ViewSpec(30.0, 6.0)
+    assert view_of(SimpleNamespace(features=SimpleNamespace())) == ViewSpec()  # a circle-cue policy
