@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
@@ -26,6 +27,12 @@ def scored(request: pytest.FixtureRequest) -> tuple:
     demos = synthetic_demos(np.random.default_rng(4), 10, GRID)
     data = encode_for(demos, GRID, spec, H)
     model = new_reward(spec, (16, 16), seed=2)
+    if spec.kind == "sightings":  # a fresh one is flat (r = e = 0): ties everywhere; give it a shape
+        gen = torch.Generator().manual_seed(2)
+        with torch.no_grad():
+            for name in ("rho", "wall"):
+                last = model.mlps()[name].linears[-1]
+                last.weight.copy_(torch.randn(last.weight.shape, generator=gen))
     bc, _ = train_bc(demos, data, hidden=(16, 16), epochs=2, lr=1e-3, seed=0, progress=False)
     sight = encode_rules(demos, GRID, spec, H)
     fit = FitSettings(epochs=1, lr=0.1, cost_lr=0.1, batch_size=5, horizon=H, seed=0)
@@ -82,7 +89,6 @@ def test_bootstrap_interval_resamples_participants() -> None:
 
 
 def test_the_training_loss_is_the_scored_causal_likelihood(scored: tuple) -> None:
-    import torch  # noqa: PLC0415
 
     from stages.train.causal import causal_nll  # noqa: PLC0415
 
