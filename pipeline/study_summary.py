@@ -73,7 +73,7 @@ def population_summary(
         models["irl_circle"] = _keep(figs.model(circle, "irl", "irl_circle"))
     models = {m: models[m] for m in sorted(models, key=_order) if models[m]}
     source = "training folds (the run's cv.best_rule)"
-    if rule is None or rule not in models:
+    if rule is None or rule not in models or rule == "rule_oracle_goal":
         rule, source = best_rule(models), "held-out figures (the run names no best rule)"
     paired: dict[str, Any] = {"irl-bc": _keep(figs.paired(main, main, "irl", "bc", "irl-bc"))}
     if rule is not None:

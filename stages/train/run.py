@@ -182,8 +182,9 @@ def _rule_nll(outcomes: Sequence[FoldOutcome]) -> dict[str, float]:
 
 
 def best_rule(outcomes: Sequence[FoldOutcome]) -> str | None:
-    """The rule with the lowest mean training NLL per move over the folds (never the held-out people)."""
-    means = _rule_nll(outcomes)
+    """The rule with the lowest mean training NLL per move over the folds (never the held-out people); the
+    oracle (given the goal) is a reference, not a rule one could use, so it is never the best rule."""
+    means = {k: v for k, v in _rule_nll(outcomes).items() if k != "oracle_goal"}
     return min(means, key=lambda k: (means[k], k)) if means else None
 
 
