@@ -21,16 +21,17 @@ def test_inline_grid_axes_and_settings() -> None:
     assert grid.tiers == (None, 3, (10, 20))
     assert grid.seeds == (0, 2)
     assert grid.curricula == ("none", "best-first")
-    assert grid.features == ("relative",)
+    assert grid.features == ("sightings",)
     assert grid.stimulus == ("centre", "causal")
     assert grid.train == (("folds", 2), ("hidden", (64, 64)))
     assert grid.size == 3 * 2 * 2 * 1 * 2
 
 
 def test_feature_alias_is_the_kind_it_names() -> None:
-    assert parse_grid("features=default,position").features == ("relative", "position")
-    with pytest.raises(GridError, match=r"grid axis 'features' repeats a value: \['relative', 'relative'\]"):
-        parse_grid("features=default,relative")
+    assert parse_grid("features=default,position").features == ("sightings", "position")
+    assert parse_grid("features=relative").features == ("circle",)  # the circle kind's former name
+    with pytest.raises(GridError, match=r"grid axis 'features' repeats a value: \['circle', 'circle'\]"):
+        parse_grid("features=circle,relative")
 
 
 def test_json_text_file_and_round_trip(tmp_path: Path) -> None:
@@ -55,23 +56,23 @@ def test_points_are_the_product_in_table_order() -> None:
         tiers=(2, 3),
         seeds=(0, 1),
         curricula=("none",),
-        features=("relative", "position"),
+        features=("circle", "position"),
         stimulus=("causal", "centre"),
     )
     names = [p.name for p in points(grid)]
     assert len(names) == len(set(names)) == grid.size == 16
     assert names[:5] == [
-        "tiers-2_relative_causal_none_seed-0",
-        "tiers-2_relative_causal_none_seed-1",
-        "tiers-2_relative_centre_none_seed-0",
-        "tiers-2_relative_centre_none_seed-1",
+        "tiers-2_circle_causal_none_seed-0",
+        "tiers-2_circle_causal_none_seed-1",
+        "tiers-2_circle_centre_none_seed-0",
+        "tiers-2_circle_centre_none_seed-1",
         "tiers-2_position_causal_none_seed-0",
     ]
-    assert points(SweepGrid(tiers=((10, 20),)))[0].name == "tiers-e10-20_relative_causal_best-first_seed-0"
+    assert points(SweepGrid(tiers=((10, 20),)))[0].name == "tiers-e10-20_sightings_causal_best-first_seed-0"
     assert points(grid)[2].settings() == {
         "seed": 0,
         "curriculum": "none",
-        "features": "relative",
+        "features": "circle",
         "stimulus": "centre",
     }
 
@@ -81,7 +82,7 @@ def test_points_are_the_product_in_table_order() -> None:
     [
         ("seeds=0,0", "repeats a value"),
         ("curricula=random", r"curricula \['random'\]: use some of best-first, worst-first, none"),
-        ("features=colour", "use some of default, position, relative, full"),
+        ("features=colour", "use some of default, sightings, circle, relative, full, position"),
         ("stimulus=goal", r"grid stimulus \['goal'\]: use some of causal, centre"),
         ("tiers=0", "a tier count must be 1-100"),
         ("tiers=20/10", "edges must be ascending"),
