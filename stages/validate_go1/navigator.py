@@ -292,6 +292,7 @@ class PolicyNavigator:
         self._decided_at: Point = (math.inf, math.inf)
         self._exit: Point | None = None
         self.decisions = 0
+        self.last_decision: tuple[float, Point, Decision] | None = None
 
     def see(self, scan: RangeScan) -> None:
         """Add a range scan to the map (walls and boxes are known only from these) and the light sensor's
@@ -324,6 +325,7 @@ class PolicyNavigator:
         self.decider.set_blocked(self.occupancy.blocked_cells(self.decider.grid))
         decision = self.decider.decide(np.array([x, y]), self.memory, t)
         self.decisions += 1
+        self.last_decision = (t, (x, y), decision)
         cells = np.asarray(decision.waypoints, dtype=float).reshape(-1, 2)
         self.plans.append(np.asarray([(x, y), *cells[1:]], dtype=float))
         self._decided_at = (x, y)

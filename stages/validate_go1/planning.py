@@ -126,11 +126,15 @@ class PolicyPlanner:
 
     def state_key(self, seen: Seen, now: float) -> tuple[int, ...]:
         """What the learned reward depends on: the snapped cue (cell ``ix, iy`` and spread bin); for a
-        sightings policy the number of sightings and the half second (it is recomputed that often)."""
+        sightings policy, or one deciding with its own ``Policy.decide``, also the half second (so it is
+        recomputed at least that often)."""
         if self.policy.feature_kind == "sightings":
             return (len(seen.t), int(now * 2))
         state = self._state(seen, now)
-        return (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
+        key = (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
+        if getattr(self.policy, "decide", None) is not None and self.ablate == "none":
+            return (*key, int(now * 2))  # the artifact's own decide may read more than the snapped cue
+        return key
 
     def _move_costs(self) -> np.ndarray:
         costs = getattr(self.policy, "move_costs", None)  # per metre times the move's length (format 3)

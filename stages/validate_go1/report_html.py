@@ -157,8 +157,9 @@ def report_html(summary: dict[str, Any], recorded: bool) -> str:
     n_hidden = head["policy"]["episodes"]
     headline = (
         _block(head["policy"], head["baselines"], head["comparisons"])
+        + '<p><img src="paths.png" alt="paths, the hidden-goal scenarios"></p>'
         if n_hidden
-        else "<p>No hidden-goal scenarios in this run.</p>"
+        else '<p>No hidden-goal scenarios in this run.</p><p><img src="paths.png" alt="paths"></p>'
     )
     return f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>MIRACLE Go1 validation</title>
