@@ -125,11 +125,11 @@ class PolicyPlanner:
         return cue_state(self.grid, seen.cue(now), self.policy.features)
 
     def state_key(self, seen: Seen, now: float) -> tuple[int, ...]:
-        """What the learned reward depends on: the snapped cue (cell ``ix, iy`` and spread bin); for a
-        sightings policy, or one deciding with its own ``Policy.decide``, also the half second (so it is
-        recomputed at least that often)."""
+        """When to decide again: the snapped cue (cell ``ix, iy`` and spread bin) the learned reward of a
+        cue policy depends on, with the half second when it decides with its own ``Policy.decide``; for a
+        sightings policy the half second alone (a decision every 0.5 s, not every sighting)."""
         if self.policy.feature_kind == "sightings":
-            return (len(seen.t), int(now * 2))
+            return (int(now * 2),)  # every half second, not every sighting (each costs a reward map)
         state = self._state(seen, now)
         key = (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
         if getattr(self.policy, "decide", None) is not None and self.ablate == "none":
