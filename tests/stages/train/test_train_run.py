@@ -12,6 +12,7 @@ from pipeline.cli import main
 from schemas import validate
 from stages.common.nav.mdp import Grid
 from stages.common.nav.policy import Policy
+from stages.common.nav.sightings import SightingStream
 from stages.train import TrainConfig, run, train_on_demos
 from stages.train.errors import DemoError
 from stages.train.loading import Excluded
@@ -47,7 +48,11 @@ def test_cli_tiers_train_export(tmp_path: Path) -> None:
     assert main(["export", str(run_dir), "--out", str(policy_dir)]) == 0
     policy = Policy.load(policy_dir)
     assert policy.meta["training"]["dataset_manifest_sha256"] == metrics["dataset"]["manifest_sha256"]
-    assert len(policy.plan((10.0, 10.0), np.array([0.0, -4.0]), np.array([2.0, 3.0]))) >= 1
+    seen = SightingStream()
+    for t in np.arange(0.0, 2.0, 0.1):
+        seen.add(float(t), np.array([2.0 + np.cos(t), 3.0 + np.sin(t)]))
+    decision = policy.decide((10.0, 10.0), np.array([0.0, -4.0]), seen.sightings(), now=2.0)
+    assert len(decision.waypoints) >= 1 and 0.0 <= decision.p_exit <= 1.0
 
 
 def test_cross_validation_holds_out_everyone_once_and_counts_the_left_out(tmp_path: Path) -> None:
