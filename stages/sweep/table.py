@@ -49,7 +49,19 @@ _SCHEMA = load_schema("miracle.metrics")
 #: Figures a model can report, in the contract's order.
 METRICS: tuple[str, ...] = tuple(_SCHEMA["$defs"]["figures"]["propertyNames"]["enum"])
 #: Models of the comparison, in the contract's order (IRL first, then the baselines, then the humans).
-MODELS: tuple[str, ...] = tuple(_SCHEMA["properties"]["cv"]["properties"]["models"]["propertyNames"]["enum"])
+#: (The schema names the models by a pattern since the fitted rules, rule_<name>; this is its list: the
+#: current models of stages.train.evaluate.MODELS, then the hand walks of metrics written before them.)
+MODELS: tuple[str, ...] = (
+    "irl",
+    "bc",
+    *(f"rule_{r}" for r in ("circle_fit", "running_mean", "latest", "near", "first", "oracle_goal")),
+    "chase",
+    "running_mean",
+    "circle_fit",
+    "oracle_goal",
+    "uniform",
+    "humans",
+)
 AXIS_COLUMNS = ("run", "tiers", "features", "stimulus", "curriculum", "seed")
 CSV_COLUMNS = (
     *AXIS_COLUMNS,

@@ -75,7 +75,7 @@ def test_same_table_on_any_executor(tiny_dataset: Path, tmp_path: Path, executor
     with (config.out / "table.csv").open() as handle:
         table = list(csv.DictReader(handle))
     assert tuple(table[0]) == CSV_COLUMNS
-    runs = [f"tiers-data_relative_causal_{c}_seed-{s}" for c in ("best-first", "none") for s in (0, 1, 2)]
+    runs = [f"tiers-data_sightings_causal_{c}_seed-{s}" for c in ("best-first", "none") for s in (0, 1, 2)]
     assert list(dict.fromkeys(r["run"] for r in table)) == [r.run for r in result.rows] == runs
     by_key = {(r["run"], r["section"], r["name"], r["metric"]): r for r in table}
     irl = by_key[runs[4], "model", "irl", "success"]  # none, seed 1
@@ -116,7 +116,7 @@ def test_failed_run_is_reported_and_no_table_is_left(
     run(config, train=fake_train, cut_tiers=no_tiers)
     assert (config.out / "table.csv").is_file()
     with pytest.raises(
-        TaskError, match=r"task tiers-data_relative_causal_best-first_seed-1 failed after 2 tries"
+        TaskError, match=r"task tiers-data_sightings_causal_best-first_seed-1 failed after 2 tries"
     ):
         run(config, train=failing_train, cut_tiers=no_tiers)
     assert not (config.out / "table.csv").exists()  # the earlier table is gone: it no longer describes SWEEP
@@ -127,8 +127,8 @@ def test_metrics_of_another_point_are_refused(tiny_dataset: Path, tmp_path: Path
     config = SweepConfig(tiny_dataset, tmp_path / "s", GRID, executor="serial", progress=False)
     with pytest.raises(
         SweepRunError,
-        match=r"seed/curriculum/features/stimulus \(99, 'none', 'relative', 'causal'\), "
-        r"not tiers-data_relative_causal_best-first_seed-0; delete the folder",
+        match=r"seed/curriculum/features/stimulus \(99, 'none', 'sightings', 'causal'\), "
+        r"not tiers-data_sightings_causal_best-first_seed-0; delete the folder",
     ):
         run(config, train=wrong_train, cut_tiers=no_tiers)
     assert not (config.out / "table.csv").exists()

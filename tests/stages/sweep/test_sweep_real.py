@@ -14,7 +14,7 @@ from tests.stages.common.runner.ray_fixtures import ray_instance, tiny_dataset, 
 __all__ = ["ray_instance", "tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
 
 GRID = "tiers=2;seeds=0,1;folds=2;epochs=2;bc_epochs=2;samples_per_episode=1;figure_episodes=1"
-RUNS = ("tiers-2_relative_causal_best-first_seed-0", "tiers-2_relative_causal_best-first_seed-1")
+RUNS = ("tiers-2_sightings_causal_best-first_seed-0", "tiers-2_sightings_causal_best-first_seed-1")
 
 
 def _sweep(dataset: Path, out: Path, *options: str) -> dict[str, bytes]:
