@@ -9,7 +9,6 @@ message timestamps equal to their log time, exactly one ``episode`` metadata rec
 
 from __future__ import annotations
 
-import io
 import json
 import struct
 import zlib
@@ -18,17 +17,19 @@ from pathlib import Path
 from typing import Any
 
 from mcap.records import Attachment, Channel, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
 from miracle_reader.episode import CHANNELS as READER_CHANNELS
 from miracle_reader.episode import FORMAT_VERSIONS, channel_schema, fly_channel, fly_number
 
 import schemas
 from schemas.errors import ArtifactError, SchemaError
+from stages.common.io.bulk_check import messages_valid
+from stages.common.io.mcap_records import mcap_records
 
 __all__ = [
     "CHANNELS",
     "DecodedEpisode",
     "McapContents",
+    "check_messages",
     "decode_episode_metadata",
     "decode_messages",
     "episode_message",
@@ -92,8 +93,7 @@ def _check_summary_crc(data: bytes) -> None:
 
 def _collect(data: bytes) -> McapContents:
     contents = McapContents()
-    reader = StreamReader(io.BytesIO(data), validate_crcs=True, record_size_limit=_RECORD_LIMIT)
-    for record in reader.records:
+    for record in mcap_records(data, _RECORD_LIMIT):
         if isinstance(record, Schema):
             contents.schemas[record.id] = record
         elif isinstance(record, Channel):
@@ -294,3 +294,18 @@ def decode_messages(contents: McapContents, path: Path) -> DecodedEpisode:
     decoded = DecodedEpisode(by_topic, _decode_meta(contents, path))
     _check_episode_message(decoded, path)
     return decoded
+
+
+def check_messages(contents: McapContents, path: Path) -> dict[str, Any]:
+    """The checks of :func:`decode_messages`, with the messages checked in bulk by channel
+    (:mod:`stages.common.io.bulk_check`) and only ``/episode`` decoded; the decoded ``episode`` metadata.
+    Anything the bulk check does not accept goes through :func:`decode_messages`, which words the error."""
+    topics = _check_channels(contents, _check_schemas(contents, path), path)
+    if not messages_valid(contents.messages, topics):
+        return decode_messages(contents, path).meta
+    episode = [
+        (m.log_time, json.loads(m.data)) for m in contents.messages if topics[m.channel_id] == TOPIC_EPISODE
+    ]
+    decoded = DecodedEpisode({TOPIC_EPISODE: episode}, _decode_meta(contents, path))
+    _check_episode_message(decoded, path)
+    return decoded.meta

@@ -38,7 +38,7 @@ from stages.common.io.episode_contents import (
     TOPIC_STIMULUS,
     TOPIC_TF,
     McapContents,
-    decode_messages,
+    check_messages,
     episode_message,
     fly_channel,
     read_mcap,
@@ -276,13 +276,13 @@ def read_episode(path: Path) -> Episode:
 def episode_from_contents(path: Path, contents: McapContents) -> Episode:
     """Check the records of an episode read by :func:`read_mcap` against this version's schemas, then build
     its :class:`Episode` with the reader's own decoder (:mod:`miracle_reader.episode`, one source)."""
-    decoded = decode_messages(contents, path)
+    meta = check_messages(contents, path)
     topics: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic, _, _ in CHANNELS}
     topics |= {channel.topic: [] for channel in contents.channels.values()}
-    for message in contents.messages:  # decode_messages refused any unknown channel
+    for message in contents.messages:  # check_messages refused any unknown channel
         topics[contents.channels[message.channel_id].topic].append((message.log_time, message.data))
     try:
-        return episode_from_topics(decoded.meta, topics, path)
+        return episode_from_topics(meta, topics, path)
     except ReaderError as err:
         msg = f"{err}; re-run ingest"
         raise ArtifactError(msg) from err

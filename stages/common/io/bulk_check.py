@@ -1,0 +1,135 @@
+"""Every message of an episode checked against its channel's JSON Schema in bulk, one channel at a time.
+
+The writer gives pose (``foxglove.PoseInFrame``) and raw-row (``miracle.RawRow``) messages one exact byte
+form. A channel whose messages, joined by line breaks, all match that form (one regular expression,
+:func:`re.Pattern.findall`, over the whole channel) is valid without decoding a message: each template
+accepts only JSON that the schema accepts (ASCII strings without escapes, within ``maxLength``; ``nsec``
+of at most nine digits; the ``time`` column's pattern; the ``repaired`` enum, each reason at most once),
+and each message's ``timestamp`` is compared with its log time from the captured digits. Any other
+channel (``/tf``, ``/scene``, ``/episode``, or a template channel with one message in another form) is
+checked message by message: ``json.loads`` and the compiled validator (:func:`schemas.validate`).
+
+:func:`messages_valid` only answers yes or no. On no, the caller runs its message-by-message check, which
+finds and words the first problem; so this shortcut never changes which files are refused or how.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Callable, Iterable
+
+from mcap.records import Message
+from miracle_reader.episode import channel_schema
+
+import schemas
+from schemas.errors import SchemaError
+
+__all__ = ["messages_valid"]
+
+_NS = 1_000_000_000
+_SEC = rb"(0|[1-9][0-9]*)"
+_NSEC = rb"(0|[1-9][0-9]{0,8})"  # at most 999999999 (the schemas' maximum)
+_INDEX = rb"(?:0|[1-9][0-9]*)"
+_NUMBER = rb"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?"
+#: A JSON string of printable ASCII without escapes (any such string is valid UTF-8 and decodes to itself).
+_CHARS = rb"[\x20\x21\x23-\x5b\x5d-\x7e]"
+_STAMP = rb'\{"timestamp":\{"sec":' + _SEC + rb',"nsec":' + _NSEC + rb"\},"
+
+
+def _vector(keys: str) -> bytes:
+    return rb"\{" + b",".join(b'"' + k.encode() + b'":' + _NUMBER for k in keys) + rb"\}"
+
+
+_POSE = re.compile(
+    rb"^"
+    + _STAMP
+    + rb'"frame_id":"'
+    + _CHARS
+    + rb'*","pose":\{"position":'
+    + _vector("xyz")
+    + rb',"orientation":'
+    + _vector("xyzw")
+    + rb"\}\}$",
+    re.MULTILINE,
+)
+#: ``miracle.RawRow``: column -> text template (``time`` by its pattern, the others up to 64 characters).
+_TEXT_64 = b'"' + _CHARS + rb'{0,64}"'
+_RAW_TEXT = {"time": rb'"[0-9]+(?:\.[0-9]+)?"'} | dict.fromkeys(
+    ("pos_x", "pos_z", "rot_y", "Sound On", "Lights On"), _TEXT_64
+)
+_RAW_REQUIRED = frozenset(("time", "pos_x", "pos_z", "rot_y"))
+_REPAIRED = rb'\[(?:"whitespace_trimmed"(?:,"rot_y_wrapped")?|"rot_y_wrapped"(?:,"whitespace_trimmed")?)?\]'
+
+
+def _raw_template(first: bytes) -> re.Pattern[bytes] | None:
+    """The raw-row template with the columns of ``first``, in its order (None: not a plain raw row)."""
+    try:
+        columns = list(json.loads(first)["fields"])
+    except (ValueError, KeyError, TypeError, RecursionError):
+        return None
+    if not _RAW_REQUIRED <= set(columns) <= _RAW_TEXT.keys():
+        return None
+    fields = b",".join(b'"' + c.encode() + b'":' + _RAW_TEXT[c] for c in columns)
+    body = rb'"row_index":' + _INDEX + rb',"fields":\{' + fields + rb'\},"repaired":' + _REPAIRED
+    return re.compile(rb"^" + _STAMP + body + rb"\}$", re.MULTILINE)
+
+
+def _stamps_match(messages: list[Message], stamps: list[tuple[bytes, bytes]]) -> bool:
+    """Whether the template matched every message once and each timestamp equals its log time."""
+    return len(stamps) == len(messages) and all(
+        int(sec) * _NS + int(nsec) == m.log_time for m, (sec, nsec) in zip(messages, stamps, strict=True)
+    )
+
+
+def _by_template(messages: list[Message], template: re.Pattern[bytes] | None) -> bool:
+    if template is None:
+        return False
+    joined = b"\n".join(m.data for m in messages)
+    if joined.count(b"\n") != len(messages) - 1:  # a message holding a line break of its own
+        return False
+    return _stamps_match(messages, template.findall(joined))
+
+
+def _pose_channel(messages: list[Message]) -> bool:
+    return _by_template(messages, _POSE)
+
+
+def _raw_channel(messages: list[Message]) -> bool:
+    return _by_template(messages, _raw_template(messages[0].data))
+
+
+def _each(messages: list[Message], name: str) -> bool:
+    """Each message decoded and validated on its own (the channels without a template)."""
+    for message in messages:
+        try:
+            obj = json.loads(message.data)
+            schemas.validate(name, obj, "message")
+            stamp = obj.get("timestamp") if type(obj) is dict else None
+            if stamp is not None and stamp["sec"] * _NS + stamp["nsec"] != message.log_time:
+                return False
+        except (ValueError, RecursionError, SchemaError, KeyError, TypeError):
+            return False
+    return True
+
+
+_TEMPLATES: dict[str, Callable[[list[Message]], bool]] = {
+    "foxglove.PoseInFrame": _pose_channel,
+    "miracle.RawRow": _raw_channel,
+}
+
+
+def messages_valid(messages: Iterable[Message], topics: dict[int, str]) -> bool:
+    """Whether every message is on a channel of ``topics`` (channel id -> topic, already checked), valid
+    against its channel's schema, with its ``timestamp`` (when it has one) equal to its log time."""
+    by_channel: dict[int, list[Message]] = {}
+    for message in messages:
+        by_channel.setdefault(message.channel_id, []).append(message)
+    for cid, group in by_channel.items():
+        name = channel_schema(topics[cid]) if cid in topics else None
+        if name is None:
+            return False
+        check = _TEMPLATES.get(name)
+        if not ((check is not None and check(group)) or _each(group, name)):
+            return False
+    return True

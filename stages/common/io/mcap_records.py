@@ -1,0 +1,106 @@
+"""The records of an MCAP file as ``mcap``'s own record objects, with Message and Message Index records
+read in bulk.
+
+``mcap``'s :class:`~mcap.stream_reader.StreamReader` reads a chunk's records field by field through a
+stream (eight Python calls per message, two per message-index entry), which made reading an episode cost as
+much as everything else ``miracle verify`` does. :func:`mcap_records` keeps that reader for the top-level
+records (magic, lengths, record size limit, data-section CRC, summary), checks each Message Index's
+framing with one ``struct`` call instead of building its entries, and reads chunks with :func:`chunk_records`.
+:func:`chunk_records` decompresses and CRC-checks the chunk exactly as ``mcap``
+does (:func:`mcap.stream_reader.get_chunk_data_stream`), reads Schema and Channel records with ``mcap``'s
+own parsers, skips unknown opcodes as the MCAP spec asks, and reads each Message with one ``struct`` call.
+Both are stricter than ``mcap`` where that reader is lenient: a record whose length runs past the end of
+the chunk, a Message shorter than its 22-byte header, or a Message Index whose entries do not fit its
+record raises :class:`ValueError` instead of being read short.
+"""
+
+from __future__ import annotations
+
+import io
+import struct
+from collections.abc import Iterator
+
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import Channel, Chunk, McapRecord, Message, Schema
+from mcap.stream_reader import StreamReader, get_chunk_data_stream
+
+__all__ = ["chunk_records", "mcap_records"]
+
+_RECORD = struct.Struct("<BQ")
+_OP_MESSAGE = int(Opcode.MESSAGE)
+#: opcode, record length, then the Message's channel id, sequence, log time, publish time (MCAP spec)
+_MESSAGE = struct.Struct("<BQHIQQ")
+#: channel id, length of the (timestamp, offset) entries (MCAP spec, "Message Index")
+_INDEX_HEAD = struct.Struct("<HI")
+_PARSERS = {Opcode.SCHEMA: Schema.read, Opcode.CHANNEL: Channel.read}
+
+
+def _chunk_bytes(chunk: Chunk) -> bytes:
+    stream, size = get_chunk_data_stream(chunk, validate_crc=True)
+    return stream.read(size)
+
+
+def chunk_records(chunk: Chunk) -> list[McapRecord]:
+    """The Schema, Channel and Message records of ``chunk``, in order (its CRC checked when it has one)."""
+    data = _chunk_bytes(chunk)
+    end = len(data)
+    buffer = io.BytesIO(data)
+    records: list[McapRecord] = []
+    append = records.append
+    head, record = _MESSAGE.unpack_from, _RECORD.unpack_from
+    pos = 0
+    while pos < end:
+        if data[pos] == _OP_MESSAGE and pos + _MESSAGE.size <= end:  # nearly every record
+            _op, length, channel, sequence, log_time, publish_time = head(data, pos)
+            stop = pos + 9 + length
+            if stop > end or length < _MESSAGE.size - 9:
+                raise ValueError(f"message record of {length} bytes at byte {pos} is cut off or too short")
+            append(Message(channel, log_time, data[pos + _MESSAGE.size : stop], publish_time, sequence))
+            pos = stop
+            continue
+        if pos + 9 > end:
+            raise ValueError(f"chunk record header cut off at byte {pos}")
+        opcode, length = record(data, pos)
+        body = pos + 9
+        if body + length > end:
+            raise ValueError(f"chunk record of {length} bytes at byte {pos} runs past the chunk's end")
+        if opcode == _OP_MESSAGE:
+            raise ValueError(f"message record at byte {pos} is cut off")
+        if opcode in _PARSERS:
+            buffer.seek(body)
+            stream = ReadDataStream(buffer)
+            append(_PARSERS[opcode](stream))
+            pos = body + stream.count  # as mcap's reader: the next record follows what the parser read
+        else:
+            pos = body + length  # an unknown record: skipped (MCAP spec)
+    return records
+
+
+class _Reader(StreamReader):
+    """``mcap``'s reader, with each top-level MessageIndex checked by one ``struct`` call and not parsed
+    into a list of entries (nothing here uses it); every other record is ``mcap``'s."""
+
+    def _read_record(self, opcode: int, length: int) -> McapRecord | None:
+        if opcode != Opcode.MESSAGE_INDEX:
+            return super()._read_record(opcode, length)
+        body = self._stream.read(length)  # through the stream: the data-section CRC covers it
+        if len(body) != length or length < _INDEX_HEAD.size:
+            raise ValueError(f"message index record of {length} bytes is cut off or too short")
+        _channel, size = _INDEX_HEAD.unpack_from(body)
+        if size % 16 or _INDEX_HEAD.size + size > length:
+            raise ValueError(f"message index of {size} bytes does not fit its record of {length} bytes")
+        return None
+
+
+def mcap_records(data: bytes, record_size_limit: int) -> Iterator[McapRecord]:
+    """Every record of the MCAP file ``data`` in file order, each chunk's in its place, with the chunk and
+    data-section CRCs checked (``mcap``'s ``StreamReader(validate_crcs=True)``, faster; module docstring)."""
+    reader = _Reader(
+        io.BytesIO(data), emit_chunks=True, validate_crcs=True, record_size_limit=record_size_limit
+    )
+    for record in reader.records:
+        if isinstance(record, Chunk):
+            yield from chunk_records(record)
+        else:
+            yield record
