@@ -60,7 +60,7 @@ def policy_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A small, really trained policy artifact (``make_policy``, a few seconds). Read-only: copy it."""
     from tests.stages.common.nav.policy_fixtures import make_policy  # noqa: PLC0415 - imports torch
 
-    return make_policy(tmp_path_factory.mktemp("policy"))
+    return make_policy(tmp_path_factory.mktemp("policy"), features="circle")  # the attacks edit reward/W0
 
 
 @pytest.fixture

@@ -311,6 +311,12 @@ class Policy:
                 for name in NETWORKS
                 if spec.inputs(name)
             }
+        used = {"move_cost"} | {
+            f"{n}/{k}{i}" for n, ls in networks.items() for i in range(len(ls)) for k in "Wb"
+        }
+        extra = sorted(set(weights) - used)
+        if extra:  # an array no network reads is not this artifact's (a swapped or tampered file)
+            raise _fail(folder, f"{WEIGHTS_FILE} holds arrays a {spec.kind} policy does not use: {extra[:3]}")
         return cls(meta=meta, networks=networks, move_cost=move_cost.astype(np.float64))
 
     @property

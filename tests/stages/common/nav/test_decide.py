@@ -109,3 +109,21 @@ def test_decide_runs_without_torch(policy: Policy, repo_root: Path, tmp_path: Pa
         [sys.executable, "-c", code], cwd=repo_root, capture_output=True, text=True, check=True
     )
     assert int(out.stdout) >= 1
+
+
+def test_an_array_no_network_reads_is_refused(tmp_path: Path) -> None:
+    import hashlib  # noqa: PLC0415
+    import json  # noqa: PLC0415
+
+    from schemas.errors import ArtifactError  # noqa: PLC0415
+    from stages.common.nav.policy import POLICY_FILE, WEIGHTS_FILE, read_weights, weights_bytes  # noqa: PLC0415
+
+    folder = make_policy(tmp_path, epochs=1)
+    weights = read_weights(folder / WEIGHTS_FILE)
+    data = weights_bytes({**weights, "reward/W0": np.zeros((4, 128))})  # a circle network's array
+    (folder / WEIGHTS_FILE).write_bytes(data)
+    spec = json.loads((folder / POLICY_FILE).read_text())
+    spec["files"][WEIGHTS_FILE] = hashlib.sha256(data).hexdigest()
+    (folder / POLICY_FILE).write_text(json.dumps(spec))
+    with pytest.raises(ArtifactError, match=r"a sightings policy does not use: \['reward/W0'\]"):
+        Policy.load(folder)
