@@ -9,14 +9,17 @@ need a leading ``/`` not preceded by a word character, ``:`` or ``/`` (so URLs a
 Speed: a pattern runs only where its cheap gate opens. For ASCII text the digit gates are substring
 tests on a copy with every digit made ``0`` (:data:`DIGIT_GATES`: a match of the pattern implies one
 of the substrings there), which ``bytes.find`` does at memory speed; other text uses the regex gates
-(``\\d`` also matches non-ASCII digits). The findings are the same either way.
+(``\\d`` also matches non-ASCII digits). The compact dates, whose matches are runs of exactly 8 or 12
+digits between boundaries, are found in ASCII text as such runs on that copy (:data:`DIGIT_RUNS`, the
+literal first, so the search runs at memory speed), each run's digits then matched. The findings are
+the same either way (``tests/stages/verify/test_scan_gates.py``).
 """
 
 from __future__ import annotations
 
 import re
 
-__all__ = ["DIGIT_GATES", "PATTERNS", "scan_text_for_personal_data"]
+__all__ = ["DIGIT_GATES", "DIGIT_RUNS", "PATTERNS", "scan_text_for_personal_data"]
 
 _D = r"(?:0[1-9]|[12]\d|3[01])"
 _M = r"(?:0[1-9]|1[0-2])"
@@ -68,13 +71,29 @@ def _seps(*parts: str | tuple[str, ...]) -> tuple[bytes, ...]:
 
 _YMD, _DMY = ("-", "/", ".", "_"), ("-", "/", ".")
 #: kind -> substrings of the digits-as-"0" ASCII text, one of which every match of the kind's pattern
-#: holds (the regex gates of :data:`PATTERNS`, as literal tests)
-DIGIT_GATES: dict[str, tuple[bytes, ...]] = {
+#: holds (the regex gates of :data:`PATTERNS`, as literal tests), or one expression that every match holds
+DIGIT_GATES: dict[str, tuple[bytes, ...] | re.Pattern[bytes]] = {
     "date (y-m-d)": _seps("0000", _YMD, "0"),
-    "date (d-m-y)": _seps("0", _DMY, ("0", "00"), _DMY, "0000"),
-    "compact date-time (yymmddHHMMSS)": (b"0" * 12,),
-    "compact date (yyyymmdd)": (b"0" * 8,),
+    "date (d-m-y)": re.compile(rb"0[-/.]00?[-/.]0000"),  # one search, not 18 substring tests
     "time of day": (b"0:0",),
+}
+
+
+def _digit_run(n: int) -> re.Pattern[bytes]:
+    """A run of exactly ``n`` digits on the digits-as-"0" copy, with the compact dates' boundaries
+    (``_NB`` before, ``_NA`` after), the literal first: found at memory speed, not tried at every offset."""
+    zeros = b"0" * n
+    return re.compile(zeros + rb"(?<![0-9A-Za-z.]" + zeros + rb")(?![0-9A-Za-z])")
+
+
+#: kind -> (its runs of digits, what the digits must be): every match of the kind's pattern in ASCII text
+#: is such a run whose digits match, and each such run is a match (no two runs overlap).
+DIGIT_RUNS: dict[str, tuple[re.Pattern[bytes], re.Pattern[str]]] = {
+    "compact date-time (yymmddHHMMSS)": (
+        _digit_run(12),
+        re.compile(rf"\d\d{_M}{_D}(?:[01]\d|2[0-3])[0-5]\d[0-5]\d"),
+    ),
+    "compact date (yyyymmdd)": (_digit_run(8), re.compile(rf"(?:19|20)\d\d{_M}{_D}")),
 }
 _ZERO_DIGITS = bytes.maketrans(b"0123456789", b"0" * 10)
 
@@ -83,8 +102,27 @@ def _gate_open(kind: str, gate: re.Pattern[str] | tuple[str, ...], text: str, ze
     if isinstance(gate, tuple):
         return any(token in text for token in gate)
     if zeroed is not None and kind in DIGIT_GATES:
-        return any(token in zeroed for token in DIGIT_GATES[kind])
+        digit_gate = DIGIT_GATES[kind]
+        if isinstance(digit_gate, re.Pattern):
+            return digit_gate.search(zeroed) is not None
+        return any(token in zeroed for token in digit_gate)
     return gate.search(text) is not None
+
+
+def _matches(
+    kind: str,
+    gate: re.Pattern[str] | tuple[str, ...],
+    pattern: re.Pattern[str],
+    text: str,
+    zeroed: bytes | None,
+) -> list[int]:
+    """The offsets of ``pattern``'s matches in ``text`` (only where its gate opens)."""
+    if zeroed is not None and kind in DIGIT_RUNS:
+        runs, digits = DIGIT_RUNS[kind]
+        return [m.start() for m in runs.finditer(zeroed) if digits.fullmatch(text, m.start(), m.end())]
+    if _gate_open(kind, gate, text, zeroed):
+        return [m.start() for m in pattern.finditer(text)]
+    return []
 
 
 def scan_text_for_personal_data(text: str) -> list[str]:
@@ -92,6 +130,5 @@ def scan_text_for_personal_data(text: str) -> list[str]:
     findings: list[str] = []
     zeroed = text.encode("ascii").translate(_ZERO_DIGITS) if text.isascii() else None
     for kind, gate, pattern in PATTERNS:
-        if _gate_open(kind, gate, text, zeroed):
-            findings.extend(f"{kind} at offset {m.start()}" for m in pattern.finditer(text))
+        findings.extend(f"{kind} at offset {start}" for start in _matches(kind, gate, pattern, text, zeroed))
     return findings
