@@ -30,8 +30,9 @@ WORKERS      ?= 2
 FORMAT       ?= mcap
 SCENARIOS    ?=
 # The training sweep's grid (`miracle sweep --help`): each run a cross-validated `miracle train` (its defaults
-# unless the grid sets them). Default: 2 runs, the cue-blind paper features against the causal cue features.
-GRID         ?= tiers=3;features=relative,position
+# unless the grid sets them). Default: 3 runs, the sightings reward, the circle-fit ablation and the paper's cue-blind
+# position features.
+GRID         ?= tiers=3;features=sightings,circle,position
 MENAGERIE_ROOT ?=
 export MENAGERIE_ROOT
 
@@ -43,7 +44,7 @@ SIMULATION_ARG = $(if $(filter $(DEFAULT_RAW),$(RAW)),$$(test -f $(SIMULATION_MA
 # A missing key is an error in `miracle ingest`; the Makefile asks for a new one only on the very first run.
 KEY_ARG = --key $(KEY) $(if $(wildcard $(KEY)),,--new-key)
 
-.PHONY: help setup chromium collect demo simulate ingest verify tiers train evaluate study study-demo results results-check export validate-go1 handoff sweep test lint format bench soak clean
+.PHONY: drive validate-go1-dds help setup chromium collect demo simulate ingest verify tiers train evaluate study study-demo results results-check export validate-go1 handoff sweep test lint format bench soak clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -134,6 +135,16 @@ export: $(STAMP)  ## export the versioned policy artifact
 validate-go1: $(STAMP)  ## MuJoCo Unitree Go1 validation of the policy artifact
 	@test -f $(POLICY)/policy.json || $(MAKE) --no-print-directory train export
 	$(MIRACLE) validate-go1 $(POLICY) --out $(GO1) $(if $(SCENARIOS),--scenarios $(SCENARIOS)) $(if $(wildcard $(DATASET)/manifest.json),--humans $(DATASET))
+
+# The policy on ROS 2's wire (docs/DEPLOY.md): `make drive` runs POLICY as a DDS node (/odom, /miracle/light in;
+# /cmd_vel out), `make validate-go1-dds` the Go1 suite with the simulated robot and the node in two processes.
+DRIVE_ARGS ?=
+drive: $(STAMP)  ## POLICY as a ROS 2 node on DDS (cyclonedds, no ROS install): /cmd_vel from /odom and light detections
+	$(MIRACLE) drive $(POLICY) $(DRIVE_ARGS)
+
+validate-go1-dds: $(STAMP)  ## the Go1 suite with the robot and the policy node in separate processes over DDS (loopback)
+	@test -f $(POLICY)/policy.json || $(MAKE) --no-print-directory train export
+	$(MIRACLE) validate-go1 $(POLICY) --out $(OUT)/go1-dds --bridge dds --workers $(WORKERS) $(if $(SCENARIOS),--scenarios $(SCENARIOS))
 
 handoff: $(STAMP)  ## bundle the dataset for other labs
 	$(MIRACLE) handoff $(DATASET) --out $(BUNDLE) --format $(FORMAT) $(SIMULATION_ARG)
