@@ -180,12 +180,14 @@ def sightings_from_episode(
 
 
 def episode_flies(episode: Any) -> tuple[FlyTrackPair, ...]:
-    """The flies an episode shows: ``episode.flies`` where the reader gives it (every fly shown, in goal
-    order), else the one ``stimulus_xy`` track at the pose times (older episodes: one fly)."""
+    """The flies an episode shows: ``episode.flies`` (every fly shown, in goal order; empty when the trial's
+    fly is unknown). Never ``stimulus_xy``: that is the fly of the goal the person was resolved to, which is
+    outcome information (evaluation only). An episode without ``flies`` predates episode format 3."""
     flies = getattr(episode, "flies", None)
-    if flies:
-        return tuple((np.asarray(t, dtype=np.float64), np.asarray(xy, dtype=np.float64)) for t, xy in flies)
-    return ((np.asarray(episode.t, dtype=np.float64), np.asarray(episode.stimulus_xy, dtype=np.float64)),)
+    if flies is None:
+        where = getattr(episode, "path", "episode")
+        raise ConfigError(f"{where}: no 'flies' (episode format 3); re-run `miracle ingest` on the raw logs")
+    return tuple((np.asarray(t, dtype=np.float64), np.asarray(xy, dtype=np.float64)) for t, xy in flies)
 
 
 class SightingStream:

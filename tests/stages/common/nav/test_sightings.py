@@ -109,10 +109,13 @@ def test_stream_equals_the_batch_form(trial: dict) -> None:
         stream.add(99.0, np.zeros(2), fly=3)
 
 
-def test_episode_flies_reads_flies_or_the_single_track() -> None:
+def test_episode_flies_reads_flies_never_the_resolved_goals_track() -> None:
     t = np.arange(3.0)
-    one = SimpleNamespace(t=t, stimulus_xy=np.ones((3, 2)))
-    assert len(episode_flies(one)) == 1
+    older = SimpleNamespace(t=t, stimulus_xy=np.ones((3, 2)), path="e.mcap")
+    with pytest.raises(ConfigError, match=r"e\.mcap: no 'flies'"):
+        episode_flies(older)
+    unknown = SimpleNamespace(t=t, stimulus_xy=np.ones((3, 2)), flies=())
+    assert episode_flies(unknown) == ()  # the resolved goal's fly is outcome information: not used
     two = SimpleNamespace(
         t=t, stimulus_xy=np.ones((3, 2)), flies=((t, np.ones((3, 2))), (t, np.zeros((3, 2))))
     )
