@@ -1,7 +1,9 @@
 """A tiny, hand-made MIRACLE dataset (docs/FORMAT.md) for the handoff and loader tests.
 
 Written with the project's own episode writer, so it is exactly what ingest would write for these rows:
-``PARTICIPANTS`` x (one training + one test trial), ``ROWS`` rows each, a straight walk with a turn.
+``PARTICIPANTS`` x (one training + one test trial), ``ROWS`` rows each, a straight walk with a turn. By
+default no fly is shown (``flies_shown`` unknown); with ``flies=True`` every episode shows its flies as
+ingest writes them (episode format 3): the training trial every goal's, the test trial the active goal's.
 """
 
 from __future__ import annotations
@@ -12,7 +14,14 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.io.episode_io import FORMAT_VERSION, EpisodeData, episode_id, write_episode, write_manifest
+from stages.common.io.episode_io import (
+    FORMAT_VERSION,
+    EpisodeData,
+    FlyRows,
+    episode_id,
+    write_episode,
+    write_manifest,
+)
 
 PARTICIPANTS = ("p-0123456789ab", "p-fedcba987654")
 _PRIMITIVES = ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models")
@@ -74,9 +83,21 @@ def _scene(walls: bool, goals: list[list[float]], active: int) -> dict[str, Any]
     return {"deletions": [], "entities": entities}
 
 
-def episode_meta(participant: str, trial: int, block: int, n: int, path_length: float) -> dict[str, Any]:
+GOALS = ([2.0, 3.0], [-2.0, 3.0])
+
+
+def _shown(block: int, flies: bool) -> tuple[int, ...]:
+    """The goals whose flies an episode of ``block`` shows: none, or every goal's (training), the active's."""
+    return () if not flies else (0, 1) if block == 1 else (0,)
+
+
+def episode_meta(
+    participant: str, trial: int, block: int, n: int, path_length: float, *, flies: bool = False
+) -> dict[str, Any]:
     """A complete ``episode`` record valid against ``miracle.episode``."""
-    goals = [[2.0, 3.0], [-2.0, 3.0]]
+    goals = [list(g) for g in GOALS]
+    shown = _shown(block, flies)
+    how = "unknown" if not shown else "all_goals" if block == 1 else "active_goal"
     return {
         "format_version": FORMAT_VERSION,
         "episode_id": episode_id(participant, 1, trial),
@@ -118,8 +139,8 @@ def episode_meta(participant: str, trial: int, block: int, n: int, path_length: 
             "offset": 0.0,
             "offset_step": 0.0,
             "height_range": [1.5, 1.5],
-            "flies_shown": "unknown",
-            "flies": [],
+            "flies_shown": how,
+            "flies": [{"goal_index": g, "center": goals[g], "rows": n} for g in shown],
         },
         "rows": {"source": n + 1, "kept": n, "dropped": {"non_finite": 1}, "repaired": {}},
         "source_format": "define-6col",
@@ -128,13 +149,14 @@ def episode_meta(participant: str, trial: int, block: int, n: int, path_length: 
     }
 
 
-def _episode(participant: str, trial: int, block: int, bend: float) -> EpisodeData:
+def _episode(participant: str, trial: int, block: int, bend: float, *, flies: bool = False) -> EpisodeData:
     n = ROWS
     t = np.arange(n) * DT
     s = np.linspace(0.0, 1.0, n)
     xy = np.stack([2.0 * s**2 * bend, -4.0 + 7.0 * s], axis=1)
     yaw = np.arctan2(np.gradient(xy[:, 1]), np.gradient(xy[:, 0]))
-    stim = np.stack([2.0 + np.cos(t), 3.0 + np.sin(t)], axis=1)
+    circling = [np.stack([g[0] + np.cos(t), g[1] + np.sin(t)], axis=1) for g in GOALS]
+    stim = circling[0]
     length = float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
     raw = tuple(
         {
@@ -148,7 +170,7 @@ def _episode(participant: str, trial: int, block: int, bend: float) -> EpisodeDa
         for i in range(n)
     )
     return EpisodeData(
-        meta=episode_meta(participant, trial, block, n, length),
+        meta=episode_meta(participant, trial, block, n, length, flies=flies),
         t=t,
         xy=xy,
         yaw=yaw,
@@ -158,17 +180,19 @@ def _episode(participant: str, trial: int, block: int, bend: float) -> EpisodeDa
         raw_texts=tuple(tuple(row.values()) for row in raw),
         row_index=np.arange(n) + 1,
         repaired=tuple(() for _ in range(n)),
-        scene=_scene(block == 1, [[2.0, 3.0], [-2.0, 3.0]], 0),
+        scene=_scene(block == 1, [list(g) for g in GOALS], 0),
+        flies=tuple(FlyRows(g, circling[g], 1.5) for g in _shown(block, flies)),
     )
 
 
-def make_dataset(folder: Path, tiers: dict[str, int] | None = None) -> Path:
-    """Write the tiny dataset to ``folder``; ``tiers`` maps ``block_name`` -> tier (default: no tiers)."""
+def make_dataset(folder: Path, tiers: dict[str, int] | None = None, *, flies: bool = False) -> Path:
+    """Write the tiny dataset to ``folder``; ``tiers`` maps ``block_name`` -> tier (default: no tiers);
+    ``flies``: every episode shows its flies (module doc)."""
     folder = Path(folder)
     entries = []
     for p_index, participant in enumerate(PARTICIPANTS):
         for trial, block in ((1, 1), (2, 2)):
-            data = _episode(participant, trial, block, bend=0.5 + p_index)
+            data = _episode(participant, trial, block, bend=0.5 + p_index, flies=flies)
             rel = f"episodes/{data.meta['episode_id']}.mcap"
             digest = write_episode(folder / rel, data)
             n = len(data.t)
@@ -184,7 +208,7 @@ def make_dataset(folder: Path, tiers: dict[str, int] | None = None) -> Path:
                     "tier": None if tiers is None else tiers[data.meta["block_name"]],
                     "rows": n,
                     "source_rows": n + 1,
-                    "messages": 3 + 3 * n,
+                    "messages": 3 + (3 + len(data.flies)) * n,
                     "duration_s": data.meta["duration_s"],
                 }
             )

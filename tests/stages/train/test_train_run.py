@@ -22,7 +22,7 @@ from tests.stages.handoff.tiny_dataset import make_dataset
 
 @pytest.mark.slow
 def test_cli_tiers_train_export(tmp_path: Path) -> None:
-    ds = make_dataset(tmp_path / "dataset")
+    ds = make_dataset(tmp_path / "dataset", flies=True)  # the sightings default observes the flies shown
     run_dir, policy_dir = tmp_path / "run", tmp_path / "policy"
     with pytest.raises(DemoError, match="run `miracle tiers"):
         run(TrainConfig(ds, run_dir, progress=False, workers=1))
