@@ -125,3 +125,32 @@ def test_quasi_identifiers_are_bands_and_closed_words(planted_run: Run) -> None:
             assert high - low + 1 >= manifest["anonymisation"]["age_band_years"]
         assert qi["gender"] in {None, "female", "male", "diverse", "undisclosed"}
         assert qi["degree"] in {None, "none", "school", "bachelor", "master", "doctorate", "other"}
+
+
+@pytest.mark.parametrize("compression", ["zstd", "lz4", "none"])
+def test_the_scan_reads_mcap_chunks_decompressed(tmp_path: Path, compression: str) -> None:
+    """A marker in a compressed chunk is found in the file's bytes as a reader sees them (decompressed), and
+    so are bytes outside any record; an uncompressed MCAP is searched byte for byte as written."""
+    from mcap.writer import CompressionType, Writer  # noqa: PLC0415
+
+    from tests.robustness.leaks import readable_bytes  # noqa: PLC0415
+
+    path = tmp_path / "bag" / "x.mcap"
+    path.parent.mkdir()
+    with path.open("wb") as handle:
+        writer = Writer(handle, compression=CompressionType[compression.upper()])
+        writer.start()
+        channel = writer.register_channel("/tf", "cdr", writer.register_schema("m", "ros2msg", b"string s"))
+        for i in range(200):
+            writer.add_message(channel, i, f"frame {i} zqframe0123abcd {i * 7}".encode(), i)
+        writer.finish()
+    data = path.read_bytes()
+    assert readable_bytes(data).count(b"zqframe0123abcd") == 200
+    assert (readable_bytes(data) == data) == (compression == "none")
+    path.write_bytes(data + b" zqtail0123abcd")  # bytes past the MCAP's end are kept as written
+    findings, _ = find_markers([tmp_path], ["zqframe0123abcd", "zqtail0123abcd"])
+    assert sorted(findings) == [
+        "bag/x.mcap (decoded records): zqframe0123abcd",
+        "bag/x.mcap: zqframe0123abcd",
+        "bag/x.mcap: zqtail0123abcd",
+    ]
