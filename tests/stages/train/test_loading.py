@@ -13,9 +13,9 @@ from tests.stages.handoff.tiny_dataset import PARTICIPANTS, _episode, make_datas
 
 
 def test_an_episode_without_a_fly_is_left_out_and_counted(tmp_path: Path) -> None:
-    ds = make_dataset(tmp_path / "ds", tiers={"training": 2, "test": 1})
+    ds = make_dataset(tmp_path / "ds", tiers={"training": 2, "test": 1}, flies=True)
     entry = read_manifest(ds)["episodes"][1]
-    data = _episode(PARTICIPANTS[0], entry["trial"], entry["block"], bend=0.5)
+    data = _episode(PARTICIPANTS[0], entry["trial"], entry["block"], bend=0.5)  # no fly shown (unknown)
     meta = {**data.meta, "goal_resolution": "ambiguous", "active_goal": None, "active_goal_index": None}
     meta["stimulus"] = {**meta["stimulus"], "center": None, "rows": 0}
     write_episode(
