@@ -88,9 +88,10 @@ def test_cross_validation_holds_out_everyone_once_and_counts_the_left_out(tmp_pa
     lo, hi = irl["success"]["ci95"]
     assert lo <= irl["success"]["mean"] <= hi
     assert cv["models"]["rule_oracle_goal"]["success"]["mean"] >= 0.9  # the true goal, fitted scalars
-    assert cv["best_rule"] in {"circle_fit", "running_mean", "latest", "near", "first", "oracle_goal"}
+    assert cv["best_rule"] in {"circle_fit", "running_mean", "latest", "near", "first"}  # never the oracle
     rules = cv["rules_train_nll_per_move"]
-    assert rules[cv["best_rule"]] == min(rules.values())  # named by the training folds' NLL
+    usable = [v for k, v in rules.items() if k != "oracle_goal"]
+    assert rules[cv["best_rule"]] == min(usable)  # named by the training folds' NLL
     assert {"irl-bc", "irl-rule_circle_fit", "irl-best_rule"} <= set(cv["paired"])
     assert (tmp_path / "run" / "model.npz").is_file()
     assert (
