@@ -72,8 +72,14 @@ $(RAY_STAMP): $(STAMP)
 
 RAY_IF_NEEDED = $(if $(filter ray,$(EXECUTOR)),$(RAY_STAMP))
 
+# `make demo` trains on a budget that fits 2 cores (3 folds, at most 4 epochs per curriculum stage, BC at most 30);
+# `make train` alone uses `miracle train`'s defaults (5 folds, 12 epochs per stage). TRAIN_ARGS overrides either.
+DEMO_TRAIN_ARGS ?= --folds 3 --epochs 4 --bc-epochs 30
+TRAIN_ARGS   ?=
 demo: $(STAMP)  ## the whole pipeline on the embedded default data
-	$(MAKE) --no-print-directory ingest train export validate-go1 handoff
+	$(MAKE) --no-print-directory ingest
+	$(MAKE) --no-print-directory train TRAIN_ARGS='$(or $(TRAIN_ARGS),$(DEMO_TRAIN_ARGS))'
+	$(MAKE) --no-print-directory export validate-go1 handoff
 
 $(DEFAULT_RAW)/.simulated: $(STAMP)
 	$(MIRACLE) simulate --out $(DEFAULT_RAW) --truth-out $(TRUTH) --participants $(PARTICIPANTS) --seed $(SEED)
@@ -98,7 +104,7 @@ tiers: $(STAMP)  ## assign curriculum tiers by trial index
 train: $(STAMP)  ## deep MaxEnt IRL per curriculum tier
 	@test -f $(DATASET)/manifest.json || $(MAKE) --no-print-directory ingest
 	$(MIRACLE) tiers $(DATASET)
-	$(MIRACLE) train $(DATASET) --out $(RUN)
+	$(MIRACLE) train $(DATASET) --out $(RUN) $(TRAIN_ARGS)
 
 # The study (issue 17): simulated populations x CV repeats x folds x models -> STUDY/summary.json, report.html.
 # `make study` is the full study; `make study-demo` the reduced one `make demo` can run (two populations,

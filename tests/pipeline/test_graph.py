@@ -85,8 +85,8 @@ def test_each_stage_has_a_target_running_it_on_its_artifacts(stage: Stage) -> No
 def test_chained_targets_follow_the_graph_order() -> None:
     _, recipes = _makefile()
     rank = {s.command: i for i, s in enumerate(order())}
-    (demo,) = [line for line in recipes["demo"] if line.startswith("$(MAKE)")]
-    chained = [word for word in demo.split() if word in rank]
+    demo = [line for line in recipes["demo"] if line.startswith("$(MAKE)")]
+    chained = [word for line in demo for word in line.split() if word in rank]
     assert chained == sorted(chained, key=rank.__getitem__) and len(chained) >= 4
     runs = [line.split()[1] for line in recipes["train"] if line.startswith("$(MIRACLE)")]
     assert runs == sorted(runs, key=rank.__getitem__) == ["tiers", "train"]
