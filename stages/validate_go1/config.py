@@ -35,7 +35,8 @@ class Go1Config:
     on the same scenarios after the policy. ``timeout_s`` is the simulated time limit of an episode (a
     scenario's own ``timeout_s`` wins). ``resume`` keeps the finished scenarios of an earlier run with
     the same settings. ``humans`` is a dataset whose held-out people's test trials become ``human_trials``
-    more scenarios (group ``human``), with each controller's distance to the person's path.
+    more scenarios (group ``human``), with each controller's distance to the person's path; only the
+    policy and the baselines also in ``human_baselines`` run on them.
     ``ablate_reward`` replaces the learned reward of ``policy`` and ``policy+approach`` (``zeros`` or
     ``random``, :mod:`~stages.validate_go1.planning`): the same suite, as the check that the learned part
     decides. ``sensor`` picks the light sensor (:mod:`~stages.validate_go1.sensing`, or the rendered head
@@ -64,6 +65,14 @@ class Go1Config:
         metadata={"help": "dataset whose held-out test trials become scenarios too", "metavar": "DATASET"},
     )
     human_trials: int = field(default=30, metadata={"help": "scenarios built from human trials"})
+    human_baselines: tuple[str, ...] = field(
+        default=BASELINES,
+        metadata={
+            "help": "comma-separated baselines that run on the human trials too (of --baselines; the policy "
+            "always runs)",
+            "parse": lambda text: tuple(b.strip() for b in text.split(",") if b.strip()),
+        },
+    )
     baselines: tuple[str, ...] = field(
         default=BASELINES,
         metadata={
@@ -108,7 +117,8 @@ class Go1Config:
             if value is not None:
                 object.__setattr__(self, name, Path(value))
         object.__setattr__(self, "baselines", tuple(self.baselines))
-        unknown = sorted(set(self.baselines) - set(BASELINES))
+        object.__setattr__(self, "human_baselines", tuple(self.human_baselines))
+        unknown = sorted((set(self.baselines) | set(self.human_baselines)) - set(BASELINES))
         checks = [
             (self.model in MODEL_CHOICES, f"--model {self.model!r}: use one of {', '.join(MODEL_CHOICES)}"),
             (0 <= self.suite_size <= 1000, f"--suite-size {self.suite_size}: must be 0-1000"),
@@ -118,7 +128,10 @@ class Go1Config:
                 1.0 <= self.timeout_s <= 3600.0,
                 f"--timeout {self.timeout_s}: must be 1-3600 simulated seconds",
             ),
-            (not unknown, f"--baselines {unknown}: known baselines are {', '.join(BASELINES)}"),
+            (
+                not unknown,
+                f"--baselines/--human-baselines {unknown}: known baselines are {', '.join(BASELINES)}",
+            ),
             (
                 self.ablate_reward in ABLATIONS,
                 f"--ablate-reward {self.ablate_reward!r}: use one of {', '.join(ABLATIONS)}",
@@ -137,3 +150,8 @@ class Go1Config:
     def controllers(self) -> tuple[str, ...]:
         """The policy first, then the baselines, in a fixed order."""
         return ("policy", *(c for c in BASELINES if c in self.baselines))
+
+    @property
+    def human_controllers(self) -> tuple[str, ...]:
+        """The controllers of a scenario built from a human trial: ``controllers`` in ``human_baselines``."""
+        return tuple(c for c in self.controllers if c == "policy" or c in self.human_baselines)

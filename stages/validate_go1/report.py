@@ -100,8 +100,14 @@ def _groups(records: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     return out
 
 
+def _ran(recs: list[dict[str, Any]], controller: str) -> list[dict[str, Any]]:
+    """The records of ``recs`` in which ``controller`` ran (human trials may run only some baselines)."""
+    return [r for r in recs if controller in r["results"]]
+
+
 def _paired(recs: list[dict[str, Any]], baseline: str) -> dict[str, Any]:
     """The policy's success and SPL minus ``baseline``'s on the same scenarios, with paired intervals."""
+    recs = _ran(recs, baseline)
     win = [
         float(r["results"]["policy"]["outcome"] == "success")
         - float(r["results"][baseline]["outcome"] == "success")
@@ -117,7 +123,7 @@ def _paired(recs: list[dict[str, Any]], baseline: str) -> dict[str, Any]:
 
 
 def _comparisons(groups: dict[str, list[dict[str, Any]]], baselines: list[str]) -> dict[str, Any]:
-    return {name: {b: _paired(recs, b) for b in baselines} for name, recs in groups.items()}
+    return {name: {b: _paired(recs, b) for b in baselines if _ran(recs, b)} for name, recs in groups.items()}
 
 
 def _hidden(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -130,7 +136,7 @@ def _headline(records: list[dict[str, Any]], baselines: list[str]) -> dict[str, 
     return {
         "scenarios": "hidden-goal (the light circles a goal nothing marks), human trials excluded",
         "policy": aggregate([r["results"]["policy"] for r in hidden]),
-        "baselines": {b: aggregate([r["results"][b] for r in hidden]) for b in baselines},
+        "baselines": {b: aggregate([r["results"][b] for r in _ran(hidden, b)]) for b in baselines},
         "comparisons": {b: _paired(hidden, b) for b in baselines},
     }
 
@@ -147,7 +153,7 @@ def _scenario_row(r: dict[str, Any], baselines: list[str]) -> dict[str, Any]:
         "pushes": len(sc.get("pushes", [])),
         "obstacles": len(sc.get("obstacles", [])),
         "policy": r["results"]["policy"],
-        "baselines": {c: r["results"][c] for c in baselines},
+        "baselines": {c: r["results"][c] for c in baselines if c in r["results"]},
         **({"likeness": r["likeness"]} if "likeness" in r else {}),
     }
 
@@ -161,9 +167,9 @@ def build_summary(
     records: list[dict[str, Any]], policy: Policy, digest: str, robot: RobotModel, settings: dict[str, Any]
 ) -> dict[str, Any]:
     """The summary document of a run (validated against ``miracle.go1_summary`` by the writer)."""
-    controllers = list(records[0]["results"]) if records else ["policy"]
+    controllers = list(dict.fromkeys(c for r in records for c in r["results"])) or ["policy"]
     baselines = [c for c in controllers if c != "policy"]
-    by = {c: [r["results"][c] for r in records] for c in controllers}
+    by = {c: [r["results"][c] for r in _ran(records, c)] for c in controllers}
     groups = _groups(records)
     summary = {
         "format_version": 3,
@@ -175,7 +181,11 @@ def build_summary(
         "groups": {g: aggregate([r["results"]["policy"] for r in recs]) for g, recs in groups.items()},
         "baselines": {c: aggregate(by[c]) for c in baselines},
         "baselines_by_group": {
-            c: {g: aggregate([r["results"][c] for r in recs]) for g, recs in groups.items()}
+            c: {
+                g: aggregate([r["results"][c] for r in _ran(recs, c)])
+                for g, recs in groups.items()
+                if _ran(recs, c)
+            }
             for c in baselines
         },
         "comparisons": _comparisons(groups, baselines),

@@ -76,7 +76,8 @@ def _block(policy: dict[str, Any], baselines: dict[str, Any], comparisons: dict[
 def _groups(summary: dict[str, Any]) -> str:
     out = []
     for g, agg in summary["groups"].items():
-        baselines = {b: summary["baselines_by_group"][b][g] for b in summary["baselines"]}
+        by_group = summary["baselines_by_group"]
+        baselines = {b: by_group[b][g] for b in summary["baselines"] if g in by_group[b]}
         figure = f'<p><img src="paths_{html.escape(g)}.png" alt="paths, group {html.escape(g)}"></p>'
         out.append(f"<h3>{html.escape(g)}</h3>{_block(agg, baselines, summary['comparisons'][g])}{figure}")
     return "".join(out)
@@ -140,7 +141,10 @@ def _scenarios(summary: dict[str, Any], recorded: bool) -> str:
         eps = {"policy": s["policy"], **s["baselines"]}
         cells = []
         for c in controllers:
-            e = eps[c]
+            e = eps.get(c)
+            if e is None:  # a baseline not run on this scenario (a human trial; --human-baselines)
+                cells.append("not run")
+                continue
             link = f' <a href="episodes/{html.escape(s["name"])}__{html.escape(c)}.mcap">mcap</a>'
             cells.append(
                 f"{html.escape(e['outcome'])} ({fmt(e['time_to_goal_s'], 1)} s, SPL {fmt(e['spl'])})"

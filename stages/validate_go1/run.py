@@ -169,7 +169,7 @@ def _fingerprint(
                 "human": None
                 if human is None
                 else [human.episode_id, [list(p) for p in human.path], human.record()],
-                "controllers": list(config.controllers),
+                "controllers": list(_controllers(config, human)),
                 "seed": config.seed,
                 "timeout_s": config.timeout_s,
                 "model": robot.source,
@@ -181,7 +181,14 @@ def _fingerprint(
     )
 
 
-def _kept(out: Path, name: str, fingerprint: str, config: Go1Config) -> dict[str, Any] | None:
+def _controllers(config: Go1Config, human: HumanTrial | None) -> tuple[str, ...]:
+    """The controllers of a scenario: all of them, or on a human trial the policy and ``human_baselines``."""
+    return config.controllers if human is None else config.human_controllers
+
+
+def _kept(
+    out: Path, name: str, fingerprint: str, config: Go1Config, controllers: tuple[str, ...]
+) -> dict[str, Any] | None:
     """The earlier record of scenario ``name`` if its fingerprint matches and, when recording, every
     controller's MCAP is there; else None (the scenario runs again)."""
     try:
@@ -190,9 +197,7 @@ def _kept(out: Path, name: str, fingerprint: str, config: Go1Config) -> dict[str
         return None
     if not isinstance(record, dict) or record.get("fingerprint") != fingerprint:
         return None
-    if config.record and not all(
-        (out / "episodes" / f"{name}__{c}.mcap").is_file() for c in config.controllers
-    ):
+    if config.record and not all((out / "episodes" / f"{name}__{c}.mcap").is_file() for c in controllers):
         return None
     return record
 
@@ -220,7 +225,8 @@ def run(config: Go1Config) -> Result:
         jobs: list[_Job] = []
         for i, s in enumerate(scenarios):
             fp = _fingerprint(digest, s, config, robot, humans.get(s.name))
-            kept = _kept(config.out, s.name, fp, config) if config.resume else None
+            controllers = _controllers(config, humans.get(s.name))
+            kept = _kept(config.out, s.name, fp, config, controllers) if config.resume else None
             records.append(kept)
             if kept is None:
                 jobs.append(
@@ -229,7 +235,7 @@ def run(config: Go1Config) -> Result:
                         s,
                         config.policy,
                         robot,
-                        config.controllers,
+                        controllers,
                         config.seed,
                         config.timeout_s,
                         config.out,

@@ -93,3 +93,26 @@ def test_the_headline_is_the_hidden_goal_group_with_paired_differences(tmp_path)
     assert "Headline: the hidden-goal scenarios (2)" in page and "+0.50" in page
     plot_paths(tmp_path / "p.png", records, "group hidden_goal")
     assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_human_trial_that_ran_only_some_baselines_is_summarised_over_those_it_ran() -> None:
+    from stages.validate_go1.model import RobotModel  # noqa: PLC0415
+    from stages.validate_go1.report import build_summary  # noqa: PLC0415
+    from stages.validate_go1.report_html import report_html  # noqa: PLC0415
+
+    both = {"policy": ("success", 0.8), "chase": ("timeout", 0.0), "oracle": ("success", 1.0)}
+    records = [
+        _record("h00", "hidden_goal", True, both),
+        _record("p00", "human", False, {"policy": ("timeout", 0.0), "chase": ("success", 0.5)}),  # no oracle
+    ]
+
+    class _Policy:
+        feature_kind = "relative"
+
+    s = build_summary(records, _Policy(), "a" * 64, RobotModel("builtin", None, "built-in"), {"seed": 0})  # type: ignore[arg-type]
+    assert s["baselines"]["oracle"]["episodes"] == 1 and s["baselines"]["chase"]["episodes"] == 2
+    assert set(s["comparisons"]["human"]) == {"chase"} and "human" not in s["baselines_by_group"]["oracle"]
+    assert s["comparisons"]["human"]["chase"]["success_difference"] == -1.0
+    assert s["headline"]["comparisons"]["oracle"]["success_difference"] == 0.0  # the hidden trial has all
+    assert s["scenarios"][1]["baselines"].keys() == {"chase"}
+    assert "not run" in report_html(s, recorded=False)

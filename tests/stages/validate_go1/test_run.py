@@ -150,10 +150,20 @@ def test_human_trials_join_the_suite_with_distances_to_the_humans(small_policy: 
     }
     path.write_text(json.dumps({"format_version": 1, "scenarios": [one]}))
     out = tmp_path / "report"
-    s = run(
-        _config(small_policy, out, path, baselines=("running_mean",), humans=dataset, timeout_s=25.0)
-    ).summary
+    config = _config(
+        small_policy,
+        out,
+        path,
+        baselines=("chase", "running_mean"),
+        human_baselines=("running_mean",),  # chase runs on "near" only
+        humans=dataset,
+        timeout_s=25.0,
+    )
+    s = run(config).summary
     assert [x["name"] for x in s["scenarios"]] == ["near", "human00"] and "human" in s["groups"]
+    assert s["baselines"]["chase"]["episodes"] == 1 and set(s["comparisons"]["human"]) == {"running_mean"}
+    assert not (out / "episodes" / "human00__chase.mcap").exists()
+    assert run(config).kept == 2  # a rerun keeps both, the human trial without chase's episode
     like = s["likeness"]
     assert set(like) == {"policy", "running_mean"} and all(v["episodes"] == 1 for v in like.values())
     assert 0.0 < like["policy"]["dtw_m"] <= like["policy"]["frechet_m"]
