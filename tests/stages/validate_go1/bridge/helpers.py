@@ -6,6 +6,7 @@ import json
 import math
 import os
 import random
+import subprocess
 import time
 from typing import Any
 
@@ -31,8 +32,16 @@ class LoopbackRobot:
         self.state = self.bus.inbox(ns + names.STATE, m.String, "reliable")
         self.t0 = time.monotonic()
 
-    def connect(self) -> None:
-        assert wait_matched([self.odom, self.light, self.stop, self.cmd.reader, self.state.reader], 20.0)
+    def connect(self, proc: subprocess.Popen[bytes] | None = None, timeout_s: float = 120.0) -> None:
+        """Wait until the node has matched every topic; a node in ``proc`` (a new process that first
+        imports the policy's stack, slow on a loaded machine) may take up to ``timeout_s``, but its exit
+        fails at once with its stderr."""
+        entities = [self.odom, self.light, self.stop, self.cmd.reader, self.state.reader]
+        end = time.monotonic() + timeout_s
+        while not wait_matched(entities, 1.0):
+            if proc is not None and proc.poll() is not None:
+                raise AssertionError(f"the node exited ({proc.returncode}): {proc.communicate()[1].decode()}")
+            assert time.monotonic() < end, f"the node matched no DDS topics in {timeout_s:.0f} s"
 
     def publish(self, x: float = 0.0, y: float = 0.0, *, odom: bool = True, light: bool = True) -> None:
         ns = round((time.monotonic() - self.t0) * 1e9)

@@ -156,7 +156,7 @@ def test_drive_stops_cleanly_on_sigterm(small_policy: Path) -> None:
         env={**os.environ, "PYTHONPATH": str(ROOT)},
     )
     try:
-        robot.connect()
+        robot.connect(proc)
         states = robot.run_for(1.5)
         moving = _moving(states)
         assert moving and moving[-1]["mode"] == "search"  # nothing seen: it turns on the spot
