@@ -76,10 +76,14 @@ RAY_IF_NEEDED = $(if $(filter ray,$(EXECUTOR)),$(RAY_STAMP))
 # `make train` alone uses `miracle train`'s defaults (5 folds, 12 epochs per stage). TRAIN_ARGS overrides either.
 DEMO_TRAIN_ARGS ?= --folds 3 --epochs 4 --bc-epochs 30
 TRAIN_ARGS   ?=
+# demo's Go1 part: the 24 hidden-goal rooms (the headline) whole, 6 static-light rooms, and 8 human trials run
+# by the policy and the rules only (docs/GO1.md); `make validate-go1` alone runs the full suite. GO1_ARGS overrides.
+DEMO_GO1_ARGS ?= --suite-size 6 --human-trials 8 --human-baselines chase,running_mean,circle_fit
+GO1_ARGS     ?=
 demo: $(STAMP)  ## the whole pipeline on the embedded default data
 	$(MAKE) --no-print-directory ingest
 	$(MAKE) --no-print-directory train TRAIN_ARGS='$(or $(TRAIN_ARGS),$(DEMO_TRAIN_ARGS))'
-	$(MAKE) --no-print-directory export validate-go1 handoff
+	$(MAKE) --no-print-directory export validate-go1 handoff GO1_ARGS='$(or $(GO1_ARGS),$(DEMO_GO1_ARGS))'
 
 $(DEFAULT_RAW)/.simulated: $(STAMP)
 	$(MIRACLE) simulate --out $(DEFAULT_RAW) --truth-out $(TRUTH) --participants $(PARTICIPANTS) --seed $(SEED)
@@ -140,7 +144,7 @@ export: $(STAMP)  ## export the versioned policy artifact
 
 validate-go1: $(STAMP)  ## MuJoCo Unitree Go1 validation of the policy artifact
 	@test -f $(POLICY)/policy.json || $(MAKE) --no-print-directory train export
-	$(MIRACLE) validate-go1 $(POLICY) --out $(GO1) $(if $(SCENARIOS),--scenarios $(SCENARIOS)) $(if $(wildcard $(DATASET)/manifest.json),--humans $(DATASET))
+	$(MIRACLE) validate-go1 $(POLICY) --out $(GO1) $(if $(SCENARIOS),--scenarios $(SCENARIOS)) $(if $(wildcard $(DATASET)/manifest.json),--humans $(DATASET)) $(GO1_ARGS)
 
 # The policy on ROS 2's wire (docs/DEPLOY.md): `make drive` runs POLICY as a DDS node (/odom, /miracle/light in;
 # /cmd_vel out), `make validate-go1-dds` the Go1 suite with the simulated robot and the node in two processes.
