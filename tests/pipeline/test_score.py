@@ -15,7 +15,8 @@ from tests.stages.handoff.tiny_dataset import make_dataset
 
 @pytest.mark.slow
 def test_a_run_scores_another_dataset_with_its_own_models(tmp_path: Path) -> None:
-    ds, other = make_dataset(tmp_path / "dataset"), make_dataset(tmp_path / "other")
+    ds = make_dataset(tmp_path / "dataset", flies=True)
+    other = make_dataset(tmp_path / "other", flies=True)
     run = tmp_path / "run"
     for d in (ds, other):
         assert main(["tiers", str(d), "--count", "2", "--workers", "1", "--no-progress"]) == 0

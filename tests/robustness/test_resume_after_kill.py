@@ -38,7 +38,7 @@ def _kill_when(argv: list[str], ready: Callable[[], bool], timeout: float = 300)
 def test_train_killed_after_a_stage_resumes_from_its_checkpoint(
     tmp_path: Path, note: Callable[..., None]
 ) -> None:
-    dataset = make_dataset(tmp_path / "dataset")
+    dataset = make_dataset(tmp_path / "dataset", flies=True)
     assert main(["tiers", str(dataset), "--count", "2", "--workers", "1", "--no-progress"]) == 0
     args = [
         "--epochs",
