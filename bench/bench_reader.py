@@ -27,11 +27,8 @@ import pandas as pd
 from mcap.reader import make_reader
 from miracle_reader import open_dataset
 
+from bench.dataset import simulated_dataset
 from bench.rows import Row
-from stages.ingest import IngestConfig
-from stages.ingest import run as ingest
-from stages.simulate import SimulateConfig
-from stages.simulate import run as simulate
 
 REPEATS = 3
 PARTICIPANTS = int(os.environ.get("BENCH_READER_PARTICIPANTS", "15"))
@@ -89,12 +86,7 @@ def run() -> list[Row]:
     """Time the reader and the bare loop on the same dataset; return the row."""
     with tempfile.TemporaryDirectory(prefix="bench-reader-") as tmp:
         root = Path(tmp)
-        raw, truth = root / "raw", root / "truth.json"
-        simulate(SimulateConfig(out=raw, truth_out=truth, participants=PARTICIPANTS, progress=False))
-        dataset = root / "dataset"
-        ingest(
-            IngestConfig(raw=raw, out=dataset, key=root / "key", new_key=True, truth=truth, progress=False)
-        )
+        dataset = simulated_dataset(root, PARTICIPANTS)
         _, ours = _timed(_ours, dataset)
         _, peer = _timed(_bare, dataset)
         pd.testing.assert_frame_equal(ours, peer, check_dtype=False, atol=1e-12)  # the same frame

@@ -30,11 +30,8 @@ from pathlib import Path
 from mcap.stream_reader import StreamReader
 from miracle_reader.verify import verify as reader_verify
 
+from bench.dataset import simulated_dataset
 from bench.rows import Row
-from stages.ingest import IngestConfig
-from stages.ingest import run as ingest
-from stages.simulate import SimulateConfig
-from stages.simulate import run as simulate
 from stages.verify import VerifyConfig
 from stages.verify import run as verify
 
@@ -79,12 +76,7 @@ def run() -> list[Row]:
     }
     with tempfile.TemporaryDirectory(prefix="bench-verify-") as tmp:
         root = Path(tmp)
-        raw, truth = root / "raw", root / "truth.json"
-        simulate(SimulateConfig(out=raw, truth_out=truth, participants=PARTICIPANTS, progress=False))
-        dataset = root / "dataset"
-        ingest(
-            IngestConfig(raw=raw, out=dataset, key=root / "key", new_key=True, truth=truth, progress=False)
-        )
+        dataset = simulated_dataset(root, PARTICIPANTS)
         episodes = len(list((dataset / "episodes").glob("*.mcap")))
         best = dict.fromkeys([*ours, "peer"], float("inf"))
         for _ in range(REPEATS):
