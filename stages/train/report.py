@@ -93,7 +93,9 @@ def _reward_figure(
             extent=_extent(grid),
             cmap="viridis",
         )
-        fig.colorbar(im, ax=ax, fraction=0.046)
+        fig.colorbar(im, ax=ax, fraction=0.046).set_label("learned r(s) + e(s), nats", fontsize=8)
+        ax.set_xlabel("x (m)", fontsize=8)
+        ax.set_ylabel("y (m)", fontsize=8)
         seen = seen_all.xy[seen_all.t <= wall]
         ax.plot(seen[:, 0], seen[:, 1], ".", color="w", ms=2, label="fly seen so far (in view)")
         ax.plot(*grid.centres()[demo.states[min(t, len(demo.states) - 1)]], "bs", label="human now")
@@ -122,9 +124,20 @@ def _rollout_figure(picks: Sequence[tuple[Demo, EpisodeResult]], fallback: Grid)
         ax.set_xlim(ext[0], ext[1])
         ax.set_ylim(ext[2], ext[3])
         ax.set_aspect("equal")
+        ax.set_xlabel("x (m)", fontsize=8)
+        ax.set_ylabel("y (m)", fontsize=8)
         ax.set_title(f"{d.episode_id[:6]}..{d.episode_id[-9:]} ({d.block_name} block)", fontsize=9)
     axes[0][0].legend(fontsize=6, loc="lower left")
     return _png(fig)
+
+
+def _left_out(ex: dict[str, Any]) -> str:
+    """``No episode was left out.`` or ``3 episodes were left out: 2 no_cue, 1 too_long.``"""
+    count = int(ex["count"])
+    if count == 0:
+        return "No episode was left out."
+    reasons = ", ".join(f"{n} {reason}" for reason, n in sorted(dict(ex["by_reason"]).items()))
+    return f"{count} episode{'s were' if count > 1 else ' was'} left out: {reasons}."
 
 
 def _fmt(fig: dict[str, Any] | None, digits: int = 3) -> str:
@@ -216,7 +229,7 @@ td,th{{border:1px solid #ccc;padding:3px 8px;text-align:left;font-size:13px}}</s
 participant held out once). The models were given {html.escape(given)}; never the goal. Success: the end
 point within {cv["success_radius_m"]} m of the true goal. Each figure: the pooled mean over all folds and
 its 95% bootstrap interval resampling participants. Epochs were chosen on validation participants inside
-each fold's training set. Episodes left out: {ex["count"]} {html.escape(str(ex["by_reason"]))}.</p>
+each fold's training set. {html.escape(_left_out(ex))}</p>
 <h2>Models x metrics</h2>{_models_table(cv)}
 <h2>Paired differences (same episodes)</h2>{_paired_table(cv)}
 <h2>Curriculum (IRL), overall, per DeFINE block and per tier</h2>{_curriculum_table(cv)}
