@@ -36,7 +36,6 @@ from pipeline.study_summary import population_summary, summary_record
 from schemas import validate
 from schemas.errors import ConfigError
 from stages.common.io.atomic import atomic_write_json, canonical_json
-from stages.common.nav.mdp import FEATURE_KINDS
 from stages.ingest import IngestConfig
 from stages.ingest import run as run_ingest
 from stages.simulate import SimulateConfig
@@ -57,20 +56,6 @@ class StudyResult:
     summary: Path
     report: Path
     record: dict[str, Any]
-
-
-def _strategy_option() -> str | None:
-    """The simulate stage's strategy field, where it has one (``None`` before strategies existed)."""
-    names = {f.name for f in dataclasses.fields(SimulateConfig)}
-    return next((n for n in ("strategy", "strategies") if n in names), None)
-
-
-def _circle_features() -> str | None:
-    """``--features`` of the circle-fit ablation, ``None`` where the default features are the circle's."""
-    default = next(f for f in dataclasses.fields(TrainConfig) if f.name == "features").default
-    if "circle" in FEATURE_KINDS and default not in ("circle", "relative"):
-        return "circle"
-    return None
 
 
 class _Steps:
@@ -116,11 +101,6 @@ def _population(config: StudyConfig, name: str) -> dict[str, Any]:
     folder = config.out / name
     steps = _Steps(folder)
     raw, truth, dataset = folder / "raw", folder / "truth" / "ground_truth.json", folder / "dataset"
-    option = _strategy_option()
-    if option is None and name != "centre":
-        msg = f"--populations {name}: this simulator has only DeFINE's centre strategy (no --strategy yet)"
-        raise ConfigError(msg)
-    strategy = {} if option is None else {option: name}
     sim = SimulateConfig(
         out=raw,
         truth_out=truth,
@@ -129,7 +109,7 @@ def _population(config: StudyConfig, name: str) -> dict[str, Any]:
         n_training=config.trials,
         n_testing=config.trials,
         progress=config.progress,
-        **strategy,  # type: ignore[arg-type]
+        strategy=name,
     )
     steps.once("simulate", _settings(sim), lambda: run_simulate(sim))
     ingest = IngestConfig(
@@ -145,19 +125,15 @@ def _population(config: StudyConfig, name: str) -> dict[str, Any]:
     tiers = TiersConfig(dataset=dataset, folds=config.folds, workers=config.workers, progress=config.progress)
     steps.once("tiers", _settings(tiers) | {"after": _settings(sim)}, lambda: run_tiers(tiers))
     records = {}
-    circle = _circle_features()
-    for run_name, features in (("irl", None), ("irl_circle", circle)):
-        if run_name == "irl_circle" and circle is None:
-            continue
+    for run_name, features in (("irl", None), ("irl_circle", "circle")):
         train = _train_config(config, dataset, folder / run_name, features)
         steps.once(run_name, _settings(train) | {"after": _settings(sim)}, partial(run_train, train))
         records[run_name] = json.loads((folder / run_name / "scores.json").read_text(encoding="utf-8"))
     cv = json.loads((folder / "irl" / "metrics.json").read_text(encoding="utf-8"))["cv"]
     named = cv.get("best_rule")
-    circle_run = records.get("irl_circle")
     entry = population_summary(
         repeats_from_record(records["irl"]),
-        None if circle_run is None else repeats_from_record(circle_run),
+        repeats_from_record(records["irl_circle"]),
         participants=config.participants,
         folds=config.folds,
         strategy=name,
@@ -165,8 +141,6 @@ def _population(config: StudyConfig, name: str) -> dict[str, Any]:
         rule=None if named is None else f"rule_{named}",
     )
     entry["layouts_unseen"] = bool(cv.get("repeats", {}).get("layouts_unseen", False))
-    if circle is None:
-        entry["notes"] = ["no irl_circle: the default features are the circle-fit features"]
     return entry
 
 
