@@ -33,10 +33,18 @@ mean alone would have to learn as a difference of squares), then ``[r_f(s), e_f(
 count_f)``; flies combine by ``logsumexp_f`` (symmetric); ``r(s) = logsumexp_f r_f(s) + wall(d_wall(s))``,
 ``e(s) = logsumexp_f e_f(s)``. Offsets, distances and the wall distance are in metres over
 ``FEATURE_SCALE_M``, so one network serves rooms of any size.
+
+**What does not depend on the sightings** (:func:`static_maps`: ``phi`` over the room's offset table and
+the wall term of every cell) is computed once per room grid and per network weights and kept (at most
+``STATIC_ENTRIES`` of them, the least recently used dropped first). The key is the weights' contents (a
+digest of every array's bytes), not their objects, so weights changed in place are never served stale.
+A robot replanning in one room pays for them once per episode, not once per plan.
 """
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -48,6 +56,7 @@ from stages.common.nav.mdp import FEATURE_SCALE_M, Grid
 from stages.common.nav.sightings import Sightings, ViewSpec
 
 __all__ = [
+    "STATIC_ENTRIES",
     "STD_EPS",
     "TIME_SCALE_S",
     "PlanInputs",
@@ -59,6 +68,7 @@ __all__ = [
     "plan_inputs",
     "reward_maps",
     "sighting_index",
+    "static_maps",
     "wall_inputs",
 ]
 
@@ -66,6 +76,8 @@ TIME_SCALE_S = 10.0
 #: Added under the square root of the pooled variance (keeps its gradient finite at zero spread).
 STD_EPS = 1e-6
 _COUNT_SCALE = float(np.log1p(1000.0))
+#: Rooms x weights whose :func:`static_maps` are kept.
+STATIC_ENTRIES = 16
 
 Layers = list[tuple[np.ndarray, np.ndarray]]
 
@@ -232,13 +244,56 @@ def _lse(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return np.asarray(top + np.log(np.exp(x - top).sum(axis=0)))
 
 
+def _digest(layers: Layers) -> bytes:
+    """A digest of ``layers``' shapes, types and bytes: equal weights give equal digests."""
+    h = hashlib.blake2b(digest_size=16)
+    for pair in layers:
+        for array in pair:
+            a = np.ascontiguousarray(array)
+            h.update(f"{a.dtype.str}{a.shape};".encode())
+            h.update(a.tobytes())
+    return h.digest()
+
+
+_STATIC: OrderedDict[tuple[object, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
+
+
+def static_maps(
+    nets: dict[str, Layers], grid: Grid, spec: SightingSpec, *, cache: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What :func:`reward_maps` reads that does not depend on the sightings: ``phi`` over the lattice's
+    offset table ``(L, P)``, :func:`cell_index` ``(S,)`` and the wall term ``(S,)`` (read-only arrays).
+    With ``cache`` they are computed once per grid, lattice and ``phi``/``wall`` weights (module doc)."""
+    key = (grid.room_size_xy, grid.cell_size_m, spec.sub, _digest(nets["phi"]), _digest(nets["wall"]))
+    got = _STATIC.get(key) if cache else None
+    if got is None:
+        got = (
+            mlp(nets["phi"], offset_table(grid, spec)),  # (L, P)
+            cell_index(grid, spec),
+            mlp(nets["wall"], wall_inputs(grid))[:, 0],
+        )
+        for a in got:
+            a.flags.writeable = False
+        if cache:
+            _STATIC[key] = got
+            while len(_STATIC) > STATIC_ENTRIES:
+                _STATIC.popitem(last=False)
+    elif cache:
+        _STATIC.move_to_end(key)
+    return got
+
+
 def reward_maps(
-    nets: dict[str, Layers], grid: Grid, spec: SightingSpec, plans: Sequence[PlanInputs]
+    nets: dict[str, Layers],
+    grid: Grid,
+    spec: SightingSpec,
+    plans: Sequence[PlanInputs],
+    *,
+    cache: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``r, e (K, S)`` of ``plans`` on ``grid`` from the networks ``phi``, ``tau``, ``rho``, ``wall``."""
-    table = mlp(nets["phi"], offset_table(grid, spec))  # (L, P)
-    cells = cell_index(grid, spec)
-    wall = mlp(nets["wall"], wall_inputs(grid))[:, 0]
+    """``r, e (K, S)`` of ``plans`` on ``grid`` from the networks ``phi``, ``tau``, ``rho``, ``wall``
+    (``cache``: take :func:`static_maps` from its store)."""
+    table, cells, wall = static_maps(nets, grid, spec, cache=cache)
     rs, es = [], []
     for p in plans:
         n_f = p.mask.shape[0]
