@@ -51,6 +51,7 @@ __all__ = [
     "PolicyNavigator",
     "Rule",
     "Search",
+    "exit_point",
     "route_through",
 ]
 
@@ -99,6 +100,10 @@ class Decider(Planner, Protocol):
     def state_key(self, seen: LightMemory, now: float) -> tuple[int, ...]: ...
 
     def decide(self, xy: np.ndarray, seen: LightMemory, now: float) -> Decision: ...
+
+    def exit_mass(
+        self, seen: LightMemory, now: float, waypoints: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]: ...
 
 
 @dataclass
@@ -252,13 +257,47 @@ class Navigator:
 
 
 def route_through(occupancy: Occupancy, start: Point, cells: np.ndarray) -> list[Point]:
-    """From ``start`` through each of ``cells`` (each moved to where the body fits), around obstacles."""
+    """From ``start`` along the plan's ``cells`` (each moved to where the body fits), any-angle: from each
+    point of the route straight to the farthest later cell a free segment reaches (line of sight on the
+    robot's own map with the body's clearance, so it never passes closer than ``clearance`` to a sensed
+    wall or box); where no later cell is in sight, the shortest free path to the next one (round the
+    obstacle). Where the plan's 8-connected cells staircase through free space, the body walks straight.
+    The cells, and so where the plan goes and ends, stay the learned policy's."""
+    points = [occupancy.nearest_free(float(cx), float(cy)) for cx, cy in np.asarray(cells).reshape(-1, 2)]
     route: list[Point] = [start]
-    for cx, cy in cells:
-        wp = occupancy.nearest_free(float(cx), float(cy))
-        leg = occupancy.path(route[-1], wp)
-        route.extend(leg[1:] if leg else [wp])
+    i = 0
+    while i < len(points):
+        here = route[-1]
+        j = next((k for k in range(len(points) - 1, i - 1, -1) if _in_sight(occupancy, here, points[k])), -1)
+        if j < 0:
+            leg = occupancy.path(here, points[i])
+            route.extend(leg[1:] if leg else [points[i]])
+            j = i
+        else:
+            route.append(points[j])
+        i = j + 1
     return route
+
+
+def _in_sight(occupancy: Occupancy, a: Point, b: Point) -> bool:
+    """:meth:`Occupancy.segment_free` at once: every point of ``a``-``b`` sampled at half the map's cell."""
+    n = max(1, math.ceil(math.dist(a, b) / (occupancy.cell / 2)))
+    f = np.linspace(0.0, 1.0, n + 1)
+    return bool(occupancy.free_at(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])).all())
+
+
+def exit_point(cells: np.ndarray, p_exit: np.ndarray) -> Point:
+    """The ``p_exit``-weighted mean of ``cells`` (``(K, 2)``, the exit cell and its neighbours): where the
+    learned policy's exit probability mass lies, finer than its 0.5 m cells (the weights are the learned
+    soft policy's; the weighted mean is the only hand-written step)."""
+    w = np.clip(np.asarray(p_exit, dtype=float), 0.0, None)
+    c = np.asarray(cells, dtype=float).reshape(-1, 2)
+    if not len(c):
+        raise ValueError("exit_point: no cells")
+    if w.shape != (len(c),) or not np.isfinite(w).all() or w.sum() <= 0.0:
+        return float(c[0, 0]), float(c[0, 1])  # no mass to weigh by: the exit cell's centre
+    x, y = (w[:, None] * c).sum(axis=0) / w.sum()
+    return float(x), float(y)
 
 
 @dataclass
@@ -268,10 +307,13 @@ class PolicyNavigator:
     With nothing seen it searches (:class:`Search`). Once the light has been seen it asks the policy
     (:meth:`Decider.decide`, contract C) for its decision at the robot's cell, from the cue now, on the
     blocked cells of the robot's range map: when the cue's snapped state or the map changes, and every
-    ``replan_every`` metres walked. It walks the decision's cells, routed around obstacles (``Mode.FOLLOW``),
-    and stops (``Mode.ARRIVED``) at the cell where the learned policy exits: on reaching the plan's last cell
-    (within ``params.arrive`` of its centre), or at once when the decision at its own cell is ``stop``
-    (then it first steps to that cell's centre). Stopped, it walks again only when a new decision's exit
+    ``replan_every`` metres walked. It walks the decision's cells any-angle (:func:`route_through`: straight
+    to the farthest later cell in sight, round obstacles; ``Mode.FOLLOW``) and stops (``Mode.ARRIVED``)
+    where the learned policy exits: in the plan's exit cell, at the point its exit probability mass gives
+    (:meth:`Decider.exit_mass`: the learned soft policy's ``p_exit`` at the exit cell and its neighbours,
+    weighted by :func:`exit_point`; asked once the robot is within ``refine_within`` of the exit cell, the
+    cell's centre until then), within ``params.arrive`` of it; at once when the decision at its own cell
+    is ``stop`` (then it first steps to that point). Stopped, it walks again only when a new decision's exit
     cell is more than one cell away."""
 
     occupancy: Occupancy
@@ -280,6 +322,7 @@ class PolicyNavigator:
     params: FollowParams = field(default_factory=FollowParams)
     view: tuple[float, float] = (math.radians(55.0), 20.0)  # the light sensor's half angle (rad), range (m)
     replan_every: float = 1.0  # m
+    refine_within: float = 1.5  # m from the exit cell: where the stop point is asked of the policy
     mode: Mode = Mode.SEARCH
     plans: list[np.ndarray] = field(default_factory=list)
 
@@ -290,7 +333,10 @@ class PolicyNavigator:
         self.shaper = CommandShaper(self.params)
         self._key: tuple[object, ...] | None = None
         self._decided_at: Point = (math.inf, math.inf)
-        self._exit: Point | None = None
+        self._exit: Point | None = None  # where it stops: the exit cell's centre, then its stop point
+        self._exit_cell: Point | None = None
+        self._cells = np.zeros((0, 2))
+        self._refined = False
         self.decisions = 0
         self.last_decision: tuple[float, Point, Decision] | None = None
 
@@ -311,6 +357,8 @@ class PolicyNavigator:
         if key != self._key or walked or self._exit is None:
             self._decide(x, y, t)
             self._key = key
+        elif self.mode is not Mode.ARRIVED:
+            self._refine(x, y, t)
         assert self._exit is not None
         d = math.dist((x, y), self._exit)
         if self.mode is Mode.ARRIVED or d < self.params.arrive:
@@ -329,11 +377,31 @@ class PolicyNavigator:
         cells = np.asarray(decision.waypoints, dtype=float).reshape(-1, 2)
         self.plans.append(np.asarray([(x, y), *cells[1:]], dtype=float))
         self._decided_at = (x, y)
-        exit_xy = self.occupancy.nearest_free(float(cells[-1, 0]), float(cells[-1, 1]))
-        moved = self._exit is None or math.dist(exit_xy, self._exit) > self.decider.cell_size
+        exit_cell = self.occupancy.nearest_free(float(cells[-1, 0]), float(cells[-1, 1]))
+        moved = self._exit_cell is None or math.dist(exit_cell, self._exit_cell) > self.decider.cell_size
         if self.mode is Mode.ARRIVED and not moved:
             return  # stopped where the policy still exits
-        self._exit = exit_xy
+        self._exit_cell, self._exit, self._cells, self._refined = exit_cell, exit_cell, cells, False
         self.mode = Mode.FOLLOW if self.mode is Mode.ARRIVED else self.mode
-        route = route_through(self.occupancy, (x, y), cells[1:] if len(cells) > 1 else cells)
+        if not self._refine(x, y, t):
+            self._route(x, y)
+
+    def _refine(self, x: float, y: float, t: float) -> bool:
+        """Within ``refine_within`` of the exit cell, once per decision: stop at the point the learned
+        policy's exit probability mass gives (and route there); whether it did."""
+        if (
+            self._refined
+            or self._exit_cell is None
+            or math.dist((x, y), self._exit_cell) > self.refine_within
+        ):
+            return False
+        cells, p_exit = self.decider.exit_mass(self.memory, t, self._cells)
+        point = exit_point(cells, p_exit)
+        self._exit, self._refined = self.occupancy.nearest_free(*point), True
+        self._route(x, y)
+        return True
+
+    def _route(self, x: float, y: float) -> None:
+        assert self._exit is not None
+        route = route_through(self.occupancy, (x, y), np.vstack([self._cells[1:-1], [self._exit]]))
         self.follower.set_route(route[1:])

@@ -12,7 +12,15 @@ soft value iteration (as ``Policy.plan`` does). The moves are those of
 (:mod:`~stages.validate_go1.mapping`) found blocked. ``stop`` is the soft policy's most likely action at
 the robot's cell being EXIT, ``p_exit`` that action's probability, ``waypoints`` the greedy path from the
 robot's cell until it exits, ``next_xy`` the next cell's centre (None when it stops). The value iteration
-is cached per snapped cue and blocked map: deciding every tick costs one lookup until either changes.
+is cached per plan and blocked map: deciding again costs one lookup and a rollout until either changes.
+
+**When a sightings policy plans** (:meth:`PolicyPlanner.plan_time`): as training replans
+(``stages.common.nav.sighting_features.epochs``), the assumption of its causal likelihood. Decision epochs
+fall every ``replan_steps`` model steps of ``seconds_per_step`` from the episode's start; the first plan is
+made when the robot first asks (its first sighting), and a new one at the first epoch at which an in-view
+sighting arrived since the last plan, from the sightings up to that epoch (ages counted to it). Between
+plans the robot follows the plan in force: its Q tables give the next cell from any cell it is in (one
+planner per episode, asked in time order). A circle-cue policy plans when its snapped cue changes.
 
 ``ablate`` replaces the learned reward as the check that the learned part decides: ``zeros`` sets the
 state and exit rewards of every cell to 0 (only the learned move costs remain); ``random`` draws them once
@@ -24,6 +32,8 @@ per episode, per cell, from normals with the mean and spread of the learned rewa
 
 from __future__ import annotations
 
+import math
+from bisect import bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -77,7 +87,14 @@ class PolicyPlanner:
             raise ValueError(f"planner: ablate {self.ablate!r}; use one of {', '.join(ABLATIONS)}")
         self.grid = self.policy.grid(self.room_size)
         self._centres = self.grid.centres()
-        self._cache: dict[tuple[int, ...], np.ndarray] = {}
+        self._cache: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
+        self._plan: tuple[int, float, int] | None = None  # sightings: (plan number, its time, sightings)
+        self._epoch_checked = -1
+        self._plan_rewards: tuple[int, np.ndarray, np.ndarray] | None = None
+        sightings = self.policy.feature_kind == "sightings"
+        self._replan_s = (
+            self.policy.features.sightings.replan_steps * self.policy.seconds_per_step if sightings else 0.0
+        )
         self._random: tuple[np.ndarray, np.ndarray] | None = None
         self.blocked: np.ndarray = np.zeros(0, dtype=bool)
         self.set_blocked(blocked_cells(self.grid, self.obstacles))
@@ -96,18 +113,41 @@ class PolicyPlanner:
         self._next = blocked_next_states(self.grid, blocked)
         self._cache.clear()
 
-    def _learned(self, seen: Seen, now: float, state: CueState) -> tuple[np.ndarray, np.ndarray]:
+    @property
+    def replan_s(self) -> float:
+        """Seconds between a sightings policy's decision epochs (``replan_steps`` x ``seconds_per_step``)."""
+        return self._replan_s
+
+    def plan_time(self, seen: Seen, now: float) -> tuple[int, float]:
+        """``(number, time)`` of a sightings policy's plan in force at ``now`` (module doc), making a new
+        one when an epoch since the last brought a new in-view sighting."""
+        if self._plan is None:
+            self._plan = (0, float(now), bisect_right(seen.t, now))
+        epoch = math.floor(now / self.replan_s + 1e-9)
+        if epoch > max(self._epoch_checked, math.floor(self._plan[1] / self.replan_s + 1e-9)):
+            self._epoch_checked = epoch
+            at = epoch * self.replan_s
+            n = bisect_right(seen.t, at)
+            if n > self._plan[2]:
+                self._plan = (self._plan[0] + 1, at, n)
+        return self._plan[0], self._plan[1]
+
+    def _learned(self, seen: Seen, now: float) -> tuple[np.ndarray, np.ndarray]:
         """``r, e (S,)`` of the learned reward: from the sightings stream for a sightings policy (contract
         B, ``Policy.observation_rewards``), else from the snapped cue (``Policy.rewards``)."""
         if self.policy.feature_kind == "sightings":
-            learned: Any = self.policy  # Policy.observation_rewards: format 3 (contract C)
-            r, e = learned.observation_rewards(self.grid, seen.sightings(), now)
-            return np.asarray(r, dtype=np.float64), np.asarray(e, dtype=np.float64)
-        r, e = self.policy.rewards(self.grid, state)
+            number, at = self.plan_time(seen, now)
+            if self._plan_rewards is None or self._plan_rewards[0] != number:
+                learned: Any = self.policy  # Policy.observation_rewards: format 3 (contract C)
+                r, e = learned.observation_rewards(self.grid, seen.sightings(), at)
+                self._plan_rewards = (number, np.asarray(r, np.float64), np.asarray(e, np.float64))
+            return self._plan_rewards[1], self._plan_rewards[2]
+        state = self._state(seen, now)
+        r, e = self.policy.rewards(self.grid, CueState(state.u[-1:], state.bin[-1:]))
         return np.asarray(r[-1], dtype=np.float64), np.asarray(e[-1], dtype=np.float64)
 
-    def _rewards(self, seen: Seen, now: float, state: CueState) -> tuple[np.ndarray, np.ndarray]:
-        r, e = self._learned(seen, now, state)
+    def _rewards(self, seen: Seen, now: float) -> tuple[np.ndarray, np.ndarray]:
+        r, e = self._learned(seen, now)
         if self.ablate == "zeros":
             return np.zeros_like(r), np.zeros_like(e)
         if self.ablate == "random":
@@ -127,9 +167,9 @@ class PolicyPlanner:
     def state_key(self, seen: Seen, now: float) -> tuple[int, ...]:
         """When to decide again: the snapped cue (cell ``ix, iy`` and spread bin) the learned reward of a
         cue policy depends on, with the half second when it decides with its own ``Policy.decide``; for a
-        sightings policy the half second alone (a decision every 0.5 s, not every sighting)."""
+        sightings policy the number of its plan in force (:meth:`plan_time`)."""
         if self.policy.feature_kind == "sightings":
-            return (int(now * 2),)  # every half second, not every sighting (each costs a reward map)
+            return (self.plan_time(seen, now)[0],)
         state = self._state(seen, now)
         key = (int(state.u[-1, 0]), int(state.u[-1, 1]), int(state.bin[-1]))
         if getattr(self.policy, "decide", None) is not None and self.ablate == "none":
@@ -140,37 +180,59 @@ class PolicyPlanner:
         costs = getattr(self.policy, "move_costs", None)  # per metre times the move's length (format 3)
         return np.asarray(costs(self.grid) if costs is not None else self.policy.move_cost)
 
-    def _q(self, seen: Seen, now: float) -> np.ndarray:
-        """``Q (H, S, 9)`` for what was seen by ``now`` (cached per :meth:`state_key`; cleared when the
-        blocked map changes)."""
+    def _qv(self, seen: Seen, now: float) -> tuple[np.ndarray, np.ndarray]:
+        """``Q (H, S, 9)`` and ``V (H + 1, S)`` for what was seen by ``now`` (cached per
+        :meth:`state_key`; cleared when the blocked map changes)."""
         key = self.state_key(seen, now)
         if key not in self._cache:
             if len(self._cache) > 64:
                 self._cache.clear()
-            state = self._state(seen, now)
-            r, e = self._rewards(seen, now, CueState(state.u[-1:], state.bin[-1:]))
+            r, e = self._rewards(seen, now)
             horizon = self.policy.horizon
-            self._cache[key] = soft_value_iteration(r, e, self._move_costs(), self._next, horizon)[0]
+            self._cache[key] = soft_value_iteration(r, e, self._move_costs(), self._next, horizon)
         return self._cache[key]
 
+    def _q(self, seen: Seen, now: float) -> np.ndarray:
+        return self._qv(seen, now)[0]
+
     def decide(self, xy: np.ndarray, seen: Seen, now: float) -> Decision:
-        """The decision at the robot's cell ``xy`` from what it has seen by ``now``: the policy's own
-        ``Policy.decide`` (contract C) where the artifact's code has it and the reward is not ablated."""
+        """The decision at the robot's cell ``xy`` from what it has seen by ``now``: for a sightings policy
+        the plan in force's (:meth:`plan_time`); for a circle-cue policy the artifact's own
+        ``Policy.decide`` (contract C) where its code has it and the reward is not ablated."""
         contract = getattr(self.policy, "decide", None)
-        if contract is not None and self.ablate == "none":
+        if contract is not None and self.ablate == "none" and self.policy.feature_kind != "sightings":
             got = contract(
                 self.room_size, np.asarray(xy, dtype=np.float64), seen.sightings(), now, self.blocked
             )
             return Decision(bool(got.stop), float(got.p_exit), np.asarray(got.waypoints), got.next_xy)
-        q = self._q(seen, now)
+        q, v = self._qv(seen, now)
         start = int(self.grid.state_of(np.asarray(xy, dtype=np.float64).reshape(2)))
         row = q[0, start]
-        top = float(row.max())
-        p = np.exp(row - top)
-        p_exit = float(p[EXIT] / p.sum()) if np.isfinite(top) else 1.0
+        p_exit = float(np.exp(row[EXIT] - v[0, start])) if np.isfinite(v[0, start]) else 1.0
         cells = self._centres[rollout(q, self._next, start)]
         stop = int(np.argmax(row)) == EXIT
         return Decision(stop, p_exit, cells, None if stop or len(cells) < 2 else cells[1])
+
+    def exit_mass(self, seen: Seen, now: float, waypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where the learned policy's exit probability lies round a plan's end: ``(K, 2)`` centres of the
+        exit cell (``waypoints[-1]``, first) and its unblocked neighbours, ``(K,)`` the soft policy's
+        ``p_exit`` there at the step the plan exits (from the same learned reward's Q as :meth:`decide`)."""
+        q = self._q(seen, now)
+        step = min(len(waypoints) - 1, q.shape[0] - 1)
+        s = int(self.grid.state_of(np.asarray(waypoints[-1], dtype=np.float64).reshape(2)))
+        iy, ix = divmod(s, self.grid.nx)
+        near = [
+            (iy + dy) * self.grid.nx + ix + dx
+            for dy, dx in ((0, 0), *((a, b) for a in (-1, 0, 1) for b in (-1, 0, 1) if a or b))
+            if 0 <= ix + dx < self.grid.nx and 0 <= iy + dy < self.grid.ny
+        ]
+        cells = np.asarray([c for c in near if c == s or not self.blocked[c]], dtype=np.int64)
+        row = q[step, cells]
+        top = row.max(axis=1, keepdims=True)
+        with np.errstate(invalid="ignore"):
+            p = np.exp(row - np.where(np.isfinite(top), top, 0.0))
+            p_exit = np.nan_to_num(p[:, EXIT] / p.sum(axis=1))
+        return self._centres[cells], p_exit
 
     def plan(self, start_xy: np.ndarray, seen: Seen, now: float) -> np.ndarray:
         """``(K, 2)`` cell centres from the start's cell until the greedy policy exits."""

@@ -8,9 +8,10 @@ from itertools import pairwise
 import numpy as np
 import pytest
 
+from stages.common.nav.cue import CueSpec
 from stages.validate_go1.mapping import RangeScan
-from stages.validate_go1.navigator import LightMemory, Mode, Navigator
-from stages.validate_go1.occupancy import Occupancy
+from stages.validate_go1.navigator import LightMemory, Mode, Navigator, exit_point, route_through
+from stages.validate_go1.occupancy import Occupancy, blocked_next_states
 from stages.validate_go1.search import Search
 from stages.validate_go1.sensing import LightReading
 from stages.validate_go1.steering import CommandShaper, FollowParams, RouteFollower, pursue
@@ -199,3 +200,89 @@ def test_a_route_round_a_wall_is_not_cut_short_by_a_nearer_later_point() -> None
     assert follower.route[0] == (1.05, -0.75)
     follower.step(1.0, -0.9, 0.0, final=True)  # at the corner: the points it cut past are passed
     assert follower.route[0] != (1.05, -0.75) and follower.route[-1] == (-3.0, -3.0)
+
+
+def test_a_staircase_of_cells_through_free_space_becomes_one_straight_segment() -> None:
+    occ = Occupancy(ROOM)
+    cells = np.array([(-3.0 + 0.5 * k, -3.0 + 0.5 * (k // 2)) for k in range(11)])  # 2 right, 1 up...
+    route = route_through(occ, (-3.0, -3.0), cells[1:])
+    assert route == [(-3.0, -3.0), (2.0, -0.5)]  # straight to the plan's last cell
+    staircase = sum(math.dist(a, b) for a, b in pairwise(cells))
+    assert math.dist(*route) < staircase - 0.4  # 5.59 m against the cells' 6.04 m
+
+
+def test_a_shortcut_never_crosses_an_occupied_cell() -> None:
+    truth = Occupancy(ROOM, ((0.0, 0.5, 0.2, 2.5), (-2.5, -2.0, 0.6, 0.3)), clearance=1e-3, cell=0.05)
+    occ = Occupancy(ROOM)
+    for x, y in ((-3.0, 0.0), (3.0, 0.0), (-2.5, -4.0), (0.0, 4.2)):
+        occ.add_scan(_scan(truth, x, y, 0.0))
+    grid = LinePlanner.grid
+    nxt = blocked_next_states(grid, occ.blocked_cells(grid))
+    rng = np.random.default_rng(0)
+    centres = grid.centres()
+    for _ in range(40):  # random 8-connected plans of the policy's grid, never into a blocked cell
+        s = int(grid.state_of(np.array([-3.0, 0.0])))
+        states = [s]
+        for _ in range(30):
+            moves = [n for n in nxt[states[-1], :8] if n >= 0]
+            states.append(int(rng.choice(moves)))
+        start = (float(centres[s, 0]), float(centres[s, 1]))
+        route = route_through(occ, start, centres[states[1:]])
+        assert route[-1] == occ.nearest_free(*centres[states[-1]])
+        for a, b in pairwise(route):
+            assert occ.segment_free(a, b)  # the body's clearance on the robot's own map
+            f = np.linspace(0.0, 1.0, max(2, int(math.dist(a, b) / 0.01)))
+            x, y = a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])
+            assert not occ.occupied_at(x, y).any()
+
+
+def test_the_stop_point_is_where_the_learned_exit_mass_lies() -> None:
+    cells = np.array([(1.0, 1.0), (1.5, 1.0), (0.5, 1.0), (1.0, 1.5)])
+    assert exit_point(cells, np.array([1.0, 0.0, 0.0, 0.0])) == (1.0, 1.0)
+    assert exit_point(cells[:3], np.array([0.5, 0.25, 0.25])) == (1.0, 1.0)  # balanced: the centre
+    x, y = exit_point(cells, np.array([0.6, 0.3, 0.0, 0.1]))
+    assert 1.0 < x < 1.5 and 1.0 < y < 1.5  # towards where the policy would also exit
+    assert exit_point(cells, np.zeros(4)) == (1.0, 1.0)  # no mass: the exit cell's centre
+    with pytest.raises(ValueError, match="no cells"):
+        exit_point(np.zeros((0, 2)), np.zeros(0))
+
+
+def _memory(readings: list[LightReading], spec: CueSpec) -> LightMemory:
+    memory = LightMemory(spec)
+    for k, reading in enumerate(readings):
+        memory.add(0.1 * k, reading)
+    return memory
+
+
+def test_the_policy_stops_at_its_learned_exit_mass_not_the_cells_centre(small_policy) -> None:
+    from stages.common.nav.policy import Policy  # noqa: PLC0415
+    from stages.validate_go1.navigator import PolicyNavigator  # noqa: PLC0415
+    from stages.validate_go1.planning import PolicyPlanner  # noqa: PLC0415
+
+    planner = PolicyPlanner(Policy.load(small_policy), ROOM)
+    seen = [_seen(2.0 + 1.5 * math.cos(0.3 * k), 1.0 + 1.5 * math.sin(0.3 * k)) for k in range(40)]
+    first = planner.decide(np.array([-4.0, -4.0]), _memory(seen, planner.cue_spec), 3.9).waypoints[-1]
+    stops = 0
+    for start in ((-4.0, -4.0), (first[0] - 0.6, first[1]), (first[0], first[1] - 0.9), tuple(first)):
+        nav = PolicyNavigator(Occupancy(ROOM), start, planner)
+        for k, reading in enumerate(seen):
+            nav.command(0.1 * k, *start, 0.0, reading)
+        assert nav.last_decision is not None and nav._exit_cell is not None and nav._exit is not None
+        t, _, decision = nav.last_decision
+        exit_cell = decision.waypoints[-1]
+        assert nav._exit_cell == tuple(exit_cell)
+        cells, p_exit = planner.exit_mass(nav.memory, t, decision.waypoints)
+        assert np.array_equal(cells[0], exit_cell) and 4 <= len(cells) <= 9
+        assert np.abs(cells - exit_cell).max() <= planner.cell_size + 1e-9  # the exit cell, its neighbours
+        assert np.all((p_exit >= 0) & (p_exit <= 1))
+        if math.dist(start, exit_cell) > nav.refine_within:  # far: walks towards the exit cell's centre
+            assert nav._exit == tuple(exit_cell)
+        else:  # near: stops where the learned exit mass lies
+            assert nav._exit == nav.occupancy.nearest_free(*exit_point(cells, p_exit))
+            stops += math.dist(nav._exit, exit_cell) > 1e-3
+            assert nav.mode is Mode.ARRIVED or nav.follower.route[-1] == nav._exit
+    assert stops  # somewhere the stop point is not the cell's centre
+    exit_cell = decision.waypoints[-1]
+    here = planner.decide(exit_cell, nav.memory, t)  # the mass is the learned soft policy's own p_exit:
+    own = planner.exit_mass(nav.memory, t, exit_cell[None, :])  # at step 0 from the exit cell, the
+    assert own[1][0] == pytest.approx(here.p_exit, rel=1e-9, abs=1e-12)  # decision's p_exit there
