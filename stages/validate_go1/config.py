@@ -9,12 +9,24 @@ from typing import Literal
 from stages.common.runner.executor import EXECUTORS
 from stages.validate_go1.errors import Go1ConfigError
 
-__all__ = ["ABLATIONS", "BASELINES", "CONTROLLERS", "MODEL_CHOICES", "SENSORS", "Go1Config", "ModelChoice"]
+__all__ = [
+    "ABLATIONS",
+    "BASELINES",
+    "CHANCE",
+    "CONTROLLERS",
+    "MODEL_CHOICES",
+    "SENSORS",
+    "Go1Config",
+    "ModelChoice",
+    "episode_timeout",
+]
 
 #: The names the options offer live here, so that the config imports nothing heavy (``miracle validate-go1
 #: --help`` loads no MuJoCo); the modules implementing them import them from here.
 CONTROLLERS = ("policy", "policy+approach", "chase", "running_mean", "circle_fit", "oracle", "random")
 BASELINES = CONTROLLERS[1:]
+#: The baselines ``--chance-timeout`` cuts short: they do not find a hidden goal, so they walk to the limit.
+CHANCE = ("chase", "random")
 #: ``--sensor`` choices: the geometric sensor (a ray to the light in the view) or the rendered camera.
 SENSORS = ("geometric", "camera")
 #: ``--ablate-reward`` choices (:mod:`~stages.validate_go1.planning`).
@@ -33,9 +45,11 @@ class Go1Config:
     picks the Go1: ``auto`` uses Menagerie's when ``menagerie_root`` or the Menagerie cache
     (``menagerie_cache``, else the package default) holds it, else the built-in one. ``baselines`` run
     on the same scenarios after the policy. ``timeout_s`` is the simulated time limit of an episode (a
-    scenario's own ``timeout_s`` wins). ``resume`` keeps the finished scenarios of an earlier run with
-    the same settings. ``humans`` is a dataset whose held-out people's test trials become ``human_trials``
-    more scenarios (group ``human``), with each controller's distance to the person's path; only the
+    scenario's own ``timeout_s`` wins); ``chance_timeout_s`` caps it for ``CHANCE`` (chase and random,
+    which walk to the limit where the goal is hidden) outside the human trials. ``resume`` keeps the
+    finished scenarios of an earlier run with the same settings. ``humans`` is a dataset whose held-out
+    people's test trials become ``human_trials`` more scenarios (group ``human``), with each controller's
+    distance to the person's path; only the
     policy and the baselines also in ``human_baselines`` run on them.
     ``ablate_reward`` replaces the learned reward of ``policy`` and ``policy+approach`` (``zeros`` or
     ``random``, :mod:`~stages.validate_go1.planning`): the same suite, as the check that the learned part
@@ -59,6 +73,15 @@ class Go1Config:
     hidden_size: int = field(default=24, metadata={"help": "hidden-goal scenarios in the default suite"})
     timeout_s: float = field(
         default=60.0, metadata={"help": "simulated seconds per episode", "flag": "--timeout"}
+    )
+    chance_timeout_s: float | None = field(
+        default=None,
+        metadata={
+            "help": "simulated seconds per episode of chase and random (the baselines that walk to the "
+            "timeout where the goal is hidden), at most the --timeout or a scenario's own; not on human "
+            "trials (their likeness reads the whole path); default: the --timeout",
+            "flag": "--chance-timeout",
+        },
     )
     humans: Path | None = field(
         default=None,
@@ -129,6 +152,10 @@ class Go1Config:
                 f"--timeout {self.timeout_s}: must be 1-3600 simulated seconds",
             ),
             (
+                self.chance_timeout_s is None or 1.0 <= self.chance_timeout_s <= 3600.0,
+                f"--chance-timeout {self.chance_timeout_s}: must be 1-3600 simulated seconds",
+            ),
+            (
                 not unknown,
                 f"--baselines/--human-baselines {unknown}: known baselines are {', '.join(BASELINES)}",
             ),
@@ -155,3 +182,18 @@ class Go1Config:
     def human_controllers(self) -> tuple[str, ...]:
         """The controllers of a scenario built from a human trial: ``controllers`` in ``human_baselines``."""
         return tuple(c for c in self.controllers if c == "policy" or c in self.human_baselines)
+
+
+def episode_timeout(
+    controller: str,
+    scenario_timeout: float | None,
+    timeout_s: float,
+    chance_timeout_s: float | None,
+    human: bool,
+) -> float:
+    """The simulated time limit of ``controller``'s episode: the scenario's own or ``timeout_s``, capped by
+    ``chance_timeout_s`` for the ``CHANCE`` baselines outside the human trials."""
+    limit = scenario_timeout or timeout_s
+    if chance_timeout_s is not None and controller in CHANCE and not human:
+        return min(limit, chance_timeout_s)
+    return limit

@@ -15,6 +15,7 @@ import matplotlib as mpl
 
 mpl.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 
 from stages.common.io.atomic import atomic_write_bytes
@@ -60,10 +61,11 @@ def _room(ax: Any, s: dict[str, Any]) -> None:
 def _panel(ax: Any, record: dict[str, Any]) -> None:
     s = record["scenario"]
     _room(ax, s)
-    for plan in record.get("plans", []):
+    for k, plan in enumerate(record.get("plans", [])):
         if plan:
             px, py = zip(*plan, strict=True)
-            ax.plot(px, py, ls=":", lw=0.7, color=COLOURS["policy"], alpha=0.45)
+            label = _PLANS if k == 0 else None
+            ax.plot(px, py, ls=":", lw=0.7, color=COLOURS["policy"], alpha=0.45, label=label)
     human = record.get("human", {}).get("path")
     if human:
         hx, hy = zip(*human, strict=True)
@@ -80,13 +82,32 @@ def _panel(ax: Any, record: dict[str, Any]) -> None:
     w, h = s["room_size"]
     ax.set_title(f"{record['name']}  ({fmt_size(w)} x {fmt_size(h)} m)\n{outcomes}", fontsize=10)
     ax.set_xlim(-w / 2 - 0.3, w / 2 + 0.3)
-    ax.set_ylim(-h / 2 - 0.3, h / 2 + 0.3)
+    ax.set_ylim(-h / 2 - 0.75, h / 2 + 0.3)  # room below the floor for the scale bar
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
-    x0, y0 = -w / 2 + 0.3, -h / 2 + 0.35
+    for spine in ax.spines.values():
+        spine.set_visible(False)  # the room's walls are the frame
+    x0, y0 = -w / 2, -h / 2 - 0.45  # under the floor, clear of starts in its corners
     ax.plot([x0, x0 + 1.0], [y0, y0], color="k", lw=2.5, solid_capstyle="butt", zorder=8)
-    ax.text(x0 + 0.5, y0 + 0.12, "1 m", ha="center", va="bottom", fontsize=9, zorder=8)
+    ax.text(x0 + 1.15, y0, "1 m", ha="left", va="center", fontsize=9, zorder=8)
+
+
+_PLANS = "policy's plans"
+
+
+def _markers(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Legend entries for what the panels draw besides the paths."""
+    orbit = any("light_orbit" in r["scenario"] for r in records)
+    light = "light (where its circle starts)" if orbit else "light"
+    out = {
+        "goal": Line2D([], [], marker="o", ms=10, ls="", mfc="#2ca02c80", mec="#1a7a1a"),
+        light: Line2D([], [], marker="*", ms=11, ls="", color="#ffbf00", mec="k", mew=0.5),
+        "start (arrow: heading)": Line2D([], [], marker=">", ms=8, ls="", color="#1f3f9f"),
+    }
+    if any(r["scenario"].get("obstacles") for r in records):
+        out["box or wall"] = Line2D([], [], marker="s", ms=9, ls="", color="#8c6d4f")
+    return out
 
 
 def fmt_size(v: float) -> str:
@@ -111,8 +132,13 @@ def plot_paths(path: Path, records: list[dict[str, Any]], title: str = "") -> No
             labels.setdefault(label, handle)
     order = sorted(labels, key=lambda k: list(COLOURS).index(k) if k in COLOURS else len(COLOURS))
     names = [f"{SHORT_NAMES[k]} = {k}" if k in SHORT_NAMES else k for k in order]
+    if records:
+        for name, handle in _markers(records).items():
+            labels[name] = handle
+            order.append(name)
+            names.append(name)
     if labels:
-        fig.legend([labels[k] for k in order], names, loc="outside upper center", ncol=min(4, len(labels)),
+        fig.legend([labels[k] for k in order], names, loc="outside upper center", ncol=min(5, len(labels)),
                    fontsize=10, frameon=False, title=title or None, title_fontsize=13)  # fmt: skip
     elif title:
         fig.suptitle(title, fontsize=13)

@@ -208,6 +208,7 @@ def write_report(
         "scenarios": len(records),
         "groups": sorted({str(r["scenario"].get("group", "novel")) for r in records}),
         "timeout_s": config.timeout_s,
+        **({"chance_timeout_s": chance} if (chance := getattr(config, "chance_timeout_s", None)) else {}),
         "controllers": list(config.controllers),
         "sensor": getattr(config, "sensor", "geometric"),
     }

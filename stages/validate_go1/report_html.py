@@ -154,6 +154,20 @@ def _scenarios(summary: dict[str, Any], recorded: bool) -> str:
     return _table(["scenario", *controllers], rows)
 
 
+def _timeouts(settings: dict[str, Any]) -> str:
+    """The time limits the run used, as a sentence."""
+    text = (
+        f"An episode ends after {fmt(settings.get('timeout_s'), 0)} simulated s (a scenario's own limit wins)"
+    )
+    chance = settings.get("chance_timeout_s")
+    if chance is not None:
+        text += (
+            f"; chase and random stop at {fmt(chance, 0)} s (<code>--chance-timeout</code>: they do not find"
+            " a hidden goal and walk to the limit), except on human trials"
+        )
+    return text + "."
+
+
 def report_html(summary: dict[str, Any], recorded: bool) -> str:
     """The report page of ``summary`` (links the MCAP files when ``recorded``)."""
     head = summary["headline"]
@@ -177,7 +191,7 @@ and when to stop; hand-written code searches, routes around walls and boxes, ste
 robot stops inside the goal circle and stays stopped for 1 s (falls are checked first); SPL = success
 &times; shortest free path to the circle / path length. Intervals are bootstrap 95% intervals over
 scenarios; differences are paired on the same scenarios. Path shares: searching, along the policy's cells,
-and a hand-written walk to a cue point.</p>
+and a hand-written walk to a cue point. {_timeouts(summary.get("settings", {}))}</p>
 <h2>Headline: the hidden-goal scenarios ({n_hidden})</h2>{headline}
 <h2>By scenario group</h2>{_groups(summary)}
 <h2>Human-likeness (distance to the person's path in the same trial)</h2>{_likeness(summary)}

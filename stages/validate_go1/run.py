@@ -29,7 +29,7 @@ from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.validate_go1.baselines import make_controller
 from stages.validate_go1.bridge.remote import bridged
 from stages.validate_go1.camera import CameraSensor, make_sensor
-from stages.validate_go1.config import Go1Config
+from stages.validate_go1.config import Go1Config, episode_timeout
 from stages.validate_go1.episode import Controller, run_episode, score
 from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.gait import GaitController
@@ -47,7 +47,7 @@ from stages.validate_go1.threads import one_blas_thread
 
 __all__ = ["CODE_VERSION", "Result", "run"]
 
-CODE_VERSION = "go1-validation/4"  # bump when results of the same inputs change
+CODE_VERSION = "go1-validation/5"  # bump when results of the same inputs change
 
 
 @dataclass(frozen=True)
@@ -77,6 +77,7 @@ class _Job:
     sensor: str = "geometric"
     bridge: str = "none"
     dds_domain: int = 42
+    chance_timeout_s: float | None = None
 
 
 def _run_job(job: _Job) -> dict[str, Any]:
@@ -134,7 +135,9 @@ def _run_job(job: _Job) -> dict[str, Any]:
                 controller,
                 gait=GaitController(),
                 sensor=sensor,
-                timeout_s=s.timeout_s or job.timeout_s,
+                timeout_s=episode_timeout(
+                    name, s.timeout_s, job.timeout_s, job.chance_timeout_s, job.human is not None
+                ),
                 scanner=RangeScanner(scene, np.random.default_rng([job.seed, job.index, k, 1])),
             )
         if isinstance(sensor, CameraSensor):
@@ -172,6 +175,11 @@ def _fingerprint(
                 "controllers": list(_controllers(config, human)),
                 "seed": config.seed,
                 "timeout_s": config.timeout_s,
+                **(
+                    {"chance_timeout_s": config.chance_timeout_s}
+                    if config.chance_timeout_s is not None
+                    else {}
+                ),
                 "model": robot.source,
                 "ablate_reward": config.ablate_reward,
                 "sensor": config.sensor,
@@ -246,6 +254,7 @@ def run(config: Go1Config) -> Result:
                         config.sensor,
                         config.bridge,
                         config.dds_domain,
+                        config.chance_timeout_s,
                     )
                 )
         bar = tqdm(

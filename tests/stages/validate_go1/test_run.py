@@ -14,6 +14,7 @@ import schemas
 from pipeline.cli import main
 from schemas.errors import ArtifactError
 from stages.validate_go1 import BASELINES, Go1Config, run
+from stages.validate_go1.errors import Go1ConfigError
 from stages.validate_go1.recorder import CHANNELS
 
 
@@ -192,3 +193,28 @@ def test_the_policys_plans_never_enter_a_blocked_cell(small_policy: Path) -> Non
         if cells[:, 0].max() > 0:  # it got to the light's side (the policy may exit before): round an end
             assert np.abs(cells[cells[:, 0] > -0.5, 1]).max() > 3.5
     assert planner.blocked.sum() >= 14 and not free.blocked.any()
+
+
+def test_the_chance_timeout_cuts_chase_and_random_short_and_is_reported(
+    small_policy: Path, tmp_path: Path
+) -> None:
+    from stages.validate_go1.config import episode_timeout  # noqa: PLC0415
+
+    assert episode_timeout("random", None, 60.0, 30.0, human=False) == 30.0
+    assert episode_timeout("chase", 120.0, 60.0, 30.0, human=False) == 30.0  # caps a scenario's own limit
+    assert episode_timeout("chase", None, 60.0, 30.0, human=True) == 60.0  # a human trial's path is whole
+    assert episode_timeout("policy", None, 60.0, 30.0, human=False) == 60.0
+    assert episode_timeout("random", 20.0, 60.0, None, human=False) == 20.0
+    with pytest.raises(Go1ConfigError, match="chance-timeout"):
+        _config(small_policy, tmp_path, _scenarios_file(tmp_path), chance_timeout_s=0.5)
+    path = _scenarios_file(tmp_path)
+    doc = json.loads(path.read_text())
+    path.write_text(json.dumps({**doc, "scenarios": doc["scenarios"][1:]}))  # the hidden goal
+    config = _config(
+        small_policy, tmp_path / "r", path, baselines=("random",), chance_timeout_s=3.0, record=False
+    )
+    s = run(config).summary
+    (row,) = s["scenarios"]
+    assert row["baselines"]["random"]["sim_time_s"] <= 3.0 + 1e-6 < row["policy"]["sim_time_s"]
+    assert s["settings"]["timeout_s"] == 20.0 and s["settings"]["chance_timeout_s"] == 3.0
+    assert "chase and random stop at 3 s" in (tmp_path / "r" / "index.html").read_text()
