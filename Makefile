@@ -78,7 +78,7 @@ DEMO_TRAIN_ARGS ?= --folds 3 --epochs 4 --bc-epochs 30
 TRAIN_ARGS   ?=
 # demo's Go1 part: the 24 hidden-goal rooms (the headline) whole, 6 static-light rooms, and 8 human trials run
 # by the policy and the rules only (docs/GO1.md); `make validate-go1` alone runs the full suite. GO1_ARGS overrides.
-DEMO_GO1_ARGS ?= --suite-size 6 --human-trials 8 --human-baselines chase,running_mean,circle_fit
+DEMO_GO1_ARGS ?= --suite-size 6 --human-trials 8 --human-baselines chase,running_mean,circle_fit --chance-timeout 30
 GO1_ARGS     ?=
 demo: $(STAMP)  ## the whole pipeline on the embedded default data
 	$(MAKE) --no-print-directory ingest

@@ -65,7 +65,7 @@ def _panel(ax: Any, record: dict[str, Any]) -> None:
         if plan:
             px, py = zip(*plan, strict=True)
             label = _PLANS if k == 0 else None
-            ax.plot(px, py, ls=":", lw=0.7, color=COLOURS["policy"], alpha=0.45, label=label)
+            ax.plot(px, py, ls=":", lw=0.5, color=COLOURS["policy"], alpha=0.3, label=label)
     human = record.get("human", {}).get("path")
     if human:
         hx, hy = zip(*human, strict=True)
@@ -93,7 +93,7 @@ def _panel(ax: Any, record: dict[str, Any]) -> None:
     ax.text(x0 + 1.15, y0, "1 m", ha="left", va="center", fontsize=9, zorder=8)
 
 
-_PLANS = "policy's plans"
+_PLANS = "policy's plans (its cells)"
 
 
 def _markers(records: list[dict[str, Any]]) -> dict[str, Any]:
@@ -138,7 +138,8 @@ def plot_paths(path: Path, records: list[dict[str, Any]], title: str = "") -> No
             order.append(name)
             names.append(name)
     if labels:
-        fig.legend([labels[k] for k in order], names, loc="outside upper center", ncol=min(5, len(labels)),
+        ncol = min(len(labels), max(2, round(cols * 1.4)))  # as many as the panels' width holds
+        fig.legend([labels[k] for k in order], names, loc="outside upper center", ncol=ncol,
                    fontsize=10, frameon=False, title=title or None, title_fontsize=13)  # fmt: skip
     elif title:
         fig.suptitle(title, fontsize=13)
