@@ -3,7 +3,8 @@
 Two maps of the same room (frame ``room``, metres). The robot builds them from its own range scans
 (:meth:`Occupancy.add_scan`, :mod:`~stages.validate_go1.mapping`): it starts from the empty floor of the
 room's size (the size the policy plans on) and every wall or box a ray hits inside the floor becomes
-occupied; cells the rays crossed are ``known``. Unknown space counts as free until a scan shows otherwise
+occupied; cells the rays crossed are ``known`` (traced from the scans when first read: nothing on the
+robot's loop reads them). Unknown space counts as free until a scan shows otherwise
 (routes are replanned when the map changes: :attr:`Occupancy.version`). An ``Occupancy`` given the
 scenario's boxes (``obstacles``) is the true map, used only to score paths (the shortest free path).
 
@@ -75,7 +76,8 @@ class Occupancy:
         for box in self.obstacles:
             self._occupied |= _box_distance(gx, gy, box) <= self.cell / 2
         self._grown = np.zeros_like(self._free)  # occupied grown by BODY_HALF_WIDTH (sensed cells only)
-        self.known = np.zeros_like(self._free)
+        self._known = np.zeros_like(self._free)
+        self._untraced: list[RangeScan] = []  # scans whose crossed cells are not yet in _known
         self._cached_centres: np.ndarray | None = None
         self._clear_disc = _disc(self.clearance / self.cell)
         self._grow_disc = _disc(BODY_HALF_WIDTH / self.cell + 0.5)
@@ -92,9 +94,16 @@ class Occupancy:
     def has_obstacles(self) -> bool:
         return bool(self.obstacles) or bool(self._grown.any())
 
-    def add_scan(self, scan: RangeScan) -> None:
-        """Mark the cells ``scan``'s rays crossed as known, and every hit inside the floor (not on the room's
-        own walls) as an obstacle: the body no longer fits within ``clearance`` of it."""
+    @property
+    def known(self) -> np.ndarray:
+        """``(ny, nx)`` bool: cells a scan's ray crossed or hit inside the floor."""
+        for scan in self._untraced:
+            self._trace(scan)
+        self._untraced.clear()
+        return self._known
+
+    def _trace(self, scan: RangeScan) -> None:
+        """Mark the cells ``scan``'s rays crossed (sampled at half a cell) as known."""
         w, h = self.room_size
         ox, oy = scan.origin
         reach = np.where(np.isfinite(scan.ranges), scan.ranges, scan.max_range)
@@ -103,12 +112,21 @@ class Occupancy:
         px, py = ox + d * c, oy + d * s
         inside = (d < reach[:, None] - self.cell / 2) & (np.abs(px) < w / 2) & (np.abs(py) < h / 2)
         ix, iy = self._cells(px[inside], py[inside])
-        self.known[iy, ix] = True
+        self._known[iy, ix] = True
+
+    def add_scan(self, scan: RangeScan) -> None:
+        """Mark the cells ``scan``'s rays crossed as known (when :attr:`known` is next read), and every hit
+        inside the floor (not on the room's own walls) as known and an obstacle: the body no longer fits
+        within ``clearance`` of it."""
+        w, h = self.room_size
+        ox, oy = scan.origin
+        self._untraced.append(scan)
         hit = np.isfinite(scan.ranges)
-        hx, hy = ox + scan.ranges[hit] * c[hit, 0], oy + scan.ranges[hit] * s[hit, 0]
+        angles = scan.angles[hit]
+        hx, hy = ox + scan.ranges[hit] * np.cos(angles), oy + scan.ranges[hit] * np.sin(angles)
         floor = (np.abs(hx) < w / 2 - _WALL_MARGIN) & (np.abs(hy) < h / 2 - _WALL_MARGIN)
         ix, iy = self._cells(hx[floor], hy[floor])
-        self.known[iy, ix] = True
+        self._known[iy, ix] = True
         new = ~self._occupied[iy, ix]
         if not new.any():
             return

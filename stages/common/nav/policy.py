@@ -148,22 +148,41 @@ def soft_value_iteration(
     """``Q (H, S, 9)`` and ``V (H + 1, S)`` of the module doc's recursion (``-inf`` where a wall blocks).
 
     ``reward`` and ``exit_reward`` are ``(S,)`` (the same at every step) or ``(H, S)`` (one row per step).
+    Each step works on ``(9, S)`` rows (reductions across the actions are elementwise over the states);
+    the log-sum-exp adds the nine terms in the order numpy's own sum over a row of nine does, so the
+    numbers are those of ``np.exp(q - top).sum(axis=1)`` on ``(S, 9)``.
     """
-    r_all = np.broadcast_to(reward, (horizon, reward.shape[-1]))
-    e_all = np.broadcast_to(exit_reward, (horizon, exit_reward.shape[-1]))
-    n_states = r_all.shape[1]
+    n_states = reward.shape[-1]
     blocked = next_states < 0
-    q = np.empty((horizon, n_states, N_ACTIONS))
+    into = np.ascontiguousarray(np.where(blocked, 0, next_states).T)  # (8, S)
+    wall = np.ascontiguousarray(np.where(blocked, -np.inf, 0.0).T)  # adds -inf where a wall blocks
+    r_all = np.broadcast_to(reward, (horizon, n_states))
+    e_all = np.broadcast_to(exit_reward, (horizon, n_states))
+    cost = np.asarray(move_cost, dtype=np.float64)[:, None]
+    fixed = reward.ndim == 1 and exit_reward.ndim == 1
+    stay_cost, stay_exit = (reward[None, :] + cost, reward + exit_reward) if fixed else (None, None)
+    q = np.empty((horizon, N_ACTIONS, n_states))
     v = np.full((horizon + 1, n_states), -np.inf)
+    w = np.empty((N_ACTIONS, n_states))
     for t in range(horizon - 1, -1, -1):
-        nv = np.where(blocked, -np.inf, v[t + 1][np.where(blocked, 0, next_states)])
-        q[t, :, :N_MOVES] = r_all[t][:, None] + move_cost[None, :] + nv
-        q[t, :, EXIT] = r_all[t] + e_all[t]
-        top = q[t].max(axis=1)
+        qt = q[t]
+        nv = np.take(v[t + 1], into)
+        nv += wall
+        np.add(r_all[t][None, :] + cost if stay_cost is None else stay_cost, nv, out=qt[:N_MOVES])
+        qt[EXIT] = r_all[t] + e_all[t] if stay_exit is None else stay_exit
+        top = np.maximum.reduce(qt)
         safe = np.where(np.isfinite(top), top, 0.0)  # a state with no finite option keeps V = -inf
+        np.exp(np.subtract(qt, safe, out=w), out=w)
         with np.errstate(divide="ignore"):
-            v[t] = safe + np.log(np.exp(q[t] - safe[:, None]).sum(axis=1))
-    return q, v
+            v[t] = safe + np.log(_action_sum(w))
+    return np.ascontiguousarray(q.transpose(0, 2, 1)), v
+
+
+def _action_sum(w: np.ndarray) -> np.ndarray:
+    """``(S,)`` the sum of ``w (9, S)``'s rows, added as numpy's pairwise sum adds a row of nine."""
+    if len(w) != 9:
+        return np.asarray(w.sum(axis=0))
+    return np.asarray(((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7])) + w[8])
 
 
 def rollout(

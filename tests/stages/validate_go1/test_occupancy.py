@@ -46,3 +46,20 @@ def test_planning_grid_blocks_cells_under_boxes_and_moves_into_them() -> None:
     s = int(grid.state_of(np.array([-0.75, 2.25])))  # beside the top end: no diagonal past the corner
     assert nxt[s, 1] == -1 or not blocked[grid.state_of(np.array([-0.25, 2.25]))]
     assert (blocked_next_states(grid, np.zeros(grid.n_states, bool)) == grid.next_states()).all()
+
+
+def test_known_cells_are_those_the_rays_crossed_whenever_they_are_read() -> None:
+    from stages.validate_go1.mapping import RangeScan  # noqa: PLC0415
+
+    angles = np.linspace(0.0, 2 * math.pi, 90, endpoint=False)
+    east = RangeScan((-3.0, 0.0), angles, np.where(np.cos(angles) > 0.99, 2.0, np.inf), 8.0)
+    west = RangeScan((3.0, 0.0), angles, np.full(90, np.inf), 8.0)
+    read_between, read_at_end = Occupancy((10.0, 10.0)), Occupancy((10.0, 10.0))
+    read_between.add_scan(east)
+    assert read_between.known[50, 22] and not read_between.known[50, 60]  # a ray east stops at x = -1
+    assert read_between.occupied_at(np.array([-1.0]), np.array([0.0]))[0] and read_between.version == 1
+    for occ in (read_between, read_at_end):
+        if occ is read_at_end:
+            occ.add_scan(east)
+        occ.add_scan(west)
+    assert np.array_equal(read_between.known, read_at_end.known) and read_at_end.known[50, 60]
