@@ -2,7 +2,9 @@
 
 :func:`pursue` is the steering law towards one point: heading error ``e``, ``yaw_rate = clip(k_w e)``,
 ``vx = cruise * max(0, cos e)^2`` (zero while ``|e| > turn_in_place``), and on the final stretch
-``vx <= k_v * distance``.
+``vx <= k_v * distance``; a last point within ``step_within`` and more than ``turn_in_place`` off the heading
+is stepped to without turning (at ``min(step_speed, k_v * distance)``, backwards and sideways in the trunk's
+frame): turning in place beside the end of a wall can pin the body against it.
 
 :class:`RouteFollower` walks a polyline (a policy's waypoints or a path from
 :class:`~stages.validate_go1.occupancy.Occupancy`): it drops the points the robot has passed (within
@@ -40,6 +42,8 @@ class FollowParams:
     lookahead: float = 0.8  # m
     reach: float = 0.35  # m: a route point this close is passed
     speed_gain: float = 0.8  # 1/s, close-in slow-down
+    step_within: float = 0.8  # m: a last point this close and behind is stepped to, without turning
+    step_speed: float = 0.2  # m/s: that step's speed (the trot's measured backward and sideways speed)
     arrive: float = 0.08  # m: at the target, the robot stops and declares arrival
     rearm: float = 0.35  # m: an arrived robot walks again when its target moves this far from it
     max_accel: tuple[float, float] = (0.5, 1.5)  # forward m/s^2, yaw rad/s^2
@@ -62,6 +66,10 @@ def pursue(x: float, y: float, yaw: float, target: Point, p: FollowParams, *, fi
         vx = min(vx, p.speed_gain * dist)
         if dist < 0.05:
             return (0.0, 0.0, 0.0)
+        if dist < p.step_within and abs(err) > p.turn_in_place:  # close and behind: step, do not turn
+            v = min(p.step_speed, p.speed_gain * dist) / dist
+            c, s = math.cos(yaw), math.sin(yaw)
+            return (v * (c * dx + s * dy), v * (c * dy - s * dx), 0.0)
     return (vx, 0.0, wz)
 
 

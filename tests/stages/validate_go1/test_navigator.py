@@ -286,3 +286,13 @@ def test_the_policy_stops_at_its_learned_exit_mass_not_the_cells_centre(small_po
     here = planner.decide(exit_cell, nav.memory, t)  # the mass is the learned soft policy's own p_exit:
     own = planner.exit_mass(nav.memory, t, exit_cell[None, :])  # at step 0 from the exit cell, the
     assert own[1][0] == pytest.approx(here.p_exit, rel=1e-9, abs=1e-12)  # decision's p_exit there
+
+
+def test_a_close_last_point_behind_is_stepped_to_without_turning() -> None:
+    p = FollowParams()
+    vx, vy, wz = pursue(0.0, 0.0, 0.0, (-0.5, 0.1), p, final=True)  # 0.5 m behind: step back, no turn
+    assert wz == 0.0 and vx < 0.0 and vy > 0.0 and math.hypot(vx, vy) == pytest.approx(p.step_speed)
+    vx, vy, wz = pursue(0.0, 0.0, math.pi / 2, (0.3, 0.0), p, final=True)  # to its right: step right
+    assert wz == 0.0 and vx == pytest.approx(0.0, abs=1e-12) and vy < 0.0
+    assert pursue(0.0, 0.0, 0.0, (-2.0, 0.1), p, final=True)[2] == p.max_turn  # far behind: turns
+    assert pursue(0.0, 0.0, 0.0, (-0.5, 0.1), p, final=False)[2] == p.max_turn  # not the last point
