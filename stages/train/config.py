@@ -85,7 +85,14 @@ class TrainConfig:
     )
     lr: float = field(default=3e-3, metadata={"help": "Adam learning rate of the networks"})
     cost_lr: float = field(default=5e-2, metadata={"help": "learning rate of the move costs"})
-    batch_size: int = field(default=32, metadata={"help": "episodes per Adam step"})
+    batch_size: int = field(default=8, metadata={"help": "episodes per Adam step"})
+    augment: bool = field(
+        default=True,
+        metadata={
+            "help": "train IRL and BC on every room symmetry of each episode (sightings and circle kinds; "
+            "stages.train.augment)"
+        },
+    )
     hidden: tuple[int, ...] = (128, 128)
     grid_cells: int = field(
         default=20, metadata={"help": "grid cells along each room's longer side (cell = room / cells)"}
@@ -123,7 +130,13 @@ class TrainConfig:
             batch_size=self.batch_size,
             horizon=self.horizon,
             seed=self.seed,
+            augment=self.augments,
         )
+
+    @property
+    def augments(self) -> bool:
+        """Whether training copies episodes by room symmetry (only the kinds without absolute position)."""
+        return self.augment and self.features in ("default", "sightings", "circle", "relative")
 
     def eval_settings(self) -> EvalSettings:
         """How held-out episodes are scored (the one place they are built)."""

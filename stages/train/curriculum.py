@@ -23,6 +23,7 @@ from stages.common.io.hashing import sha256_file
 from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.nav.policy import read_weights
+from stages.train.augment import symmetric_copies
 from stages.train.demos import Demo
 from stages.train.fit import FitSettings, fit_stage
 from stages.train.kinds import encode_for
@@ -95,9 +96,12 @@ def train_order(
             resumed.append(k)
             continue
         chosen = [d for d in demos if d.tier in tiers]
-        data = encode_for(chosen, grid, spec, settings.horizon)
+        copied, copies = symmetric_copies(chosen, grid) if settings.augment else (chosen, 1)
+        data = encode_for(copied, grid, spec, settings.horizon)
         desc = f"{order} stage {k}/{len(stages)} tiers {'-'.join(map(str, tiers))}"
-        fit = fit_stage(model, data, settings, stage=k, validation=validation, desc=desc, progress=progress)
+        fit = fit_stage(
+            model, data, settings, stage=k, validation=validation, desc=desc, progress=progress, copies=copies
+        )
         record: dict[str, Any] = {
             "stage": k,
             "tiers": list(tiers),

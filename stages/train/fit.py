@@ -1,7 +1,9 @@
 """Fitting the reward model by maximum causal entropy IRL (one curriculum stage at a time).
 
 Each epoch visits the stage's episodes once in minibatches, in an order drawn from
-``np.random.default_rng([seed, stage, epoch])`` (so a resumed run repeats it exactly). For a minibatch:
+``np.random.default_rng([seed, stage, epoch])`` (so a resumed run repeats it exactly); with ``augment``
+each episode comes in one room symmetry drawn from the same generator (``stages.train.augment``).
+For a minibatch:
 the exact causal NLL (``stages.train.causal``: each decision from the plan that holds its own step's cue)
 and one Adam step on its mean per action (the gradient from signed forward visitations). The
 ``schedule`` objective (one value iteration over the per-step maps; the gradient is the visitation
@@ -60,6 +62,7 @@ class FitSettings:
     horizon: int
     seed: int
     objective: str = "causal"
+    augment: bool = False
 
 
 @dataclass(frozen=True)
@@ -97,9 +100,20 @@ def nll_per_move(model: Any, data: Any, objective: str = "causal") -> float:
     return float(episode_nll(model, data, objective).sum() / float(data.n_actions.sum()))
 
 
-def _epoch(model: Any, data: Any, settings: FitSettings, stage: int, *, epoch: int, opt: Any) -> float:
-    """One pass over ``data`` in seeded minibatches; the mean per-action NLL before each step."""
-    order = np.random.default_rng([settings.seed, stage, epoch]).permutation(len(data))
+def epoch_order(n: int, copies: int, seed: int, stage: int, epoch: int) -> np.ndarray:
+    """The episodes of one epoch over ``n`` episodes held in ``copies`` symmetric copies each (episode-major,
+    ``stages.train.augment``): a seeded permutation of the episodes, each in one seeded copy."""
+    rng = np.random.default_rng([seed, stage, epoch])
+    order = rng.permutation(n) * copies
+    return order + rng.integers(0, copies, n) if copies > 1 else order
+
+
+def _epoch(
+    model: Any, data: Any, settings: FitSettings, stage: int, *, epoch: int, opt: Any, copies: int = 1
+) -> float:
+    """One pass over ``data`` (one copy per episode) in seeded minibatches; the mean per-action NLL before
+    each step."""
+    order = epoch_order(len(data) // copies, copies, settings.seed, stage, epoch)
     total, count = 0.0, 0.0
     static = settings.objective != "causal" and data.static
     for lo in range(0, len(order), settings.batch_size):
@@ -136,9 +150,11 @@ def fit_stage(
     validation: Any | None = None,
     desc: str = "train",
     progress: bool = True,
+    copies: int = 1,
 ) -> StageFit:
     """Train ``model`` in place on all of ``data`` with a fresh Adam (module doc); with ``validation`` the
-    model ends with the weights of its best validation epoch."""
+    model ends with the weights of its best validation epoch. ``copies``: ``data`` holds each episode in
+    that many room symmetries (episode-major), of which each epoch draws one."""
     opt = torch.optim.Adam(
         [
             {"params": model.network_parameters(), "lr": settings.lr},
@@ -151,7 +167,7 @@ def fit_stage(
     bar = tqdm(range(settings.epochs), desc=desc, unit="epoch", disable=not progress, leave=False)
     with one_thread():
         for epoch in bar:
-            losses.append(_epoch(model, data, settings, stage, epoch=epoch, opt=opt))
+            losses.append(_epoch(model, data, settings, stage, epoch=epoch, opt=opt, copies=copies))
             if validation is not None:
                 val.append(nll_per_move(model, validation, settings.objective))
                 if val[-1] < best[0]:

@@ -23,6 +23,7 @@ import torch
 
 from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.train.augment import symmetric_copies
 from stages.train.bc import train_bc
 from stages.train.curriculum import train_order
 from stages.train.data import seconds_per_step, stay_probability
@@ -144,9 +145,10 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
         sight_val = encode_rules(val, job.grid, spec, horizon) if val else None
         rules, rule_records = fit_rules(encode_rules(train, job.grid, spec, horizon), sight_val, job.fit)
     if job.with_bc and job.test:
+        bc_train = symmetric_copies(train, job.grid)[0] if job.fit.augment else train
         bc, bc_epoch = train_bc(
-            train,
-            encode_for(train, job.grid, spec, horizon),
+            bc_train,
+            encode_for(bc_train, job.grid, spec, horizon),
             hidden=job.hidden,
             epochs=job.bc_epochs,
             lr=job.fit.lr,
