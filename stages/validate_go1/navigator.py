@@ -286,11 +286,11 @@ def _in_sight(occupancy: Occupancy, a: Point, b: Point) -> bool:
     return bool(occupancy.free_at(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])).all())
 
 
-def exit_point(cells: np.ndarray, p_exit: np.ndarray) -> Point:
-    """The ``p_exit``-weighted mean of ``cells`` (``(K, 2)``, the exit cell and its neighbours): where the
-    learned policy's exit probability mass lies, finer than its 0.5 m cells (the weights are the learned
-    soft policy's; the weighted mean is the only hand-written step)."""
-    w = np.clip(np.asarray(p_exit, dtype=float), 0.0, None)
+def exit_point(cells: np.ndarray, mass: np.ndarray) -> Point:
+    """The ``mass``-weighted mean of ``cells`` (``(K, 2)``, the exit cell and its neighbours): where the
+    learned policy's exit probability mass lies, finer than its cells (the weights are the learned soft
+    policy's, :meth:`Decider.exit_mass`; the weighted mean is the only hand-written step)."""
+    w = np.clip(np.asarray(mass, dtype=float), 0.0, None)
     c = np.asarray(cells, dtype=float).reshape(-1, 2)
     if not len(c):
         raise ValueError("exit_point: no cells")
@@ -310,10 +310,11 @@ class PolicyNavigator:
     ``replan_every`` metres walked. It walks the decision's cells any-angle (:func:`route_through`: straight
     to the farthest later cell in sight, round obstacles; ``Mode.FOLLOW``) and stops (``Mode.ARRIVED``)
     where the learned policy exits: in the plan's exit cell, at the point its exit probability mass gives
-    (:meth:`Decider.exit_mass`: the learned soft policy's ``p_exit`` at the exit cell and its neighbours,
-    weighted by :func:`exit_point`; asked once the robot is within ``refine_within`` of the exit cell, the
-    cell's centre until then), within ``params.arrive`` of it; at once when the decision at its own cell
-    is ``stop`` (then it first steps to that point). Stopped, it walks again only when a new decision's exit
+    (:meth:`Decider.exit_mass`: the probability that the learned soft policy, from the decision's cell,
+    exits at the exit cell and at each of its neighbours, weighted by :func:`exit_point`; asked once the
+    robot is within ``refine_within`` of the exit cell, the cell's centre until then), within
+    ``params.arrive`` of it; at once when the decision at its own cell is ``stop`` (then it first steps to
+    that point). Stopped, it walks again only when a new decision's exit
     cell is more than one cell away."""
 
     occupancy: Occupancy
@@ -395,8 +396,8 @@ class PolicyNavigator:
             or math.dist((x, y), self._exit_cell) > self.refine_within
         ):
             return False
-        cells, p_exit = self.decider.exit_mass(self.memory, t, self._cells)
-        point = exit_point(cells, p_exit)
+        cells, mass = self.decider.exit_mass(self.memory, t, self._cells)
+        point = exit_point(cells, mass)
         self._exit, self._refined = self.occupancy.nearest_free(*point), True
         self._route(x, y)
         return True

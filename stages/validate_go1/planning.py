@@ -214,11 +214,13 @@ class PolicyPlanner:
         return Decision(stop, p_exit, cells, None if stop or len(cells) < 2 else cells[1])
 
     def exit_mass(self, seen: Seen, now: float, waypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Where the learned policy's exit probability lies round a plan's end: ``(K, 2)`` centres of the
-        exit cell (``waypoints[-1]``, first) and its unblocked neighbours, ``(K,)`` the soft policy's
-        ``p_exit`` there at the step the plan exits (from the same learned reward's Q as :meth:`decide`)."""
+        """Where the learned soft policy exits round a plan's end: ``(K, 2)`` centres of the exit cell
+        (``waypoints[-1]``, first) and its unblocked neighbours, ``(K,)`` the probability that the soft
+        policy (``pi_t(a | s) = exp(Q_t(s, a) - V_t(s))``, the same learned Q as :meth:`decide`) started at
+        the plan's first cell (``waypoints[0]``) exits at each of them within the horizon."""
         q = self._q(seen, now)
-        step = min(len(waypoints) - 1, q.shape[0] - 1)
+        start = int(self.grid.state_of(np.asarray(waypoints[0], dtype=np.float64).reshape(2)))
+        mass = exit_distribution(q, self._next, start)
         s = int(self.grid.state_of(np.asarray(waypoints[-1], dtype=np.float64).reshape(2)))
         iy, ix = divmod(s, self.grid.nx)
         near = [
@@ -227,13 +229,30 @@ class PolicyPlanner:
             if 0 <= ix + dx < self.grid.nx and 0 <= iy + dy < self.grid.ny
         ]
         cells = np.asarray([c for c in near if c == s or not self.blocked[c]], dtype=np.int64)
-        row = q[step, cells]
-        top = row.max(axis=1, keepdims=True)
-        with np.errstate(invalid="ignore"):
-            p = np.exp(row - np.where(np.isfinite(top), top, 0.0))
-            p_exit = np.nan_to_num(p[:, EXIT] / p.sum(axis=1))
-        return self._centres[cells], p_exit
+        return self._centres[cells], mass[cells]
 
     def plan(self, start_xy: np.ndarray, seen: Seen, now: float) -> np.ndarray:
         """``(K, 2)`` cell centres from the start's cell until the greedy policy exits."""
         return self.decide(start_xy, seen, now).waypoints
+
+
+def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.ndarray:
+    """``(S,)``: the probability that the soft policy of ``Q (H, S, 9)`` started at ``start`` exits at each
+    state within the horizon (its state distribution carried forward step by step, the exit's share of each
+    state's mass kept where it is)."""
+    horizon, n_states, _ = q.shape
+    top = q.max(axis=2, keepdims=True)
+    with np.errstate(invalid="ignore", over="ignore"):
+        p = np.nan_to_num(np.exp(q - np.where(np.isfinite(top), top, 0.0)))
+        p /= np.where(p.sum(axis=2, keepdims=True) > 0, p.sum(axis=2, keepdims=True), 1.0)
+    here = np.zeros(n_states)
+    here[start] = 1.0
+    out = np.zeros(n_states)
+    moves = [(a, next_states[:, a] >= 0) for a in range(next_states.shape[1])]
+    for t in range(horizon):
+        out += here * p[t, :, EXIT]
+        step = np.zeros(n_states)
+        for a, ok in moves:
+            step += np.bincount(next_states[ok, a], here[ok] * p[t, ok, a], minlength=n_states)
+        here = step
+    return out

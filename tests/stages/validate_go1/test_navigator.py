@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 
 from stages.common.nav.cue import CueSpec
+from stages.common.nav.mdp import Grid
 from stages.validate_go1.mapping import RangeScan
 from stages.validate_go1.navigator import LightMemory, Mode, Navigator, exit_point, route_through
 from stages.validate_go1.occupancy import Occupancy, blocked_next_states
+from stages.validate_go1.planning import exit_distribution
 from stages.validate_go1.search import Search
 from stages.validate_go1.sensing import LightReading
 from stages.validate_go1.steering import CommandShaper, FollowParams, RouteFollower, pursue
@@ -282,10 +284,22 @@ def test_the_policy_stops_at_its_learned_exit_mass_not_the_cells_centre(small_po
             stops += math.dist(nav._exit, exit_cell) > 1e-3
             assert nav.mode is Mode.ARRIVED or nav.follower.route[-1] == nav._exit
     assert stops  # somewhere the stop point is not the cell's centre
+    assert p_exit.sum() <= 1.0 + 1e-9  # a share of the one exit the soft policy makes
     exit_cell = decision.waypoints[-1]
-    here = planner.decide(exit_cell, nav.memory, t)  # the mass is the learned soft policy's own p_exit:
-    own = planner.exit_mass(nav.memory, t, exit_cell[None, :])  # at step 0 from the exit cell, the
-    assert own[1][0] == pytest.approx(here.p_exit, rel=1e-9, abs=1e-12)  # decision's p_exit there
+    here = planner.decide(exit_cell, nav.memory, t)  # the mass is the learned soft policy's: from the exit
+    own = planner.exit_mass(nav.memory, t, exit_cell[None, :])  # cell itself, at least its p_exit there
+    assert here.p_exit - 1e-9 <= own[1][0] <= 1.0
+
+
+def test_the_exit_distribution_carries_the_soft_policy_forward() -> None:
+    grid = Grid((4.0, 2.0), 1.0)  # 4 x 2 cells: the soft policy goes from cell 0 east to cell 1 or exits
+    nxt = blocked_next_states(grid, np.zeros(grid.n_states, dtype=bool))
+    q = np.full((3, grid.n_states, 9), -np.inf)
+    east = next(a for a in range(8) if nxt[0, a] == 1)
+    q[:, 0, east], q[:, 0, 8] = 0.0, np.log(1 / 3)  # at 0: east with 3/4, exit with 1/4
+    q[:, 1, 8] = 0.0  # at 1: always exit
+    mass = exit_distribution(q, nxt, 0)
+    assert mass == pytest.approx([0.25, 0.75, 0, 0, 0, 0, 0, 0])
 
 
 def test_a_close_last_point_behind_is_stepped_to_without_turning() -> None:
