@@ -6,8 +6,9 @@ and steady on a shared machine, where wall time also counts the time other proce
 - *Real-time factor on the demo suite*: simulated seconds per CPU second of the policy's episodes on the
   first ``SUITE`` hidden-goal scenarios of the default suite (seed 0: rooms with and without boxes,
   pushes, a blinking light), each up to ``EPISODE_S`` simulated seconds, everything the validation runs per
-  episode included (gait at 100 Hz, light sensing, range scans and the map, cue, planning and search at
-  10 Hz, recording at 20 Hz, the monitor's contact checks). Peer: real time. Target >= 30x.
+  episode included (gait at 100 Hz, light sensing, range scans and the map, cue, decisions and search at
+  10 Hz, a sightings policy's new plans at its decision epochs, recording at 20 Hz, the monitor's contact
+  checks). Peer: real time. Target >= 30x. ``python -m bench.go1_parts`` says where the CPU goes.
 - *Same states*: the same episodes' MuJoCo stepping alone, timed inside them (``run_episode(step=...)``
   with a timed ``mj_step``): the ratio is the share of the episode's CPU time spent in the physics.
   Target >= 0.6.
