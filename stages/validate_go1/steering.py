@@ -4,7 +4,8 @@
 ``vx = cruise * max(0, cos e)^2`` (zero while ``|e| > turn_in_place``), and on the final stretch
 ``vx <= k_v * distance``; a last point within ``step_within`` and more than ``turn_in_place`` off the heading
 is stepped to without turning (at ``min(step_speed, k_v * distance)``, backwards and sideways in the trunk's
-frame): turning in place beside the end of a wall can pin the body against it.
+frame) when the body also fits ``step_margin`` beyond it: turning in place beside the end of a wall can pin
+the body against it.
 
 :class:`RouteFollower` walks a polyline (a policy's waypoints or a path from
 :class:`~stages.validate_go1.occupancy.Occupancy`): it drops the points the robot has passed (within
@@ -44,6 +45,7 @@ class FollowParams:
     speed_gain: float = 0.8  # 1/s, close-in slow-down
     step_within: float = 0.8  # m: a last point this close and behind is stepped to, without turning
     step_speed: float = 0.2  # m/s: that step's speed (the trot's measured backward and sideways speed)
+    step_margin: float = 0.1  # m: free space needed beyond such a point (the rear knees' reach)
     arrive: float = 0.08  # m: at the target, the robot stops and declares arrival
     rearm: float = 0.35  # m: an arrived robot walks again when its target moves this far from it
     max_accel: tuple[float, float] = (0.5, 1.5)  # forward m/s^2, yaw rad/s^2
@@ -55,7 +57,9 @@ def wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def pursue(x: float, y: float, yaw: float, target: Point, p: FollowParams, *, final: bool) -> Twist:
+def pursue(
+    x: float, y: float, yaw: float, target: Point, p: FollowParams, *, final: bool, may_step: bool = True
+) -> Twist:
     """Velocity command steering the robot at ``(x, y, yaw)`` towards ``target`` (see module doc)."""
     dx, dy = target[0] - x, target[1] - y
     dist = math.hypot(dx, dy)
@@ -66,7 +70,7 @@ def pursue(x: float, y: float, yaw: float, target: Point, p: FollowParams, *, fi
         vx = min(vx, p.speed_gain * dist)
         if dist < 0.05:
             return (0.0, 0.0, 0.0)
-        if dist < p.step_within and abs(err) > p.turn_in_place:  # close and behind: step, do not turn
+        if may_step and dist < p.step_within and abs(err) > p.turn_in_place:  # close, behind: step
             v = min(p.step_speed, p.speed_gain * dist) / dist
             c, s = math.cos(yaw), math.sin(yaw)
             return (v * (c * dx + s * dy), v * (c * dy - s * dx), 0.0)
@@ -106,7 +110,19 @@ class RouteFollower:
             if not self.occupancy.segment_free((x, y), route[k + 1]):
                 break
             k += 1
-        return pursue(x, y, yaw, route[k], p, final=final and k == len(route) - 1)
+        last = final and k == len(route) - 1
+        return pursue(
+            x, y, yaw, route[k], p, final=last, may_step=last and self._room_to_step(x, y, route[k])
+        )
+
+    def _room_to_step(self, x: float, y: float, target: Point) -> bool:
+        """Whether the body fits ``step_margin`` beyond ``target`` on the way there: stepping backwards, the
+        rear knees lead (0.36 m behind the trunk centre, past the map's 0.33 m clearance)."""
+        d = math.dist((x, y), target)
+        if d == 0.0:
+            return True
+        f = self.params.step_margin / d
+        return self.occupancy.free(target[0] + f * (target[0] - x), target[1] + f * (target[1] - y))
 
 
 @dataclass

@@ -310,3 +310,8 @@ def test_a_close_last_point_behind_is_stepped_to_without_turning() -> None:
     assert wz == 0.0 and vx == pytest.approx(0.0, abs=1e-12) and vy < 0.0
     assert pursue(0.0, 0.0, 0.0, (-2.0, 0.1), p, final=True)[2] == p.max_turn  # far behind: turns
     assert pursue(0.0, 0.0, 0.0, (-0.5, 0.1), p, final=False)[2] == p.max_turn  # not the last point
+    open_floor, by_wall = RouteFollower(Occupancy(ROOM)), RouteFollower(Occupancy(ROOM))
+    open_floor.set_route([(0.0, 0.0)])
+    assert open_floor.step(0.3, 0.0, 0.0, final=True)[2] == 0.0  # room beyond it: steps back
+    by_wall.set_route([(4.62, 0.0)])  # 0.38 m from the east wall: the rear knees would touch it
+    assert abs(by_wall.step(4.35, 0.0, math.pi, final=True)[2]) == p.max_turn  # turns instead
