@@ -80,7 +80,8 @@ def _settings(config: Any) -> dict[str, Any]:
 
 
 def _train_config(config: StudyConfig, dataset: Path, out: Path, features: str | None) -> TrainConfig:
-    extra = {} if features is None else {"features": features}
+    # the ablation run (``features`` given) trains IRL only: BC and the rules come from the main run's folds
+    extra = {} if features is None else {"features": features, "baselines": False}
     return TrainConfig(
         dataset=dataset,
         out=out,

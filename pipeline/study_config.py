@@ -12,7 +12,7 @@ __all__ = ["POPULATIONS", "StudyConfig"]
 
 #: The simulated populations: ``centre`` is DeFINE's instruction (end at the fly circle's centre), the
 #: others strategies the circle rule cannot predict, ``mixed`` one of them per person (docs/SIMULATE.md).
-POPULATIONS = ("centre", "near", "first", "mixed")
+POPULATIONS = ("centre", "near", "mixed")
 
 
 def _populations(text: str) -> tuple[str, ...]:
@@ -31,15 +31,15 @@ class StudyConfig:
         default=POPULATIONS,
         metadata={"help": "simulated strategies, comma-separated", "parse": _populations},
     )
-    participants: int = field(default=15, metadata={"help": "simulated participants per population"})
-    trials: int = field(default=15, metadata={"help": "trials per DeFINE block (training and test)"})
+    participants: int = field(default=10, metadata={"help": "simulated participants per population"})
+    trials: int = field(default=6, metadata={"help": "trials per DeFINE block (training and test)"})
     repeats: int = field(default=3, metadata={"help": "repeats of the K-fold cross-validation"})
     folds: int = field(default=5, metadata={"help": "folds over participants (holding layouts out)"})
     seed: int = field(
         default=0, metadata={"help": "simulation and fold seed (the same for every population)"}
     )
-    epochs: int = field(default=12, metadata={"help": "most IRL epochs per curriculum stage"})
-    bc_epochs: int = field(default=100, metadata={"help": "most epochs of behaviour cloning"})
+    epochs: int = field(default=3, metadata={"help": "most IRL epochs per curriculum stage"})
+    bc_epochs: int = field(default=30, metadata={"help": "most epochs of behaviour cloning"})
     real: Path | None = field(
         default=None,
         metadata={

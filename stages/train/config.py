@@ -108,6 +108,13 @@ class TrainConfig:
     bc_epochs: int = field(
         default=100, metadata={"help": "most epochs of behaviour cloning (best on validation kept)"}
     )
+    baselines: bool = field(
+        default=True,
+        metadata={
+            "help": "also fit BC and the hand-written rules in every fold (off: IRL, uniform and the humans "
+            "only, e.g. for an ablation run whose baselines another run of the same folds holds)"
+        },
+    )
     executor: str = field(default="local", metadata={"help": "where the folds run", "choices": EXECUTORS})
     workers: int = field(default=2, metadata={"help": "parallel jobs (folds x orders)"})
     progress: bool = field(default=True, metadata={"help": "no progress bars"})

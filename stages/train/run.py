@@ -93,7 +93,7 @@ def _plan_jobs(config: TrainConfig, demos: Sequence[Demo], grid: Grid, fp: str) 
             dt=config.dt,
             folder=config.out / "checkpoints" / label,
             fingerprint=fp,
-            with_bc=main,
+            with_bc=main and config.baselines,
             bc_epochs=config.bc_epochs,
             progress=config.progress and main and fold.index <= 0,
         )
