@@ -4,8 +4,8 @@
 ``vx = cruise * max(0, cos e)^2`` (zero while ``|e| > turn_in_place``), and on the final stretch
 ``vx <= k_v * distance``; a last point within ``step_within`` and more than ``turn_in_place`` off the heading
 is stepped to without turning (at ``min(step_speed, k_v * distance)``, backwards and sideways in the trunk's
-frame) when the body also fits ``step_margin`` beyond it: turning in place beside the end of a wall can pin
-the body against it.
+frame) when the body there has ``step_margin`` more room behind it than the map's clearance (its rear knees
+reach past it): turning in place beside the end of a wall can pin the body against it.
 
 :class:`RouteFollower` walks a polyline (a policy's waypoints or a path from
 :class:`~stages.validate_go1.occupancy.Occupancy`): it drops the points the robot has passed (within
@@ -45,7 +45,7 @@ class FollowParams:
     speed_gain: float = 0.8  # 1/s, close-in slow-down
     step_within: float = 0.8  # m: a last point this close and behind is stepped to, without turning
     step_speed: float = 0.2  # m/s: that step's speed (the trot's measured backward and sideways speed)
-    step_margin: float = 0.1  # m: free space needed beyond such a point (the rear knees' reach)
+    step_margin: float = 0.1  # m: free space needed behind the body at such a point (the rear knees' reach)
     arrive: float = 0.08  # m: at the target, the robot stops and declares arrival
     rearm: float = 0.35  # m: an arrived robot walks again when its target moves this far from it
     max_accel: tuple[float, float] = (0.5, 1.5)  # forward m/s^2, yaw rad/s^2
@@ -111,18 +111,15 @@ class RouteFollower:
                 break
             k += 1
         last = final and k == len(route) - 1
-        return pursue(
-            x, y, yaw, route[k], p, final=last, may_step=last and self._room_to_step(x, y, route[k])
-        )
+        may_step = last and self._rear_fits(route[k], yaw)
+        return pursue(x, y, yaw, route[k], p, final=last, may_step=may_step)
 
-    def _room_to_step(self, x: float, y: float, target: Point) -> bool:
-        """Whether the body fits ``step_margin`` beyond ``target`` on the way there: stepping backwards, the
-        rear knees lead (0.36 m behind the trunk centre, past the map's 0.33 m clearance)."""
-        d = math.dist((x, y), target)
-        if d == 0.0:
-            return True
-        f = self.params.step_margin / d
-        return self.occupancy.free(target[0] + f * (target[0] - x), target[1] + f * (target[1] - y))
+    def _rear_fits(self, target: Point, yaw: float) -> bool:
+        """Whether the body, stepped to ``target`` with its heading ``yaw`` kept, has ``step_margin`` more
+        room behind it than the map's clearance: its rear knees reach 0.36 m behind the trunk centre, past
+        the map's 0.33 m (the map's clearance is for a robot that turns to face where it walks)."""
+        m = self.params.step_margin
+        return self.occupancy.free(target[0] - m * math.cos(yaw), target[1] - m * math.sin(yaw))
 
 
 @dataclass
