@@ -1,0 +1,41 @@
+"""The speed work changes no number: the vectorised IK is the per-leg IK, the gait's joint targets and a
+short episode's trace are the ones the code gave before (``speed_reference.py`` saved them from it)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stages.validate_go1.go1_constants import LEG_SIDE
+from stages.validate_go1.ik import joint_angles, legs_ik
+from tests.stages.validate_go1.speed_reference import REFERENCE, episode_trace, gait_targets, trace_arrays
+
+
+@pytest.fixture(scope="module")
+def saved() -> dict[str, np.ndarray]:
+    with np.load(REFERENCE) as z:
+        return {k: z[k] for k in z.files}
+
+
+def test_vectorised_ik_equals_the_per_leg_ik(rng: np.random.Generator) -> None:
+    # feet in and out of reach (clamped), under, beside and behind each hip, and at the abduction axis
+    feet = np.column_stack([rng.uniform(-0.45, 0.45, 4000), rng.uniform(-0.3, 0.3, 4000),
+                            rng.uniform(-0.48, 0.1, 4000)]).reshape(-1, 4, 3)  # fmt: skip
+    feet[0] = 0.0
+    for p in feet:
+        want = np.array([joint_angles(*p[i], LEG_SIDE[i]) for i in range(4)])
+        np.testing.assert_allclose(legs_ik(p), want, rtol=0, atol=1e-12)
+
+
+def test_gait_targets_are_the_old_ones(saved: dict[str, np.ndarray]) -> None:
+    np.testing.assert_allclose(gait_targets(), saved["gait"], rtol=0, atol=1e-12)
+
+
+def test_a_short_episode_is_the_old_one(saved: dict[str, np.ndarray]) -> None:
+    got = trace_arrays(episode_trace())
+    np.testing.assert_allclose(got["pose"], saved["trace_pose"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got["body"], saved["trace_body"], rtol=0, atol=1e-4)  # rounded to 4 places
+    for key in ("commands", "readings", "light"):
+        np.testing.assert_allclose(got[key], saved[f"trace_{key}"], rtol=0, atol=1e-9, err_msg=key)
+    for key in ("modes", "counts", "outcome"):
+        np.testing.assert_array_equal(got[key], saved[f"trace_{key}"], err_msg=key)
