@@ -14,24 +14,30 @@ Every control tick (100 Hz; the physics runs at the model's 2 ms step in between
    pitch are levelled, and the trunk height held, by lengthening or shortening the stance legs.
 
 The controller reads only what a real robot estimates (base velocity, yaw rate, attitude, height, joint
-angles) and writes only actuator targets: the base is never moved kinematically. The arithmetic is on
-plain floats: at 100 Hz numpy's per-call overhead on 4-leg arrays would cost more than the physics.
+angles) and writes only actuator targets: the base is never moved kinematically.
+
+The arithmetic is on plain floats, with :mod:`stages.validate_go1.ik`'s formulas written out in one pass
+over the legs (the same operations in the same order as ``joint_angles`` and ``vertical_jacobian``, so the
+same numbers): a numpy call on four legs' arrays costs 0.5-1.2 us, a float operation 0.015 us, and
+``ik.legs_ik`` on the four legs' (4, 3) array took 52 us against 12 us for four ``joint_angles`` calls.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from stages.validate_go1.go1_constants import (
     ABDUCTION_OFFSET,
     ACTUATOR_KP,
+    CALF_LENGTH,
     FOOT_RADIUS,
     HIP_OFFSETS,
     JOINT_RANGES,
     LEG_SIDE,
+    THIGH_LENGTH,
 )
-from stages.validate_go1.ik import joint_angles, vertical_jacobian
 
 __all__ = ["GaitController", "GaitParams", "Twist"]
 
@@ -42,6 +48,34 @@ _HIPS = [tuple(float(v) for v in row) for row in HIP_OFFSETS]
 _SIDES = [float(s) for s in LEG_SIDE]
 _LOW = [JOINT_RANGES[k][0] for k in ("hip", "thigh", "calf")]
 _HIGH = [JOINT_RANGES[k][1] for k in ("hip", "thigh", "calf")]
+(_HIP_LO, _THIGH_LO, _CALF_LO), (_HIP_HI, _THIGH_HI, _CALF_HI) = _LOW, _HIGH
+_L1, _L2 = THIGH_LENGTH, CALF_LENGTH
+_REACH = _L1 + _L2 - 1e-3  # ik's workspace clamp
+
+
+class _Leg(NamedTuple):
+    """One leg's constants: its index, phase offset, hip (x, y, z) in the trunk frame, the signed abduction
+    offset ``d``, ``d^2`` and the IK's floor of ``r^2``, ``d^2 + 1e-6`` (``ik.joint_angles``)."""
+
+    i: int
+    off: float
+    hx: float
+    hy: float
+    hz: float
+    d: float
+    dd: float
+    r2_min: float
+
+
+_LEGS = [
+    _Leg(i, _PHASE_OFFSET[i], _HIPS[i][0], _HIPS[i][1], _HIPS[i][2], d, d * d, d * d + 1e-6)
+    for i, d in enumerate(s * ABDUCTION_OFFSET for s in _SIDES)
+]
+
+
+def _clip(v: float, limit: float) -> float:
+    """``min(limit, max(-limit, v))``."""
+    return limit if v > limit else -limit if v < -limit else v
 
 
 @dataclass(frozen=True)
@@ -72,9 +106,8 @@ class GaitParams:
             raise ValueError(msg)
 
 
-@dataclass(frozen=True)
-class Measurement:
-    """What the controller reads each tick (trunk yaw frame, SI units)."""
+class Measurement(NamedTuple):
+    """What the controller reads each tick (trunk yaw frame, SI units; a tuple: made 100 times a second)."""
 
     vx: float
     vy: float
@@ -112,10 +145,10 @@ class GaitController:
 
     def _shape(self, target: Twist) -> list[float]:
         p, cmd = self.params, self.command
-        for k in range(3):
-            want = min(p.max_cmd[k], max(-p.max_cmd[k], float(target[k])))
-            step = p.max_accel[k] * p.control_dt
-            cmd[k] += min(step, max(-step, want - cmd[k]))
+        dt = p.control_dt
+        for k, (limit, accel) in enumerate(zip(p.max_cmd, p.max_accel, strict=True)):
+            want = _clip(float(target[k]), limit)
+            cmd[k] += _clip(want - cmd[k], accel * dt)
         return cmd
 
     def stance_mask(self) -> list[bool]:
@@ -131,52 +164,87 @@ class GaitController:
         moving = abs(vx) + abs(vy) + abs(wz) > 1e-3 or abs(m.vx) + abs(m.vy) > 0.05 or self.phase != 0.0
         acc = self._integral
         if moving:
-            for k, err in enumerate((vx - m.vx, vy - m.vy, wz - m.yaw_rate)):
-                cap = p.integral_cap[k]
-                acc[k] = min(cap, max(-cap, acc[k] + err * dt))
+            cap = p.integral_cap
+            acc[0] = _clip(acc[0] + (vx - m.vx) * dt, cap[0])
+            acc[1] = _clip(acc[1] + (vy - m.vy) * dt, cap[1])
+            acc[2] = _clip(acc[2] + (wz - m.yaw_rate) * dt, cap[2])
             self.phase = (self.phase + dt / p.period) % 1.0
             if abs(vx) + abs(vy) + abs(wz) < 1e-3 and self.phase < dt / p.period:
                 self.phase = 0.0  # command gone: stop at the end of a cycle, all feet down
         vsx, vsy = vx + p.velocity_ki * acc[0], vy + p.velocity_ki * acc[1]
         ws = wz + p.yaw_ki * acc[2]
         err_h = p.height - m.height
-        self._height_offset = min(0.04, max(-0.04, self._height_offset + p.height_ki * err_h * dt))
-        stance = self.stance_mask() if moving else [True] * 4
-        half_stance = p.period * p.duty / 2.0
-        targets: list[float] = []
-        n_stance = max(sum(stance), 1)
-        for i in range(4):
-            foot, nom = self._feet[i], self._nominal[i]
-            if stance[i]:
+        self._height_offset = _clip(self._height_offset + p.height_ki * err_h * dt, 0.04)
+        duty = p.duty
+        stance = [(self.phase + off) % 1.0 < duty for off in _PHASE_OFFSET] if moving else [True] * 4
+        self._move_feet(stance, (vx, vy, wz), (vsx, vsy, ws), m)
+        return self._joint_targets(stance, m)
+
+    def _move_feet(self, stance: list[bool], cmd: Twist, twist: Twist, m: Measurement) -> None:
+        """Stance feet against the body twist ``twist``, swing feet towards their touchdown (module doc)."""
+        p = self.params
+        dt, phase, duty = p.control_dt, self.phase, p.duty
+        vx, vy, wz = cmd
+        vsx, vsy, ws = twist
+        half_stance = p.period * duty / 2.0
+        shift_x, shift_y = p.raibert_gain * (m.vx - vx), p.raibert_gain * (m.vy - vy)
+        was = self._was_stance
+        for leg in _LEGS:
+            i = leg.i
+            foot, nom, in_stance = self._feet[i], self._nominal[i], stance[i]
+            if in_stance:
                 foot[0] -= (vsx - ws * foot[1]) * dt
                 foot[1] -= (vsy + ws * foot[0]) * dt
                 foot[2] += (nom[2] - foot[2]) * 0.5
             else:
-                if self._was_stance[i]:
+                if was[i]:
                     self._liftoff[i] = list(foot)
                 lo = self._liftoff[i]
-                s = min(1.0, ((self.phase + _PHASE_OFFSET[i]) % 1.0 - p.duty) / (1.0 - p.duty))
+                s = ((phase + leg.off) % 1.0 - duty) / (1.0 - duty)
+                s = 1.0 if s > 1.0 else s
                 blend = s * s * (3.0 - 2.0 * s)
-                tdx = nom[0] + (vx - wz * nom[1]) * half_stance + p.raibert_gain * (m.vx - vx)
-                tdy = nom[1] + (vy + wz * nom[0]) * half_stance + p.raibert_gain * (m.vy - vy)
+                tdx = nom[0] + (vx - wz * nom[1]) * half_stance + shift_x
+                tdy = nom[1] + (vy + wz * nom[0]) * half_stance + shift_y
                 foot[0] = lo[0] + (tdx - lo[0]) * blend
                 foot[1] = lo[1] + (tdy - lo[1]) * blend
                 foot[2] = nom[2] + p.clearance * math.sin(math.pi * s)
-            self._was_stance[i] = stance[i]
-            targets.extend(self._leg_targets(i, stance[i], n_stance, m))
-        return targets
+            was[i] = in_stance
 
-    def _leg_targets(self, i: int, in_stance: bool, n_stance: int, m: Measurement) -> tuple[float, ...]:
+    def _joint_targets(self, stance: list[bool], m: Measurement) -> list[float]:
+        """``ik.joint_angles`` at each foot (a stance leg's z levelled), plus a stance leg's weight share
+        (``ik.vertical_jacobian`` at the measured joints times ``m g / n / kp``), clamped to the ranges."""
         p = self.params
-        hip, foot, side = _HIPS[i], self._feet[i], _SIDES[i]
-        z = foot[2] - hip[2]
-        if in_stance:
-            # A nose-down pitch (> 0) lengthens the front legs; a roll (> 0, left up) the right legs.
-            z += p.tilt_gain * (-m.pitch * hip[0] + m.roll * hip[1]) - self._height_offset
-        q = joint_angles(foot[0] - hip[0], foot[1] - hip[1], z, side)
-        if in_stance:
-            q1, q2, q3 = m.joints[3 * i : 3 * i + 3]
-            jz = vertical_jacobian(q1, q2, q3, side)
-            load = self._weight / n_stance / ACTUATOR_KP
-            q = (q[0] - jz[0] * load, q[1] - jz[1] * load, q[2] - jz[2] * load)
-        return tuple(min(_HIGH[k], max(_LOW[k], q[k])) for k in range(3))
+        tilt, pitch, roll, offset = p.tilt_gain, m.pitch, m.roll, self._height_offset
+        load = self._weight / max(sum(stance), 1) / ACTUATOR_KP
+        joints = m.joints
+        targets: list[float] = []
+        for i, _, hx, hy, hz, d, dd, r2_min in _LEGS:
+            foot, in_stance = self._feet[i], stance[i]
+            px, py, pz = foot[0] - hx, foot[1] - hy, foot[2] - hz
+            if in_stance:
+                # A nose-down pitch (> 0) lengthens the front legs; a roll (> 0, left up) the right legs.
+                pz += tilt * (-pitch * hx + roll * hy) - offset
+            r2 = py * py + pz * pz
+            zl = -math.sqrt((r2 if r2 > r2_min else r2_min) - dd)
+            q1 = math.atan2(pz, py) - math.atan2(zl, d)
+            q1 = (q1 + math.pi) % (2.0 * math.pi) - math.pi
+            length = math.hypot(px, zl)
+            scale = _REACH / (length if length > 1e-9 else 1e-9)
+            scale = 1.0 if scale > 1.0 else scale
+            a, b = -px * scale, -zl * scale
+            cos_knee = (a * a + b * b - _L1 * _L1 - _L2 * _L2) / (2.0 * _L1 * _L2)
+            q3 = -math.acos(1.0 if cos_knee > 1.0 else -1.0 if cos_knee < -1.0 else cos_knee)
+            q2 = math.atan2(a, b) - math.atan2(_L2 * math.sin(q3), _L1 + _L2 * math.cos(q3))
+            if in_stance:
+                j1, j2, j3 = joints[3 * i : 3 * i + 3]
+                s23 = math.sin(j2 + j3)
+                x = -_L1 * math.sin(j2) - _L2 * s23
+                z = -_L1 * math.cos(j2) - _L2 * math.cos(j2 + j3)
+                c1, s1 = math.cos(j1), math.sin(j1)
+                q1 -= (d * c1 - z * s1) * load
+                q2 -= -c1 * x * load
+                q3 -= c1 * _L2 * s23 * load
+            targets.append(_HIP_HI if q1 > _HIP_HI else _HIP_LO if q1 < _HIP_LO else q1)
+            targets.append(_THIGH_HI if q2 > _THIGH_HI else _THIGH_LO if q2 < _THIGH_LO else q2)
+            targets.append(_CALF_HI if q3 > _CALF_HI else _CALF_LO if q3 < _CALF_LO else q3)
+        return targets

@@ -22,9 +22,9 @@ def test_vectorised_ik_equals_the_per_leg_ik(rng: np.random.Generator) -> None:
     feet = np.column_stack([rng.uniform(-0.45, 0.45, 4000), rng.uniform(-0.3, 0.3, 4000),
                             rng.uniform(-0.48, 0.1, 4000)]).reshape(-1, 4, 3)  # fmt: skip
     feet[0] = 0.0
-    for p in feet:
-        want = np.array([joint_angles(*p[i], LEG_SIDE[i]) for i in range(4)])
-        np.testing.assert_allclose(legs_ik(p), want, rtol=0, atol=1e-12)
+    want = np.array([[joint_angles(*p[i], LEG_SIDE[i]) for i in range(4)] for p in feet])
+    np.testing.assert_allclose(legs_ik(feet), want, rtol=0, atol=1e-12)  # one call for every foot
+    np.testing.assert_allclose(legs_ik(feet[1]), want[1], rtol=0, atol=1e-12)
 
 
 def test_gait_targets_are_the_old_ones(saved: dict[str, np.ndarray]) -> None:
