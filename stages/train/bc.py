@@ -24,11 +24,12 @@ from tqdm.auto import tqdm
 from stages.common.nav.mdp import EXIT, N_ACTIONS
 from stages.train.data import DemoTensors
 from stages.train.demos import Demo
+from stages.train.errors import CheckpointError
 from stages.train.model import MLP
 from stages.train.sightdata import SightTensors
 from stages.train.sightmodel import SightingsReward
 
-__all__ = ["BCModel", "SightEncoder", "bc_inputs", "train_bc"]
+__all__ = ["BCModel", "SightEncoder", "bc_arrays", "bc_inputs", "load_bc", "new_bc", "train_bc"]
 
 
 def bc_inputs(data: DemoTensors, ep: torch.Tensor, step: torch.Tensor, states: torch.Tensor) -> torch.Tensor:
@@ -120,6 +121,50 @@ def _pairs(demos: Sequence[Demo], horizon: int) -> tuple[np.ndarray, np.ndarray,
     return np.array(ep), np.array(st), np.array(step), np.array(act)
 
 
+def new_bc(data: Any, hidden: tuple[int, ...], seed: int) -> BCModel:
+    """A fresh :class:`BCModel` for ``data``'s kind (DemoTensors: fixed inputs; SightTensors: the sightings
+    encoder) with ``hidden`` layers, seeded."""
+    encoder = None
+    if isinstance(data, SightTensors):
+        encoder = SightEncoder(SightingsReward(data.spec, seed + 2))
+    zero = torch.tensor([0])
+    probe = BCModel(MLP(1, (1,), torch.Generator().manual_seed(0)), data.grid.next_states(), encoder)
+    n_in = int(probe.features(data, zero, zero, zero).shape[-1])
+    return BCModel(
+        MLP(n_in, hidden, torch.Generator().manual_seed(seed + 1), n_out=N_ACTIONS),
+        data.grid.next_states(),
+        encoder,
+    )
+
+
+def bc_arrays(model: BCModel) -> dict[str, np.ndarray]:
+    """The model's weights as plain arrays (``net/<name>``, ``encoder/<name>``) for ``RUN/bc.npz``."""
+    return {
+        f"{part}/{k}": v.detach().cpu().numpy()
+        for part, state in _state(model).items()
+        if state is not None
+        for k, v in state.items()
+    }
+
+
+def load_bc(arrays: dict[str, np.ndarray], data: Any, hidden: tuple[int, ...], where: str) -> BCModel:
+    """A :class:`BCModel` for ``data`` holding ``arrays`` (from :func:`bc_arrays`); ``where`` names the
+    file in errors."""
+    model = new_bc(data, hidden, 0)
+    for part, module in (("net", model.net), ("encoder", model.encoder)):
+        if module is None:
+            continue
+        state = module.state_dict()
+        got = {k[len(part) + 1 :]: v for k, v in arrays.items() if k.startswith(part + "/")}
+        bad = [k for k in state if k not in got or tuple(got[k].shape) != tuple(state[k].shape)]
+        if bad or len(got) != len(state):
+            raise CheckpointError(
+                f"{where}: BC weights do not fit this run's model ({part}: {bad or 'extra'})"
+            )
+        module.load_state_dict({k: torch.as_tensor(got[k]).to(state[k].dtype) for k in state})
+    return model
+
+
 def train_bc(
     demos: Sequence[Demo],
     data: Any,
@@ -135,17 +180,8 @@ def train_bc(
     """Fit :class:`BCModel` on every (state, move) pair of ``demos`` (encoded as ``data``: DemoTensors,
     or SightTensors for the sightings encoder); return it and the epoch kept (the best on
     ``validation``, else the last)."""
-    encoder = None
-    if isinstance(data, SightTensors):
-        encoder = SightEncoder(SightingsReward(data.spec, seed + 2))
-    zero = torch.tensor([0])
-    probe = BCModel(MLP(1, (1,), torch.Generator().manual_seed(0)), data.grid.next_states(), encoder)
-    n_in = int(probe.features(data, zero, zero, zero).shape[-1])
-    model = BCModel(
-        MLP(n_in, hidden, torch.Generator().manual_seed(seed + 1), n_out=N_ACTIONS),
-        data.grid.next_states(),
-        encoder,
-    )
+    model = new_bc(data, hidden, seed)
+    encoder = model.encoder
     ep, st, step, act = (torch.as_tensor(x) for x in _pairs(demos, data.horizon))
     fixed = model.features(data, ep, step, st) if encoder is None else None
     params = list(model.net.parameters()) + (list(encoder.parameters()) if encoder is not None else [])

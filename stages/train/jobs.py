@@ -1,13 +1,14 @@
 """One (fold, curriculum order) as a self-contained job: train it, evaluate it on the fold's held-out people.
 
 A fold's participants split three ways (``stages.train.cv``): ``test`` (held out, scored), ``validation``
-(inside the training set: chooses the epochs of every stage and of BC) and ``train``. The stay model and
-so the seconds per model step come from the job's own training episodes. The main order's jobs also train
-behaviour cloning and fits every hand-written rule (``stages.train.rules``: four scalars each, by the same
-causal likelihood on the job's training episodes, epochs chosen on its validation episodes); each rule's
-training NLL per move is kept, so the best rule is named by the training folds. Jobs are independent
-given the initial weights and run in parallel processes (``stages.common.runner.executor``), one torch
-thread each; results do not depend on which process ran which job.
+(inside the training set: chooses the epochs of every stage and of BC) and ``train``. The stay model and so
+the seconds per model step come from the job's own training episodes. The main order's jobs also train
+behaviour cloning (the final job's is kept: ``RUN/bc.npz``) and fits every hand-written rule
+(``stages.train.rules``: four scalars each, by the same causal likelihood on the job's training episodes,
+epochs chosen on its validation episodes); each rule's training NLL per move is kept, so the best rule is
+named by the training folds. Jobs are independent given the initial weights and run in parallel processes
+(``stages.common.runner.executor``), one torch thread each; results do not depend on which process ran which
+job.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import torch
 from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.train.augment import symmetric_copies
-from stages.train.bc import train_bc
+from stages.train.bc import bc_arrays, train_bc
 from stages.train.curriculum import train_order
 from stages.train.data import seconds_per_step, stay_probability
 from stages.train.demos import Demo
@@ -89,6 +90,7 @@ class FoldOutcome:
     seconds: float
     resumed: list[int]
     rules: dict[str, dict[str, Any]] = field(default_factory=dict)
+    bc_weights: dict[str, np.ndarray] | None = None
 
 
 def new_model(spec: FeatureSpec, init: dict[str, np.ndarray], hidden: tuple[int, ...]) -> Any:
@@ -144,7 +146,7 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
     if job.with_bc and (job.test or job.fold is None):  # the final model's rules go to RUN/rules.json
         sight_val = encode_rules(val, job.grid, spec, horizon) if val else None
         rules, rule_records = fit_rules(encode_rules(train, job.grid, spec, horizon), sight_val, job.fit)
-    if job.with_bc and job.test:
+    if job.with_bc and (job.test or job.fold is None):  # the final model's BC goes to RUN/bc.npz
         bc_train = symmetric_copies(train, job.grid)[0] if job.fit.augment else train
         bc, bc_epoch = train_bc(
             bc_train,
@@ -180,4 +182,5 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
         seconds=time.perf_counter() - start,
         resumed=result.resumed,
         rules=rule_records,
+        bc_weights=bc_arrays(bc) if bc is not None and job.fold is None else None,
     )

@@ -45,6 +45,9 @@ __all__ = ["TrainResult", "run", "train_on_demos"]
 
 FINAL = "final"
 RULES_FILE = "rules.json"  # the final model's fitted rules, their scalars (stages.train.score)
+BC_FILE = (
+    "bc.npz"  # the final model's behaviour cloning, trained on the same participants (stages.train.score)
+)
 SCORES_FILE = "scores.json"  # every held-out episode's figures per model and repeat (stages.train.cv)
 
 
@@ -166,6 +169,10 @@ def _write_model(
         training=training,
     )
     write_run(config.out, spec)
+    if final.bc_weights is not None:
+        write_weights(config.out / BC_FILE, final.bc_weights)
+    else:
+        (config.out / BC_FILE).unlink(missing_ok=True)  # a run without baselines keeps no stale BC
     rules = {name: rec["scalars"] for name, rec in sorted(final.rules.items())}
     atomic_write_json(
         config.out / RULES_FILE, {"format": "miracle.rules", "format_version": 1, "rules": rules}

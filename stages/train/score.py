@@ -1,11 +1,11 @@
 """A trained run's models scored on another dataset (contract D; ``miracle score`` wires it).
 
 The run's final model (``run.json`` + ``model.npz``: what ``miracle export`` reads) is loaded as trained,
-and its fitted rules (``rules.json``: each rule's scalars, fitted with the final model on the same
-participants). Every episode of the dataset is encoded on the run's grid size, features and view, and
-scored by :func:`stages.train.evaluate.evaluate`, the scorer of the held-out folds: the same figures and
-the run's success radius. Nothing is fitted on the dataset. Behaviour cloning is trained per fold and not
-kept in the run, so it is not among the models scored here.
+its fitted rules (``rules.json``: each rule's scalars, fitted with the final model on the same participants)
+and its behaviour cloning (``bc.npz``, trained with the final model on the same participants; runs from
+before it was kept have none). Every episode of the dataset is encoded on the run's grid size, features and
+view, and scored by :func:`stages.train.evaluate.evaluate`, the scorer of the held-out folds: the same
+figures and the run's success radius. Nothing is fitted on the dataset.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 from stages.common.nav.features import FeatureSpec
+from stages.train.bc import load_bc
 from stages.train.errors import DemoError
 from stages.train.evaluate import EpisodeResult, EvalSettings, evaluate
 from stages.train.kinds import encode_for, encode_rules, new_reward
@@ -82,12 +83,12 @@ def score_dataset(
     )
     rules = _rules(run)
     rule_data = encode_rules(demos, grid, spec, horizon) if rules else None
+    data = encode_for(demos, grid, spec, horizon)
+    hidden = tuple(int(h) for h in meta["mdp"]["hidden"])
+    bc_path = run / "bc.npz"
+    bc = load_bc(_arrays(bc_path), data, hidden, str(bc_path)) if bc_path.is_file() else None
     with torch.no_grad():
         results = evaluate(
-            model,
-            demos,
-            encode_for(demos, grid, spec, horizon),
-            settings,
-            rules={name: (m, rule_data) for name, m in rules.items()},
+            model, demos, data, settings, bc, rules={name: (m, rule_data) for name, m in rules.items()}
         )
     return results, float(meta["mdp"]["stay_probability"])

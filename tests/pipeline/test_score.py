@@ -1,4 +1,4 @@
-"""``miracle score RUN DATASET --out FILE``: a run's IRL and fitted rules scored on another dataset."""
+"""``miracle score RUN DATASET --out FILE``: a run's IRL, BC and fitted rules scored on another dataset."""
 
 from __future__ import annotations
 
@@ -31,7 +31,9 @@ def test_a_run_scores_another_dataset_with_its_own_models(tmp_path: Path) -> Non
     n = len(json.loads((other / "manifest.json").read_text())["episodes"])
     assert record["episodes"] == n == len(record["per_episode"]) and record["participants"] == 2
     models = record["models"]
-    assert {"irl", "rule_circle_fit", "uniform", "humans"} <= set(models)
+    assert {"irl", "bc", "rule_circle_fit", "uniform", "humans"} <= set(models)
+    assert (run / "bc.npz").is_file()
+    assert np.isfinite(models["bc"]["nll_per_move"]["mean"])
     assert models["uniform"]["nll_per_move"]["mean"] == pytest.approx(np.log(9), abs=1e-6)
     scored = [r for r in record["per_episode"] if "nll" in r["models"]["irl"]]
     moves = sum(r["n_actions"] for r in scored)
