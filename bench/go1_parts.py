@@ -47,9 +47,10 @@ PARTS: list[tuple[Any, str, str]] = [
     (search.Search, "see", "search's looked map"),
     (mapping.RangeScanner, "scan", "range scans"),
     (sensing.LightSensor, "read", "light sensor"),
-    (episode, "measure", "episode: measure"),
+    (episode, "_read", "episode: measure"),
     (episode, "_record_body", "episode: recording"),
-    (episode.Disturbances, "apply", "episode: light and pushes"),
+    (episode.Disturbances, "push", "episode: pushes"),
+    (episode.Disturbances, "move_light", "episode: light"),
     (episode.Monitor, "check", "episode: monitor"),
 ]
 

@@ -4,14 +4,16 @@ The loop (:func:`run_episode`) runs the physics at the model's step (2 ms), the 
 ``control_dt`` (10 ms, 5 steps per ``mj_step(..., nstep=5)`` call) and the controller with a fresh light
 reading every ``decide_dt`` (100 ms). Around it, each with one job:
 
-- the light moves along the scenario's orbit (its mocap body; no effect on the physics) and the pushes
-  act on the trunk (:class:`Disturbances`);
+- the light moves along the scenario's orbit (its mocap body, moved when the light is read: a mocap body
+  has no effect on the physics) and the pushes act on the trunk, their sum written when one starts or
+  ends (:class:`Disturbances`);
 - :class:`Monitor` judges every control tick, falls first: a **fall** is the trunk below ``FALL_HEIGHT``
   or its up axis tilted more than ``FALL_TILT``; **success** is the trunk's planar position inside the
   goal circle while its planar speed stays under ``STOP_SPEED`` and its yaw rate under ``STOP_TURN`` for
   ``HOLD_S`` (the robot stopped there
   and so declared its arrival; passing through does not count); otherwise the episode **times out**. It
-  also counts wall contacts: the times a robot geom starts touching a wall or box;
+  also counts wall contacts: the times a robot geom starts touching a wall or box (looked for while the
+  trunk is within ``_REACH`` of one, farther than any part of the robot reaches);
 - :class:`Trace` records poses (20 Hz), the body's links, commands, readings and the light;
 - :func:`score` turns a trace into the metrics, from the trace alone:
   ``spl = success * l_opt / max(l_opt, l)`` with ``l_opt`` the shortest free path from the start to the
@@ -28,7 +30,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import mujoco
 import numpy as np
@@ -63,6 +65,7 @@ STOP_DRIFT = 0.1  # m: the trunk counts as stopped while it stays this close to 
 STOP_TURN = 0.3  # rad: and turns less than this
 HOLD_S = 1.0  # s stopped inside the goal circle for a success
 _COS_FALL = math.cos(FALL_TILT)
+_REACH = 0.7  # m: no part of the robot reaches farther from the trunk's centre (0.61 m, joints at limits)
 
 
 class Outcome(StrEnum):
@@ -132,16 +135,20 @@ class EpisodeResult:
 
 def measure(data: mujoco.MjData) -> tuple[Measurement, float]:
     """What the gait reads (trunk yaw frame) and the trunk's yaw."""
-    w, x, y, z = data.qpos[3:7].tolist()
+    meas, yaw, _ = _read(data)
+    return meas, yaw
+
+
+def _read(data: mujoco.MjData) -> tuple[Measurement, float, list[float]]:
+    """:func:`measure` and the positions it was read from (``qpos`` as floats, one copy a tick)."""
+    q = data.qpos.tolist()
+    w, x, y, z = q[3:7]
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
     v0, v1, _, _, _, wz = data.qvel[:6].tolist()
     c, s = math.cos(yaw), math.sin(yaw)
-    meas = Measurement(
-        c * v0 + s * v1, -s * v0 + c * v1, wz, roll, pitch, float(data.qpos[2]), data.qpos[7:19].tolist()
-    )
-    return meas, yaw
+    return Measurement(c * v0 + s * v1, -s * v0 + c * v1, wz, roll, pitch, q[2], q[7:19]), yaw, q
 
 
 @dataclass
@@ -151,14 +158,34 @@ class Disturbances:
     scene: Scene
     scenario: Scenario
 
+    def __post_init__(self) -> None:
+        pushes = self.scenario.pushes
+        self._changes = sorted({p.time_s for p in pushes} | {p.time_s + p.duration_s for p in pushes})
+        self._next = -math.inf  # the time of the next push to start or end: the force is set then
+
     def apply(self, data: mujoco.MjData, t: float) -> None:
-        data.mocap_pos[self.scene.light_mocap] = self.scenario.light_at(t)
+        """The light and the pushes at time ``t``."""
+        self.move_light(data, t)
+        self.push(data, t)
+
+    def move_light(self, data: mujoco.MjData, t: float) -> tuple[float, float, float]:
+        """The light's mocap body to where it is at ``t`` (a mocap body does not touch the physics: the
+        loop moves it when the light is read); returns the position."""
+        light = self.scenario.light_at(t)
+        data.mocap_pos[self.scene.light_mocap] = light
+        return light
+
+    def push(self, data: mujoco.MjData, t: float) -> None:
+        """The sum of the pushes active at ``t`` on the trunk, written when a push starts or ends."""
+        if t < self._next:
+            return
         force = [0.0, 0.0]
         for p in self.scenario.pushes:
             if p.active(t):
                 force[0] += p.force[0]
                 force[1] += p.force[1]
         data.xfrc_applied[self.scene.trunk, :2] = force
+        self._next = next((c for c in self._changes if c > t), math.inf)
 
 
 @dataclass
@@ -174,18 +201,25 @@ class Monitor:
 
     def __post_init__(self) -> None:
         s = self.scenario
-        self._near = (s.room_size[0] / 2 - 0.6, s.room_size[1] / 2 - 0.6)
+        self._near = (s.room_size[0] / 2 - _REACH, s.room_size[1] / 2 - _REACH)
+        self._boxes = [(cx, cy, hx + _REACH, hy + _REACH) for cx, cy, hx, hy in s.obstacles]
         self._r2 = s.goal_radius**2
 
-    def check(self, data: mujoco.MjData, yaw: float, declared: bool) -> Outcome | None:
+    def check(
+        self, data: mujoco.MjData, yaw: float, declared: bool, qpos: list[float] | None = None
+    ) -> Outcome | None:
         """The outcome if the episode ends now (``yaw``: the trunk's, after the step; ``declared``: the
-        controller says it has arrived), else None."""
-        qpos = data.qpos
-        up = 1.0 - 2.0 * (qpos[4] ** 2 + qpos[5] ** 2)
-        if qpos[2] < FALL_HEIGHT or up < _COS_FALL:
+        controller says it has arrived; ``qpos``: ``data.qpos`` as floats if the caller has them), else
+        None. Contacts are looked for only with the trunk within ``_REACH`` of a wall or box."""
+        q = data.qpos.tolist() if qpos is None else qpos
+        if q[2] < FALL_HEIGHT or 1.0 - 2.0 * (q[4] ** 2 + q[5] ** 2) < _COS_FALL:
             return Outcome.FALL
-        x, y = float(qpos[0]), float(qpos[1])
-        if abs(x) > self._near[0] or abs(y) > self._near[1] or self.scenario.obstacles:
+        x, y = q[0], q[1]
+        if (
+            abs(x) > self._near[0]
+            or abs(y) > self._near[1]
+            or any(abs(x - cx) < hx and abs(y - cy) < hy for cx, cy, hx, hy in self._boxes)
+        ):
             now = _touching(data, self.scene.walls, self.scene.robot_geoms)
             self.contacts += int(now and not self.touching)
             self.touching = now
@@ -205,21 +239,32 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def _links(model: mujoco.MjModel) -> list[tuple[int, bool]]:
-    """(id, is_geom) of each leg's hip joint (thigh body), knee (calf body) and foot, legs FR, FL, RR, RL."""
-    out: list[tuple[int, bool]] = []
-    for leg, foot in zip(LEGS, FEET, strict=True):
-        out.append((mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{leg}_thigh"), False))
-        out.append((mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{leg}_calf"), False))
-        out.append((mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, foot), True))
-    return out
+class _Links(NamedTuple):
+    """Each leg's hip joint (thigh body), knee (calf body) and foot geom, legs FR, FL, RR, RL: the body ids,
+    the geom ids, and the order that puts ``[quat, bodies' points, feet's points]`` leg by leg."""
+
+    bodies: np.ndarray
+    feet: np.ndarray
+    order: np.ndarray
 
 
-def _record_body(trace: Trace, t: float, data: mujoco.MjData, links: list[tuple[int, bool]]) -> None:
-    points: list[float] = data.qpos[3:7].tolist()
-    for i, is_geom in links:
-        points.extend((data.geom_xpos[i] if is_geom else data.xpos[i]).tolist())
-    trace.body.append((t, [round(v, 4) for v in points]))
+def _links(model: mujoco.MjModel) -> _Links:
+    body = mujoco.mjtObj.mjOBJ_BODY
+    bodies = [mujoco.mj_name2id(model, body, f"{leg}_{part}") for leg in LEGS for part in ("thigh", "calf")]
+    feet = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, foot) for foot in FEET]
+    # position of each recorded number in [quat (4), thigh/calf points (8 x 3), feet points (4 x 3)]
+    order = [0, 1, 2, 3]
+    for leg in range(len(LEGS)):
+        order += [4 + 6 * leg + k for k in range(6)] + [4 + 24 + 3 * leg + k for k in range(3)]
+    return _Links(np.asarray(bodies), np.asarray(feet), np.asarray(order))
+
+
+def _record_body(trace: Trace, t: float, data: mujoco.MjData, links: _Links) -> None:
+    """The trunk's quaternion and the 12 link points, rounded to 0.1 mm (one gather of MuJoCo's arrays)."""
+    points = np.concatenate(
+        (data.qpos[3:7], data.xpos[links.bodies].ravel(), data.geom_xpos[links.feet].ravel())
+    )
+    trace.body.append((t, np.round(points[links.order], 4).tolist()))
 
 
 def run_episode(
@@ -251,12 +296,13 @@ def run_episode(
     trace = Trace()
     command: Twist = (0.0, 0.0, 0.0)
     wall0 = time.perf_counter()
-    meas, yaw = measure(data)  # then once per tick, after the step (the monitor's and the next tick's)
+    meas, yaw, q = _read(data)  # then once per tick, after the step (the monitor's and the next tick's)
     for tick in range(math.ceil(timeout_s / tick_dt)):
         t = tick * tick_dt
-        world.apply(data, t)
-        x, y = float(data.qpos[0]), float(data.qpos[1])
+        world.push(data, t)
+        x, y = q[0], q[1]
         if tick % decide_every == 0:
+            light = world.move_light(data, t)  # the light is read only here
             lit = scenario.light_on(t)
             reading = sensor.read(data, x, y, yaw, lit=lit)
             if scanner is not None:
@@ -266,14 +312,14 @@ def run_episode(
                 trace.plan_times.append(t)
             trace.commands.append((t, *command, controller.mode.value))
             trace.readings.append((t, reading.visible, reading.bearing, reading.range))
-            trace.light.append((t, *scenario.light_at(t), lit))
+            trace.light.append((t, *light, lit))
         if tick % record_every == 0:
             trace.pose.append((t, x, y, meas.height, yaw))
             _record_body(trace, t, data, links)
         data.ctrl[:12] = gait.step(command, meas)
         step(model, data, nstep=nstep)
-        meas, yaw = measure(data)
-        outcome = monitor.check(data, yaw, controller.mode is Mode.ARRIVED)
+        meas, yaw, q = _read(data)
+        outcome = monitor.check(data, yaw, controller.mode is Mode.ARRIVED, q)
         if outcome is not None:
             trace.outcome = outcome
             break

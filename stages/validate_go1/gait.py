@@ -48,7 +48,6 @@ _HIPS = [tuple(float(v) for v in row) for row in HIP_OFFSETS]
 _SIDES = [float(s) for s in LEG_SIDE]
 _LOW = [JOINT_RANGES[k][0] for k in ("hip", "thigh", "calf")]
 _HIGH = [JOINT_RANGES[k][1] for k in ("hip", "thigh", "calf")]
-(_HIP_LO, _THIGH_LO, _CALF_LO), (_HIP_HI, _THIGH_HI, _CALF_HI) = _LOW, _HIGH
 _L1, _L2 = THIGH_LENGTH, CALF_LENGTH
 _REACH = _L1 + _L2 - 1e-3  # ik's workspace clamp
 
@@ -145,10 +144,10 @@ class GaitController:
 
     def _shape(self, target: Twist) -> list[float]:
         p, cmd = self.params, self.command
-        dt = p.control_dt
-        for k, (limit, accel) in enumerate(zip(p.max_cmd, p.max_accel, strict=True)):
-            want = _clip(float(target[k]), limit)
-            cmd[k] += _clip(want - cmd[k], accel * dt)
+        (mx, my, mw), (ax, ay, aw), dt = p.max_cmd, p.max_accel, p.control_dt
+        cmd[0] += _clip(_clip(float(target[0]), mx) - cmd[0], ax * dt)
+        cmd[1] += _clip(_clip(float(target[1]), my) - cmd[1], ay * dt)
+        cmd[2] += _clip(_clip(float(target[2]), mw) - cmd[2], aw * dt)
         return cmd
 
     def stance_mask(self) -> list[bool]:
@@ -216,35 +215,47 @@ class GaitController:
         p = self.params
         tilt, pitch, roll, offset = p.tilt_gain, m.pitch, m.roll, self._height_offset
         load = self._weight / max(sum(stance), 1) / ACTUATOR_KP
-        joints = m.joints
+        joints, feet = m.joints, self._feet
+        # local names: this runs 400 times a simulated second
+        sqrt, atan2, hypot, acos, sin, cos, pi = (
+            math.sqrt,
+            math.atan2,
+            math.hypot,
+            math.acos,
+            math.sin,
+            math.cos,
+            math.pi,
+        )
+        l1, l2, reach, l11, l22, l12 = _L1, _L2, _REACH, _L1 * _L1, _L2 * _L2, 2.0 * _L1 * _L2
+        (lo1, lo2, lo3), (hi1, hi2, hi3) = _LOW, _HIGH
         targets: list[float] = []
         for i, _, hx, hy, hz, d, dd, r2_min in _LEGS:
-            foot, in_stance = self._feet[i], stance[i]
+            foot, in_stance = feet[i], stance[i]
             px, py, pz = foot[0] - hx, foot[1] - hy, foot[2] - hz
             if in_stance:
                 # A nose-down pitch (> 0) lengthens the front legs; a roll (> 0, left up) the right legs.
                 pz += tilt * (-pitch * hx + roll * hy) - offset
             r2 = py * py + pz * pz
-            zl = -math.sqrt((r2 if r2 > r2_min else r2_min) - dd)
-            q1 = math.atan2(pz, py) - math.atan2(zl, d)
-            q1 = (q1 + math.pi) % (2.0 * math.pi) - math.pi
-            length = math.hypot(px, zl)
-            scale = _REACH / (length if length > 1e-9 else 1e-9)
+            zl = -sqrt((r2 if r2 > r2_min else r2_min) - dd)
+            q1 = atan2(pz, py) - atan2(zl, d)
+            q1 = (q1 + pi) % (2.0 * pi) - pi
+            length = hypot(px, zl)
+            scale = reach / (length if length > 1e-9 else 1e-9)
             scale = 1.0 if scale > 1.0 else scale
             a, b = -px * scale, -zl * scale
-            cos_knee = (a * a + b * b - _L1 * _L1 - _L2 * _L2) / (2.0 * _L1 * _L2)
-            q3 = -math.acos(1.0 if cos_knee > 1.0 else -1.0 if cos_knee < -1.0 else cos_knee)
-            q2 = math.atan2(a, b) - math.atan2(_L2 * math.sin(q3), _L1 + _L2 * math.cos(q3))
+            cos_knee = (a * a + b * b - l11 - l22) / l12
+            q3 = -acos(1.0 if cos_knee > 1.0 else -1.0 if cos_knee < -1.0 else cos_knee)
+            q2 = atan2(a, b) - atan2(l2 * sin(q3), l1 + l2 * cos(q3))
             if in_stance:
                 j1, j2, j3 = joints[3 * i : 3 * i + 3]
-                s23 = math.sin(j2 + j3)
-                x = -_L1 * math.sin(j2) - _L2 * s23
-                z = -_L1 * math.cos(j2) - _L2 * math.cos(j2 + j3)
-                c1, s1 = math.cos(j1), math.sin(j1)
+                s23 = sin(j2 + j3)
+                x = -l1 * sin(j2) - l2 * s23
+                z = -l1 * cos(j2) - l2 * cos(j2 + j3)
+                c1, s1 = cos(j1), sin(j1)
                 q1 -= (d * c1 - z * s1) * load
                 q2 -= -c1 * x * load
-                q3 -= c1 * _L2 * s23 * load
-            targets.append(_HIP_HI if q1 > _HIP_HI else _HIP_LO if q1 < _HIP_LO else q1)
-            targets.append(_THIGH_HI if q2 > _THIGH_HI else _THIGH_LO if q2 < _THIGH_LO else q2)
-            targets.append(_CALF_HI if q3 > _CALF_HI else _CALF_LO if q3 < _CALF_LO else q3)
+                q3 -= c1 * l2 * s23 * load
+            targets.append(hi1 if q1 > hi1 else lo1 if q1 < lo1 else q1)
+            targets.append(hi2 if q2 > hi2 else lo2 if q2 < lo2 else q2)
+            targets.append(hi3 if q3 > hi3 else lo3 if q3 < lo3 else q3)
         return targets

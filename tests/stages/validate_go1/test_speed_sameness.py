@@ -3,11 +3,14 @@ short episode's trace are the ones the code gave before (``speed_reference.py`` 
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
-from stages.validate_go1.go1_constants import LEG_SIDE
+from stages.validate_go1.episode import _REACH, Monitor
+from stages.validate_go1.go1_constants import JOINT_RANGES, LEG_SIDE
 from stages.validate_go1.ik import joint_angles, legs_ik
+from tests.stages.validate_go1.conftest import scenario
 from tests.stages.validate_go1.speed_reference import REFERENCE, episode_trace, gait_targets, trace_arrays
 
 
@@ -39,3 +42,26 @@ def test_a_short_episode_is_the_old_one(saved: dict[str, np.ndarray]) -> None:
         np.testing.assert_allclose(got[key], saved[f"trace_{key}"], rtol=0, atol=1e-9, err_msg=key)
     for key in ("modes", "counts", "outcome"):
         np.testing.assert_array_equal(got[key], saved[f"trace_{key}"], err_msg=key)
+
+
+def test_the_monitor_looks_for_contacts_wherever_a_part_of_the_robot_can_reach(make_scene, rng) -> None:
+    # the monitor checks contacts only with the trunk within _REACH of a wall or box: no robot geom's
+    # bounding sphere reaches farther from the trunk's centre, whatever the joints
+    box = (1.0, 1.0, 0.2, 0.3)
+    s = scenario(start=(-1.0, 0.0, 0.0), goal=(3.0, 3.0), obstacles=(box,))
+    scene, data = make_scene(s)
+    model, robot = scene.model, sorted(scene.robot_geoms)
+    low, high = np.array([JOINT_RANGES[k] for k in ("hip", "thigh", "calf")] * 4).T
+    far = 0.0
+    for _ in range(300):
+        scene.reset(data, (0.0, 0.0, rng.uniform(-np.pi, np.pi)))
+        data.qpos[7:19] = rng.uniform(low, high)
+        mujoco.mj_kinematics(model, data)
+        reach = np.hypot(*(data.geom_xpos[robot, :2] - data.qpos[:2]).T) + model.geom_rbound[robot]
+        far = max(far, float(reach.max()))
+    assert far < _REACH, far
+    # and a robot standing against the box is seen touching it
+    monitor = Monitor(scene, s, 0.01)
+    scene.reset(data, (box[0] - box[2] - 0.15, box[1], 0.0))
+    mujoco.mj_forward(model, data)
+    assert monitor.check(data, 0.0, False) is None and monitor.touching and monitor.contacts == 1
