@@ -2,8 +2,11 @@
 
 Runs ``bench.bench_go1``'s episodes (the policy ``$POLICY`` or ``out/policy``, else circle_fit) in this
 process with one BLAS thread, each named part wrapped in a ``time.process_time`` counter, and prints each
-part's CPU seconds, share of the episodes' CPU and calls. Parts nest (``nav.command`` holds the plans), so
-the shares do not add up to 100 %. Not part of ``make bench`` (no peer, no target): it says where to look.
+part's CPU seconds, share of the episodes' CPU and calls. Each part's time is less the counter's own cost
+inside it (measured on an empty function, about a microsecond a call: it matters for the parts called every
+tick); the episodes' total still holds the counters' cost, so the shares of per-tick parts are a little low.
+Parts nest (``nav.command`` holds the plans), so the shares do not add up to 100 %. Not part of
+``make bench`` (no peer, no target): it says where to look.
 """
 
 from __future__ import annotations
@@ -48,7 +51,7 @@ PARTS: list[tuple[Any, str, str]] = [
     (mapping.RangeScanner, "scan", "range scans"),
     (sensing.LightSensor, "read", "light sensor"),
     (episode, "_read", "episode: measure"),
-    (episode, "_record_body", "episode: recording"),
+    (episode._BodyRecord, "add", "episode: recording"),
     (episode.Disturbances, "push", "episode: pushes"),
     (episode.Disturbances, "move_light", "episode: light"),
     (episode.Monitor, "check", "episode: monitor"),
@@ -69,9 +72,28 @@ def _wrap(owner: Any, name: str, label: str, spent: dict[str, float], calls: dic
     setattr(owner, name, timed)
 
 
+def _empty() -> None:
+    return None
+
+
+def _counter_cost(n: int = 100_000) -> float:
+    """CPU seconds a wrapped call's counter adds to the part it times (the best of three runs)."""
+    best = float("inf")
+    for _ in range(3):
+        spent: dict[str, float] = defaultdict(float)
+        calls: dict[str, int] = defaultdict(int)
+        holder = type("Holder", (), {"f": staticmethod(_empty)})
+        _wrap(holder, "f", "empty", spent, calls)
+        for _ in range(n):
+            holder.f()
+        best = min(best, spent["empty"] / n)
+    return best
+
+
 def main(names: list[str]) -> int:
     spent: dict[str, float] = defaultdict(float)
     calls: dict[str, int] = defaultdict(int)
+    per_call = _counter_cost()
     for owner, name, label in PARTS:
         _wrap(owner, name, label, spent, calls)
     folder = Path(os.environ.get("POLICY", "out/policy"))
@@ -88,10 +110,13 @@ def main(names: list[str]) -> int:
     if cpu == 0.0:
         raise SystemExit(f"go1_parts: no scenario of {names} in {[s.name for s in suite]}")
     who = f"policy {folder}" if policy else "circle_fit"
-    print(f"{who}: {sim:.1f} simulated s in {cpu:.2f} CPU s ({sim / cpu:.1f}x)")
+    counters = f"the counters {per_call * 1e6:.2f} us a call"
+    print(f"{who}: {sim:.1f} simulated s in {cpu:.2f} CPU s ({sim / cpu:.1f}x); {counters}")
     print(f"  {'MuJoCo stepping':44} {physics:7.3f} s {100 * physics / cpu:5.1f} %")
-    for label, s_ in sorted(spent.items(), key=lambda kv: -kv[1]):
-        print(f"  {label:44} {s_:7.3f} s {100 * s_ / cpu:5.1f} %  {calls[label]} calls")
+    net = {label: max(0.0, s_ - calls[label] * per_call) for label, s_ in spent.items()}
+    for label, s_ in sorted(net.items(), key=lambda kv: -kv[1]):
+        each = f"{1e6 * s_ / calls[label]:.1f} us each"
+        print(f"  {label:44} {s_:7.3f} s {100 * s_ / cpu:5.1f} %  {calls[label]} calls, {each}")
     return 0
 
 

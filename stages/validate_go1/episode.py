@@ -30,7 +30,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import NamedTuple, Protocol
+from typing import Protocol
 
 import mujoco
 import numpy as np
@@ -239,32 +239,39 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-class _Links(NamedTuple):
-    """Each leg's hip joint (thigh body), knee (calf body) and foot geom, legs FR, FL, RR, RL: the body ids,
-    the geom ids, and the order that puts ``[quat, bodies' points, feet's points]`` leg by leg."""
+class _BodyRecord:
+    """The trunk's quaternion and each leg's hip joint (thigh body), knee (calf body) and foot (geom), legs
+    FR, FL, RR, RL: gathered from MuJoCo's arrays at each record, rounded to 0.1 mm at the end."""
 
-    bodies: np.ndarray
-    feet: np.ndarray
-    order: np.ndarray
+    def __init__(self, model: mujoco.MjModel) -> None:
+        body = mujoco.mjtObj.mjOBJ_BODY
+        parts = ("thigh", "calf")
+        self._bodies = np.asarray(
+            [mujoco.mj_name2id(model, body, f"{leg}_{part}") for leg in LEGS for part in parts]
+        )
+        self._feet = np.asarray([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, foot) for foot in FEET])
+        # where each recorded number is in [quat (4), thigh and calf points (8 x 3), feet points (4 x 3)]
+        order = [0, 1, 2, 3]
+        for leg in range(len(LEGS)):
+            order += [4 + 6 * leg + k for k in range(6)] + [4 + 24 + 3 * leg + k for k in range(3)]
+        self._order = np.asarray(order)
+        self._times: list[float] = []
+        self._points: list[np.ndarray] = []
 
+    def add(self, t: float, data: mujoco.MjData) -> None:
+        self._times.append(t)
+        self._points.append(
+            np.concatenate(
+                (data.qpos[3:7], data.xpos[self._bodies].ravel(), data.geom_xpos[self._feet].ravel())
+            )
+        )
 
-def _links(model: mujoco.MjModel) -> _Links:
-    body = mujoco.mjtObj.mjOBJ_BODY
-    bodies = [mujoco.mj_name2id(model, body, f"{leg}_{part}") for leg in LEGS for part in ("thigh", "calf")]
-    feet = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, foot) for foot in FEET]
-    # position of each recorded number in [quat (4), thigh/calf points (8 x 3), feet points (4 x 3)]
-    order = [0, 1, 2, 3]
-    for leg in range(len(LEGS)):
-        order += [4 + 6 * leg + k for k in range(6)] + [4 + 24 + 3 * leg + k for k in range(3)]
-    return _Links(np.asarray(bodies), np.asarray(feet), np.asarray(order))
-
-
-def _record_body(trace: Trace, t: float, data: mujoco.MjData, links: _Links) -> None:
-    """The trunk's quaternion and the 12 link points, rounded to 0.1 mm (one gather of MuJoCo's arrays)."""
-    points = np.concatenate(
-        (data.qpos[3:7], data.xpos[links.bodies].ravel(), data.geom_xpos[links.feet].ravel())
-    )
-    trace.body.append((t, np.round(points[links.order], 4).tolist()))
+    def rows(self) -> list[tuple[float, list[float]]]:
+        """``Trace.body``: (t, 4 + 12 x 3 numbers) per record."""
+        if not self._points:
+            return []
+        points = np.round(np.stack(self._points)[:, self._order], 4).tolist()
+        return list(zip(self._times, points, strict=True))
 
 
 def run_episode(
@@ -292,7 +299,7 @@ def run_episode(
     record_every = max(1, round(record_dt / tick_dt))
     world = Disturbances(scene, scenario)
     monitor = Monitor(scene, scenario, tick_dt)
-    links = _links(model)
+    bodies = _BodyRecord(model)
     trace = Trace()
     command: Twist = (0.0, 0.0, 0.0)
     wall0 = time.perf_counter()
@@ -315,7 +322,7 @@ def run_episode(
             trace.light.append((t, *light, lit))
         if tick % record_every == 0:
             trace.pose.append((t, x, y, meas.height, yaw))
-            _record_body(trace, t, data, links)
+            bodies.add(t, data)
         data.ctrl[:12] = gait.step(command, meas)
         step(model, data, nstep=nstep)
         meas, yaw, q = _read(data)
@@ -330,7 +337,8 @@ def run_episode(
     trace.wall_contacts = monitor.contacts
     meas, yaw = measure(data)
     trace.pose.append((trace.end_s, float(data.qpos[0]), float(data.qpos[1]), meas.height, yaw))
-    _record_body(trace, trace.end_s, data, links)
+    bodies.add(trace.end_s, data)
+    trace.body = bodies.rows()
     return trace
 
 
