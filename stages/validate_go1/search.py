@@ -72,7 +72,8 @@ class Search:
         xs = -w / 2 + (np.arange(self.nx) + 0.5) * (w / self.nx)
         ys = -h / 2 + (np.arange(self.ny) + 0.5) * (h / self.ny)
         self._gx, self._gy = np.meshgrid(xs, ys, indexing="xy")
-        self.looked = np.zeros((self.ny, self.nx))
+        self._looked = np.zeros((self.ny, self.nx))
+        self._unread: list[RangeScan] = []  # scans seen but not yet added to the looked map
         self._follower = RouteFollower(self.occupancy, self.params)
         self._scan: RangeScan | None = None
         self.target: Point | None = None
@@ -84,8 +85,21 @@ class Search:
 
     # -- what has been seen ------------------------------------------------------------------------------
     def see(self, scan: RangeScan) -> None:
-        """Add one tick of the light sensor's view from the scan's origin, facing its first ray."""
+        """Add one tick of the light sensor's view from the scan's origin, facing its first ray (to
+        :attr:`looked` when it is next read: once the light is seen the navigator never reads it)."""
         self._scan = scan
+        self._unread.append(scan)
+
+    @property
+    def looked(self) -> np.ndarray:
+        """``(ny, nx)``: seconds each cell has been in view and not hidden, every scan seen so far added
+        in the order seen."""
+        for scan in self._unread:
+            self._add_view(scan)
+        self._unread.clear()
+        return self._looked
+
+    def _add_view(self, scan: RangeScan) -> None:
         yaw = float(scan.angles[0])
         dx, dy = self._gx - scan.origin[0], self._gy - scan.origin[1]
         dist = np.hypot(dx, dy)
@@ -93,7 +107,7 @@ class Search:
         off = np.abs((bearing - yaw + np.pi) % (2 * np.pi) - np.pi)
         blocked = scan.range_at(bearing)
         visible = (off <= self.view_half_angle) & (dist <= self.view_range) & (dist < blocked)
-        self.looked[visible] += self.params.decide_dt
+        self._looked[visible] += self.params.decide_dt
 
     def _unsearched(self) -> np.ndarray:
         out: np.ndarray = (self.looked < self.look_s) & self._floor()
