@@ -11,11 +11,12 @@ __all__ = ["fmt", "report_html"]
 
 
 def fmt(value: Any, digits: int = 2) -> str:
-    """A plain rounded number (``-`` for a missing one), an interval as ``lo-hi``."""
+    """A plain rounded number (``-`` for a missing one), an interval as ``lo to hi`` (a hyphen between
+    signed bounds would read as ``-0.35--0.01``)."""
     if value is None:
         return "-"
     if isinstance(value, list | tuple):
-        return "-".join(fmt(v, digits) for v in value)
+        return " to ".join(fmt(v, digits) for v in value)
     if isinstance(value, bool) or not isinstance(value, int | float):
         return html.escape(str(value))
     if isinstance(value, int):

@@ -116,3 +116,10 @@ def test_a_human_trial_that_ran_only_some_baselines_is_summarised_over_those_it_
     assert s["headline"]["comparisons"]["oracle"]["success_difference"] == 0.0  # the hidden trial has all
     assert s["scenarios"][1]["baselines"].keys() == {"chase"}
     assert "not run" in report_html(s, recorded=False)
+
+
+def test_an_interval_with_signed_bounds_reads_plainly() -> None:
+    from stages.validate_go1.report_html import fmt  # noqa: PLC0415
+
+    assert fmt([-0.3512, -0.0149]) == "-0.35 to -0.01"  # not "-0.35--0.01"
+    assert fmt([0.58, 1.0]) == "0.58 to 1.00" and fmt(None) == "-" and fmt(3) == "3"
