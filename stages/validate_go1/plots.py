@@ -20,7 +20,7 @@ from matplotlib.patches import Circle, Rectangle
 
 from stages.common.io.atomic import atomic_write_bytes
 
-__all__ = ["COLOURS", "SHORT_NAMES", "plot_paths"]
+__all__ = ["COLOURS", "SHORT_NAMES", "paths_figure", "plot_paths"]
 
 COLOURS = {
     "policy": "#d62728",
@@ -116,12 +116,23 @@ def fmt_size(v: float) -> str:
 
 def plot_paths(path: Path, records: list[dict[str, Any]], title: str = "") -> None:
     """Write the paths figure of ``records`` to ``path`` (PNG, atomically), titled ``title``."""
+    fig = paths_figure(records, title)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def paths_figure(records: list[dict[str, Any]], title: str = "") -> Any:
+    """The paths figure of ``records`` (module doc), titled ``title``: a legend above the panels."""
     n = max(1, len(records))
     cols = min(4, n)
     rows = math.ceil(n / cols)
     fig, axes = plt.subplots(
         rows, cols, figsize=(3.6 * cols, 3.9 * rows + 1.0), squeeze=False, layout="constrained"
     )
+    # the layout's default padding let a row of square rooms' titles run into the legend above them
+    fig.get_layout_engine().set(h_pad=0.1)
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax, record in zip(axes.flat, records, strict=False):
@@ -143,7 +154,4 @@ def plot_paths(path: Path, records: list[dict[str, Any]], title: str = "") -> No
                    fontsize=10, frameon=False, title=title or None, title_fontsize=13)  # fmt: skip
     elif title:
         fig.suptitle(title, fontsize=13)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    return fig

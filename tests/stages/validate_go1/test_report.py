@@ -123,3 +123,27 @@ def test_an_interval_with_signed_bounds_reads_plainly() -> None:
 
     assert fmt([-0.3512, -0.0149]) == "-0.35 to -0.01"  # not "-0.35--0.01"
     assert fmt([0.58, 1.0]) == "0.58 to 1.00" and fmt(None) == "-" and fmt(3) == "3"
+
+
+@pytest.mark.parametrize(
+    "rooms", [[(8.0, 8.0), (10.0, 10.0), (12.0, 9.0)], [(10.0, 10.0)] * 2, [(8.0, 6.0)] * 5]
+)
+def test_no_panel_title_runs_into_the_legend(rooms: list[tuple[float, float]]) -> None:
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    from stages.validate_go1.plots import paths_figure  # noqa: PLC0415
+
+    three = {"policy": ("success", 0.8), "policy+approach": ("success", 0.8), "circle_fit": ("timeout", 0.0)}
+    records = []
+    for k, size in enumerate(rooms):  # a row of square rooms: their titles ran into the legend's 2nd row
+        r = _record(f"h{k:02d}", "new_pocket", True, three)
+        r["scenario"]["room_size"] = list(size)
+        records.append(r)
+    fig = paths_figure(records, f"group new_pocket: {len(records)} scenarios")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    legend = fig.legends[0].get_window_extent(renderer)
+    titles = [ax.title.get_window_extent(renderer) for ax in fig.axes if ax.get_title()]
+    plt.close(fig)
+    assert len(titles) == len(rooms)
+    assert all(t.y1 <= legend.y0 for t in titles), (legend, titles)
