@@ -59,18 +59,19 @@ class RangeScanner:
         self._offsets = np.arange(self.n_rays) * (2 * math.pi / self.n_rays)
         self._ids = np.zeros(self.n_rays, dtype=np.int32)
         self._dist = np.zeros(self.n_rays, dtype=np.float64)
+        self._vec = np.zeros((self.n_rays, 3))  # the rays' directions (z stays 0), rewritten per scan
+        self._flat = self._vec.reshape(-1)  # a view: what mj_multiRay reads
 
     def scan(self, data: mujoco.MjData, yaw: float) -> RangeScan:
         """A scan from the head site, the first ray along the trunk's heading ``yaw``."""
-        origin = data.site_xpos[self.scene.head].copy()
+        head = data.site_xpos[self.scene.head]
         angles = yaw + self._offsets
-        vec = np.zeros((self.n_rays, 3))
-        vec[:, 0], vec[:, 1] = np.cos(angles), np.sin(angles)
+        self._vec[:, 0], self._vec[:, 1] = np.cos(angles), np.sin(angles)
         mujoco.mj_multiRay(
             self.scene.model,
             data,
-            origin,
-            vec.reshape(-1),
+            head,
+            self._flat,
             self._groups,
             1,
             -1,
@@ -80,8 +81,11 @@ class RangeScanner:
             self.n_rays,
             self.max_range,
         )
-        ranges = np.where((self._ids >= 0) & (self._dist >= 0), self._dist, np.inf)
-        hit = np.isfinite(ranges)
-        ranges[hit] = np.maximum(0.0, ranges[hit] + self.sigma * self.rng.standard_normal(int(hit.sum())))
-        ranges[ranges > self.max_range] = np.inf
-        return RangeScan((float(origin[0]), float(origin[1])), angles, ranges, self.max_range)
+        ranges = np.full(self.n_rays, np.inf)
+        hit = (self._ids >= 0) & (self._dist >= 0)
+        noisy = self._dist[hit]
+        noisy += self.sigma * self.rng.standard_normal(len(noisy))
+        np.maximum(0.0, noisy, out=noisy)
+        noisy[noisy > self.max_range] = np.inf
+        ranges[hit] = noisy
+        return RangeScan((float(head[0]), float(head[1])), angles, ranges, self.max_range)

@@ -66,6 +66,7 @@ class Occupancy:
         xs = -w / 2 + (np.arange(self.nx) + 0.5) * (w / self.nx)
         ys = -h / 2 + (np.arange(self.ny) + 0.5) * (h / self.ny)
         self._xs, self._ys = xs, ys
+        self._inner = (w / 2 - _WALL_MARGIN, h / 2 - _WALL_MARGIN)  # hits beyond are the room's own walls
         gx, gy = np.meshgrid(xs, ys, indexing="xy")  # (ny, nx)
         room = np.minimum(w / 2 - np.abs(gx), h / 2 - np.abs(gy))
         dist = room
@@ -118,13 +119,14 @@ class Occupancy:
         """Mark the cells ``scan``'s rays crossed as known (when :attr:`known` is next read), and every hit
         inside the floor (not on the room's own walls) as known and an obstacle: the body no longer fits
         within ``clearance`` of it."""
-        w, h = self.room_size
-        ox, oy = scan.origin
         self._untraced.append(scan)
+        ox, oy = scan.origin
         hit = np.isfinite(scan.ranges)
-        angles = scan.angles[hit]
-        hx, hy = ox + scan.ranges[hit] * np.cos(angles), oy + scan.ranges[hit] * np.sin(angles)
-        floor = (np.abs(hx) < w / 2 - _WALL_MARGIN) & (np.abs(hy) < h / 2 - _WALL_MARGIN)
+        ranges, angles = scan.ranges[hit], scan.angles[hit]
+        hx, hy = ox + ranges * np.cos(angles), oy + ranges * np.sin(angles)
+        floor = (np.abs(hx) < self._inner[0]) & (np.abs(hy) < self._inner[1])
+        if not floor.any():  # every hit is on the room's own walls
+            return
         ix, iy = self._cells(hx[floor], hy[floor])
         self._known[iy, ix] = True
         new = ~self._occupied[iy, ix]
@@ -140,9 +142,10 @@ class Occupancy:
 
     def _cells(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         w, h = self.room_size
-        ix = np.clip(np.floor((x + w / 2) / (w / self.nx)).astype(np.int64), 0, self.nx - 1)
-        iy = np.clip(np.floor((y + h / 2) / (h / self.ny)).astype(np.int64), 0, self.ny - 1)
-        return ix, iy
+        ix = np.floor((x + w / 2) / (w / self.nx)).astype(np.int64)
+        iy = np.floor((y + h / 2) / (h / self.ny)).astype(np.int64)
+        # np.clip's wrapper costs several times these two ufuncs on a scan's few points
+        return np.minimum(np.maximum(ix, 0), self.nx - 1), np.minimum(np.maximum(iy, 0), self.ny - 1)
 
     def blocked_cells(self, grid: Grid) -> np.ndarray:
         """``(S,)`` bool: cells of the policy's ``grid`` overlapping an obstacle grown by the body's half

@@ -10,6 +10,7 @@ import pytest
 from stages.validate_go1.episode import _REACH, Monitor
 from stages.validate_go1.go1_constants import JOINT_RANGES, LEG_SIDE
 from stages.validate_go1.ik import joint_angles, legs_ik
+from stages.validate_go1.mapping import RangeScanner
 from tests.stages.validate_go1.conftest import scenario
 from tests.stages.validate_go1.speed_reference import REFERENCE, episode_trace, gait_targets, trace_arrays
 
@@ -65,3 +66,21 @@ def test_the_monitor_looks_for_contacts_wherever_a_part_of_the_robot_can_reach(m
     scene.reset(data, (box[0] - box[2] - 0.15, box[1], 0.0))
     mujoco.mj_forward(model, data)
     assert monitor.check(data, 0.0, False) is None and monitor.touching and monitor.contacts == 1
+
+
+def test_a_scan_keeps_its_own_arrays_when_the_scanner_reuses_its_buffers(make_scene) -> None:
+    # the scanner rewrites its ray buffers every scan; the scans the map and the search keep must not change
+    s = scenario(start=(-1.0, 0.0, 0.0), goal=(3.0, 3.0), obstacles=((1.0, 0.0, 0.2, 0.3),))
+    scene, data = make_scene(s)
+    scanner = RangeScanner(scene, np.random.default_rng(0))
+    scene.reset(data, s.start)
+    mujoco.mj_forward(scene.model, data)
+    first = scanner.scan(data, 0.0)
+    kept = (first.angles.copy(), first.ranges.copy())
+    scene.reset(data, (2.0, 2.0, 1.0))
+    mujoco.mj_forward(scene.model, data)
+    second = scanner.scan(data, 1.0)
+    np.testing.assert_array_equal(first.angles, kept[0])
+    np.testing.assert_array_equal(first.ranges, kept[1])
+    assert first.ranges[0] == pytest.approx(1.8 - 0.25, abs=0.05)  # the box ahead, from the head site
+    assert not np.array_equal(first.ranges, second.ranges)
