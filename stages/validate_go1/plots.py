@@ -15,6 +15,7 @@ import matplotlib as mpl
 
 mpl.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.layout_engine import ConstrainedLayoutEngine
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 
@@ -128,11 +129,9 @@ def paths_figure(records: list[dict[str, Any]], title: str = "") -> Any:
     n = max(1, len(records))
     cols = min(4, n)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(
-        rows, cols, figsize=(3.6 * cols, 3.9 * rows + 1.0), squeeze=False, layout="constrained"
-    )
-    # the layout's default padding let a row of square rooms' titles run into the legend above them
-    fig.get_layout_engine().set(h_pad=0.1)
+    # h_pad 0.1: at the default padding a row of square rooms' titles ran into the legend above them
+    layout = ConstrainedLayoutEngine(h_pad=0.1)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.9 * rows + 1.0), squeeze=False, layout=layout)
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax, record in zip(axes.flat, records, strict=False):
