@@ -193,11 +193,15 @@ class Occupancy:
     def segment_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Whether every point of the segment ``a``-``b`` is free (sampled at half the cell size)."""
         n = max(1, math.ceil(math.dist(a, b) / (self.cell / 2)))
-        for k in range(n + 1):
-            f = k / n
-            if not self.free(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])):
-                return False
-        return True
+        if n <= _SHORT:  # a few points: floats are cheaper than numpy's calls
+            for k in range(n + 1):
+                f = k / n
+                if not self.free(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])):
+                    return False
+            return True
+        f = np.arange(n + 1) / n  # the same k / n, points and cells as the loop above
+        ix, iy = self._cells(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
+        return bool(self._free[iy, ix].all())
 
     def path(self, a: tuple[float, float], b: tuple[float, float]) -> list[tuple[float, float]]:
         """Points from ``a`` to ``b`` through free space (module doc); ``[a, b]`` when the segment is free,
@@ -260,6 +264,7 @@ class Occupancy:
 
 
 _WALL_MARGIN = 0.05  # m: hits this close to the floor's edge are the room's own walls
+_SHORT = 12  # samples up to which segment_free loops over floats
 
 
 def _disc(radius: float) -> np.ndarray:

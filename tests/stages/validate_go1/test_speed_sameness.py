@@ -3,6 +3,8 @@ short episode's trace are the ones the code gave before (``speed_reference.py`` 
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pytest
@@ -11,6 +13,7 @@ from stages.validate_go1.episode import _REACH, Monitor
 from stages.validate_go1.go1_constants import JOINT_RANGES, LEG_SIDE
 from stages.validate_go1.ik import joint_angles, legs_ik
 from stages.validate_go1.mapping import RangeScanner
+from stages.validate_go1.occupancy import Occupancy
 from tests.stages.validate_go1.conftest import scenario
 from tests.stages.validate_go1.speed_reference import REFERENCE, episode_trace, gait_targets, trace_arrays
 
@@ -84,3 +87,18 @@ def test_a_scan_keeps_its_own_arrays_when_the_scanner_reuses_its_buffers(make_sc
     np.testing.assert_array_equal(first.ranges, kept[1])
     assert first.ranges[0] == pytest.approx(1.8 - 0.25, abs=0.05)  # the box ahead, from the head site
     assert not np.array_equal(first.ranges, second.ranges)
+
+
+def test_segment_free_is_the_point_by_point_test(rng: np.random.Generator) -> None:
+    # long segments are tested in one numpy pass: the same points k / n along them, the same cells
+    occ = Occupancy((8.0, 6.0), obstacles=((1.0, 0.5, 0.4, 0.3), (-2.0, -1.0, 0.3, 0.6)))
+
+    def by_points(a: tuple[float, float], b: tuple[float, float]) -> bool:
+        n = max(1, math.ceil(math.dist(a, b) / (occ.cell / 2)))
+        return all(occ.free(a[0] + k / n * (b[0] - a[0]), a[1] + k / n * (b[1] - a[1])) for k in range(n + 1))
+
+    ends = rng.uniform((-4.2, -3.2), (4.2, 3.2), (3000, 2, 2))  # some ends outside the room
+    ends[:1000, 1] = ends[:1000, 0] + rng.normal(0.0, 0.3, (1000, 2))  # short ones: the float loop
+    got = [occ.segment_free(tuple(a), tuple(b)) for a, b in ends]
+    assert got == [by_points(tuple(a), tuple(b)) for a, b in ends]
+    assert 0.2 < np.mean(got) < 0.8
