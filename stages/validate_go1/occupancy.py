@@ -199,8 +199,8 @@ class Occupancy:
                 if not self.free(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])):
                     return False
             return True
-        f = np.arange(n + 1) / n  # the same k / n, points and cells as the loop above
-        ix, iy = self._cells(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
+        along = np.arange(n + 1) / n  # the same k / n, points and cells as the loop above
+        ix, iy = self._cells(a[0] + along * (b[0] - a[0]), a[1] + along * (b[1] - a[1]))
         return bool(self._free[iy, ix].all())
 
     def path(self, a: tuple[float, float], b: tuple[float, float]) -> list[tuple[float, float]]:
