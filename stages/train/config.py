@@ -83,7 +83,10 @@ class TrainConfig:
             "flag": "--success-radius",
         },
     )
-    lr: float = field(default=3e-3, metadata={"help": "Adam learning rate of the networks"})
+    lr: float = field(
+        default=1e-2,
+        metadata={"help": "Adam learning rate of the networks (falls to 0 over each stage: cosine)"},
+    )
     cost_lr: float = field(default=5e-2, metadata={"help": "learning rate of the move costs"})
     batch_size: int = field(default=8, metadata={"help": "episodes per Adam step"})
     augment: bool = field(
@@ -138,6 +141,7 @@ class TrainConfig:
             horizon=self.horizon,
             seed=self.seed,
             augment=self.augments,
+            cosine=True,
         )
 
     @property

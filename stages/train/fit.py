@@ -9,7 +9,8 @@ and one Adam step on its mean per action (the gradient from signed forward visit
 ``schedule`` objective (one value iteration over the per-step maps; the gradient is the visitation
 difference, carried by the surrogate of ``stages.train.softvi`` while the value iteration runs without
 autograd) is kept for comparison: it lets decisions see later cues. The networks use ``lr``, the two
-move-type costs ``cost_lr``.
+move-type costs ``cost_lr``; with ``cosine`` the networks' rate falls from ``lr`` to 0 along a half
+cosine over the stage's Adam steps (fresh in every stage), the costs' rate stays.
 
 Epochs are chosen on validation data: with ``validation`` given (participants inside the training set,
 never the held-out fold), the validation NLL per move is computed after every epoch and the stage keeps
@@ -19,6 +20,7 @@ the weights of its best epoch (``epochs`` is then the most a stage trains).
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -63,6 +65,7 @@ class FitSettings:
     seed: int
     objective: str = "causal"
     augment: bool = False
+    cosine: bool = False
 
 
 @dataclass(frozen=True)
@@ -109,7 +112,15 @@ def epoch_order(n: int, copies: int, seed: int, stage: int, epoch: int) -> np.nd
 
 
 def _epoch(
-    model: Any, data: Any, settings: FitSettings, stage: int, *, epoch: int, opt: Any, copies: int = 1
+    model: Any,
+    data: Any,
+    settings: FitSettings,
+    stage: int,
+    *,
+    epoch: int,
+    opt: Any,
+    copies: int = 1,
+    decay: Any = None,
 ) -> float:
     """One pass over ``data`` (one copy per episode) in seeded minibatches; the mean per-action NLL before
     each step."""
@@ -126,6 +137,8 @@ def _epoch(
             opt.zero_grad(set_to_none=True)
             (surrogate / n_act).backward()
             opt.step()
+            if decay is not None:
+                decay.step()
             continue
         r, e = model.maps(data, idx, static=static)
         tc = model.episode_costs(data, idx)
@@ -138,6 +151,8 @@ def _epoch(
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
+        if decay is not None:
+            decay.step()
     return total / count
 
 
@@ -161,13 +176,21 @@ def fit_stage(
             {"params": [model.type_cost], "lr": settings.cost_lr},
         ]
     )
+    decay = None
+    if settings.cosine:  # the networks' rate falls from lr to 0 over the stage's steps; the costs' stays
+        steps = settings.epochs * -(-(len(data) // copies) // settings.batch_size)
+        decay = torch.optim.lr_scheduler.LambdaLR(
+            opt, [lambda k: 0.5 * (1.0 + math.cos(math.pi * min(k, steps) / steps)), lambda _: 1.0]
+        )
     losses: list[float] = []
     val: list[float] = []
     best: tuple[float, int, dict[str, torch.Tensor] | None] = (float("inf"), settings.epochs, None)
     bar = tqdm(range(settings.epochs), desc=desc, unit="epoch", disable=not progress, leave=False)
     with one_thread():
         for epoch in bar:
-            losses.append(_epoch(model, data, settings, stage, epoch=epoch, opt=opt, copies=copies))
+            losses.append(
+                _epoch(model, data, settings, stage, epoch=epoch, opt=opt, copies=copies, decay=decay)
+            )
             if validation is not None:
                 val.append(nll_per_move(model, validation, settings.objective))
                 if val[-1] < best[0]:

@@ -105,7 +105,9 @@ def fit_rules(
 ) -> tuple[dict[str, RuleModel], dict[str, dict[str, Any]]]:
     """Every rule fitted on ``train`` (SightTensors), epochs chosen on ``validation``; the models and a
     record per rule (its scalars, best epoch, training NLL per move)."""
-    settings = replace(fit, epochs=RULE_EPOCHS, lr=RULE_LR, cost_lr=RULE_LR, batch_size=RULE_BATCH)
+    settings = replace(
+        fit, epochs=RULE_EPOCHS, lr=RULE_LR, cost_lr=RULE_LR, batch_size=RULE_BATCH, cosine=False
+    )
     models, records = {}, {}
     for name in rules:
         model = RuleModel(name)
