@@ -243,16 +243,38 @@ def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.
     horizon, n_states, _ = q.shape
     top = q.max(axis=2, keepdims=True)
     with np.errstate(invalid="ignore", over="ignore"):
-        p = np.nan_to_num(np.exp(q - np.where(np.isfinite(top), top, 0.0)))
-        p /= np.where(p.sum(axis=2, keepdims=True) > 0, p.sum(axis=2, keepdims=True), 1.0)
-    here = np.zeros(n_states)
+        p = np.nan_to_num(np.exp(q - np.where(np.isfinite(top), top, 0.0)), copy=False)
+        total = p.sum(axis=2, keepdims=True)
+        p /= np.where(total > 0, total, 1.0)
+    # Each move's sources per target (at most a few: the cell behind, the cell itself at an edge), in the
+    # order np.bincount would add them, with their probabilities over the horizon: a step is then a few
+    # gathers over (moves, states) arrays instead of a bincount per move, the same sums in the same order
+    # (a move's terms added to 0.0 source by source, the moves' sums to 0.0 move by move).
+    n_moves = next_states.shape[1]
+    slots: list[tuple[np.ndarray, np.ndarray]] = []  # (sources (moves, S), probabilities (H, moves, S))
+    for a in range(n_moves):
+        (src,) = np.nonzero(next_states[:, a] >= 0)
+        dst = next_states[src, a]
+        order = np.argsort(dst, kind="stable")  # each target's sources together, in source order
+        first = np.searchsorted(dst[order], dst[order])  # where each one's target's group starts
+        rank = np.empty(len(src), dtype=np.int64)  # how many earlier sources share each one's target
+        rank[order] = np.arange(len(src)) - first
+        for k in range(int(rank.max(initial=-1)) + 1):
+            if k == len(slots):
+                slots.append((np.full((n_moves, n_states), n_states), np.zeros((horizon, n_moves, n_states))))
+            mine = rank == k
+            slots[k][0][a, dst[mine]] = src[mine]
+            slots[k][1][:, a, dst[mine]] = p[:, src[mine], a]
+    here = np.zeros(n_states + 1)  # the last entry: 0.0, what an empty slot gathers
     here[start] = 1.0
     out = np.zeros(n_states)
-    moves = [(a, next_states[:, a] >= 0) for a in range(next_states.shape[1])]
     for t in range(horizon):
-        out += here * p[t, :, EXIT]
+        out += here[:n_states] * p[t, :, EXIT]
+        into = np.zeros((n_moves, n_states))
+        for sources, prob in slots:
+            into += here[sources] * prob[t]
         step = np.zeros(n_states)
-        for a, ok in moves:
-            step += np.bincount(next_states[ok, a], here[ok] * p[t, ok, a], minlength=n_states)
-        here = step
+        for a in range(n_moves):
+            step += into[a]
+        here[:n_states] = step
     return out

@@ -9,11 +9,13 @@ import mujoco
 import numpy as np
 import pytest
 
+from stages.common.nav.mdp import EXIT, Grid
 from stages.validate_go1.episode import _REACH, Monitor
 from stages.validate_go1.go1_constants import JOINT_RANGES, LEG_SIDE
 from stages.validate_go1.ik import joint_angles, legs_ik
 from stages.validate_go1.mapping import RangeScanner
-from stages.validate_go1.occupancy import Occupancy
+from stages.validate_go1.occupancy import Occupancy, blocked_next_states
+from stages.validate_go1.planning import exit_distribution
 from tests.stages.validate_go1.conftest import scenario
 from tests.stages.validate_go1.speed_reference import REFERENCE, episode_trace, gait_targets, trace_arrays
 
@@ -102,3 +104,34 @@ def test_segment_free_is_the_point_by_point_test(rng: np.random.Generator) -> No
     got = [occ.segment_free(tuple(a), tuple(b)) for a, b in ends]
     assert got == [by_points(tuple(a), tuple(b)) for a, b in ends]
     assert 0.2 < np.mean(got) < 0.8
+
+
+def test_the_exit_distribution_is_the_per_move_bincount(rng: np.random.Generator) -> None:
+    # exit_distribution gathers each move's sources once; a step must add the same terms in the same order
+    # as a bincount per move (the code before), to the last bit
+    def per_move(q: np.ndarray, nxt: np.ndarray, start: int) -> np.ndarray:
+        top = q.max(axis=2, keepdims=True)
+        with np.errstate(invalid="ignore", over="ignore"):
+            p = np.nan_to_num(np.exp(q - np.where(np.isfinite(top), top, 0.0)))
+            p /= np.where(p.sum(axis=2, keepdims=True) > 0, p.sum(axis=2, keepdims=True), 1.0)
+        here, out = np.zeros(q.shape[1]), np.zeros(q.shape[1])
+        here[start] = 1.0
+        for t in range(q.shape[0]):
+            out += here * p[t, :, EXIT]
+            step = np.zeros(q.shape[1])
+            for a in range(nxt.shape[1]):
+                ok = nxt[:, a] >= 0
+                step += np.bincount(nxt[ok, a], here[ok] * p[t, ok, a], minlength=q.shape[1])
+            here = step
+        return out
+
+    for grid in (Grid((6.0, 5.0)), Grid((10.0, 8.0))):
+        blocked = rng.random(grid.n_states) < 0.15
+        nxt = blocked_next_states(grid, blocked)
+        q = rng.normal(0.0, 2.0, (24, grid.n_states, 9))
+        q[:, blocked] = -np.inf
+        q[rng.random(q.shape) < 0.05] = -np.inf
+        for start in rng.choice(np.flatnonzero(~blocked), 4, replace=False):
+            got, want = exit_distribution(q, nxt, int(start)), per_move(q, nxt, int(start))
+            np.testing.assert_array_equal(got, want)
+            assert 0.0 < want.sum() <= 1.0 + 1e-12 and (want > 0).sum() > 5  # spread over many cells
