@@ -29,11 +29,8 @@ FIGURES = ("nll_per_move", "final_distance_m", "success", "dtw_to_human_m", "str
 
 def _scored(run: Path, dataset: Path, *, workers: int, progress: bool) -> tuple[list[Any], float]:
     """The training stage's per-episode results of every model of ``run`` on ``dataset`` (contract D)."""
-    try:
-        from stages.train.score import score_dataset  # noqa: PLC0415 (torch: only when scoring)
-    except ImportError as err:
-        msg = f"{run}: this training stage cannot score a run on another dataset yet (no stages.train.score)"
-        raise ConfigError(msg) from err
+    from stages.train.score import score_dataset  # noqa: PLC0415 (torch: only when scoring)
+
     results, stay = score_dataset(run, dataset, workers=workers, progress=progress)
     return list(results), float(stay)
 
