@@ -32,7 +32,7 @@ import numpy as np
 
 from stages.common.nav.cue import CueSpec, CueTrack
 from stages.common.nav.mdp import Grid
-from stages.common.nav.sightings import Sightings, SightingStream
+from stages.common.nav.sightings import Sightings
 from stages.validate_go1.gait import Twist
 from stages.validate_go1.mapping import RangeScan
 from stages.validate_go1.observations import Observations
@@ -118,28 +118,41 @@ class LightMemory:
 
     def __post_init__(self) -> None:
         self._observed = Observations(self.spec)  # the cue, updated per sighting in O(1) (H3b)
-        self._ticks = SightingStream(1)  # every tick, appended in amortised O(1)
+        self._fed = 0  # sightings added to _observed so far: they are added when the cue is next read
+        self._ticks: tuple[list[float], list[Point], list[bool]] = ([], [], [])  # every tick: t, xy, in view
 
     def add(self, t: float, reading: LightReading) -> None:
         if reading.visible:
             self.t.append(t)
             self.xy.append(reading.estimate)
-            self._observed.add(t, *reading.estimate)
-        self._ticks.add(
-            t, np.asarray(reading.estimate if reading.visible else (0.0, 0.0)), in_view=reading.visible
-        )
+        self._ticks[0].append(t)
+        self._ticks[1].append(reading.estimate if reading.visible else (0.0, 0.0))
+        self._ticks[2].append(reading.visible)
 
     @property
     def seen(self) -> bool:
         return bool(self.t)
 
     def cue(self, t: float) -> CueTrack:
-        """The cue at ``t`` (one row): ``cue_at`` of every sighting, from running sums (no refit)."""
+        """The cue at ``t`` (one row): ``cue_at`` of every sighting, from running sums (no refit), each
+        sighting added to them once, in order, when the cue is first read after it (a sightings policy
+        never reads it)."""
+        for k in range(self._fed, len(self.t)):
+            self._observed.add(self.t[k], *self.xy[k])
+        self._fed = len(self.t)
         return self._observed.cue(t)
 
     def sightings(self) -> Sightings:
-        """Every tick so far as the observation stream (one light: fly 0)."""
-        return self._ticks.sightings()
+        """Every tick so far as the observation stream (one light: fly 0; checked by ``Sightings``: times
+        finite and sorted, positions finite)."""
+        t, xy, in_view = self._ticks
+        n = len(t)
+        return Sightings(
+            np.array(t, dtype=np.float64),
+            np.array(xy, dtype=np.float64).reshape(n, 2),
+            np.zeros(n, dtype=np.int64),
+            np.array(in_view, dtype=bool),
+        )
 
 
 @dataclass

@@ -9,13 +9,18 @@ import mujoco
 import numpy as np
 import pytest
 
+from stages.common.nav.cue import CueSpec
 from stages.common.nav.mdp import EXIT, Grid
+from stages.common.nav.sightings import SightingStream
 from stages.validate_go1.episode import _REACH, Monitor
 from stages.validate_go1.go1_constants import JOINT_RANGES, LEG_SIDE
 from stages.validate_go1.ik import joint_angles, legs_ik
 from stages.validate_go1.mapping import RangeScanner
+from stages.validate_go1.navigator import LightMemory
+from stages.validate_go1.observations import Observations
 from stages.validate_go1.occupancy import Occupancy, blocked_next_states
 from stages.validate_go1.planning import exit_distribution
+from stages.validate_go1.sensing import LightReading
 from tests.stages.validate_go1.conftest import scenario
 from tests.stages.validate_go1.speed_reference import REFERENCE, episode_trace, gait_targets, trace_arrays
 
@@ -135,3 +140,26 @@ def test_the_exit_distribution_is_the_per_move_bincount(rng: np.random.Generator
             got, want = exit_distribution(q, nxt, int(start)), per_move(q, nxt, int(start))
             np.testing.assert_array_equal(got, want)
             assert 0.0 < want.sum() <= 1.0 + 1e-12 and (want > 0).sum() > 5  # spread over many cells
+
+
+def test_the_light_memory_is_the_eager_stream_and_cue(rng: np.random.Generator) -> None:
+    # LightMemory keeps its ticks in lists and adds sightings to the cue's sums only when the cue is read:
+    # the stream and every cue must be those of a SightingStream and Observations fed tick by tick
+    memory, stream, eager = LightMemory(CueSpec()), SightingStream(1), Observations(CueSpec())
+    for k in range(300):
+        t, visible = 0.1 * k, bool(rng.random() < 0.6)
+        xy = (float(np.cos(t) + rng.normal(0, 0.05)), float(np.sin(t) + rng.normal(0, 0.05)))
+        reading = LightReading(visible, 0.0, 1.0, xy) if visible else LightReading(False)
+        memory.add(t, reading)
+        stream.add(t, np.asarray(xy if visible else (0.0, 0.0)), in_view=visible)
+        if visible:
+            eager.add(t, *xy)
+        if k % 7 == 0 and memory.seen:  # read the cue now and then, as a cue navigator does every tick
+            got, want = memory.cue(t), eager.cue(t)
+            np.testing.assert_array_equal(got.points, want.points)
+            np.testing.assert_array_equal(got.scalars, want.scalars)
+    got_s, want_s = memory.sightings(), stream.sightings()
+    for name in ("t", "xy", "fly", "in_view"):
+        np.testing.assert_array_equal(getattr(got_s, name), getattr(want_s, name), err_msg=name)
+        assert getattr(got_s, name).dtype == getattr(want_s, name).dtype
+    assert 100 < int(got_s.in_view.sum()) < 250
