@@ -241,9 +241,13 @@ def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.
     state within the horizon (its state distribution carried forward step by step, the exit's share of each
     state's mass kept where it is)."""
     horizon, n_states, _ = q.shape
-    top = q.max(axis=2, keepdims=True)
+    top = q[:, :, :1].copy()  # q.max(axis=2, keepdims=True), move by move (a max is exact in any order)
+    for a in range(1, q.shape[2]):
+        np.maximum(top, q[:, :, a : a + 1], out=top)
     with np.errstate(invalid="ignore", over="ignore"):
-        p = np.nan_to_num(np.exp(q - np.where(np.isfinite(top), top, 0.0)), copy=False)
+        p = np.exp(q - np.where(np.isfinite(top), top, 0.0))
+        if np.isnan(top).any() or np.isposinf(top).any():  # else p lies in [0, 1]: nothing to replace
+            p = np.nan_to_num(p, copy=False)
         total = p.sum(axis=2, keepdims=True)
         p /= np.where(total > 0, total, 1.0)
     # Each move's sources per target (at most a few: the cell behind, the cell itself at an edge), in the

@@ -136,6 +136,9 @@ def test_the_exit_distribution_is_the_per_move_bincount(rng: np.random.Generator
         q = rng.normal(0.0, 2.0, (24, grid.n_states, 9))
         q[:, blocked] = -np.inf
         q[rng.random(q.shape) < 0.05] = -np.inf
+        if grid.n_states > 200:  # a +inf and a NaN: the soft policy's replacements of them
+            free = np.flatnonzero(~blocked)
+            q[3, free[5], 2], q[4, free[9], 6] = np.inf, np.nan
         for start in rng.choice(np.flatnonzero(~blocked), 4, replace=False):
             got, want = exit_distribution(q, nxt, int(start)), per_move(q, nxt, int(start))
             np.testing.assert_array_equal(got, want)
