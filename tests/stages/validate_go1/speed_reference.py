@@ -3,29 +3,39 @@
 ``python -m tests.stages.validate_go1.speed_reference`` writes ``data/speed_reference.npz`` from the code
 as it stands: it was run on the per-leg float gait and the episode loop before they were vectorised and
 trimmed (issue 18, speed), so the tests compare the new code against the old code's numbers.
+``python -m tests.stages.validate_go1.speed_reference policy`` writes ``data/speed_reference_policy.npz``:
+the same scenario walked by the policy navigator on a small saved sightings policy (``data/speed_policy``,
+5 epochs on 16 synthetic walkers: the ``small_policy`` fixture's), run on the code before the search, map,
+scan, light-memory and exit-mass speed work (commit ``51aadcd``).
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from stages.common.nav.policy import Policy
+from stages.validate_go1.baselines import make_controller
 from stages.validate_go1.episode import Trace, run_episode
 from stages.validate_go1.gait import GaitController, Measurement
 from stages.validate_go1.go1_constants import HOME_JOINTS
 from stages.validate_go1.mapping import RangeScanner
 from stages.validate_go1.model import resolve_go1
-from stages.validate_go1.navigator import Navigator
+from stages.validate_go1.navigator import Navigator, PolicyNavigator
 from stages.validate_go1.occupancy import Occupancy
 from stages.validate_go1.scenarios import LightOrbit, Push, Scenario
 from stages.validate_go1.scene import SceneSpec, build_scene
 from stages.validate_go1.sensing import LightSensor
 
 REFERENCE = Path(__file__).parent / "data" / "speed_reference.npz"
+POLICY_REFERENCE = Path(__file__).parent / "data" / "speed_reference_policy.npz"
+SPEED_POLICY = Path(__file__).parent / "data" / "speed_policy"
 GAIT_TICKS = 800
 EPISODE_S = 8.0
+POLICY_EPISODE_S = 12.0  # long enough to ask for the stop point's exit mass (three times)
 
 
 def gait_inputs() -> list[tuple[tuple[float, float, float], Measurement]]:
@@ -70,21 +80,28 @@ def episode_scenario() -> Scenario:
     )
 
 
-def episode_trace() -> Trace:
-    """The circle_fit navigator's trace of :func:`episode_scenario` for EPISODE_S, seeds fixed."""
+def episode_trace(controller: str = "circle_fit") -> Trace:
+    """The ``controller``'s trace of :func:`episode_scenario`, seeds fixed: the circle_fit navigator for
+    EPISODE_S, or ``policy`` (the policy navigator on :data:`SPEED_POLICY`) for POLICY_EPISODE_S."""
     s = episode_scenario()
     scene = build_scene(
         resolve_go1("builtin"), SceneSpec(s.room_size, s.light_at(0.0), s.goal, s.goal_radius, s.obstacles)
     )
     scene.randomise(s.friction_scale, s.trunk_mass_delta)
+    if controller == "circle_fit":
+        nav: Navigator | PolicyNavigator = Navigator(Occupancy(s.room_size), s.start[:2], "circle_fit")
+    else:
+        made = make_controller("policy", s, Policy.load(SPEED_POLICY), np.random.default_rng(2))
+        assert isinstance(made, PolicyNavigator)
+        nav = made
     return run_episode(
         scene,
         mujoco.MjData(scene.model),
         s,
-        Navigator(Occupancy(s.room_size), s.start[:2], "circle_fit"),
+        nav,
         gait=GaitController(),
         sensor=LightSensor(scene, np.random.default_rng(0)),
-        timeout_s=EPISODE_S,
+        timeout_s=EPISODE_S if controller == "circle_fit" else POLICY_EPISODE_S,
         scanner=RangeScanner(scene, np.random.default_rng(1)),
     )
 
@@ -103,8 +120,13 @@ def trace_arrays(trace: Trace) -> dict[str, np.ndarray]:
     }
 
 
-def main() -> int:
+def main(argv: list[str]) -> int:
     REFERENCE.parent.mkdir(parents=True, exist_ok=True)
+    if argv == ["policy"]:
+        arrays = {f"trace_{k}": v for k, v in trace_arrays(episode_trace("policy")).items()}
+        np.savez_compressed(POLICY_REFERENCE, **arrays)
+        print(f"wrote {POLICY_REFERENCE}")
+        return 0
     arrays = {f"trace_{k}": v for k, v in trace_arrays(episode_trace()).items()}
     np.savez_compressed(REFERENCE, gait=gait_targets(), **arrays)
     print(f"wrote {REFERENCE}")
@@ -112,4 +134,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(main(sys.argv[1:]))

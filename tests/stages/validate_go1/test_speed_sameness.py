@@ -22,7 +22,13 @@ from stages.validate_go1.occupancy import Occupancy, blocked_next_states
 from stages.validate_go1.planning import exit_distribution
 from stages.validate_go1.sensing import LightReading
 from tests.stages.validate_go1.conftest import scenario
-from tests.stages.validate_go1.speed_reference import REFERENCE, episode_trace, gait_targets, trace_arrays
+from tests.stages.validate_go1.speed_reference import (
+    POLICY_REFERENCE,
+    REFERENCE,
+    episode_trace,
+    gait_targets,
+    trace_arrays,
+)
 
 
 @pytest.fixture(scope="module")
@@ -45,14 +51,17 @@ def test_gait_targets_are_the_old_ones(saved: dict[str, np.ndarray]) -> None:
     np.testing.assert_allclose(gait_targets(), saved["gait"], rtol=0, atol=1e-12)
 
 
-def test_a_short_episode_is_the_old_one(saved: dict[str, np.ndarray]) -> None:
-    got = trace_arrays(episode_trace())
+def _assert_same_trace(got: dict[str, np.ndarray], saved: dict[str, np.ndarray]) -> None:
     np.testing.assert_allclose(got["pose"], saved["trace_pose"], rtol=0, atol=1e-9)
     np.testing.assert_allclose(got["body"], saved["trace_body"], rtol=0, atol=1e-4)  # rounded to 4 places
     for key in ("commands", "readings", "light"):
         np.testing.assert_allclose(got[key], saved[f"trace_{key}"], rtol=0, atol=1e-9, err_msg=key)
     for key in ("modes", "counts", "outcome"):
         np.testing.assert_array_equal(got[key], saved[f"trace_{key}"], err_msg=key)
+
+
+def test_a_short_episode_is_the_old_one(saved: dict[str, np.ndarray]) -> None:
+    _assert_same_trace(trace_arrays(episode_trace()), saved)
 
 
 def test_the_monitor_looks_for_contacts_wherever_a_part_of_the_robot_can_reach(make_scene, rng) -> None:
@@ -166,3 +175,13 @@ def test_the_light_memory_is_the_eager_stream_and_cue(rng: np.random.Generator) 
         np.testing.assert_array_equal(getattr(got_s, name), getattr(want_s, name), err_msg=name)
         assert getattr(got_s, name).dtype == getattr(want_s, name).dtype
     assert 100 < int(got_s.in_view.sum()) < 250
+
+
+def test_a_short_policy_episode_is_the_old_one() -> None:
+    # the policy navigator on a small saved sightings policy: its decisions, stop points (the exit mass,
+    # asked three times), light memory, map and scans as the code before the speed work gave them
+    with np.load(POLICY_REFERENCE) as z:
+        saved = {k: z[k] for k in z.files}
+    got = trace_arrays(episode_trace("policy"))
+    _assert_same_trace(got, saved)
+    assert got["counts"][1] > 10  # it decided again and again
