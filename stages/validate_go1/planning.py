@@ -277,8 +277,5 @@ def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.
         into = np.zeros((n_moves, n_states))
         for sources, prob in slots:
             into += here[sources] * prob[t]
-        step = np.zeros(n_states)
-        for a in range(n_moves):
-            step += into[a]
-        here[:n_states] = step
+        np.add.reduce(into, axis=0, out=here[:n_states])  # row by row, as 0.0 += each move's did (terms >= 0)
     return out
