@@ -146,7 +146,7 @@ def _run_jobs(config: TrainConfig, jobs: list[FoldJob]) -> list[FoldOutcome]:
 
 
 def _write_model(
-    config: TrainConfig, final: FoldOutcome, grid: Grid, manifest_sha: str | None, people: int
+    config: TrainConfig, final: FoldOutcome, grid: Grid, manifest_sha: str | None, job: FoldJob
 ) -> None:
     sha = write_weights(config.out / WEIGHTS_NAME, final.weights)
     training = {
@@ -155,8 +155,10 @@ def _write_model(
         "max_epochs_per_stage": config.epochs,
         "best_epochs": [s["best_epoch"] for s in final.stages],
         "seed": config.seed,
-        "train_participants": people,
+        "train_participants": len({d.participant for d in job.train}),
         "validation": "participant fold 0 chose the epochs; every other participant trained",
+        # the people this model never trained on (the Go1 stage replays their trials as unseen humans)
+        "held_out_participants": sorted({d.participant for d in job.validation}),
     }
     spec = run_spec(
         grid,
@@ -209,7 +211,7 @@ def train_on_demos(
     jobs = _plan_jobs(config, demos, grid, fp)
     outcomes = _run_jobs(config, jobs)
     final, scored = outcomes[0], outcomes[1:]
-    _write_model(config, final, grid, manifest_sha, len(jobs[0].train))
+    _write_model(config, final, grid, manifest_sha, jobs[0])
     by_order: dict[str, list[list[tuple[Any, float]]]] = {}
     repeats = [f.repeat for _ in _orders(config) for f in _cv_folds(config, demos)]  # as _plan_jobs
     for repeat, o in zip(repeats, scored, strict=True):

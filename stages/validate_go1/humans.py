@@ -2,11 +2,11 @@
 
 From a dataset (``--humans DATASET``, read with the project's loader) the people the exported policy never
 trained on are taken. When the policy's training record names this dataset (its ``manifest.json`` hash),
-they are fold 0 of ``stages.common.io.splits.participant_folds`` (k = 5, training's default, or the
-number of people when fewer): the exported policy's training holds them out (they only choose its number
-of epochs; ``stages/train/cv.py final_split``; a policy trained with another ``--folds`` held out another
-fold 0, which the artifact does not record). When it names another dataset, every person of this one is
-new to the policy. Of their test-block trials (the hidden goal, as in DeFINE's test blocks) with a
+they are the people it lists as ``held_out_participants`` (the final model's epoch choosers, whom it never
+trained on: ``stages/train/cv.py final_split``); an older artifact without that list is taken to hold out
+fold 0 of ``stages.common.io.splits.participant_folds`` with k = 5 (training's default; a policy trained
+with another ``--folds`` held out another fold 0). When it names another dataset, every person of this one
+is new to the policy. Of their test-block trials (the hidden goal, as in DeFINE's test blocks) with a
 resolved goal and a fly track, ``n`` are chosen, dealt round-robin over the people in sorted order, each
 person's taken in a spread order (index ``i`` ranked by ``frac(0.618 i)``) so they span sessions and
 layouts.
@@ -169,6 +169,10 @@ def held_out_people(
     trained_on = (training or {}).get("dataset_manifest_sha256")
     if trained_on and trained_on != sha256_file(dataset / "manifest.json"):
         return sorted(people), "all: the policy was trained on another dataset"
+    named = (training or {}).get("held_out_participants")
+    if isinstance(named, list):  # the artifact says whom it never trained on
+        held = sorted(set(people) & {str(p) for p in named})
+        return held, f"the {len(held)} people the policy never trained on (its training record)"
     k = max(2, min(FOLDS, len(people)))
     return participant_folds(people, k)[0], f"fold 0 of {k} participant folds: the policy's epoch choosers"
 

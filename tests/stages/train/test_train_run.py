@@ -48,6 +48,9 @@ def test_cli_tiers_train_export(tmp_path: Path) -> None:
     assert main(["export", str(run_dir), "--out", str(policy_dir)]) == 0
     policy = Policy.load(policy_dir)
     assert policy.meta["training"]["dataset_manifest_sha256"] == metrics["dataset"]["manifest_sha256"]
+    # whom the exported model never trained on: the final split's epoch choosers (fold 0 of 2: one person)
+    held = policy.meta["training"]["held_out_participants"]
+    assert len(held) == 1 and policy.meta["training"]["train_participants"] == 1
     seen = SightingStream()
     for t in np.arange(0.0, 2.0, 0.1):
         seen.add(float(t), np.array([2.0 + np.cos(t), 3.0 + np.sin(t)]))

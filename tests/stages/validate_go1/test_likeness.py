@@ -61,6 +61,12 @@ def test_human_trials_rebuild_the_held_out_persons_test_trial(tmp_path: Path) ->
     assert human_trials(dataset, 5, {"dataset_manifest_sha256": sha256_file(dataset / "manifest.json")}) == [
         trial
     ]
+    # a policy that lists whom it never trained on: exactly those people, here the second one
+    sha = sha256_file(dataset / "manifest.json")
+    second = sorted(PARTICIPANTS)[1]
+    (named,) = human_trials(dataset, 5, {"dataset_manifest_sha256": sha, "held_out_participants": [second]})
+    assert named.episode_id.startswith(second) and "never trained on" in named.record()["held_out"]
+    assert human_trials(dataset, 5, {"dataset_manifest_sha256": sha, "held_out_participants": []}) == []
     assert human_trials(dataset, 0) == []
     with pytest.raises(ScenarioError, match="cannot read human trials"):
         human_trials(tmp_path / "nothing", 3)
