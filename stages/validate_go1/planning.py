@@ -12,7 +12,9 @@ soft value iteration (as ``Policy.plan`` does). The moves are those of
 (:mod:`~stages.validate_go1.mapping`) found blocked. ``stop`` is the soft policy's most likely action at
 the robot's cell being EXIT, ``p_exit`` that action's probability, ``waypoints`` the greedy path from the
 robot's cell until it exits, ``next_xy`` the next cell's centre (None when it stops). The value iteration
-is cached per plan and blocked map: deciding again costs one lookup and a rollout until either changes.
+is cached per plan and blocked map: deciding again costs one lookup and a rollout until either changes;
+a new one writes into the arrays of one no longer used (a sightings policy's earlier plan, or an entry of
+a cleared cache), so planning touches no fresh memory.
 
 **When a sightings policy plans** (:meth:`PolicyPlanner.plan_time`): as training replans
 (``stages.common.nav.sighting_features.epochs``), the assumption of its causal likelihood. Decision epochs
@@ -88,6 +90,7 @@ class PolicyPlanner:
         self.grid = self.policy.grid(self.room_size)
         self._centres = self.grid.centres()
         self._cache: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
+        self._spare: tuple[np.ndarray, np.ndarray] | None = None  # the tables of a plan no longer used
         self._plan: tuple[int, float, int] | None = None  # sightings: (plan number, its time, sightings)
         self._epoch_checked = -1
         self._plan_rewards: tuple[int, np.ndarray, np.ndarray] | None = None
@@ -111,6 +114,14 @@ class PolicyPlanner:
             return
         self.blocked = blocked
         self._next = blocked_next_states(self.grid, blocked)
+        self._retire()
+
+    def _retire(self) -> None:
+        """Empty the value-iteration cache, keeping one entry's arrays for the next value iteration to
+        write into (``soft_value_iteration(out=...)``: fresh arrays cost more in page faults than the
+        arithmetic). Nothing outside the planner holds them: decisions and exit masses are copies."""
+        if self._cache:
+            self._spare = next(iter(self._cache.values()))
         self._cache.clear()
 
     @property
@@ -185,11 +196,13 @@ class PolicyPlanner:
         :meth:`state_key`; cleared when the blocked map changes)."""
         key = self.state_key(seen, now)
         if key not in self._cache:
-            if len(self._cache) > 64:
-                self._cache.clear()
+            if len(self._cache) > 64 or self.policy.feature_kind == "sightings":
+                self._retire()  # a sightings policy's earlier plans are never in force again
             r, e = self._rewards(seen, now)
-            horizon = self.policy.horizon
-            self._cache[key] = soft_value_iteration(r, e, self._move_costs(), self._next, horizon)
+            out, self._spare = self._spare, None
+            self._cache[key] = soft_value_iteration(
+                r, e, self._move_costs(), self._next, self.policy.horizon, out=out
+            )
         return self._cache[key]
 
     def _q(self, seen: Seen, now: float) -> np.ndarray:

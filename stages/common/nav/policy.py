@@ -143,15 +143,89 @@ def mlp_forward(layers: Layers, x: np.ndarray) -> np.ndarray:
 
 
 def soft_value_iteration(
-    reward: np.ndarray, exit_reward: np.ndarray, move_cost: np.ndarray, next_states: np.ndarray, horizon: int
+    reward: np.ndarray,
+    exit_reward: np.ndarray,
+    move_cost: np.ndarray,
+    next_states: np.ndarray,
+    horizon: int,
+    *,
+    out: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``Q (H, S, 9)`` and ``V (H + 1, S)`` of the module doc's recursion (``-inf`` where a wall blocks).
 
     ``reward`` and ``exit_reward`` are ``(S,)`` (the same at every step) or ``(H, S)`` (one row per step).
     Each step works on ``(9, S)`` rows (reductions across the actions are elementwise over the states);
     the log-sum-exp adds the nine terms in the order numpy's own sum over a row of nine does, so the
-    numbers are those of ``np.exp(q - top).sum(axis=1)`` on ``(S, 9)``.
+    numbers are those of ``np.exp(q - top).sum(axis=1)`` on ``(S, 9)``. ``out``: arrays ``Q (H, S, 9)``
+    and ``V (H + 1, S)`` to write the tables into (and return), e.g. those of a plan no longer used: a
+    caller that plans again and again then touches no fresh memory (a fresh ``Q`` of 400 cells x 48
+    steps costs more in page faults than its arithmetic).
     """
+    n_states = reward.shape[-1]
+    q, v = (
+        out
+        if out is not None
+        else (np.empty((horizon, n_states, N_ACTIONS)), np.empty((horizon + 1, n_states)))
+    )
+    if q.shape != (horizon, n_states, N_ACTIONS) or v.shape != (horizon + 1, n_states):
+        raise ConfigError(f"soft_value_iteration: out has shapes {q.shape}, {v.shape} for {horizon} steps")
+    if not _bounded(reward, exit_reward, move_cost, horizon):
+        return _soft_value_iteration_any(reward, exit_reward, move_cost, next_states, horizon, q_out=q, v=v)
+    # Every reward and cost finite and far from overflow: every state's best option (the exit at least) is
+    # finite at every step, so the shift needs no replacement, and no V is +inf, NaN or -0.0 (V = top +
+    # log(sum) with sum >= 1): a blocked move's -inf gathered from a sentinel entry is V + (-inf) exactly
+    # and a free move's V + 0.0 is V, the numbers of the general recursion to the bit.
+    into = np.where(next_states < 0, n_states, next_states).T  # (8, S); n_states: the -inf sentinel
+    cost = np.asarray(move_cost, dtype=np.float64)[:, None]
+    fixed = reward.ndim == 1 and exit_reward.ndim == 1
+    r_all = np.broadcast_to(reward, (horizon, n_states))
+    e_all = np.broadcast_to(exit_reward, (horizon, n_states))
+    qt = np.empty((N_ACTIONS, n_states))
+    moves = qt[:N_MOVES]
+    stay = reward[None, :] + cost if fixed else np.empty((N_MOVES, n_states))
+    if fixed:
+        np.add(reward, exit_reward, out=qt[EXIT])
+    after = np.full(n_states + 1, -np.inf)  # V_{t+1} and the sentinel
+    w, top, pairs, quads = (np.empty((n, n_states)) for n in (N_ACTIONS, 1, 4, 2))
+    v[horizon] = -np.inf
+    for t in range(horizon - 1, -1, -1):
+        if not fixed:
+            np.add(r_all[t][None, :], cost, out=stay)
+            np.add(r_all[t], e_all[t], out=qt[EXIT])
+        np.add(after[into], stay, out=moves)
+        np.maximum.reduce(qt, axis=0, out=top[0])
+        np.exp(np.subtract(qt, top, out=w), out=w)
+        np.add(w[0:8:2], w[1:8:2], out=pairs)  # (w0 + w1), (w2 + w3), (w4 + w5), (w6 + w7)
+        np.add(pairs[0::2], pairs[1::2], out=quads)
+        total = v[t]
+        np.add(np.add(quads[0], quads[1], out=total), w[EXIT], out=total)
+        np.add(top[0], np.log(total, out=total), out=total)
+        after[:n_states] = total
+        np.copyto(q[t].T, qt)
+    return q, v
+
+
+def _bounded(reward: np.ndarray, exit_reward: np.ndarray, move_cost: np.ndarray, horizon: int) -> bool:
+    """Whether every reward and cost is finite and no value of ``horizon`` steps can come near overflow
+    (``|V_t| <= max|r + e| + (H - t) (max|r| + max|c| + log 9)``)."""
+    parts = (np.asarray(reward), np.asarray(exit_reward), np.asarray(move_cost))
+    if not all(np.isfinite(x).all() for x in parts):
+        return False
+    r, e, c = (float(np.abs(x).max(initial=0.0)) for x in parts)
+    return (r + e) + horizon * (r + c + 3.0) < 1e300
+
+
+def _soft_value_iteration_any(
+    reward: np.ndarray,
+    exit_reward: np.ndarray,
+    move_cost: np.ndarray,
+    next_states: np.ndarray,
+    horizon: int,
+    *,
+    q_out: np.ndarray,
+    v: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`soft_value_iteration` for any rewards (infinite, NaN or huge ones too), into ``q_out, v``."""
     n_states = reward.shape[-1]
     blocked = next_states < 0
     into = np.ascontiguousarray(np.where(blocked, 0, next_states).T)  # (8, S)
@@ -161,11 +235,10 @@ def soft_value_iteration(
     cost = np.asarray(move_cost, dtype=np.float64)[:, None]
     fixed = reward.ndim == 1 and exit_reward.ndim == 1
     stay_cost, stay_exit = (reward[None, :] + cost, reward + exit_reward) if fixed else (None, None)
-    q = np.empty((horizon, N_ACTIONS, n_states))
-    v = np.full((horizon + 1, n_states), -np.inf)
+    qt = np.empty((N_ACTIONS, n_states))
+    v[:] = -np.inf
     w = np.empty((N_ACTIONS, n_states))
     for t in range(horizon - 1, -1, -1):
-        qt = q[t]
         nv = np.take(v[t + 1], into)
         nv += wall
         np.add(r_all[t][None, :] + cost if stay_cost is None else stay_cost, nv, out=qt[:N_MOVES])
@@ -175,7 +248,8 @@ def soft_value_iteration(
         np.exp(np.subtract(qt, safe, out=w), out=w)
         with np.errstate(divide="ignore"):
             v[t] = safe + np.log(_action_sum(w))
-    return np.ascontiguousarray(q.transpose(0, 2, 1)), v
+        np.copyto(q_out[t].T, qt)
+    return q_out, v
 
 
 def _action_sum(w: np.ndarray) -> np.ndarray:

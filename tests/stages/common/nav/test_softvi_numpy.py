@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from schemas.errors import ConfigError
+from stages.common.nav import policy as policy_module
 from stages.common.nav.mdp import EXIT, N_ACTIONS, N_MOVES, Grid
 from stages.common.nav.policy import soft_value_iteration
 
@@ -41,3 +44,33 @@ def test_value_iteration_equals_the_recursion_with_walls_and_rewards_per_step() 
         np.testing.assert_allclose(q[np.isfinite(q0)], q0[np.isfinite(q0)], rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(v[np.isfinite(v0)], v0[np.isfinite(v0)], rtol=1e-12, atol=1e-12)
         assert np.array_equal(q.argmax(axis=2), q0.argmax(axis=2))
+
+
+def test_the_bounded_path_and_given_arrays_give_the_general_recursion_to_the_bit() -> None:
+    # finite rewards take the sentinel path (no shift replacement); written into used arrays (NaN-filled),
+    # the tables are the general path's bit for bit; non-finite rewards take the general path
+    grid = Grid((6.0, 4.0), 0.5)
+    rng = np.random.default_rng(7)
+    nxt = grid.next_states().copy()
+    nxt[rng.random(nxt.shape) < 0.2] = -1
+    nxt[7] = -1
+    c = -rng.uniform(0.1, 1.0, N_MOVES)
+    n, h = grid.n_states, 12
+    cases = [(rng.normal(size=n), rng.normal(size=n)), (rng.normal(size=(h, n)), 5 * rng.normal(size=n))]
+    cases.append((np.where(np.arange(n) == 3, -0.0, rng.normal(size=n)), np.zeros(n)))  # a -0.0 reward
+    for r, e in cases:
+        used = (np.full((h, n, N_ACTIONS), np.nan), np.full((h + 1, n), np.nan))
+        got = soft_value_iteration(r, e, c, nxt, h, out=used)
+        assert got[0] is used[0] and got[1] is used[1]
+        fresh = (np.empty((h, n, N_ACTIONS)), np.empty((h + 1, n)))
+        want = policy_module._soft_value_iteration_any(r, e, c, nxt, h, q_out=fresh[0], v=fresh[1])
+        for a, b in zip(got, want, strict=True):
+            assert a.tobytes() == b.tobytes()
+    r, e = rng.normal(size=n), rng.normal(size=n)
+    r[[2, 5]] = -np.inf, 1e306  # a cell never worth entering, and one too large for the bounded path
+    q, v = soft_value_iteration(r, e, c, nxt, h)
+    q0, v0 = _written_out(r, e, c, nxt, h)
+    assert np.array_equal(np.isinf(v), np.isinf(v0)) and np.isneginf(v[:h, 2]).all()
+    assert np.array_equal(q.argmax(axis=2), q0.argmax(axis=2))
+    with pytest.raises(ConfigError, match="out has shapes"):
+        soft_value_iteration(r, e, c, nxt, h, out=(np.empty((h, n, 9)), np.empty((h, n))))
