@@ -38,6 +38,7 @@ __all__ = [
     "decode_episode",
     "decode_metadata",
     "episode_from_topics",
+    "exact_poses",
     "fly_channel",
     "fly_number",
 ]
@@ -205,35 +206,54 @@ def _stamps_equal(log_times: np.ndarray, stamps: np.ndarray, topic: str, path: P
         )
 
 
-def _pose_rows(messages: list[tuple[int, bytes]], topic: str, path: Path) -> list[Any]:
-    """``(sec, nsec, x, y, z, q_z, q_w)`` per message: by one regular expression over all messages when
-    every one has the writer's exact form, else by JSON."""
+#: A pose channel decoded: ``(timestamps (N, 2) int64 sec and nsec, values (N, 5) x, y, z, q_z, q_w)``.
+PoseArrays = tuple[np.ndarray, np.ndarray]
+
+
+def exact_poses(messages: list[tuple[int, bytes]]) -> PoseArrays | None:
+    """The pose channel's arrays when every message has the writer's exact form (one regular expression
+    over all messages, the captured numbers read by one ``json.loads``), else None (never raises: a
+    channel in another form goes the JSON way, where its problem is worded)."""
     joined = b"\n".join(data for _, data in messages)
-    if joined.count(b"\n") == len(messages) - 1:  # no message holds a line break of its own
-        rows = _POSE.findall(joined)
-        if len(rows) == len(messages):
-            return rows
+    if joined.count(b"\n") != len(messages) - 1:  # a message holding a line break of its own
+        return None
+    rows = _POSE.findall(joined)
+    if len(rows) != len(messages) or not rows:
+        return None
     try:
-        return [
+        flat = json.loads(b"[" + b",".join(b",".join(row) for row in rows) + b"]")
+        stamps = np.array([flat[0::7], flat[1::7]], dtype=np.int64).T
+        values = np.array(flat, dtype=np.float64).reshape(-1, 7)[:, 2:]
+    except (ValueError, OverflowError, RecursionError):
+        return None
+    return stamps, values
+
+
+def _json_poses(messages: list[tuple[int, bytes]], topic: str, path: Path) -> PoseArrays:
+    decoded = _json_list(messages, topic, path)
+    try:
+        rows = [
             (m["timestamp"]["sec"], m["timestamp"]["nsec"], p["x"], p["y"], p["z"], q["z"], q["w"])
-            for m in _json_list(messages, topic, path)
+            for m in decoded
             for p, q in ((m["pose"]["position"], m["pose"]["orientation"]),)
         ]
-    except (KeyError, TypeError) as err:
-        raise ReaderError(f"{path}: a {topic} message is not a foxglove.PoseInFrame ({err!r})") from err
-
-
-def _poses(messages: list[tuple[int, bytes]], topic: str, path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """``(log_times (N,), values (N, 5): x, y, z, q_z, q_w)`` of a pose channel."""
-    log_times = np.fromiter((ns for ns, _ in messages), dtype=np.int64, count=len(messages))
-    rows = _pose_rows(messages, topic, path)
-    try:
         values = np.array(rows, dtype=np.float64).reshape(-1, 7) if rows else np.zeros((0, 7))
-    except (TypeError, ValueError) as err:
+    except (KeyError, TypeError, ValueError) as err:
         raise ReaderError(f"{path}: a {topic} message is not a foxglove.PoseInFrame ({err!r})") from err
     stamps = np.array([(int(r[0]), int(r[1])) for r in rows], dtype=np.int64).reshape(-1, 2)
+    return stamps, values[:, 2:]
+
+
+def _poses(
+    messages: list[tuple[int, bytes]], topic: str, path: Path, decoded: dict[str, PoseArrays]
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(log_times (N,), values (N, 5): x, y, z, q_z, q_w)`` of a pose channel (its arrays from
+    ``decoded`` when the caller has run :func:`exact_poses` on these messages already)."""
+    log_times = np.fromiter((ns for ns, _ in messages), dtype=np.int64, count=len(messages))
+    arrays = decoded.get(topic) or exact_poses(messages) or _json_poses(messages, topic, path)
+    stamps, values = arrays
     _stamps_equal(log_times, stamps, topic, path)
-    return log_times, values[:, 2:]
+    return log_times, values
 
 
 def _raw_template(first: bytes) -> re.Pattern[bytes] | None:
@@ -316,21 +336,26 @@ def decode_episode(data: bytes, path: Path) -> Episode:
 
 
 def episode_from_topics(
-    meta: dict[str, Any], topics: dict[str, list[tuple[int, bytes]]], path: Path
+    meta: dict[str, Any],
+    topics: dict[str, list[tuple[int, bytes]]],
+    path: Path,
+    decoded: dict[str, PoseArrays] | None = None,
 ) -> Episode:
     """The :class:`Episode` of decoded metadata and each topic's ``(log time ns, message bytes)`` in file
     order; the times and shapes are checked here (the MIRACLE pipeline's strict reader checks every
-    record's schema first, then builds its episodes with this)."""
-    times, pose = _poses(topics.get("/participant/pose", []), "/participant/pose", path)
+    record's schema first, then builds its episodes with this). ``decoded``: pose topics whose messages
+    the caller has read with :func:`exact_poses` already (not read twice)."""
+    decoded = decoded or {}
+    times, pose = _poses(topics.get("/participant/pose", []), "/participant/pose", path, decoded)
     if len(times) == 0 or times[0] != 0 or np.any(np.diff(times) <= 0):
         raise ReaderError(f"{path}: pose times do not start at 0 and strictly increase; the file is damaged")
     raw_times, row_index, raw, repaired = _raw_rows(topics.get("/participant/raw", []), path)
     if not np.array_equal(raw_times, times):
         raise ReaderError(f"{path}: /participant/raw is not one row per pose at the pose's time")
-    at, stim = _on_poses(times, topics.get("/stimulus/pose", []), "/stimulus/pose", path)
+    at, stim = _on_poses(times, topics.get("/stimulus/pose", []), "/stimulus/pose", path, decoded)
     stimulus = np.full((len(times), 2), np.nan)
     stimulus[at] = stim[:, :2]
-    flies, goals = _flies(meta, times, topics, path)
+    flies, goals = _flies(meta, times, topics, path, decoded)
     yaw = np.array([_yaw(qz, qw) for qz, qw in pose[:, 3:5].tolist()], dtype=np.float64)
     return Episode(
         path, meta, times / 1e9, pose[:, :2].copy(), yaw, stimulus, row_index, raw, repaired, flies, goals
@@ -338,10 +363,14 @@ def episode_from_topics(
 
 
 def _on_poses(
-    times: np.ndarray, messages: list[tuple[int, bytes]], topic: str, path: Path
+    times: np.ndarray,
+    messages: list[tuple[int, bytes]],
+    topic: str,
+    path: Path,
+    decoded: dict[str, PoseArrays],
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(row of each message (K,), values (K, 5))`` of a stimulus channel whose times are pose times."""
-    stim_times, stim = _poses(messages, topic, path)
+    stim_times, stim = _poses(messages, topic, path, decoded)
     at = np.searchsorted(times, stim_times)
     if np.any(at >= len(times)) or not np.array_equal(times[np.minimum(at, len(times) - 1)], stim_times):
         raise ReaderError(f"{path}: a {topic} message has no participant pose at its time")
@@ -351,7 +380,11 @@ def _on_poses(
 
 
 def _flies(
-    meta: dict[str, Any], times: np.ndarray, topics: dict[str, list[tuple[int, bytes]]], path: Path
+    meta: dict[str, Any],
+    times: np.ndarray,
+    topics: dict[str, list[tuple[int, bytes]]],
+    path: Path,
+    decoded: dict[str, PoseArrays],
 ) -> tuple[tuple[tuple[np.ndarray, np.ndarray], ...], tuple[int, ...]]:
     """Each fly channel's ``(t, xy)`` in goal order, checked against the flies the metadata lists."""
     try:
@@ -366,6 +399,6 @@ def _flies(
     flies = []
     for goal in listed:
         topic = fly_channel(goal + 1)[0]
-        at, values = _on_poses(times, topics[topic], topic, path)
+        at, values = _on_poses(times, topics[topic], topic, path, decoded)
         flies.append((times[at] / 1e9, values[:, :2].copy()))
     return tuple(flies), tuple(listed)

@@ -43,6 +43,15 @@ def _decoded(data: bytes) -> str:
         return text
 
 
+def _channel_text(datas: list[bytes]) -> str:
+    """The messages' :func:`_decoded` texts joined by line breaks. When the joined bytes are ASCII without
+    a ``\\`` (the writer's form) that is the joined bytes decoded once, which gives the same text."""
+    joined = b"\n".join(datas)
+    if joined.isascii() and b"\\" not in joined:
+        return joined.decode("ascii")
+    return "\n".join(_decoded(data) for data in datas)
+
+
 def mcap_texts(contents: McapContents) -> Iterator[tuple[str, str]]:
     """``(where, text)`` pairs; messages of a channel are joined into one text (one scan per channel)."""
     for channel in contents.channels.values():
@@ -50,11 +59,11 @@ def mcap_texts(contents: McapContents) -> Iterator[tuple[str, str]]:
         text = "\n".join(f"{k}\n{v}" for k, v in channel.metadata.items())
         yield f"channel {channel.topic} metadata", text
     topics = {cid: ch.topic for cid, ch in contents.channels.items()}
-    by_channel: dict[int, list[str]] = {}
+    by_channel: dict[int, list[bytes]] = {}
     for message in contents.messages:
-        by_channel.setdefault(message.channel_id, []).append(_decoded(message.data))
-    for cid, texts in sorted(by_channel.items()):
-        yield f"messages on {topics.get(cid, cid)}", "\n".join(texts)
+        by_channel.setdefault(message.channel_id, []).append(message.data)
+    for cid, datas in sorted(by_channel.items()):
+        yield f"messages on {topics.get(cid, cid)}", _channel_text(datas)
     for record in contents.metadata:
         values = "\n".join(f"{k}\n{_decoded(v.encode())}" for k, v in record.metadata.items())
         yield f"metadata {record.name!r}", record.name + "\n" + values

@@ -17,17 +17,20 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Collection, Iterable
 
+import numpy as np
 from mcap.records import Message
-from miracle_reader.episode import channel_schema
+from miracle_reader.episode import PoseArrays, channel_schema, exact_poses
 
 import schemas
 from schemas.errors import SchemaError
 
-__all__ = ["messages_valid"]
+__all__ = ["checked_poses", "messages_valid"]
 
 _NS = 1_000_000_000
+#: The largest ``sec`` whose ``sec * 1e9 + nsec`` stays inside int64 (larger ones go the exact way).
+_MAX_SEC = (2**63 - 1) // _NS - 1
 _SEC = rb"(0|[1-9][0-9]*)"
 _NSEC = rb"(0|[1-9][0-9]{0,8})"  # at most 999999999 (the schemas' maximum)
 _INDEX = rb"(?:0|[1-9][0-9]*)"
@@ -119,13 +122,36 @@ _TEMPLATES: dict[str, Callable[[list[Message]], bool]] = {
 }
 
 
-def messages_valid(messages: Iterable[Message], topics: dict[int, str]) -> bool:
+def checked_poses(messages: list[tuple[int, bytes]]) -> PoseArrays | None:
+    """A pose channel's arrays (the reader's :func:`miracle_reader.episode.exact_poses`, one pass for both
+    the check and the decoding) when they prove it valid: every message in the reader's exact form (the
+    :data:`_POSE` template with frame ``room`` and a quaternion's x and y ``0.0``, so valid whenever
+    ``nsec`` has at most nine digits) and every timestamp equal to its log time; else None."""
+    arrays = exact_poses(messages)
+    if arrays is None:
+        return None
+    stamps = arrays[0]
+    if np.any(stamps[:, 1] > _NS - 1) or np.any(stamps[:, 0] > _MAX_SEC):
+        return None
+    try:
+        log_times = np.fromiter((ns for ns, _ in messages), dtype=np.int64, count=len(messages))
+    except OverflowError:
+        return None
+    return arrays if np.array_equal(stamps[:, 0] * _NS + stamps[:, 1], log_times) else None
+
+
+def messages_valid(
+    messages: Iterable[Message], topics: dict[int, str], checked: Collection[int] = ()
+) -> bool:
     """Whether every message is on a channel of ``topics`` (channel id -> topic, already checked), valid
-    against its channel's schema, with its ``timestamp`` (when it has one) equal to its log time."""
+    against its channel's schema, with its ``timestamp`` (when it has one) equal to its log time. The
+    channels in ``checked`` were proven so by :func:`checked_poses` and are not checked again."""
     by_channel: dict[int, list[Message]] = {}
     for message in messages:
         by_channel.setdefault(message.channel_id, []).append(message)
     for cid, group in by_channel.items():
+        if cid in checked:
+            continue
         name = channel_schema(topics[cid]) if cid in topics else None
         if name is None:
             return False

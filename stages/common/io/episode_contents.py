@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import struct
 import zlib
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -296,12 +297,13 @@ def decode_messages(contents: McapContents, path: Path) -> DecodedEpisode:
     return decoded
 
 
-def check_messages(contents: McapContents, path: Path) -> dict[str, Any]:
+def check_messages(contents: McapContents, path: Path, checked: Collection[int] = ()) -> dict[str, Any]:
     """The checks of :func:`decode_messages`, with the messages checked in bulk by channel
     (:mod:`stages.common.io.bulk_check`) and only ``/episode`` decoded; the decoded ``episode`` metadata.
-    Anything the bulk check does not accept goes through :func:`decode_messages`, which words the error."""
+    Anything the bulk check does not accept goes through :func:`decode_messages`, which words the error.
+    ``checked``: pose channel ids :func:`stages.common.io.bulk_check.checked_poses` has proven valid."""
     topics = _check_channels(contents, _check_schemas(contents, path), path)
-    if not messages_valid(contents.messages, topics):
+    if not messages_valid(contents.messages, topics, checked):
         return decode_messages(contents, path).meta
     episode = [
         (m.log_time, json.loads(m.data)) for m in contents.messages if topics[m.channel_id] == TOPIC_EPISODE

@@ -15,6 +15,7 @@ tampered, inconsistent) or :class:`SchemaError` (a record breaks its schema), na
 from __future__ import annotations
 
 import json
+from collections import Counter
 from dataclasses import dataclass
 from functools import lru_cache
 from io import BytesIO
@@ -23,12 +24,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from miracle_reader.episode import Episode, episode_from_topics
+from miracle_reader.episode import Episode, PoseArrays, channel_schema, episode_from_topics
 from miracle_reader.errors import ReaderError
 
 import schemas
 from schemas.errors import ArtifactError, InputError
 from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
+from stages.common.io.bulk_check import checked_poses
 from stages.common.io.episode_contents import (
     CHANNELS,
     TOPIC_EPISODE,
@@ -276,16 +278,41 @@ def read_episode(path: Path) -> Episode:
 def episode_from_contents(path: Path, contents: McapContents) -> Episode:
     """Check the records of an episode read by :func:`read_mcap` against this version's schemas, then build
     its :class:`Episode` with the reader's own decoder (:mod:`miracle_reader.episode`, one source)."""
-    meta = check_messages(contents, path)
+    by_channel: dict[int, list[tuple[int, bytes]]] = {cid: [] for cid in contents.channels}
+    for message in contents.messages:
+        if message.channel_id in by_channel:  # check_messages refuses any unknown channel
+            by_channel[message.channel_id].append((message.log_time, message.data))
+    # each pose channel's one pass, shared by the schema check and the reader's decoder
+    decoded = _checked_poses(contents, by_channel)
+    meta = check_messages(contents, path, checked=decoded)
     topics: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic, _, _ in CHANNELS}
-    topics |= {channel.topic: [] for channel in contents.channels.values()}
-    for message in contents.messages:  # check_messages refused any unknown channel
-        topics[contents.channels[message.channel_id].topic].append((message.log_time, message.data))
+    if len({channel.topic for channel in contents.channels.values()}) == len(contents.channels):
+        topics |= {channel.topic: by_channel[cid] for cid, channel in contents.channels.items()}
+    else:  # two channels on one topic: their messages in file order, as one topic
+        topics |= {channel.topic: [] for channel in contents.channels.values()}
+        for message in contents.messages:
+            topics[contents.channels[message.channel_id].topic].append((message.log_time, message.data))
+    arrays = {contents.channels[cid].topic: found for cid, found in decoded.items()}
     try:
-        return episode_from_topics(meta, topics, path)
+        return episode_from_topics(meta, topics, path, arrays)
     except ReaderError as err:
         msg = f"{err}; re-run ingest"
         raise ArtifactError(msg) from err
+
+
+def _checked_poses(
+    contents: McapContents, by_channel: dict[int, list[tuple[int, bytes]]]
+) -> dict[int, PoseArrays]:
+    """Channel id -> arrays of each pose channel :func:`checked_poses` proves valid (the only channel on
+    its topic, so its arrays are the topic's)."""
+    counts = Counter(channel.topic for channel in contents.channels.values())
+    found = {}
+    for cid, channel in contents.channels.items():
+        if counts[channel.topic] == 1 and channel_schema(channel.topic) == "foxglove.PoseInFrame":
+            arrays = checked_poses(by_channel[cid])
+            if arrays is not None:
+                found[cid] = arrays
+    return found
 
 
 def read_manifest(dataset: Path) -> dict[str, Any]:
