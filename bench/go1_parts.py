@@ -11,6 +11,7 @@ Parts nest (``nav.command`` holds the plans), so the shares do not add up to 100
 
 from __future__ import annotations
 
+import inspect
 import os
 import sys
 import time
@@ -46,8 +47,9 @@ PARTS: list[tuple[Any, str, str]] = [
     (planning, "soft_value_iteration", "  value iteration"),
     (policy_module, "reward_maps", "  reward maps"),
     (policy_module, "plan_inputs", "  plan inputs"),
+    (planning, "exit_distribution", "  exit mass (planning.exit_distribution)"),
     (occupancy.Occupancy, "add_scan", "map (Occupancy.add_scan)"),
-    (search.Search, "see", "search's looked map"),
+    (search.Search, "looked", "search's looked map (Search.looked)"),
     (mapping.RangeScanner, "scan", "range scans"),
     (sensing.LightSensor, "read", "light sensor"),
     (episode, "_read", "episode: measure"),
@@ -59,7 +61,9 @@ PARTS: list[tuple[Any, str, str]] = [
 
 
 def _wrap(owner: Any, name: str, label: str, spent: dict[str, float], calls: dict[str, int]) -> None:
-    inner: Callable[..., Any] = getattr(owner, name)
+    """Time ``owner.name`` (a function, method or property's getter) under ``label``."""
+    found = inspect.getattr_static(owner, name)
+    inner: Callable[..., Any] = found.fget if isinstance(found, property) else getattr(owner, name)
 
     def timed(*args: Any, **kwargs: Any) -> Any:
         t0 = time.process_time()
@@ -69,7 +73,7 @@ def _wrap(owner: Any, name: str, label: str, spent: dict[str, float], calls: dic
             spent[label] += time.process_time() - t0
             calls[label] += 1
 
-    setattr(owner, name, timed)
+    setattr(owner, name, property(timed) if isinstance(found, property) else timed)
 
 
 def _empty() -> None:

@@ -258,17 +258,19 @@ def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.
     for a in range(1, q.shape[2]):
         np.maximum(top, q[:, :, a : a + 1], out=top)
     with np.errstate(invalid="ignore", over="ignore"):
-        p = np.exp(q - np.where(np.isfinite(top), top, 0.0))
+        p = np.subtract(q, np.where(np.isfinite(top), top, 0.0))
+        np.exp(p, out=p)
         if np.isnan(top).any() or np.isposinf(top).any():  # else p lies in [0, 1]: nothing to replace
             p = np.nan_to_num(p, copy=False)
         total = p.sum(axis=2, keepdims=True)
         p /= np.where(total > 0, total, 1.0)
     # Each move's sources per target (at most a few: the cell behind, the cell itself at an edge), in the
-    # order np.bincount would add them, with their probabilities over the horizon: a step is then a few
-    # gathers over (moves, states) arrays instead of a bincount per move, the same sums in the same order
-    # (a move's terms added to 0.0 source by source, the moves' sums to 0.0 move by move).
+    # order np.bincount would add them: a step takes each source's mass times its move's probability (the
+    # same products) and gathers them per target, slot by slot (a move's terms added to 0.0 source by
+    # source, the moves' sums to 0.0 move by move: 0.0 + x is x for the first slot's terms, all >= 0).
     n_moves = next_states.shape[1]
-    slots: list[tuple[np.ndarray, np.ndarray]] = []  # (sources (moves, S), probabilities (H, moves, S))
+    empty = n_states * n_moves  # the index of a 0.0 after the (S, moves) products: an empty slot's
+    slots: list[np.ndarray] = []  # (moves, S) flat indices into the products, one array per slot
     for a in range(n_moves):
         (src,) = np.nonzero(next_states[:, a] >= 0)
         dst = next_states[src, a]
@@ -278,17 +280,19 @@ def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.
         rank[order] = np.arange(len(src)) - first
         for k in range(int(rank.max(initial=-1)) + 1):
             if k == len(slots):
-                slots.append((np.full((n_moves, n_states), n_states), np.zeros((horizon, n_moves, n_states))))
+                slots.append(np.full((n_moves, n_states), empty))
             mine = rank == k
-            slots[k][0][a, dst[mine]] = src[mine]
-            slots[k][1][:, a, dst[mine]] = p[:, src[mine], a]
-    here = np.zeros(n_states + 1)  # the last entry: 0.0, what an empty slot gathers
+            slots[k][a, dst[mine]] = src[mine] * n_moves + a
+    here = np.zeros(n_states)
     here[start] = 1.0
     out = np.zeros(n_states)
+    moved = np.zeros(empty + 1)
+    products = moved[:empty].reshape(n_states, n_moves)
     for t in range(horizon):
-        out += here[:n_states] * p[t, :, EXIT]
-        into = np.zeros((n_moves, n_states))
-        for sources, prob in slots:
-            into += here[sources] * prob[t]
-        np.add.reduce(into, axis=0, out=here[:n_states])  # row by row, as 0.0 += each move's did (terms >= 0)
+        out += here * p[t, :, EXIT]
+        np.multiply(here[:, None], p[t, :, :n_moves], out=products)
+        into = moved[slots[0]] if slots else np.zeros((n_moves, n_states))
+        for sources in slots[1:]:
+            into += moved[sources]
+        np.add.reduce(into, axis=0, out=here)  # row by row, as 0.0 += each move's did (terms >= 0)
     return out
