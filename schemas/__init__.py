@@ -87,12 +87,14 @@ def validator(name: str) -> jsonschema.protocols.Validator:
 
 @cache
 def _fast_validator(name: str) -> Any:
-    """``jsonschema_rs``'s compiled validator for ``name``, or None without the package."""
+    """``jsonschema_rs``'s compiled validator for ``name``, or None without the package. Built from the
+    parsed schema itself: the ``jsonschema`` validator (its import and ``check_schema``, most of a
+    process's set-up) is built only when a record is refused (``tests/schemas`` checks every schema)."""
     try:
         import jsonschema_rs  # noqa: PLC0415 - optional speed-up, loaded once per schema
     except ImportError:
         return None
-    return jsonschema_rs.validator_for(validator(name).schema)
+    return jsonschema_rs.validator_for(load_schema(name))
 
 
 def _fast_accepts(name: str, record: Any) -> bool:

@@ -29,6 +29,7 @@ def test_validate_names_where_and_path(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(
         schemas, "validator", lambda _n: __import__("jsonschema").Draft202012Validator(schema)
     )
+    monkeypatch.setattr(schemas, "load_schema", lambda _n: schema)  # what the compiled validator reads
     schemas.validate(name, {"n": 3}, "x.json")
     with pytest.raises(SchemaError, match=r"x\.json: does not match schema 'test.tiny' at n"):
         schemas.validate(name, {"n": "three"}, "x.json")

@@ -94,13 +94,14 @@ def _check_summary_crc(data: bytes) -> None:
 
 def _collect(data: bytes) -> McapContents:
     contents = McapContents()
+    append = contents.messages.append
     for record in mcap_records(data, _RECORD_LIMIT):
-        if isinstance(record, Schema):
+        if isinstance(record, Message):  # nearly every record: tested first (the classes are disjoint)
+            append(record)
+        elif isinstance(record, Schema):
             contents.schemas[record.id] = record
         elif isinstance(record, Channel):
             contents.channels[record.id] = record
-        elif isinstance(record, Message):
-            contents.messages.append(record)
         elif isinstance(record, Metadata):
             contents.metadata.append(record)
         elif isinstance(record, Attachment):
