@@ -20,7 +20,7 @@ __all__ = ["tiny_dataset", "tiny_raw"]  # fixtures, imported for pytest
         (
             "seeds=0;epoch=3",
             "grid setting 'epoch' is not a training setting; use the axes tiers, seeds, curricula, features, "
-            "stimulus or one of ablation, batch_size, bc_epochs, ",
+            "stimulus or one of ablation, augment, baselines, batch_size, bc_epochs, ",
         ),
         ("seeds=0;heldout=1", "grid setting 'heldout' is not a training setting"),
         ("seeds=0;epochs=0", "--epochs 0: must be 1-100000"),

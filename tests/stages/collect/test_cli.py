@@ -59,7 +59,7 @@ def test_ctrl_c_or_sigterm_stops_cleanly_with_finished_trials_on_disk(
         trial = {"ppid": "P_240303101010", **walk(spec, (3.0, -4.0), 13.0)}
         assert _post(f"{url}api/sessions/{session['session']}/trials/1", trial)["trial"] == 1
         proc.send_signal(stop)
-        out, err = proc.communicate(timeout=30)
+        out, err = proc.communicate(timeout=120)  # a loaded CI machine: shutdown, not speed, is tested
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -70,7 +70,6 @@ def test_cross_validation_holds_out_everyone_once_and_counts_the_left_out(tmp_pa
         folds=5,
         horizon=40,
         batch_size=4,
-        lr=3e-3,
         hidden=(32, 32),
         bc_epochs=10,
         progress=False,
