@@ -44,12 +44,14 @@ import numpy as np
 
 from stages.common.nav.cue import CueSpec, CueTrack
 from stages.common.nav.features import CueState, cue_state
-from stages.common.nav.mdp import EXIT, Grid
+from stages.common.nav.mdp import EXIT, N_ACTIONS, Grid
 from stages.common.nav.policy import Policy, rollout, soft_value_iteration
 from stages.validate_go1.config import ABLATIONS
 from stages.validate_go1.occupancy import Box, blocked_cells, blocked_next_states
 
 __all__ = ["ABLATIONS", "Decision", "PolicyPlanner", "Seen"]
+
+_Tables = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 class Seen(Protocol):
@@ -89,8 +91,9 @@ class PolicyPlanner:
             raise ValueError(f"planner: ablate {self.ablate!r}; use one of {', '.join(ABLATIONS)}")
         self.grid = self.policy.grid(self.room_size)
         self._centres = self.grid.centres()
-        self._cache: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
-        self._spare: tuple[np.ndarray, np.ndarray] | None = None  # the tables of a plan no longer used
+        # per plan: Q, V and the value iteration's exponentials and their sums (the soft policy's terms)
+        self._cache: dict[tuple[int, ...], _Tables] = {}
+        self._spare: _Tables | None = None  # the tables of a plan no longer used
         self._plan: tuple[int, float, int] | None = None  # sightings: (plan number, its time, sightings)
         self._epoch_checked = -1
         self._plan_rewards: tuple[int, np.ndarray, np.ndarray] | None = None
@@ -194,19 +197,27 @@ class PolicyPlanner:
     def _qv(self, seen: Seen, now: float) -> tuple[np.ndarray, np.ndarray]:
         """``Q (H, S, 9)`` and ``V (H + 1, S)`` for what was seen by ``now`` (cached per
         :meth:`state_key`; cleared when the blocked map changes)."""
+        return self._tables(seen, now)[:2]
+
+    def _tables(self, seen: Seen, now: float) -> _Tables:
+        """``Q, V`` and the soft policy's terms ``(H, 9, S)`` and sums ``(H, S)`` (:meth:`_qv`)."""
         key = self.state_key(seen, now)
         if key not in self._cache:
             if len(self._cache) > 64 or self.policy.feature_kind == "sightings":
                 self._retire()  # a sightings policy's earlier plans are never in force again
             r, e = self._rewards(seen, now)
-            out, self._spare = self._spare, None
-            self._cache[key] = soft_value_iteration(
-                r, e, self._move_costs(), self._next, self.policy.horizon, out=out
-            )
+            h, n = self.policy.horizon, self.grid.n_states
+            got, self._spare = self._spare, None
+            if got is None:
+                got = (
+                    np.empty((h, n, N_ACTIONS)),
+                    np.empty((h + 1, n)),
+                    np.empty((h, N_ACTIONS, n)),
+                    np.empty((h, n)),
+                )
+            soft_value_iteration(r, e, self._move_costs(), self._next, h, out=got[:2], terms=got[2:])
+            self._cache[key] = got
         return self._cache[key]
-
-    def _q(self, seen: Seen, now: float) -> np.ndarray:
-        return self._qv(seen, now)[0]
 
     def decide(self, xy: np.ndarray, seen: Seen, now: float) -> Decision:
         """The decision at the robot's cell ``xy`` from what it has seen by ``now``: for a sightings policy
@@ -231,9 +242,9 @@ class PolicyPlanner:
         (``waypoints[-1]``, first) and its unblocked neighbours, ``(K,)`` the probability that the soft
         policy (``pi_t(a | s) = exp(Q_t(s, a) - V_t(s))``, the same learned Q as :meth:`decide`) started at
         the plan's first cell (``waypoints[0]``) exits at each of them within the horizon."""
-        q = self._q(seen, now)
+        q, _, terms, totals = self._tables(seen, now)
         start = int(self.grid.state_of(np.asarray(waypoints[0], dtype=np.float64).reshape(2)))
-        mass = exit_distribution(q, self._next, start)
+        mass = exit_distribution(q, self._next, start, terms=(terms, totals))
         s = int(self.grid.state_of(np.asarray(waypoints[-1], dtype=np.float64).reshape(2)))
         iy, ix = divmod(s, self.grid.nx)
         near = [
@@ -249,27 +260,39 @@ class PolicyPlanner:
         return self.decide(start_xy, seen, now).waypoints
 
 
-def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.ndarray:
+def exit_distribution(
+    q: np.ndarray,
+    next_states: np.ndarray,
+    start: int,
+    *,
+    terms: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
     """``(S,)``: the probability that the soft policy of ``Q (H, S, 9)`` started at ``start`` exits at each
     state within the horizon (its state distribution carried forward step by step, the exit's share of each
-    state's mass kept where it is)."""
+    state's mass kept where it is). ``terms``: the value iteration's exponentials ``(H, 9, S)`` and their
+    sums ``(H, S)`` of this ``Q`` (``soft_value_iteration(terms=...)``): when every sum is finite (no shift
+    was NaN or +inf) the policy is their quotient, the same numbers as from ``Q`` without an exponential."""
     horizon, n_states, _ = q.shape
-    top = q[:, :, :1].copy()  # q.max(axis=2, keepdims=True), move by move (a max is exact in any order)
-    for a in range(1, q.shape[2]):
-        np.maximum(top, q[:, :, a : a + 1], out=top)
-    with np.errstate(invalid="ignore", over="ignore"):
-        p = np.subtract(q, np.where(np.isfinite(top), top, 0.0))
-        np.exp(p, out=p)
-        if np.isnan(top).any() or np.isposinf(top).any():  # else p lies in [0, 1]: nothing to replace
-            p = np.nan_to_num(p, copy=False)
-        total = p.sum(axis=2, keepdims=True)
-        p /= np.where(total > 0, total, 1.0)
+    n_moves = next_states.shape[1]
+    if terms is not None and np.isfinite(terms[1]).all():
+        w, sums = terms
+        scale = np.where(sums > 0, sums, 1.0)
+        buf = np.empty((w.shape[1], n_states))
+
+        def policy_at(t: int) -> np.ndarray:  # (9, S)
+            return np.asarray(np.divide(w[t], scale[t], out=buf))
+
+    else:
+        p = _soft_policy(q)
+
+        def policy_at(t: int) -> np.ndarray:
+            return np.asarray(p[t].T)
+
     # Each move's sources per target (at most a few: the cell behind, the cell itself at an edge), in the
     # order np.bincount would add them: a step takes each source's mass times its move's probability (the
     # same products) and gathers them per target, slot by slot (a move's terms added to 0.0 source by
     # source, the moves' sums to 0.0 move by move: 0.0 + x is x for the first slot's terms, all >= 0).
-    n_moves = next_states.shape[1]
-    empty = n_states * n_moves  # the index of a 0.0 after the (S, moves) products: an empty slot's
+    empty = n_states * n_moves  # the index of a 0.0 after the (moves, S) products: an empty slot's
     slots: list[np.ndarray] = []  # (moves, S) flat indices into the products, one array per slot
     for a in range(n_moves):
         (src,) = np.nonzero(next_states[:, a] >= 0)
@@ -282,17 +305,33 @@ def exit_distribution(q: np.ndarray, next_states: np.ndarray, start: int) -> np.
             if k == len(slots):
                 slots.append(np.full((n_moves, n_states), empty))
             mine = rank == k
-            slots[k][a, dst[mine]] = src[mine] * n_moves + a
+            slots[k][a, dst[mine]] = a * n_states + src[mine]
     here = np.zeros(n_states)
     here[start] = 1.0
     out = np.zeros(n_states)
     moved = np.zeros(empty + 1)
-    products = moved[:empty].reshape(n_states, n_moves)
+    products = moved[:empty].reshape(n_moves, n_states)
     for t in range(horizon):
-        out += here * p[t, :, EXIT]
-        np.multiply(here[:, None], p[t, :, :n_moves], out=products)
+        pt = policy_at(t)
+        out += here * pt[EXIT]
+        np.multiply(here, pt[:n_moves], out=products)
         into = moved[slots[0]] if slots else np.zeros((n_moves, n_states))
         for sources in slots[1:]:
             into += moved[sources]
         np.add.reduce(into, axis=0, out=here)  # row by row, as 0.0 += each move's did (terms >= 0)
     return out
+
+
+def _soft_policy(q: np.ndarray) -> np.ndarray:
+    """``pi (H, S, 9)`` of ``Q``: ``exp(Q - shift)`` (NaN and infinities replaced), over its row sum."""
+    top = q[:, :, :1].copy()  # q.max(axis=2, keepdims=True), move by move (a max is exact in any order)
+    for a in range(1, q.shape[2]):
+        np.maximum(top, q[:, :, a : a + 1], out=top)
+    with np.errstate(invalid="ignore", over="ignore"):
+        p = np.subtract(q, np.where(np.isfinite(top), top, 0.0))
+        np.exp(p, out=p)
+        if np.isnan(top).any() or np.isposinf(top).any():  # else p lies in [0, 1]: nothing to replace
+            p = np.nan_to_num(p, copy=False)
+        total = p.sum(axis=2, keepdims=True)
+        p /= np.where(total > 0, total, 1.0)
+    return np.asarray(p)

@@ -150,6 +150,7 @@ def soft_value_iteration(
     horizon: int,
     *,
     out: tuple[np.ndarray, np.ndarray] | None = None,
+    terms: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``Q (H, S, 9)`` and ``V (H + 1, S)`` of the module doc's recursion (``-inf`` where a wall blocks).
 
@@ -159,7 +160,9 @@ def soft_value_iteration(
     numbers are those of ``np.exp(q - top).sum(axis=1)`` on ``(S, 9)``. ``out``: arrays ``Q (H, S, 9)``
     and ``V (H + 1, S)`` to write the tables into (and return), e.g. those of a plan no longer used: a
     caller that plans again and again then touches no fresh memory (a fresh ``Q`` of 400 cells x 48
-    steps costs more in page faults than its arithmetic).
+    steps costs more in page faults than its arithmetic). ``terms``: arrays ``(H, 9, S)`` and ``(H, S)`` that
+    receive each step's ``exp(Q_t(s, a) - shift_t(s))`` (the shift: the row's maximum where finite, else 0)
+    and their sums, from which the soft policy follows without another exponential.
     """
     n_states = reward.shape[-1]
     q, v = (
@@ -169,8 +172,14 @@ def soft_value_iteration(
     )
     if q.shape != (horizon, n_states, N_ACTIONS) or v.shape != (horizon + 1, n_states):
         raise ConfigError(f"soft_value_iteration: out has shapes {q.shape}, {v.shape} for {horizon} steps")
+    if terms is not None and (
+        terms[0].shape != (horizon, N_ACTIONS, n_states) or terms[1].shape != v[1:].shape
+    ):
+        raise ConfigError(f"soft_value_iteration: terms have shapes {terms[0].shape}, {terms[1].shape}")
     if not _bounded(reward, exit_reward, move_cost, horizon):
-        return _soft_value_iteration_any(reward, exit_reward, move_cost, next_states, horizon, q_out=q, v=v)
+        return _soft_value_iteration_any(
+            reward, exit_reward, move_cost, next_states, horizon, q_out=q, v=v, terms=terms
+        )
     # Every reward and cost finite and far from overflow: every state's best option (the exit at least) is
     # finite at every step, so the shift needs no replacement, and no V is +inf, NaN or -0.0 (V = top +
     # log(sum) with sum >= 1): a blocked move's -inf gathered from a sentinel entry is V + (-inf) exactly
@@ -194,13 +203,15 @@ def soft_value_iteration(
             np.add(r_all[t], e_all[t], out=qt[EXIT])
         np.add(after[into], stay, out=moves)
         np.maximum.reduce(qt, axis=0, out=top[0])
+        if terms is not None:
+            w = terms[0][t]
         np.exp(np.subtract(qt, top, out=w), out=w)
         np.add(w[0:8:2], w[1:8:2], out=pairs)  # (w0 + w1), (w2 + w3), (w4 + w5), (w6 + w7)
         np.add(pairs[0::2], pairs[1::2], out=quads)
-        total = v[t]
+        total = v[t] if terms is None else terms[1][t]
         np.add(np.add(quads[0], quads[1], out=total), w[EXIT], out=total)
-        np.add(top[0], np.log(total, out=total), out=total)
-        after[:n_states] = total
+        np.add(top[0], np.log(total, out=v[t]), out=v[t])
+        after[:n_states] = v[t]
         np.copyto(q[t].T, qt)
     return q, v
 
@@ -224,6 +235,7 @@ def _soft_value_iteration_any(
     *,
     q_out: np.ndarray,
     v: np.ndarray,
+    terms: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`soft_value_iteration` for any rewards (infinite, NaN or huge ones too), into ``q_out, v``."""
     n_states = reward.shape[-1]
@@ -245,9 +257,14 @@ def _soft_value_iteration_any(
         qt[EXIT] = r_all[t] + e_all[t] if stay_exit is None else stay_exit
         top = np.maximum.reduce(qt)
         safe = np.where(np.isfinite(top), top, 0.0)  # a state with no finite option keeps V = -inf
+        if terms is not None:
+            w = terms[0][t]
         np.exp(np.subtract(qt, safe, out=w), out=w)
+        total = _action_sum(w)
+        if terms is not None:
+            terms[1][t] = total
         with np.errstate(divide="ignore"):
-            v[t] = safe + np.log(_action_sum(w))
+            v[t] = safe + np.log(total)
         np.copyto(q_out[t].T, qt)
     return q_out, v
 

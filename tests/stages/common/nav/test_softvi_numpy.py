@@ -60,11 +60,16 @@ def test_the_bounded_path_and_given_arrays_give_the_general_recursion_to_the_bit
     cases.append((np.where(np.arange(n) == 3, -0.0, rng.normal(size=n)), np.zeros(n)))  # a -0.0 reward
     for r, e in cases:
         used = (np.full((h, n, N_ACTIONS), np.nan), np.full((h + 1, n), np.nan))
-        got = soft_value_iteration(r, e, c, nxt, h, out=used)
+        terms = (np.full((h, N_ACTIONS, n), np.nan), np.full((h, n), np.nan))
+        got = soft_value_iteration(r, e, c, nxt, h, out=used, terms=terms)
         assert got[0] is used[0] and got[1] is used[1]
         fresh = (np.empty((h, n, N_ACTIONS)), np.empty((h + 1, n)))
-        want = policy_module._soft_value_iteration_any(r, e, c, nxt, h, q_out=fresh[0], v=fresh[1])
-        for a, b in zip(got, want, strict=True):
+        fresh_terms = (np.empty((h, N_ACTIONS, n)), np.empty((h, n)))
+        want = policy_module._soft_value_iteration_any(
+            r, e, c, nxt, h, q_out=fresh[0], v=fresh[1], terms=fresh_terms
+        )
+        assert np.array_equal(soft_value_iteration(r, e, c, nxt, h)[0], got[0])  # without terms: the same
+        for a, b in zip((*got, *terms), (*want, *fresh_terms), strict=True):
             assert a.tobytes() == b.tobytes()
     r, e = rng.normal(size=n), rng.normal(size=n)
     r[[2, 5]] = -np.inf, 1e306  # a cell never worth entering, and one too large for the bounded path
