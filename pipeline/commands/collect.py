@@ -70,8 +70,8 @@ async def _until_stopped(server: CollectServer, args: argparse.Namespace, seed: 
 async def _main(
     config: CollectConfig, args: argparse.Namespace, done: list[CollectResult]
 ) -> BotResult | None:
-    """Run the server; SIGTERM (a service manager, ``kill``) cancels the serving as Ctrl-C does, so both
-    end with the same closing lines."""
+    """Run the server; SIGTERM (a service manager, ``kill``) and SIGINT (Ctrl-C) cancel the serving task,
+    so both end with the same closing lines."""
     import asyncio  # noqa: PLC0415 - loaded to run
 
     from stages.collect.run import CollectServer  # noqa: PLC0415 - aiohttp loads only to serve
@@ -80,7 +80,11 @@ async def _main(
     await server.start()
     work = asyncio.ensure_future(_until_stopped(server, args, config.seed or 0))
     with contextlib.suppress(NotImplementedError):  # no loop signal handlers on Windows: Ctrl-C only
-        asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, work.cancel)
+        loop = asyncio.get_running_loop()
+        # SIGINT too: a process started with SIGINT ignored (a background job, a test runner's worker)
+        # inherits that, and Python then installs no KeyboardInterrupt: Ctrl-C would never stop the server
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            loop.add_signal_handler(sig, work.cancel)
     try:
         return await work
     finally:

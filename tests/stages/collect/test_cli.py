@@ -32,11 +32,21 @@ def _post(url: str, body: dict[str, Any]) -> dict[str, Any]:
         return result
 
 
-@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@pytest.mark.parametrize(
+    ("stop", "started_ignoring"),
+    [(signal.SIGINT, False), (signal.SIGTERM, False), (signal.SIGINT, True)],
+    ids=["ctrl-c", "sigterm", "ctrl-c-from-a-background-job"],
+)
 def test_ctrl_c_or_sigterm_stops_cleanly_with_finished_trials_on_disk(
-    tmp_path: Path, stop: signal.Signals
+    tmp_path: Path, stop: signal.Signals, started_ignoring: bool
 ) -> None:
-    """Ctrl-C and SIGTERM (a service manager, `kill`) stop it alike: the same closing lines, exit 0."""
+    """Ctrl-C and SIGTERM (a service manager, `kill`) stop it alike: the same closing lines, exit 0; also
+    when it was started with SIGINT ignored (a shell's background job, a test runner's worker), where
+    Python installs no KeyboardInterrupt and only the server's own handler can stop it."""
     raw = tmp_path / "raw"
     command = [sys.executable, "-m", "pipeline", "collect", "--out", str(raw), "--port", "0"]
     proc = subprocess.Popen(
@@ -45,6 +55,7 @@ def test_ctrl_c_or_sigterm_stops_cleanly_with_finished_trials_on_disk(
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_ignore_sigint if started_ignoring else None,  # noqa: PLW1509 - one call, no threads
     )
     try:
         assert proc.stdout is not None
@@ -59,7 +70,7 @@ def test_ctrl_c_or_sigterm_stops_cleanly_with_finished_trials_on_disk(
         trial = {"ppid": "P_240303101010", **walk(spec, (3.0, -4.0), 13.0)}
         assert _post(f"{url}api/sessions/{session['session']}/trials/1", trial)["trial"] == 1
         proc.send_signal(stop)
-        out, err = proc.communicate(timeout=120)  # a loaded CI machine: shutdown, not speed, is tested
+        out, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
