@@ -73,9 +73,22 @@ _STUDY_HEAD = ["NLL/move", "success", "strategy success", "DTW to human m"]
 
 
 def _study(s: Mapping[str, Any]) -> list[str]:
+    st = s.get("settings", {})
+    run = ", ".join(
+        f"{label} {st[key]}"
+        for key, label in (
+            ("participants", "participants"),
+            ("trials", "trials per block"),
+            ("repeats", "repeats"),
+            ("folds", "folds"),
+            ("epochs", "at most epochs per stage"),
+            ("bc_epochs", "BC epochs"),
+        )
+        if key in st
+    )
     lines = [
-        "Study (`out/study/summary.json`, `make study`): layouts never seen in training; mean over CV "
-        "repeats, 95% interval over participants.",
+        f"Study (`out/study/summary.json`, `make study`; {run}): layouts never seen in training; mean over "
+        "CV repeats, 95% interval over participants.",
         "",
     ]
     rows = []

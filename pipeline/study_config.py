@@ -38,7 +38,7 @@ class StudyConfig:
     seed: int = field(
         default=0, metadata={"help": "simulation and fold seed (the same for every population)"}
     )
-    epochs: int = field(default=3, metadata={"help": "most IRL epochs per curriculum stage"})
+    epochs: int = field(default=8, metadata={"help": "most IRL epochs per curriculum stage"})
     bc_epochs: int = field(default=30, metadata={"help": "most epochs of behaviour cloning"})
     real: Path | None = field(
         default=None,
