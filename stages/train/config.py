@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from stages.common.io.splits import DEFAULT_FOLDS
 from stages.common.nav.features import STIMULUS_MODES, FeatureSpec
-from stages.common.nav.mdp import FEATURE_KINDS
+from stages.common.nav.mdp import FEATURE_KINDS, canonical_kind
 from stages.common.nav.sighting_features import SightingSpec
 from stages.common.nav.sightings import DEFAULT_HALF_ANGLE_DEG, ViewSpec
 from stages.common.runner.executor import EXECUTORS
@@ -147,7 +147,7 @@ class TrainConfig:
     @property
     def augments(self) -> bool:
         """Whether training copies episodes by room symmetry (only the kinds without absolute position)."""
-        return self.augment and self.features in ("default", "sightings", "circle", "relative")
+        return self.augment and canonical_kind(self.features) in ("sightings", "circle")
 
     def eval_settings(self) -> EvalSettings:
         """How held-out episodes are scored (the one place they are built)."""
