@@ -184,13 +184,15 @@ def _bench(rows: Sequence[Mapping[str, Any]]) -> list[str]:
             f"{r['peer']:.4g} ({r['peer_name']})",
             f"{r['ratio']:.2f}x",
             "-" if r.get("target") is None else f">= {r['target']:g}",
+            {True: "yes", False: "**no**"}.get(r.get("meets_target"), "-"),  # type: ignore[arg-type]
+            str(r.get("note") or "-").replace("|", "/"),
         ]
         for r in rows
     ]
     return [
-        "Benchmarks (`out/bench/bench.json`, `make bench`):",
+        "Benchmarks (`out/bench/bench.json`, `make bench`; ratio above 1: ours does better than the peer):",
         "",
-        *_table(["bench", "metric", "ours", "peer", "ratio", "target"], body),
+        *_table(["bench", "metric", "ours", "peer", "ratio", "target", "met", "note"], body),
     ]
 
 

@@ -70,3 +70,22 @@ def test_a_readme_without_the_markers_is_refused() -> None:
         replace_block("# no markers\n", "x")
     with pytest.raises(ConfigError):
         replace_block(f"{END}\n{BEGIN}\n", "x")
+
+
+def test_the_bench_table_says_whether_each_target_is_met() -> None:
+    row = {
+        "bench": "go1",
+        "metric": "real-time factor",
+        "unit": "x",
+        "ours": 47.8,
+        "peer": 80.0,
+        "peer_name": "bare mj_step",
+        "ratio": 0.5975,
+        "target": 0.6,
+        "meets_target": False,
+        "note": "24 rooms | 2 workers",
+    }
+    block = render({"bench": [row, row | {"bench": "ingest", "target": None, "meets_target": None}]})
+    head = "| go1 | real-time factor [x] | 47.8 | 80 (bare mj_step) | 0.60x"
+    assert f"{head} | >= 0.6 | **no** | 24 rooms / 2 workers |" in block
+    assert "| ingest | real-time factor [x] | 47.8 | 80 (bare mj_step) | 0.60x | - | - |" in block
