@@ -19,7 +19,6 @@ nothing and reports whether the doc differs.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,7 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.results import read_json
 from schemas.errors import ConfigError, InputError
+from stages.common.io.atomic import atomic_write_text
 
 __all__ = ["BLOCKS", "REPORTS", "Go1DocOutcome", "markers", "read_reports", "render_blocks", "update_doc"]
 
@@ -308,14 +309,9 @@ def read_reports(folders: Mapping[str, Path]) -> dict[str, Summary]:
         if name not in REPORTS:
             raise ConfigError(f"go1-doc: unknown report name {name!r} (known: {', '.join(REPORTS)})")
         path = folder / "summary.json"
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError as err:
-            raise InputError(f"{path}: no such file; give a validate-go1 report folder") from err
-        except (OSError, UnicodeDecodeError) as err:
-            raise InputError(f"{path}: cannot be read ({err})") from err
-        except json.JSONDecodeError as err:
-            raise InputError(f"{path}: not JSON ({err.msg} at line {err.lineno})") from err
+        data = read_json(
+            path, missing="give a validate-go1 report folder", broken="rerun that validate-go1 report"
+        )
         if not isinstance(data, dict) or not isinstance(data.get("headline"), dict):
             raise InputError(f"{path}: not a validate-go1 summary (no `headline` object)")
         found[name] = data
@@ -341,7 +337,5 @@ def update_doc(doc: Path, folders: Mapping[str, Path], *, check: bool = False) -
     new = replace_blocks(text, render_blocks(reports, where), str(doc))
     changed = new != text
     if changed and not check:
-        tmp = doc.with_name(doc.name + ".tmp")
-        tmp.write_text(new, encoding="utf-8")
-        tmp.replace(doc)
+        atomic_write_text(doc, new)
     return Go1DocOutcome(doc, changed, tuple(reports))

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from schemas.errors import ConfigError, InputError
+from stages.common.io.atomic import atomic_write_text
 
 __all__ = ["BEGIN", "END", "SOURCES", "ResultsOutcome", "render", "replace_block", "update_readme"]
 
@@ -234,19 +235,26 @@ def replace_block(text: str, block: str, where: str = "README.md") -> str:
     return f"{before}{BEGIN}\n{block}\n{END}{after}"
 
 
+def read_json(path: Path, *, missing: str, broken: str) -> Any:
+    """``path`` parsed; a one-line :class:`InputError` naming it otherwise (``missing``: what to do when
+    there is no such file, ``broken``: when it is not JSON)."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as err:
+        raise InputError(f"{path}: no such file; {missing}") from err
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"{path}: cannot be read ({err})") from err
+    except json.JSONDecodeError as err:
+        raise InputError(f"{path}: not JSON ({err.msg} at line {err.lineno}); {broken}") from err
+
+
 def read_sources(out: Path) -> dict[str, Any]:
     """Every source file under ``out`` that exists, parsed."""
-    found: dict[str, Any] = {}
-    for name, rel in SOURCES.items():
-        path = out / rel
-        if path.is_file():
-            try:
-                found[name] = json.loads(path.read_text(encoding="utf-8"))
-            except json.JSONDecodeError as err:
-                raise InputError(
-                    f"{path}: not JSON ({err.msg} at line {err.lineno}); rerun its step"
-                ) from err
-    return found
+    return {
+        name: read_json(out / rel, missing="rerun its step", broken="rerun its step")
+        for name, rel in SOURCES.items()
+        if (out / rel).is_file()
+    }
 
 
 @dataclass(frozen=True)
@@ -265,7 +273,5 @@ def update_readme(readme: Path, out: Path, *, check: bool = False) -> ResultsOut
     new = replace_block(text, render(sources), str(readme))
     changed = new != text
     if changed and not check:
-        tmp = readme.with_name(readme.name + ".tmp")
-        tmp.write_text(new, encoding="utf-8")
-        tmp.replace(readme)
+        atomic_write_text(readme, new)
     return ResultsOutcome(readme, changed, tuple(sources))

@@ -6,6 +6,7 @@ import argparse
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pipeline.commands._report import report_update
 from pipeline.go1_doc import REPORTS, markers, update_doc
 from pipeline.options import add_config_options, build_config
 
@@ -63,12 +64,11 @@ def _run(args: argparse.Namespace) -> int:
     folders = dict(args.report)
     outcome = update_doc(config.doc, folders, check=config.check)
     used = ", ".join(f"{n}={folders[n]}" for n in outcome.reports)
-    if config.check:
-        if outcome.changed:
-            print(f"go1-doc: {config.doc} differs from the reports ({used}); run without --check")
-            return 1
-        print(f"go1-doc: {config.doc} matches the reports ({used})")
-        return 0
-    state = "updated" if outcome.changed else "already up to date"
-    print(f"go1-doc: {config.doc} {state} from {used}")
-    return 0
+    return report_update(
+        "go1-doc",
+        config.doc,
+        changed=outcome.changed,
+        check=config.check,
+        source=f"the reports ({used})",
+        fix="run without --check",
+    )

@@ -6,6 +6,7 @@ import argparse
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pipeline.commands._report import report_update
 from pipeline.options import add_config_options, build_config
 from pipeline.results import BEGIN, END, SOURCES, update_readme
 
@@ -41,12 +42,11 @@ def _run(args: argparse.Namespace) -> int:
     config = build_config(ResultsConfig, args)
     outcome = update_readme(config.readme, config.out, check=config.check)
     used = ", ".join(outcome.sources) or "none"
-    if config.check:
-        if outcome.changed:
-            print(f"results: {config.readme} differs from {config.out}'s JSON ({used}); run `make results`")
-            return 1
-        print(f"results: {config.readme} matches {config.out}'s JSON ({used})")
-        return 0
-    state = "updated" if outcome.changed else "already up to date"
-    print(f"results: {config.readme} {state} from {config.out}'s JSON ({used})")
-    return 0
+    return report_update(
+        "results",
+        config.readme,
+        changed=outcome.changed,
+        check=config.check,
+        source=f"{config.out}'s JSON ({used})",
+        fix="run `make results`",
+    )
