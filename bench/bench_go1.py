@@ -40,7 +40,7 @@ import mujoco
 import numpy as np
 
 from bench.rows import Row
-from stages.common.nav.cue import CueSpec, cue_at, observe
+from stages.common.nav.belief import CueSpec, cue_at, observe
 from stages.common.nav.policy import Policy
 from stages.validate_go1.baselines import make_controller
 from stages.validate_go1.camera import CameraSensor

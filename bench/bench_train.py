@@ -60,7 +60,7 @@ def ensure_bench_venv() -> Path:
 
 def _static_features(grid, demos, spec):  # type: ignore[no-untyped-def]
     """``(N, S, F)`` the static reward inputs of each episode (the peer's state features)."""
-    from stages.common.nav.features import cell_inputs, cue_inputs, cue_state  # noqa: PLC0415
+    from stages.common.nav.reward_features import cell_inputs, cue_inputs, cue_state  # noqa: PLC0415
     from stages.train.data import demo_cue  # noqa: PLC0415
 
     cells = cell_inputs(grid, spec.inputs("reward_cell"))
@@ -73,8 +73,8 @@ def _static_features(grid, demos, spec):  # type: ignore[no-untyped-def]
 
 def _data(path: Path):  # type: ignore[no-untyped-def]
     """Write the shared demos to ``path`` (npz) and return them with the static feature spec."""
-    from stages.common.nav.features import FeatureSpec  # noqa: PLC0415
     from stages.common.nav.mdp import Grid  # noqa: PLC0415
+    from stages.common.nav.reward_features import FeatureSpec  # noqa: PLC0415
     from stages.train.data import seconds_per_step  # noqa: PLC0415
     from stages.train.synthetic import synthetic_demos  # noqa: PLC0415
 

@@ -1,6 +1,6 @@
 """The flies a trial shows, moved as DeFINE moves them and seeded as ingest reconstructs them.
 
-DeFINE's fly is a random radial and height walk that it never logs (:mod:`stages.common.nav.fly`). Ingest
+DeFINE's fly is a random radial and height walk that it never logs (:mod:`stages.common.nav.stimulus`). Ingest
 rebuilds a plausible one from a seed made of the scenario, session, trial, goal and the trial's first logged
 time. The page asks for its trial's walks once row 0's time is known, and the server draws them from that
 same seed: the fly a participant watched in the browser is exactly the stimulus track ingest writes for the
@@ -15,7 +15,7 @@ from stages.collect.plan import TrialSpec
 from stages.collect.settings import StudySettings
 from stages.common.define.format import format_single
 from stages.common.define.names import scenario_label
-from stages.common.nav.fly import FIXED_DT, FlySpec, fly_path, fly_seed
+from stages.common.nav.stimulus import FIXED_DT, FlySpec, fly_path, fly_seed
 
 __all__ = ["fly_walks", "logged_time"]
 

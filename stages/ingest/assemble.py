@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from stages.common.io.episode_io import FORMAT_VERSION, EpisodeData, FlyRows, episode_id
-from stages.common.nav.fly import FlySpec
+from stages.common.nav.stimulus import FlySpec
 from stages.ingest.goals import GoalResolution, resolve_goal
 from stages.ingest.layout import layout_id
 from stages.ingest.movement import Movement

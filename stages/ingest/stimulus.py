@@ -3,11 +3,11 @@
 DeFINE moves each goal's fly around its goal ``(g_x, g_z)`` at Unity time ``T`` (``Time.time``, the raw
 ``time`` column) on the circle ``x = g_x + r cos(s T)``, ``z = g_z + r sin(s T)`` (``r`` the block's fly
 radius, ``s`` = ``fly_speed``) plus a bounded random radial and height walk (``fly_offset``,
-``fly_offset_step_size``, ``fly_min_height`` .. ``fly_max_height``): :mod:`stages.common.nav.fly`, the same
-model the simulator's participants see. The walk cannot be recovered, so one realisation is written, seeded
-by :func:`~stages.common.nav.fly.fly_seed` from the scenario, session, trial, goal index and the trial's
-first raw time (no personal data, independent of the pseudonym key: reruns give the same bytes), and the
-episode says ``reconstructed``. Which flies a trial showed is :func:`stages.ingest.assemble.flies_shown`.
+``fly_offset_step_size``, ``fly_min_height`` .. ``fly_max_height``): :mod:`stages.common.nav.stimulus`, the
+same model the simulator's participants see. The walk cannot be recovered, so one realisation is written,
+seeded by :func:`~stages.common.nav.stimulus.fly_seed` from the scenario, session, trial, goal index and the
+trial's first raw time (no personal data, independent of the pseudonym key: reruns give the same bytes), and
+the episode says ``reconstructed``. Which flies a trial showed is :func:`stages.ingest.assemble.flies_shown`.
 Settings without the jitter keys give the nominal circle at the nominal height. Room frame: ``x`` = DeFINE
 x, ``y`` = DeFINE z.
 """
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from schemas.errors import ConfigError
-from stages.common.nav.fly import MAX_METRES, FlySpec, fly_seed, fly_track
+from stages.common.nav.stimulus import MAX_METRES, FlySpec, fly_seed, fly_track
 from stages.ingest.settings import SessionSettings
 
 __all__ = ["FlyReconstruction", "fly_spec", "reconstruct_fly"]

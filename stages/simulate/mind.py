@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from stages.common.nav.fly import FlyPath
+from stages.common.nav.stimulus import FlyPath
 from stages.simulate.motion import Body
 from stages.simulate.participant import Point, TrialPlan
 from stages.simulate.perception import Memory, believe

@@ -5,7 +5,7 @@ view (``fov_half_deg`` either side of the heading) and, in fog, within ``fog_m``
 the fly's bearing and range from where they stand, with noise (``bearing_sd_deg``, a range error of
 ``range_sd`` times the range) and a systematic depth gain ``gain`` (VR distance misjudgement: 1 = right,
 > 1 = the fly looks farther away along the line of sight). The result is an observation track in the
-format of :mod:`stages.common.nav.cue`.
+format of :mod:`stages.common.nav.belief`.
 
 Interpreting (:func:`believe`): the belief is the centre of the arc seen so far (the cue's Kasa circle
 centre, the running mean until the arc pins a circle), pulled toward where the fly was last seen
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stages.common.nav.cue import CueSpec, cue_at, observe
+from stages.common.nav.belief import CueSpec, cue_at, observe
 
 __all__ = ["BeliefBias", "Eyes", "Memory", "believe"]
 

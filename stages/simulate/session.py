@@ -6,7 +6,7 @@ sample); the release build shows the scoreboard between trials (up to ``score_ti
 block's form after the training block. Per trial: training -> start at random among ``start_N``, all goals
 shown (a fly circling each), the participant picks one (the true goal), ``distance`` to the nearest goal;
 test -> walls removed, fly radius ``fly_test_radius``, one goal active at random (only its fly), fog if
-``use_fog_in_test``, ``distance`` to it. Each fly moves as :mod:`stages.common.nav.fly` says, seeded as
+``use_fog_in_test``, ``distance`` to it. Each fly moves as :mod:`stages.common.nav.stimulus` says, seeded as
 ingest seeds its reconstruction (scenario label, session, trial, goal index, the logged start time), so
 ingest writes the fly the participant saw. What the participant believed at the end of a trial is
 remembered (:class:`~stages.simulate.perception.Memory`) and shapes later beliefs. The room is the
@@ -31,7 +31,7 @@ from stages.common.define.scoring import (
     path_length,
     release_score,
 )
-from stages.common.nav.fly import FlyPath, FlySpec, fly_path, fly_seed
+from stages.common.nav.stimulus import FlyPath, FlySpec, fly_path, fly_seed
 from stages.simulate.motion import FrameClock, Locomotion
 from stages.simulate.participant import Point, Traits, TrialContext
 from stages.simulate.people import Operator

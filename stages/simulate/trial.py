@@ -7,7 +7,7 @@ not for the movement file or the path length, as in DeFINE (the tracker writes i
 length accumulates at the start of the next ``Update``). Row 0 is the start frame at the start pose. In
 training the start block pushes the player out by 8-15 cm on the first frame. At every controller tick the
 participant's :class:`~stages.simulate.mind.Mind` looks at the fly (DeFINE's motion,
-:mod:`stages.common.nav.fly`) and hands its belief to the controller.
+:mod:`stages.common.nav.stimulus`) and hands its belief to the controller.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stages.common.nav.fly import FlyPath
+from stages.common.nav.stimulus import FlyPath
 from stages.simulate.controller import Controller
 from stages.simulate.mind import Mind
 from stages.simulate.motion import Body, FrameClock, Locomotion, step_body

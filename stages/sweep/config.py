@@ -29,8 +29,8 @@ from typing import Any
 
 from schemas import load_schema
 from stages.common.io.folders import require_apart
-from stages.common.nav.features import STIMULUS_MODES
 from stages.common.nav.mdp import DEFAULT_FEATURES, FEATURE_KINDS, canonical_kind
+from stages.common.nav.reward_features import STIMULUS_MODES
 from stages.common.runner.executor import EXECUTORS
 from stages.sweep.errors import GridError, SweepConfigError
 

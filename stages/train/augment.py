@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.nav.cue import StimulusTrack
+from stages.common.nav.belief import StimulusTrack
 from stages.common.nav.mdp import MOVES, Grid
 from stages.train.demos import Demo
 

@@ -1,8 +1,8 @@
 """Behaviour cloning baseline: the same MLP (128-128 ReLU) predicting the human's move from the same inputs.
 
 Input at step ``t`` in cell ``s``: for the circle kinds, the cue inputs of ``s`` at ``t`` (the cue as seen
-at that step's wall time, ``stages.common.nav.features``) and the cell's own inputs, exactly what the IRL
-reward sees; for ``sightings``, a DeepSets encoder of the same in-view sightings relative to ``s``
+at that step's wall time, ``stages.common.nav.reward_features``) and the cell's own inputs, exactly what the
+IRL reward sees; for ``sightings``, a DeepSets encoder of the same in-view sightings relative to ``s``
 (:class:`SightEncoder`: the IRL reward's ``phi`` and ``tau``, trained with the classifier; flies averaged),
 their counts and the wall distance, from the plan in force at ``t``; output:
 logits of the 8 moves and exit, with moves into a wall masked out; loss: cross-entropy of the demonstrated

@@ -7,10 +7,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from stages.common.io.splits import DEFAULT_FOLDS
-from stages.common.nav.features import STIMULUS_MODES, FeatureSpec
 from stages.common.nav.mdp import FEATURE_KINDS, canonical_kind
-from stages.common.nav.sighting_features import SightingSpec
-from stages.common.nav.sightings import DEFAULT_HALF_ANGLE_DEG, ViewSpec
+from stages.common.nav.observation import DEFAULT_HALF_ANGLE_DEG, ViewSpec
+from stages.common.nav.reward import SightingSpec
+from stages.common.nav.reward_features import STIMULUS_MODES, FeatureSpec
 from stages.common.runner.executor import EXECUTORS
 from stages.train.errors import TrainConfigError
 

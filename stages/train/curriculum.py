@@ -20,9 +20,9 @@ from typing import Any
 
 from stages.common.io.atomic import atomic_write_json
 from stages.common.io.hashing import sha256_file
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
 from stages.common.nav.policy import read_weights
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.augment import symmetric_copies
 from stages.train.demos import Demo
 from stages.train.fit import FitSettings, fit_stage

@@ -1,8 +1,8 @@
 """Demonstrations as tensors: the cue of every step as lattice indices, per-cell inputs, demonstrated steps.
 
 The cue networks are evaluated once per batch on the whole lattice of cue inputs
-(``stages.common.nav.features.lattice_inputs``) and gathered per (episode, step, cell): the index of cell
-``s`` at step ``t`` is ``cue_base[n, t] + cell_base[s]`` (the lattice index splits into a part of the
+(``stages.common.nav.reward_features.lattice_inputs``) and gathered per (episode, step, cell): the index of
+cell ``s`` at step ``t`` is ``cue_base[n, t] + cell_base[s]`` (the lattice index splits into a part of the
 snapped cue and a part of the cell). Steps are model steps (moves), at the wall times of the stay model.
 
 Rooms of different sizes: every episode's grid has the same shape (``stages.train.loading``), the lattice
@@ -19,8 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from stages.common.nav.cue import CueTrack
-from stages.common.nav.features import (
+from stages.common.nav.belief import CueTrack
+from stages.common.nav.mdp import EXIT, MOVE_TYPE, Grid
+from stages.common.nav.reward_features import (
     CueState,
     FeatureSpec,
     cell_inputs,
@@ -29,7 +30,6 @@ from stages.common.nav.features import (
     lattice_index,
     lattice_inputs,
 )
-from stages.common.nav.mdp import EXIT, MOVE_TYPE, Grid
 from stages.train.demos import Demo
 from stages.train.errors import DemoError
 from stages.train.softvi import Visitations

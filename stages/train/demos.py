@@ -7,9 +7,9 @@ in one step, e.g. a teleport, is filled by unit moves toward the new cell, diago
 ends with one exit in its last cell.
 
 The episode's stimulus is what the participant could see of it:
-:class:`~stages.common.nav.sightings.Sightings`,
+:class:`~stages.common.nav.observation.Sightings`,
 every sample of every fly shown, marked in or out of the field of view from the logged pose and yaw
-(``stages.common.nav.sightings``). The sightings reward reads the in-view samples
+(``stages.common.nav.observation``). The sightings reward reads the in-view samples
 (``stages.train.sightdata``); the circle-fit ablation (``--features circle``) reads the cue of the first
 fly shown (in DeFINE's goal order), from its in-view samples (``stimulus``). Both are computed causally
 when the demonstrations are encoded: nothing after the step, nothing from the goal. An episode without a
@@ -28,9 +28,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from stages.common.nav.cue import StimulusTrack, observe
+from stages.common.nav.belief import StimulusTrack, observe
 from stages.common.nav.mdp import MOVES, Grid
-from stages.common.nav.sightings import Sightings, ViewSpec, episode_flies, sightings_from_episode
+from stages.common.nav.observation import Sightings, ViewSpec, episode_flies, sightings_from_episode
 from stages.train.errors import DemoError, NoCueError
 
 __all__ = ["Demo", "EpisodeLike", "NoCueError", "demo_from_episode", "demo_from_track", "resample"]

@@ -2,7 +2,7 @@
 
 Every model walks the held-out episode from the human's start cell, one model step at a time; step ``t``
 happens at wall time ``t0 + t * seconds_per_step`` (the stay model) and sees the cue as it was then
-(``stages.common.nav.cue``: nothing later, nothing from the goal):
+(``stages.common.nav.belief``: nothing later, nothing from the goal):
 
 - ``irl``: the learned reward, greedy; each step decides from the plan in force at that step (the
   sightings' decision epoch, or the circle cue of that step), held for every later step

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 import torch
 
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.augment import symmetric_copies
 from stages.train.bc import bc_arrays, train_bc
 from stages.train.curriculum import train_order

@@ -7,8 +7,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.data import encode
 from stages.train.demos import Demo
 from stages.train.model import RewardModel

@@ -17,7 +17,7 @@ from tqdm.auto import tqdm
 
 from stages.common.io.episode_io import read_episode, read_manifest
 from stages.common.nav.mdp import Grid
-from stages.common.nav.sightings import ViewSpec
+from stages.common.nav.observation import ViewSpec
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.train.demos import Demo, demo_from_episode
 from stages.train.errors import DemoError, NoCueError

@@ -1,6 +1,6 @@
 """The reward model: r_t(s) = reward(cue inputs of s at t) + reward_cell(inputs of s), an exit reward
-e_t(s) = exit(cue inputs of s at t), and a cost per move type (``stages.common.nav.features`` lists which
-networks a feature kind has and their inputs).
+e_t(s) = exit(cue inputs of s at t), and a cost per move type (``stages.common.nav.reward_features`` lists
+which networks a feature kind has and their inputs).
 
 Both networks are the paper's: two hidden layers of 128 ReLU units and a linear output, in float32 (the
 value iteration downstream runs in float64). Weights are
@@ -27,8 +27,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from stages.common.nav.features import NETWORKS, FeatureSpec
 from stages.common.nav.mdp import MOVE_TYPE
+from stages.common.nav.reward_features import NETWORKS, FeatureSpec
 from stages.train.errors import CheckpointError
 
 MOVE_LENGTH = torch.tensor([1.0, 2.0**0.5], dtype=torch.float64)

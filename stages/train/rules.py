@@ -3,7 +3,7 @@
 A rule names, at each decision epoch, a target point per fly from the in-view sightings so far (the same
 stream the learned reward reads; the observer's own position for ``near``):
 
-- ``circle_fit``: the Kasa circle centre of the fly's sightings (``stages.common.nav.cue``; the running
+- ``circle_fit``: the Kasa circle centre of the fly's sightings (``stages.common.nav.belief``; the running
   mean until the arc pins a circle) - DeFINE's instruction and the ``centre`` simulated strategy;
 - ``running_mean``: the mean of the sightings; ``latest``: the last sighting; ``first``: the first
   sighting (anchoring);
@@ -23,8 +23,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from stages.common.nav.cue import CueSpec, cue_at, observe
-from stages.common.nav.sightings import Sightings
+from stages.common.nav.belief import CueSpec, cue_at, observe
+from stages.common.nav.observation import Sightings
 from stages.train.errors import CheckpointError
 from stages.train.model import INIT_COST_PER_M, costs_for
 

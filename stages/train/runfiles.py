@@ -1,8 +1,8 @@
 """The run folder's files: ``run.json`` (what the export needs), ``model.npz`` (final weights), checkpoints.
 
 ``RUN/run.json`` (``format: miracle.run`` version 3; read by ``stages.export``) holds the feature spec
-(``stages.common.nav.features.FeatureSpec``: kind, stimulus mode, cue spec, seconds per step), the grid and
-MDP settings, the weights' file name and sha256, and the training data's fingerprint (the dataset
+(``stages.common.nav.reward_features.FeatureSpec``: kind, stimulus mode, cue spec, seconds per step), the grid
+and MDP settings, the weights' file name and sha256, and the training data's fingerprint (the dataset
 manifest's sha256). Weights are
 plain arrays in a deterministic npz (``stages.common.nav.policy.weights_bytes``); nothing is ever unpickled.
 """
@@ -16,9 +16,9 @@ import numpy as np
 
 from stages.common.io.atomic import atomic_write_bytes, atomic_write_json
 from stages.common.io.hashing import sha256_bytes
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import ACTION_NAMES, Grid
 from stages.common.nav.policy import weights_bytes
+from stages.common.nav.reward_features import FeatureSpec
 
 __all__ = ["RUN_FILE", "RUN_FORMAT_VERSION", "WEIGHTS_NAME", "run_spec", "write_run", "write_weights"]
 

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from stages.common.nav.features import FeatureSpec
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.bc import load_bc
 from stages.train.errors import DemoError
 from stages.train.evaluate import EpisodeResult, EvalSettings, evaluate

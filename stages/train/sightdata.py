@@ -1,11 +1,11 @@
 """Demonstrations as tensors for the sightings reward and the fitted rules: one plan per decision epoch.
 
-Each episode's model steps are mapped to decision epochs (``stages.common.nav.sighting_features.epochs``:
+Each episode's model steps are mapped to decision epochs (``stages.common.nav.reward.epochs``:
 step 0, then every ``replan_steps`` steps when a new in-view sighting arrived); a plan holds the
 observation state of its epoch for every later step, which is what the causal likelihood
 (``stages.train.causal``) needs: ``cue_base[n, t]`` is the index of the plan in force at step ``t``
 (plans are per episode, never shared). Per plan: the inputs of the sightings network
-(:class:`~stages.common.nav.sighting_features.PlanInputs`, flies padded to the most shown in the data,
+(:class:`~stages.common.nav.reward.PlanInputs`, flies padded to the most shown in the data,
 ``shown`` marks the real ones) and, for the rules (``stages.train.rules``), each rule's target point per
 fly at the epoch (``targets``: computed here from the same in-view sightings, ``stages.train.rules``).
 Rooms: every episode's grid has the same shape; the offset lattice and the wall inputs are kept per room.
@@ -20,7 +20,7 @@ import numpy as np
 import torch
 
 from stages.common.nav.mdp import Grid
-from stages.common.nav.sighting_features import (
+from stages.common.nav.reward import (
     SightingSpec,
     cell_index,
     epochs,

@@ -1,6 +1,6 @@
 """The sightings reward in torch: DeepSets over each fly's in-view sightings, combined over flies.
 
-The maths and inputs are ``stages.common.nav.sighting_features`` (its :func:`reward_maps` is the numpy
+The maths and inputs are ``stages.common.nav.reward`` (its :func:`reward_maps` is the numpy
 forward the robot runs; a test holds the two equal): per plan ``k``, fly ``f`` and cell ``s``, with
 ``w = softmax_i(tau(times_i))``, ``h = [sum_i w_i phi(s - p_i), std_w phi(s - p_i)]``, ``[r_f, e_f] =
 rho(h, count_f)``, ``r = logsumexp_f
@@ -20,7 +20,7 @@ import torch
 from torch import nn
 
 from stages.common.nav.mdp import MOVE_TYPE
-from stages.common.nav.sighting_features import STD_EPS, SightingSpec
+from stages.common.nav.reward import STD_EPS, SightingSpec
 from stages.train.model import INIT_COST_PER_M, MLP, Weighted, costs_for, gather_rooms
 from stages.train.sightdata import SightTensors
 

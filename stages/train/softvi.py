@@ -1,7 +1,7 @@
 """Maximum causal entropy IRL maths, batched over episodes in torch (each episode has its own reward map).
 
 For episodes ``b`` with state reward ``r_{t,b}(s)``, exit reward ``e_{t,b}(s)`` (one map per step ``t``:
-the reward follows the cue as it was at that step, ``stages.common.nav.features``; a map without a step
+the reward follows the cue as it was at that step, ``stages.common.nav.reward_features``; a map without a step
 axis is the same at every step) and a cost ``c_k`` per move type ``k`` (straight, diagonal; shared), the
 finite-horizon soft Bellman recursion (``stages.common.nav.policy``) is
 

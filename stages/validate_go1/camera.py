@@ -40,7 +40,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from stages.common.nav.sightings import ViewSpec
+from stages.common.nav.observation import ViewSpec
 from stages.validate_go1.config import SENSORS
 from stages.validate_go1.errors import Go1ConfigError
 from stages.validate_go1.scene import LIGHT_RADIUS, OCCLUDER_GROUP, Scene

@@ -3,7 +3,7 @@
 Every decision tick (10 Hz) the :class:`Navigator`
 
 1. adds a visible reading's light estimate to its track and computes its cue with the ONE observation
-   model the policy was trained with (``stages.common.nav.cue``: ``observe`` then ``cue_at``: the latest
+   model the policy was trained with (``stages.common.nav.belief``: ``observe`` then ``cue_at``: the latest
    sighting, the running mean, the least-squares circle centre, seen time, spread, fit flag);
 2. with nothing seen yet, searches (:class:`Search`);
 3. picks its target by its ``rule``: ``chase`` the latest sighting, ``running_mean`` the mean of the
@@ -30,9 +30,9 @@ from typing import Literal, Protocol
 
 import numpy as np
 
-from stages.common.nav.cue import CueSpec, CueTrack
+from stages.common.nav.belief import CueSpec, CueTrack
 from stages.common.nav.mdp import Grid
-from stages.common.nav.sightings import Sightings
+from stages.common.nav.observation import Sightings
 from stages.validate_go1.gait import Twist
 from stages.validate_go1.mapping import RangeScan
 from stages.validate_go1.observations import Observations
@@ -108,8 +108,8 @@ class Decider(Planner, Protocol):
 
 @dataclass
 class LightMemory:
-    """The light sightings so far, and the cue they give (``stages.common.nav.cue``, with ``spec``), or the
-    observation stream (contract B's :class:`~stages.common.nav.sightings.Sightings`: every tick, the light
+    """The light sightings so far, and the cue they give (``stages.common.nav.belief``, with ``spec``), or the
+    observation stream (contract B's :class:`~stages.common.nav.observation.Sightings`: every tick, the light
     in view with where it was seen, or out of view; an out-of-view tick's position is never read)."""
 
     spec: CueSpec = field(default_factory=CueSpec)

@@ -1,9 +1,9 @@
 """The robot's observation stream: each detection appended once, the cue updated in constant time.
 
 Every visible light reading becomes a sighting (time, room-frame position, in view) appended to the
-robot's form of the team's observation stream (``stages.common.nav.sightings.SightingStream``: amortised
+robot's form of the team's observation stream (``stages.common.nav.observation.SightingStream``: amortised
 O(1) per detection; :meth:`Observations.sightings` gives the ``Sightings`` so far, what a policy deciding
-from sightings reads). The cue (``stages.common.nav.cue``: latest, mean, circle centre, seen time, spread,
+from sightings reads). The cue (``stages.common.nav.belief``: latest, mean, circle centre, seen time, spread,
 fit flag) is computed from running sums kept as detections arrive: the same nine sums ``cue_track``
 accumulates from scratch (relative to the first sighting, in the same order), so :meth:`Observations.cue`
 equals ``cue_at(observe(t, xy), now, spec)`` to the last bit while costing the same at the 10th sighting
@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from stages.common.nav.cue import CUE_POINTS, CUE_SCALARS, CueSpec, CueTrack, _fit
-from stages.common.nav.sightings import Sightings, SightingStream, ViewSpec
+from stages.common.nav.belief import CUE_POINTS, CUE_SCALARS, CueSpec, CueTrack, _fit
+from stages.common.nav.observation import Sightings, SightingStream, ViewSpec
 
 __all__ = ["Observations"]
 

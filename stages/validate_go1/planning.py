@@ -3,8 +3,8 @@ blocked.
 
 :meth:`PolicyPlanner.decide` is the team's contract C (``Decision``: ``stop``, ``p_exit``, ``waypoints``,
 ``next_xy``) computed from the policy's own reward: the robot's cue now (the light positions it has seen,
-through ``stages.common.nav.cue`` with the policy's own cue spec, snapped as in training by
-``stages.common.nav.features.cue_state``) gives ``Policy.rewards`` (for a policy trained on the
+through ``stages.common.nav.belief`` with the policy's own cue spec, snapped as in training by
+``stages.common.nav.reward_features.cue_state``) gives ``Policy.rewards`` (for a policy trained on the
 sightings stream, contract B, the robot's own detections as :class:`Sightings` give
 ``Policy.observation_rewards``), held for every step of a finite-horizon
 soft value iteration (as ``Policy.plan`` does). The moves are those of
@@ -17,7 +17,7 @@ a new one writes into the arrays of one no longer used (a sightings policy's ear
 a cleared cache), so planning touches no fresh memory.
 
 **When a sightings policy plans** (:meth:`PolicyPlanner.plan_time`): as training replans
-(``stages.common.nav.sighting_features.epochs``), the assumption of its causal likelihood. Decision epochs
+(``stages.common.nav.reward.epochs``), the assumption of its causal likelihood. Decision epochs
 fall every ``replan_steps`` model steps of ``seconds_per_step`` from the episode's start; the first plan is
 made when the robot first asks (its first sighting), and a new one at the first epoch at which an in-view
 sighting arrived since the last plan, from the sightings up to that epoch (ages counted to it). Between
@@ -42,10 +42,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from stages.common.nav.cue import CueSpec, CueTrack
-from stages.common.nav.features import CueState, cue_state
+from stages.common.nav.belief import CueSpec, CueTrack
 from stages.common.nav.mdp import EXIT, N_ACTIONS, Grid
 from stages.common.nav.policy import Policy, rollout, soft_value_iteration
+from stages.common.nav.reward_features import CueState, cue_state
 from stages.validate_go1.config import ABLATIONS
 from stages.validate_go1.occupancy import Box, blocked_cells, blocked_next_states
 

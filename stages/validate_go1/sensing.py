@@ -2,7 +2,7 @@
 and obstacles.
 
 The sensor sits at the trunk's ``head`` site and looks along the trunk's heading, with the field of view
-training uses (``stages.common.nav.sightings.ViewSpec``, the team's contract B: a half angle either side
+training uses (``stages.common.nav.observation.ViewSpec``, the team's contract B: a half angle either side
 of the heading, 45.8 degrees by default, DeFINE's screen, and an optional maximum range; the robot's runs
 pass the policy artifact's own). A reading is taken by casting a ray (``mj_ray``) from the sensor to the
 light's current position, restricted to the occluder geom group (walls and obstacles). Nothing is seen if
@@ -29,7 +29,7 @@ from typing import Any, Protocol
 import mujoco
 import numpy as np
 
-from stages.common.nav.sightings import ViewSpec
+from stages.common.nav.observation import ViewSpec
 from stages.validate_go1.scene import LIGHT_RADIUS, OCCLUDER_GROUP, Scene
 
 __all__ = [

@@ -12,8 +12,8 @@ State index ``s = iy * nx + ix``; cell ``(ix, iy)`` has centre
 ``(-w/2 + (ix + 0.5) * cell, -h/2 + (iy + 0.5) * cell)``.
 
 The reward's inputs (the cell relative to the observer's cue at each step, the walls, or the paper's
-absolute position) are ``stages.common.nav.features``; this module keeps the feature kinds' names and the
-length scale ``FEATURE_SCALE_M`` they share. docs/TRAINING.md has the measurements behind the default.
+absolute position) are ``stages.common.nav.reward_features``; this module keeps the feature kinds' names and
+the length scale ``FEATURE_SCALE_M`` they share. docs/TRAINING.md has the measurements behind the default.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ ACTION_NAMES: tuple[str, ...] = ("E", "NE", "N", "NW", "W", "SW", "S", "SE", "ex
 MOVE_TYPE = np.array([abs(dx) + abs(dy) - 1 for dx, dy in MOVES], dtype=np.int64)
 FEATURE_SCALE_M = 5.0
 #: ``sightings`` (the default): the learned reward reads the in-view sightings themselves
-#: (``stages.common.nav.sighting_features``); ``circle``: the Kasa circle-fit cue (the ablation row;
+#: (``stages.common.nav.reward``); ``circle``: the Kasa circle-fit cue (the ablation row;
 #: ``relative`` is its former name); ``full``: circle + absolute position; ``position``: the paper's.
 #: ``default`` is an alias of the default kind.
 FEATURE_KINDS = ("default", "sightings", "circle", "relative", "full", "position")

@@ -11,8 +11,8 @@ Folder layout (schema ``miracle.policy``)::
 Planning is finite-horizon soft value iteration in log space on the grid of the room the policy is used in
 (``stages.common.nav.mdp``: ``grid.cells`` cells along the room's longer side), with rewards from what the
 observer saw: for ``features.kind == "sightings"`` (format 3's default) the in-view sightings themselves
-(``stages.common.nav.sighting_features``: networks ``phi``, ``tau``, ``rho``, ``wall``), for the circle
-kinds the circle-fit cue (``stages.common.nav.features``: ``reward``, ``reward_cell``, ``exit``). The
+(``stages.common.nav.reward``: networks ``phi``, ``tau``, ``rho``, ``wall``), for the circle
+kinds the circle-fit cue (``stages.common.nav.reward_features``: ``reward``, ``reward_cell``, ``exit``). The
 feature spec, the view, the cue spec and the seconds per model step travel in ``policy.json``. Move costs
 are per metre (``move_cost (8,)``): a move costs that times its length in the room's cells.
 
@@ -49,8 +49,11 @@ import numpy as np
 from schemas import validate
 from schemas.errors import ArtifactError, ConfigError, SchemaError
 from stages.common.io.hashing import sha256_file
-from stages.common.nav.cue import CueTrack, StimulusTrack, cue_at
-from stages.common.nav.features import (
+from stages.common.nav.belief import CueTrack, StimulusTrack, cue_at
+from stages.common.nav.mdp import EXIT, MOVES, N_ACTIONS, N_MOVES, Grid
+from stages.common.nav.observation import Sightings
+from stages.common.nav.reward import epochs, mlp, plan_inputs, reward_maps
+from stages.common.nav.reward_features import (
     NETWORKS,
     CueState,
     FeatureSpec,
@@ -59,9 +62,6 @@ from stages.common.nav.features import (
     cue_state,
     episode_cue,
 )
-from stages.common.nav.mdp import EXIT, MOVES, N_ACTIONS, N_MOVES, Grid
-from stages.common.nav.sighting_features import epochs, mlp, plan_inputs, reward_maps
-from stages.common.nav.sightings import Sightings
 
 __all__ = [
     "POLICY_FILE",
@@ -478,7 +478,9 @@ class Policy:
         circle kinds also a cue track, a stimulus track or a point, as :meth:`cue_of` takes)."""
         if self.feature_kind == "sightings":
             if not isinstance(obs, Sightings):
-                raise ConfigError("policy: a sightings policy reads Sightings (stages.common.nav.sightings)")
+                raise ConfigError(
+                    "policy: a sightings policy reads Sightings (stages.common.nav.observation)"
+                )
             seen = obs.seen()
             t = float(now) if now is not None else (float(obs.t[-1]) if len(obs) else 0.0)
             r, e = self._sight_rewards(grid, seen, np.array([t]))

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from stages.common.io.episode_io import read_episode, read_manifest
-from stages.common.nav.fly import FlySpec, fly_path, fly_seed
+from stages.common.nav.stimulus import FlySpec, fly_path, fly_seed
 from stages.ingest import IngestConfig, run
 from stages.simulate import SimulateConfig
 from stages.simulate import run as simulate

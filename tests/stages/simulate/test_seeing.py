@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from stages.common.nav.fly import FlySpec, fly_path
+from stages.common.nav.stimulus import FlySpec, fly_path
 from stages.simulate.mind import Mind
 from stages.simulate.motion import Body
 from stages.simulate.participant import Traits, TrialContext, plan_trial

@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.bc import bc_arrays, load_bc, train_bc
 from stages.train.errors import CheckpointError
 from stages.train.kinds import encode_for

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.causal import batch_keys, causal_nll, causal_surrogate
 from stages.train.data import encode
 from stages.train.model import RewardModel

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.curriculum import curriculum_stages, train_order
 from stages.train.data import encode
 from stages.train.fit import FitSettings, episode_nll

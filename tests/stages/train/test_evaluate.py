@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import torch
 
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.bc import train_bc
 from stages.train.cv import plan_folds
 from stages.train.evaluate import MODELS, RULE_MODELS, EvalSettings, as_policy, causal_plans, evaluate

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from stages.common.nav.cue import observe
-from stages.common.nav.features import FeatureSpec
+from stages.common.nav.belief import observe
 from stages.common.nav.mdp import MOVES, Grid
 from stages.common.nav.policy import rollout, soft_value_iteration
+from stages.common.nav.reward_features import FeatureSpec
 from stages.train.data import encode
 from stages.train.demos import Demo
 from stages.train.evaluate import as_policy

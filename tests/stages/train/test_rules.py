@@ -7,8 +7,8 @@ import pytest
 import torch
 
 from stages.common.nav.mdp import Grid
-from stages.common.nav.sighting_features import SightingSpec
-from stages.common.nav.sightings import Sightings
+from stages.common.nav.observation import Sightings
+from stages.common.nav.reward import SightingSpec
 from stages.train.rules import RULES, RuleModel, rule_targets
 from stages.train.sightdata import encode_sightings
 from stages.train.synthetic import synthetic_demos

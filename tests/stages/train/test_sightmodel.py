@@ -12,8 +12,8 @@ import pytest
 import torch
 
 from stages.common.nav.mdp import Grid
-from stages.common.nav.sighting_features import SightingSpec, plan_inputs
-from stages.common.nav.sightings import Sightings
+from stages.common.nav.observation import Sightings
+from stages.common.nav.reward import SightingSpec, plan_inputs
 from stages.train.causal import causal_nll, causal_surrogate
 from stages.train.sightdata import encode_sightings
 from stages.train.sightmodel import SightingsReward
@@ -64,11 +64,14 @@ def model() -> SightingsReward:
 
 
 def test_no_hand_written_estimator_is_imported_on_the_sightings_path() -> None:
-    for rel in ("stages/common/nav/sighting_features.py", "stages/train/sightmodel.py"):
+    for rel in ("stages/common/nav/reward.py", "stages/train/sightmodel.py"):
         tree = ast.parse((ROOT / rel).read_text())
         names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
         names |= {n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-        assert not any(x.endswith(("nav.cue", "train.rules", "nav.features")) for x in names), (rel, names)
+        assert not any(x.endswith(("nav.belief", "train.rules", "nav.reward_features")) for x in names), (
+            rel,
+            names,
+        )
 
 
 def test_reward_is_invariant_to_permuting_sightings_and_changes_when_one_moves(

@@ -11,8 +11,8 @@ import pytest
 from pipeline.cli import main
 from schemas import validate
 from stages.common.nav.mdp import Grid
+from stages.common.nav.observation import SightingStream
 from stages.common.nav.policy import Policy
-from stages.common.nav.sightings import SightingStream
 from stages.train import TrainConfig, run, train_on_demos
 from stages.train.errors import DemoError
 from stages.train.loading import Excluded

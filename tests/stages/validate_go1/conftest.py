@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from stages.common.nav.cue import CueSpec
+from stages.common.nav.belief import CueSpec
 from stages.common.nav.mdp import Grid
 from stages.validate_go1.model import RobotModel, resolve_go1
 from stages.validate_go1.scenarios import Scenario

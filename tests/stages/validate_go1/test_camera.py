@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from stages.common.nav.sightings import ViewSpec
+from stages.common.nav.observation import ViewSpec
 from stages.validate_go1.camera import CameraSensor
 from stages.validate_go1.errors import Go1ConfigError
 from tests.stages.validate_go1.conftest import scenario

@@ -8,7 +8,7 @@ from itertools import pairwise
 import numpy as np
 import pytest
 
-from stages.common.nav.cue import CueSpec
+from stages.common.nav.belief import CueSpec
 from stages.common.nav.mdp import Grid
 from stages.validate_go1.mapping import RangeScan
 from stages.validate_go1.navigator import LightMemory, Mode, Navigator, exit_point, route_through

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from schemas.errors import ConfigError
-from stages.common.nav.cue import CueSpec, cue_at, observe
+from stages.common.nav.belief import CueSpec, cue_at, observe
 from stages.validate_go1.observations import Observations
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from stages.common.nav.policy import Policy
-from stages.common.nav.sighting_features import epochs
+from stages.common.nav.reward import epochs
 from stages.validate_go1.navigator import LightMemory
 from stages.validate_go1.planning import PolicyPlanner
 from stages.validate_go1.sensing import LightReading

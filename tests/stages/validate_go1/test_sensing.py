@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from stages.common.nav.sightings import ViewSpec
+from stages.common.nav.observation import ViewSpec
 from stages.validate_go1.scenarios import LightOrbit
 from stages.validate_go1.sensing import LightSensor, in_field, view_of
 from tests.stages.validate_go1.conftest import scenario

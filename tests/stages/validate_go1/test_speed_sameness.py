@@ -9,9 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from stages.common.nav.cue import CueSpec
+from stages.common.nav.belief import CueSpec
 from stages.common.nav.mdp import EXIT, Grid
-from stages.common.nav.sightings import SightingStream
+from stages.common.nav.observation import SightingStream
 from stages.validate_go1.episode import _REACH, Monitor
 from stages.validate_go1.go1_constants import JOINT_RANGES, LEG_SIDE
 from stages.validate_go1.ik import joint_angles, legs_ik

@@ -19,8 +19,8 @@ import numpy as np
 import torch
 
 from stages.common.io.atomic import atomic_write_json
-from stages.common.nav.features import FeatureSpec
 from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import FeatureSpec
 from stages.export.artifact import export_policy
 from stages.train.data import seconds_per_step, stay_probability
 from stages.train.fit import FitSettings, fit_stage, nll_per_move

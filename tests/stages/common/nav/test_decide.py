@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from schemas.errors import ConfigError
+from stages.common.nav.observation import Sightings, SightingStream
 from stages.common.nav.policy import Policy
-from stages.common.nav.sightings import Sightings, SightingStream
 from tests.stages.common.nav.policy_fixtures import make_policy
 
 ROOM = (10.0, 10.0)
@@ -100,7 +100,7 @@ def test_decide_runs_without_torch(policy: Policy, repo_root: Path, tmp_path: Pa
     folder = make_policy(tmp_path, epochs=1)
     code = (
         "import sys, numpy as np; from stages.common.nav.policy import Policy; "
-        "from stages.common.nav.sightings import SightingStream; "
+        "from stages.common.nav.observation import SightingStream; "
         "s = SightingStream(); s.add(0.0, [1.0, 1.0]); "
         f"d = Policy.load({str(folder)!r}).decide((8.0, 8.0), np.zeros(2), s.sightings(), now=0.5); "
         "assert 'torch' not in sys.modules, 'torch was imported'; print(len(d.waypoints))"

@@ -8,8 +8,8 @@ from itertools import pairwise
 import numpy as np
 
 from stages.common.nav.mdp import Grid
-from stages.common.nav.sighting_features import SightingSpec, plan_inputs, reward_maps, static_maps
-from stages.common.nav.sightings import SightingStream
+from stages.common.nav.observation import SightingStream
+from stages.common.nav.reward import SightingSpec, plan_inputs, reward_maps, static_maps
 
 SPEC = SightingSpec(max_per_fly=8, phi_out=4, phi_hidden=(8,), tau_hidden=(4,), rho_hidden=(8, 8))
 

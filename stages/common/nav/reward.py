@@ -1,7 +1,7 @@
 """The learned reward's inputs from the sightings themselves (``--features sightings``; numpy only, shared by
 training and the robot). Nothing here fits a circle, averages positions or estimates a goal: the only
 stimulus inputs are the in-view sightings' positions relative to each cell and their times; this module
-imports nothing from ``stages.common.nav.cue`` (a test holds it to that).
+imports nothing from ``stages.common.nav.belief`` (a test holds it to that).
 
 **Plans at decision epochs.** A plan holds one observation state: the in-view sightings up to the wall
 time of its model step. Training replans at decision epochs, as a robot does: at step 0 and then every
@@ -19,7 +19,7 @@ symmetric in the flies and in the sightings, so the order carries nothing):
   (``t_i - t_first``), over ``TIME_SCALE_S``;
 - the fly's count of in-view samples (``log1p(n) / log1p(1000)``) and whether it has any.
 
-Out-of-view samples are part of the stream (``stages.common.nav.sightings``) but their positions never
+Out-of-view samples are part of the stream (``stages.common.nav.observation``) but their positions never
 reach the network: the in-view flag masks them (a decision, docs/TRAINING.md: a person who looked away did
 not see where the fly was).
 
@@ -53,7 +53,7 @@ import numpy as np
 
 from schemas.errors import ConfigError
 from stages.common.nav.mdp import FEATURE_SCALE_M, Grid
-from stages.common.nav.sightings import Sightings, ViewSpec
+from stages.common.nav.observation import Sightings, ViewSpec
 
 __all__ = [
     "STATIC_ENTRIES",

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from schemas.errors import ConfigError
-from stages.common.nav.fly import FIXED_DT, FlySpec, fly_path, fly_seed, fly_track
+from stages.common.nav.stimulus import FIXED_DT, FlySpec, fly_path, fly_seed, fly_track
 
 SPEC = FlySpec(radius=0.75, speed=1.0, offset=0.5, step=0.005, min_height=0.75, max_height=1.25)
 T0 = 1767.109

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from stages.common.nav.cue import observe
-from stages.common.nav.features import (
+from stages.common.nav.belief import observe
+from stages.common.nav.mdp import Grid
+from stages.common.nav.reward_features import (
     FeatureSpec,
     cue_inputs,
     cue_state,
@@ -13,7 +14,6 @@ from stages.common.nav.features import (
     lattice_index,
     lattice_inputs,
 )
-from stages.common.nav.mdp import Grid
 from stages.train.data import encode
 from stages.train.demos import demo_from_track
 

@@ -1,5 +1,10 @@
 """The observer's cue: what someone watching the stimulus can know at time ``t``, from what they saw.
 
+The belief of the domain model (``stages.common.nav``): hand-written estimators of where the goal is,
+read by the fitted rules (``stages.train.rules``), the ``circle`` ablation
+(``stages.common.nav.reward_features``) and the robot's ``LightMemory``; the learned reward
+(``stages.common.nav.reward``) never reads them.
+
 One function serves training (the human saw the fly) and the robot (it senses the light), so the model is
 fed the same quantities in both. The input is a :class:`StimulusTrack`, the stimulus samples the observer
 saw (times and positions, room frame, metres; occluded or unseen samples are simply absent). The output at

@@ -7,7 +7,7 @@ marked by which goal the person ended at. The output is a :class:`Sightings`: ev
 with its time, its fly index and whether it was in view (:class:`ViewSpec`) from where the observer stood
 and faced at that time. Out-of-view samples stay in the stream (their times and count are what an
 observer knows: "I looked away"), but only in-view samples' positions ever reach a model
-(:meth:`Sightings.seen`; the learned reward reads nothing else, ``stages.common.nav.features``).
+(:meth:`Sightings.seen`; the learned reward reads nothing else, ``stages.common.nav.reward_features``).
 
 Causality: :meth:`Sightings.until` keeps the samples at or before a query time; the pose used for a
 sample is the last logged pose at or before it (held, never interpolated toward a later pose).

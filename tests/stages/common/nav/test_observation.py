@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from schemas.errors import ConfigError
-from stages.common.nav.sightings import (
+from stages.common.nav.observation import (
     DEFAULT_HALF_ANGLE_DEG,
     Sightings,
     SightingStream,

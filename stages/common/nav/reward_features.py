@@ -1,7 +1,7 @@
 """Reward inputs from the observer's cue, per model step (numpy only: training and the robot share it).
 
 The reward at model step ``t`` for cell ``s`` is a function of ``s`` relative to the cue
-(``stages.common.nav.cue``) at the wall time of step ``t``, nothing later and nothing from the goal. Model
+(``stages.common.nav.belief``) at the wall time of step ``t``, nothing later and nothing from the goal. Model
 steps are cell changes; the stay model maps them to wall time: step ``t`` happens ``t * seconds_per_step``
 after the start, with ``seconds_per_step = dt / (1 - p_stay)`` (the mean time per move in the training
 demonstrations). The same mapping serves the demonstration likelihood, the expected visitations and the
@@ -18,7 +18,7 @@ Every change of cell or bin is a new plan, so the bins are few. Before the first
 is the room's centre cell in bin 0.
 
 Networks and their inputs (``kind``; the default kind, ``sightings``, reads the sightings themselves and
-has none of these inputs: ``stages.common.nav.sighting_features``, whose sizes travel in ``sightings``):
+has none of these inputs: ``stages.common.nav.reward``, whose sizes travel in ``sightings``):
 
 - ``circle`` (formerly ``relative``; the ablation row): ``reward`` (cue offset ``dx, dy, dist`` over
   ``FEATURE_SCALE_M`` and the
@@ -38,9 +38,9 @@ from typing import Any
 import numpy as np
 
 from schemas.errors import ConfigError
-from stages.common.nav.cue import CueSpec, CueTrack, StimulusTrack, cue_track
+from stages.common.nav.belief import CueSpec, CueTrack, StimulusTrack, cue_track
 from stages.common.nav.mdp import FEATURE_SCALE_M, Grid, canonical_kind
-from stages.common.nav.sighting_features import SightingSpec
+from stages.common.nav.reward import SightingSpec
 
 __all__ = [
     "CELL_INPUTS",

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from schemas.errors import ConfigError
-from stages.common.nav.cue import CUE_POINTS, CueSpec, cue_at, cue_track, observe
+from stages.common.nav.belief import CUE_POINTS, CueSpec, cue_at, cue_track, observe
 
 
 def _circle(t: np.ndarray, centre: tuple[float, float], radius: float, speed: float) -> np.ndarray:
