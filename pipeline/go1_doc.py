@@ -24,8 +24,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from pipeline.results import read_json
 from schemas.errors import ConfigError, InputError
 from stages.common.io.atomic import atomic_write_text
@@ -149,6 +147,8 @@ def _bootstrap(values: list[float]) -> list[float]:
     """The 2.5 and 97.5 percentiles of the mean over resamples, as ``validate_go1.report.bootstrap_ci``."""
     if not values:
         return [0.0, 0.0]
+    import numpy as np  # noqa: PLC0415 - only here: `miracle --help` imports this module's command
+
     v = np.asarray(values, dtype=np.float64)
     means = v[np.random.default_rng(0).integers(0, len(v), size=(_BOOTSTRAP, len(v)))].mean(axis=1)
     return [round(float(np.percentile(means, 2.5)), 4), round(float(np.percentile(means, 97.5)), 4)]

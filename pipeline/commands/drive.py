@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 
 from pipeline.options import add_config_options, build_config
-from stages.validate_go1.bridge.config import DriveConfig
 
-__all__ = ["register"]
+__all__ = ["HELP", "register"]
+
+HELP = "run the policy as a ROS 2 node (DDS): odometry and light detections in, /cmd_vel out"
 
 _EPILOG = """\
 Subscribes to /odom (nav_msgs/Odometry in the room frame), /miracle/light (geometry_msgs/PointStamped in
@@ -25,9 +26,11 @@ examples:
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from stages.validate_go1.bridge.config import DriveConfig  # noqa: PLC0415 - built only when chosen
+
     parser = sub.add_parser(
         "drive",
-        help="run the policy as a ROS 2 node (DDS): odometry and light detections in, /cmd_vel out",
+        help=HELP,
         description=(
             "Drive a robot with the policy artifact: a ROS 2 node over CycloneDDS (rt/ topics, ROS 2 "
             "types, CDR) that a Go1's ROS 2 driver follows through /cmd_vel."
@@ -40,6 +43,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from stages.validate_go1.bridge.config import DriveConfig  # noqa: PLC0415 - the stage loads when it runs
     from stages.validate_go1.bridge.drive import drive  # noqa: PLC0415 - DDS and MuJoCo load only to drive
 
     config = build_config(DriveConfig, args)
