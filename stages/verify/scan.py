@@ -8,7 +8,9 @@ need a leading ``/`` not preceded by a word character, ``:`` or ``/`` (so URLs a
 
 Speed: a pattern runs only where its cheap gate opens. For ASCII text the digit gates are substring
 tests on a copy with every digit made ``0`` (:data:`DIGIT_GATES`: a match of the pattern implies one
-of the substrings there), which ``bytes.find`` does at memory speed; other text uses the regex gates
+of the substrings there, or of :data:`FOLDED_GATES` on a copy that also makes ``-`` and ``/`` a ``.``, so one
+substring stands for every separator), which ``bytes.find`` does at memory speed; a literal gate of
+several bytes is tried only when one of its :data:`GATE_CHARS` is in the text; other text uses the regex gates
 (``\\d`` also matches non-ASCII digits). The compact dates, whose matches are runs of exactly 8 or 12
 digits between boundaries, are found in ASCII text as such runs on that copy (:data:`DIGIT_RUNS`, the
 literal first, so the search runs at memory speed), each run's digits then matched. The findings are
@@ -19,7 +21,14 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["DIGIT_GATES", "DIGIT_RUNS", "PATTERNS", "scan_text_for_personal_data"]
+__all__ = [
+    "DIGIT_GATES",
+    "DIGIT_RUNS",
+    "FOLDED_GATES",
+    "GATE_CHARS",
+    "PATTERNS",
+    "scan_text_for_personal_data",
+]
 
 _D = r"(?:0[1-9]|[12]\d|3[01])"
 _M = r"(?:0[1-9]|1[0-2])"
@@ -77,6 +86,17 @@ DIGIT_GATES: dict[str, tuple[bytes, ...] | re.Pattern[bytes]] = {
     "date (d-m-y)": re.compile(rb"0[-/.]00?[-/.]0000"),  # one search, not 18 substring tests
     "time of day": (b"0:0",),
 }
+#: The same gates as substrings of the *folded* copy (digits as "0", ``-`` and ``/`` as ``.``), where a
+#: separator of ``[-/.]`` is one byte: y-m-d is 2 tests instead of 4, d-m-y 2 instead of a regex search
+#: (``0[-/.]00?[-/.]0000`` on the digits-as-"0" copy is exactly ``0.0.0000`` or ``0.00.0000`` here).
+FOLDED_GATES: dict[str, tuple[bytes, ...]] = {
+    "date (y-m-d)": (b"0000.0", b"0000_0"),
+    "date (d-m-y)": (b"0.0.0000", b"0.00.0000"),
+    "time of day": (b"0:0",),
+}
+#: kind -> characters one of which every substring of its literal gate holds: when none is in the text
+#: (one ``memchr``-speed test each), the gate's slower multi-byte substring tests are skipped.
+GATE_CHARS: dict[str, tuple[str, ...]] = {"windows path": ("\\", "/"), "DeFINE participant id": ("P",)}
 
 
 def _digit_run(n: int) -> re.Pattern[bytes]:
@@ -96,31 +116,36 @@ DIGIT_RUNS: dict[str, tuple[re.Pattern[bytes], re.Pattern[str]]] = {
     "compact date (yyyymmdd)": (_digit_run(8), re.compile(rf"(?:19|20)\d\d{_M}{_D}")),
 }
 _ZERO_DIGITS = bytes.maketrans(b"0123456789", b"0" * 10)
+_FOLD = bytes.maketrans(b"0123456789-/", b"0" * 10 + b"..")
 
 
-def _gate_open(kind: str, gate: re.Pattern[str] | tuple[str, ...], text: str, zeroed: bytes | None) -> bool:
+#: An ASCII text's digits-as-"0" copy and its folded copy (:data:`FOLDED_GATES`); None for other text.
+_Copies = tuple[bytes, bytes] | None
+
+
+def _gate_open(kind: str, gate: re.Pattern[str] | tuple[str, ...], text: str, copies: _Copies) -> bool:
     if isinstance(gate, tuple):
+        if kind in GATE_CHARS and not any(char in text for char in GATE_CHARS[kind]):
+            return False
         return any(token in text for token in gate)
-    if zeroed is not None and kind in DIGIT_GATES:
+    if copies is not None and kind in FOLDED_GATES:
+        return any(token in copies[1] for token in FOLDED_GATES[kind])
+    if copies is not None and kind in DIGIT_GATES:
         digit_gate = DIGIT_GATES[kind]
         if isinstance(digit_gate, re.Pattern):
-            return digit_gate.search(zeroed) is not None
-        return any(token in zeroed for token in digit_gate)
+            return digit_gate.search(copies[0]) is not None
+        return any(token in copies[0] for token in digit_gate)
     return gate.search(text) is not None
 
 
 def _matches(
-    kind: str,
-    gate: re.Pattern[str] | tuple[str, ...],
-    pattern: re.Pattern[str],
-    text: str,
-    zeroed: bytes | None,
+    kind: str, gate: re.Pattern[str] | tuple[str, ...], pattern: re.Pattern[str], text: str, copies: _Copies
 ) -> list[int]:
     """The offsets of ``pattern``'s matches in ``text`` (only where its gate opens)."""
-    if zeroed is not None and kind in DIGIT_RUNS:
+    if copies is not None and kind in DIGIT_RUNS:
         runs, digits = DIGIT_RUNS[kind]
-        return [m.start() for m in runs.finditer(zeroed) if digits.fullmatch(text, m.start(), m.end())]
-    if _gate_open(kind, gate, text, zeroed):
+        return [m.start() for m in runs.finditer(copies[0]) if digits.fullmatch(text, m.start(), m.end())]
+    if _gate_open(kind, gate, text, copies):
         return [m.start() for m in pattern.finditer(text)]
     return []
 
@@ -128,7 +153,10 @@ def _matches(
 def scan_text_for_personal_data(text: str) -> list[str]:
     """``["<kind> at offset <n>", ...]`` for every pattern match in ``text`` (empty: nothing found)."""
     findings: list[str] = []
-    zeroed = text.encode("ascii").translate(_ZERO_DIGITS) if text.isascii() else None
+    copies: _Copies = None
+    if text.isascii():
+        encoded = text.encode("ascii")
+        copies = encoded.translate(_ZERO_DIGITS), encoded.translate(_FOLD)
     for kind, gate, pattern in PATTERNS:
-        findings.extend(f"{kind} at offset {start}" for start in _matches(kind, gate, pattern, text, zeroed))
+        findings.extend(f"{kind} at offset {start}" for start in _matches(kind, gate, pattern, text, copies))
     return findings
