@@ -9,6 +9,7 @@ decoded MCAP text hold no date, absolute time, path, e-mail or DeFINE id (:mod:`
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -19,12 +20,19 @@ from miracle_reader.verify import Progress, entry_findings, no_progress, report_
 
 import schemas
 from schemas.errors import MiracleError
-from stages.common.io.episode_io import MANIFEST_NAME, episode_from_contents, read_manifest, read_mcap
+from stages.common.io.episode_contents import collect_grouped
+from stages.common.io.episode_io import (
+    MANIFEST_NAME,
+    episode_from_contents,
+    episode_from_grouped,
+    read_manifest,
+    read_mcap,
+)
 from stages.common.io.hashing import sha256_file
 from stages.common.io.lock import LOCK_NAME
 from stages.common.runner.executor import ExecutorSpec, map_ordered
-from stages.verify.scan import scan_text_for_personal_data
-from stages.verify.texts import mcap_texts
+from stages.verify.scan import scan_exact_poses, scan_text_for_personal_data
+from stages.verify.texts import channel_text, grouped_texts, mcap_texts
 
 __all__ = ["VerifyResult", "scan_file_names", "verify_dataset"]
 
@@ -61,6 +69,33 @@ def scan_file_names(folder: Path) -> list[str]:
     return findings
 
 
+def _sound_episode(path: Path, entry: dict[str, Any]) -> int | None:
+    """The message count of an episode that passes every check of :func:`_check_episode` (no finding),
+    proven in one read of the file's bytes (hashed, then read by :func:`collect_grouped`, the messages
+    grouped by channel once for the schema check, the decoder and the scan); None for any other episode
+    (a check fails, or this path does not decide), which :func:`_check_episode` then checks in full and
+    words. So this never changes a finding, only skips work on a sound episode."""
+    rel = entry["path"]
+    try:
+        data = path.read_bytes()
+        if hashlib.sha256(data).hexdigest() != entry["sha256"]:
+            return None
+        contents, grouped = collect_grouped(data)
+        checked = episode_from_grouped(path, contents, grouped)
+    except Exception:  # untrusted bytes: any failure is worded by the full check
+        return None
+    messages = sum(len(group) for group in grouped.values())
+    if checked is None or entry_findings(rel, checked[0].meta, entry, messages):
+        return None
+    exact = checked[1]  # pose channels in the writer's exact form: only compact dates can match there
+    datas = {cid: [data for _, data in group] for cid, group in grouped.items()}
+    if any(scan_exact_poses(channel_text(datas.pop(cid))) for cid in exact if cid in datas):
+        return None
+    if any(scan_text_for_personal_data(text) for _, text in grouped_texts(contents, datas)):
+        return None
+    return messages
+
+
 def _check_episode(job: tuple[Path, dict[str, Any]]) -> tuple[list[str], int]:
     """One episode's findings and message count (module level, so a process pool can run it)."""
     folder, entry = job
@@ -68,6 +103,9 @@ def _check_episode(job: tuple[Path, dict[str, Any]]) -> tuple[list[str], int]:
     path = folder / rel
     if not path.is_file():
         return [f"{rel}: listed in the manifest but missing"], 0
+    sound = _sound_episode(path, entry)
+    if sound is not None:
+        return [], sound
     findings = []
     if sha256_file(path) != entry["sha256"]:
         findings.append(f"{rel}: SHA-256 differs from the manifest (file changed or damaged)")

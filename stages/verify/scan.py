@@ -27,6 +27,7 @@ __all__ = [
     "FOLDED_GATES",
     "GATE_CHARS",
     "PATTERNS",
+    "scan_exact_poses",
     "scan_text_for_personal_data",
 ]
 
@@ -160,3 +161,24 @@ def scan_text_for_personal_data(text: str) -> list[str]:
     for kind, gate, pattern in PATTERNS:
         findings.extend(f"{kind} at offset {start}" for start in _matches(kind, gate, pattern, text, copies))
     return findings
+
+
+def scan_exact_poses(text: str) -> list[str]:
+    """:func:`scan_text_for_personal_data` of a text whose every line is a pose in the episode writer's
+    exact form (:func:`miracle_reader.episode.exact_poses` accepted the channel): ``{"timestamp":{"sec":I,
+    "nsec":I},"frame_id":"room","pose":{"position":{"x":N,"y":N,"z":N},"orientation":{"x":0.0,"y":0.0,
+    "z":N,"w":N}}}`` with ``I`` a JSON integer and ``N`` a JSON number. Only the compact dates can match
+    there, so only they are searched; the findings are the same (``tests/stages/verify/test_scan_gates.py``):
+
+    - a date (y-m-d or d-m-y) needs two separators ``[-/._]`` each between digits; a JSON number holds at
+      most one (the ``.``; a sign follows ``:`` or ``e``/``E``), and no two numbers touch;
+    - a time of day needs a digit before a ``:``; every ``:`` follows a ``"``;
+    - a path needs ``/``, ``\\`` or ``~``, an e-mail ``@``, a DeFINE id ``P``: none is in such text.
+    """
+    copies = text.encode("ascii").translate(_ZERO_DIGITS), b""
+    return [
+        f"{kind} at offset {start}"
+        for kind, gate, pattern in PATTERNS
+        if kind in DIGIT_RUNS
+        for start in _matches(kind, gate, pattern, text, copies)
+    ]

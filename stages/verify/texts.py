@@ -14,7 +14,7 @@ from typing import Any
 
 from stages.common.io.episode_io import McapContents
 
-__all__ = ["json_strings", "mcap_texts"]
+__all__ = ["channel_text", "grouped_texts", "json_strings", "mcap_texts"]
 
 
 def json_strings(value: Any) -> Iterator[str]:
@@ -43,7 +43,7 @@ def _decoded(data: bytes) -> str:
         return text
 
 
-def _channel_text(datas: list[bytes]) -> str:
+def channel_text(datas: list[bytes]) -> str:
     """The messages' :func:`_decoded` texts joined by line breaks. When the joined bytes are ASCII without
     a ``\\`` (the writer's form) that is the joined bytes decoded once, which gives the same text."""
     joined = b"\n".join(datas)
@@ -54,16 +54,23 @@ def _channel_text(datas: list[bytes]) -> str:
 
 def mcap_texts(contents: McapContents) -> Iterator[tuple[str, str]]:
     """``(where, text)`` pairs; messages of a channel are joined into one text (one scan per channel)."""
+    by_channel: dict[int, list[bytes]] = {}
+    for message in contents.messages:
+        by_channel.setdefault(message.channel_id, []).append(message.data)
+    return grouped_texts(contents, by_channel)
+
+
+def grouped_texts(contents: McapContents, by_channel: dict[int, list[bytes]]) -> Iterator[tuple[str, str]]:
+    """:func:`mcap_texts` with the messages' data given grouped by channel id, each channel's in file order
+    (``contents.messages`` is not read); a channel with no message in ``by_channel`` gives no text."""
     for channel in contents.channels.values():
         # topics are not scanned: the reader accepts only the five fixed ones (FORMAT.md)
         text = "\n".join(f"{k}\n{v}" for k, v in channel.metadata.items())
         yield f"channel {channel.topic} metadata", text
     topics = {cid: ch.topic for cid, ch in contents.channels.items()}
-    by_channel: dict[int, list[bytes]] = {}
-    for message in contents.messages:
-        by_channel.setdefault(message.channel_id, []).append(message.data)
     for cid, datas in sorted(by_channel.items()):
-        yield f"messages on {topics.get(cid, cid)}", _channel_text(datas)
+        if datas:
+            yield f"messages on {topics.get(cid, cid)}", channel_text(datas)
     for record in contents.metadata:
         values = "\n".join(f"{k}\n{_decoded(v.encode())}" for k, v in record.metadata.items())
         yield f"metadata {record.name!r}", record.name + "\n" + values

@@ -26,7 +26,7 @@ from miracle_reader.episode import PoseArrays, channel_schema, exact_poses
 import schemas
 from schemas.errors import SchemaError
 
-__all__ = ["checked_poses", "messages_valid"]
+__all__ = ["channels_valid", "checked_poses", "messages_valid"]
 
 _NS = 1_000_000_000
 #: The largest ``sec`` whose ``sec * 1e9 + nsec`` stays inside int64 (larger ones go the exact way).
@@ -78,45 +78,50 @@ def _raw_template(first: bytes) -> re.Pattern[bytes] | None:
     return re.compile(rb"^" + _STAMP + body + rb"\}$", re.MULTILINE)
 
 
-def _stamps_match(messages: list[Message], stamps: list[tuple[bytes, bytes]]) -> bool:
+#: One channel's messages as ``(log_time, data)``, in file order.
+Timed = list[tuple[int, bytes]]
+
+
+def _stamps_match(messages: Timed, stamps: list[tuple[bytes, bytes]]) -> bool:
     """Whether the template matched every message once and each timestamp equals its log time."""
     return len(stamps) == len(messages) and all(
-        int(sec) * _NS + int(nsec) == m.log_time for m, (sec, nsec) in zip(messages, stamps, strict=True)
+        int(sec) * _NS + int(nsec) == log_time
+        for (log_time, _), (sec, nsec) in zip(messages, stamps, strict=True)
     )
 
 
-def _by_template(messages: list[Message], template: re.Pattern[bytes] | None) -> bool:
+def _by_template(messages: Timed, template: re.Pattern[bytes] | None) -> bool:
     if template is None:
         return False
-    joined = b"\n".join(m.data for m in messages)
+    joined = b"\n".join(data for _, data in messages)
     if joined.count(b"\n") != len(messages) - 1:  # a message holding a line break of its own
         return False
     return _stamps_match(messages, template.findall(joined))
 
 
-def _pose_channel(messages: list[Message]) -> bool:
+def _pose_channel(messages: Timed) -> bool:
     return _by_template(messages, _POSE)
 
 
-def _raw_channel(messages: list[Message]) -> bool:
-    return _by_template(messages, _raw_template(messages[0].data))
+def _raw_channel(messages: Timed) -> bool:
+    return _by_template(messages, _raw_template(messages[0][1]))
 
 
-def _each(messages: list[Message], name: str) -> bool:
+def _each(messages: Timed, name: str) -> bool:
     """Each message decoded and validated on its own (the channels without a template)."""
-    for message in messages:
+    for log_time, data in messages:
         try:
-            obj = json.loads(message.data)
+            obj = json.loads(data)
             schemas.validate(name, obj, "message")
             stamp = obj.get("timestamp") if type(obj) is dict else None
-            if stamp is not None and stamp["sec"] * _NS + stamp["nsec"] != message.log_time:
+            if stamp is not None and stamp["sec"] * _NS + stamp["nsec"] != log_time:
                 return False
         except (ValueError, RecursionError, SchemaError, KeyError, TypeError):
             return False
     return True
 
 
-_TEMPLATES: dict[str, Callable[[list[Message]], bool]] = {
+_TEMPLATES: dict[str, Callable[[Timed], bool]] = {
     "foxglove.PoseInFrame": _pose_channel,
     "miracle.RawRow": _raw_channel,
 }
@@ -146,10 +151,19 @@ def messages_valid(
     """Whether every message is on a channel of ``topics`` (channel id -> topic, already checked), valid
     against its channel's schema, with its ``timestamp`` (when it has one) equal to its log time. The
     channels in ``checked`` were proven so by :func:`checked_poses` and are not checked again."""
-    by_channel: dict[int, list[Message]] = {}
+    by_channel: dict[int, Timed] = {}
     for message in messages:
-        by_channel.setdefault(message.channel_id, []).append(message)
+        by_channel.setdefault(message.channel_id, []).append((message.log_time, message.data))
+    return channels_valid(by_channel, topics, checked)
+
+
+def channels_valid(
+    by_channel: dict[int, Timed], topics: dict[int, str], checked: Collection[int] = ()
+) -> bool:
+    """:func:`messages_valid` of messages already grouped by channel id (each channel's in file order)."""
     for cid, group in by_channel.items():
+        if not group:
+            continue  # a channel without messages: nothing to check (messages_valid never sees one)
         if cid in checked:
             continue
         name = channel_schema(topics[cid]) if cid in topics else None

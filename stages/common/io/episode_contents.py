@@ -23,14 +23,16 @@ from miracle_reader.episode import FORMAT_VERSIONS, channel_schema, fly_channel,
 
 import schemas
 from schemas.errors import ArtifactError, SchemaError
-from stages.common.io.bulk_check import messages_valid
-from stages.common.io.mcap_records import mcap_records
+from stages.common.io.bulk_check import channels_valid, messages_valid
+from stages.common.io.mcap_records import Grouped, grouped_records, mcap_records
 
 __all__ = [
     "CHANNELS",
     "DecodedEpisode",
     "McapContents",
+    "check_grouped",
     "check_messages",
+    "collect_grouped",
     "decode_episode_metadata",
     "decode_messages",
     "episode_message",
@@ -107,6 +109,27 @@ def _collect(data: bytes) -> McapContents:
         elif isinstance(record, Attachment):
             contents.attachments.append(record)
     return contents
+
+
+def collect_grouped(data: bytes) -> tuple[McapContents, Grouped]:
+    """The records of the MCAP file ``data`` as :func:`read_mcap` reads and checks them (every CRC, the
+    same limits), with the messages grouped by channel id (:func:`stages.common.io.mcap_records.
+    grouped_records`) and ``messages`` left empty. Damage raises whatever the reading raised: the
+    caller (``miracle verify``'s fast path) then runs :func:`read_mcap`, which words the error."""
+    if len(data) > _FILE_LIMIT:
+        raise ValueError(f"larger than {_FILE_LIMIT // 2**20} MiB")
+    _check_summary_crc(data)
+    contents, grouped = McapContents(), Grouped()
+    for record in grouped_records(data, _RECORD_LIMIT, grouped):
+        if isinstance(record, Schema):
+            contents.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            contents.channels[record.id] = record
+        elif isinstance(record, Metadata):
+            contents.metadata.append(record)
+        elif isinstance(record, Attachment):
+            contents.attachments.append(record)
+    return contents, grouped
 
 
 def read_mcap(path: Path) -> McapContents:
@@ -308,6 +331,26 @@ def check_messages(contents: McapContents, path: Path, checked: Collection[int] 
         return decode_messages(contents, path).meta
     episode = [
         (m.log_time, json.loads(m.data)) for m in contents.messages if topics[m.channel_id] == TOPIC_EPISODE
+    ]
+    decoded = DecodedEpisode({TOPIC_EPISODE: episode}, _decode_meta(contents, path))
+    _check_episode_message(decoded, path)
+    return decoded.meta
+
+
+def check_grouped(
+    contents: McapContents, grouped: Grouped, path: Path, checked: Collection[int] = ()
+) -> dict[str, Any] | None:
+    """:func:`check_messages` of the messages ``grouped`` by channel (:func:`collect_grouped`): the decoded
+    ``episode`` metadata when every check passes, None when the bulk check does not accept a message (the
+    caller then runs :func:`check_messages`, which finds and words the problem); raises as it does."""
+    topics = _check_channels(contents, _check_schemas(contents, path), path)
+    if not channels_valid(grouped, topics, checked):
+        return None
+    episode = [
+        (log_time, json.loads(data))
+        for cid, messages in grouped.items()
+        if topics[cid] == TOPIC_EPISODE
+        for log_time, data in messages
     ]
     decoded = DecodedEpisode({TOPIC_EPISODE: episode}, _decode_meta(contents, path))
     _check_episode_message(decoded, path)

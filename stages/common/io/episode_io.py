@@ -40,6 +40,7 @@ from stages.common.io.episode_contents import (
     TOPIC_STIMULUS,
     TOPIC_TF,
     McapContents,
+    check_grouped,
     check_messages,
     episode_message,
     fly_channel,
@@ -55,6 +56,7 @@ from stages.common.io.episode_messages import (
     pose_template,
 )
 from stages.common.io.hashing import sha256_bytes
+from stages.common.io.mcap_records import Grouped
 from stages.common.io.mcap_writer import McapWriter
 
 __all__ = [
@@ -68,6 +70,7 @@ __all__ = [
     "McapContents",
     "encode_episode",
     "episode_from_contents",
+    "episode_from_grouped",
     "episode_id",
     "read_episode",
     "read_manifest",
@@ -295,6 +298,34 @@ def episode_from_contents(path: Path, contents: McapContents) -> Episode:
     arrays = {contents.channels[cid].topic: found for cid, found in decoded.items()}
     try:
         return episode_from_topics(meta, topics, path, arrays)
+    except ReaderError as err:
+        msg = f"{err}; re-run ingest"
+        raise ArtifactError(msg) from err
+
+
+def episode_from_grouped(
+    path: Path, contents: McapContents, grouped: Grouped
+) -> tuple[Episode, frozenset[int]] | None:
+    """:func:`episode_from_contents` of an episode read by :func:`stages.common.io.episode_contents.
+    collect_grouped` (messages grouped by channel id, none regrouped or turned into records): the same
+    checks and the same :class:`Episode`, with the ids of the pose channels whose every message has the
+    reader's exact form (:func:`miracle_reader.episode.exact_poses`). None where this path does not decide
+    (a message the bulk check does not accept, on an unknown channel, or two channels on one topic): the
+    caller then runs :func:`episode_from_contents`, which finds and words the problem. Raises as it does."""
+    if set(grouped) - set(contents.channels):
+        return None
+    if len({channel.topic for channel in contents.channels.values()}) != len(contents.channels):
+        return None
+    by_channel = {cid: grouped.get(cid, []) for cid in contents.channels}
+    decoded = _checked_poses(contents, by_channel)
+    meta = check_grouped(contents, grouped, path, checked=decoded)
+    if meta is None:
+        return None
+    topics: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic, _, _ in CHANNELS}
+    topics |= {channel.topic: by_channel[cid] for cid, channel in contents.channels.items()}
+    arrays = {contents.channels[cid].topic: found for cid, found in decoded.items()}
+    try:
+        return episode_from_topics(meta, topics, path, arrays), frozenset(decoded)
     except ReaderError as err:
         msg = f"{err}; re-run ingest"
         raise ArtifactError(msg) from err

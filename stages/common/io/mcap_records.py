@@ -25,7 +25,7 @@ from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, McapRecord, Message, Schema
 from mcap.stream_reader import StreamReader, get_chunk_data_stream
 
-__all__ = ["chunk_records", "mcap_records"]
+__all__ = ["Grouped", "chunk_records", "grouped_records", "mcap_records"]
 
 _RECORD = struct.Struct("<BQ")
 _OP_MESSAGE = int(Opcode.MESSAGE)
@@ -34,6 +34,8 @@ _MESSAGE = struct.Struct("<BQHIQQ")
 #: channel id, length of the (timestamp, offset) entries (MCAP spec, "Message Index")
 _INDEX_HEAD = struct.Struct("<HI")
 _PARSERS = {Opcode.SCHEMA: Schema.read, Opcode.CHANNEL: Channel.read}
+#: Messages by channel id as ``(log_time, data)``, each channel's in file order (:func:`grouped_records`).
+Grouped = dict[int, list[tuple[int, bytes]]]
 
 
 def _chunk_bytes(chunk: Chunk) -> bytes:
@@ -77,6 +79,45 @@ def chunk_records(chunk: Chunk) -> list[McapRecord]:
     return records
 
 
+def _chunk_grouped(chunk: Chunk, grouped: Grouped) -> list[McapRecord]:
+    """:func:`chunk_records` with each Message appended to ``grouped`` as ``(log_time, data)`` instead of
+    built as a record: the same bytes read, the same checks, the same errors (keep the two in step)."""
+    data = _chunk_bytes(chunk)
+    end = len(data)
+    buffer = io.BytesIO(data)
+    records: list[McapRecord] = []
+    head, record = _MESSAGE.unpack_from, _RECORD.unpack_from
+    pos = 0
+    while pos < end:
+        if data[pos] == _OP_MESSAGE and pos + _MESSAGE.size <= end:  # nearly every record
+            _op, length, channel, _sequence, log_time, _publish_time = head(data, pos)
+            stop = pos + 9 + length
+            if stop > end or length < _MESSAGE.size - 9:
+                raise ValueError(f"message record of {length} bytes at byte {pos} is cut off or too short")
+            try:
+                grouped[channel].append((log_time, data[pos + _MESSAGE.size : stop]))
+            except KeyError:
+                grouped[channel] = [(log_time, data[pos + _MESSAGE.size : stop])]
+            pos = stop
+            continue
+        if pos + 9 > end:
+            raise ValueError(f"chunk record header cut off at byte {pos}")
+        opcode, length = record(data, pos)
+        body = pos + 9
+        if body + length > end:
+            raise ValueError(f"chunk record of {length} bytes at byte {pos} runs past the chunk's end")
+        if opcode == _OP_MESSAGE:
+            raise ValueError(f"message record at byte {pos} is cut off")
+        if opcode in _PARSERS:
+            buffer.seek(body)
+            stream = ReadDataStream(buffer)
+            records.append(_PARSERS[opcode](stream))
+            pos = body + stream.count
+        else:
+            pos = body + length
+    return records
+
+
 class _Reader(StreamReader):
     """``mcap``'s reader, with each top-level MessageIndex checked by one ``struct`` call and not parsed
     into a list of entries (nothing here uses it); every other record is ``mcap``'s."""
@@ -102,5 +143,21 @@ def mcap_records(data: bytes, record_size_limit: int) -> Iterator[McapRecord]:
     for record in reader.records:
         if isinstance(record, Chunk):
             yield from chunk_records(record)
+        else:
+            yield record
+
+
+def grouped_records(data: bytes, record_size_limit: int, grouped: Grouped) -> Iterator[McapRecord]:
+    """:func:`mcap_records` with every Message, in a chunk or not, appended to ``grouped`` (channel id ->
+    ``(log_time, data)`` in file order) instead of yielded: the same reads and checks, no record object
+    per message (``miracle verify`` groups messages by channel anyway)."""
+    reader = _Reader(
+        io.BytesIO(data), emit_chunks=True, validate_crcs=True, record_size_limit=record_size_limit
+    )
+    for record in reader.records:
+        if isinstance(record, Chunk):
+            yield from _chunk_grouped(record, grouped)
+        elif isinstance(record, Message):
+            grouped.setdefault(record.channel_id, []).append((record.log_time, record.data))
         else:
             yield record

@@ -5,8 +5,9 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from miracle_reader.episode import exact_poses
 
-from stages.verify.scan import PATTERNS, scan_text_for_personal_data
+from stages.verify.scan import PATTERNS, scan_exact_poses, scan_text_for_personal_data
 
 #: digits, the separators the patterns use, letters, JSON punctuation, a non-ASCII digit and letter
 _ALPHABET = "0123456789" * 3 + "-/._: " + "P_@\\abcxyzhome" + '{}",' + "\u0663\u00e9"
@@ -41,3 +42,25 @@ def test_gated_scan_equals_the_ungated_scan(text: str) -> None:
 def test_known_matches_are_still_found(text: str) -> None:
     found = scan_text_for_personal_data(text)
     assert found and found == _everywhere(text)
+
+
+_INT = st.from_regex(r"0|[1-9][0-9]{0,13}", fullmatch=True)
+_NUM = st.from_regex(r"-?(0|[1-9][0-9]{0,13})(\.[0-9]{1,14})?([eE][-+]?[0-9]{1,13})?", fullmatch=True)
+_POSE = (
+    '{{"timestamp":{{"sec":{},"nsec":{}}},"frame_id":"room","pose":{{"position":{{"x":{},"y":{},"z":{}}},'
+    '"orientation":{{"x":0.0,"y":0.0,"z":{},"w":{}}}}}}}'
+)
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(st.tuples(_INT, _INT, _NUM, _NUM, _NUM, _NUM, _NUM), min_size=1, max_size=4))
+def test_exact_pose_scan_equals_the_ungated_scan(rows: list[tuple[str, ...]]) -> None:
+    """Lines in the writer's exact pose form can only hold compact dates (scan_exact_poses' proof)."""
+    text = "\n".join(_POSE.format(*row) for row in rows)
+    assert exact_poses([(0, line.encode()) for line in text.split("\n")]) is not None
+    assert scan_exact_poses(text) == scan_text_for_personal_data(text) == _everywhere(text)
+
+
+def test_exact_pose_scan_finds_compact_dates() -> None:
+    text = _POSE.format(1, 20230105, "-201201011200.5", "1e-20230105", "0.5", "0.0", "1.0")
+    assert scan_exact_poses(text) == _everywhere(text) != []
