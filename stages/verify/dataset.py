@@ -32,7 +32,7 @@ from stages.common.io.hashing import sha256_file
 from stages.common.io.lock import LOCK_NAME
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.verify.scan import scan_exact_poses, scan_text_for_personal_data
-from stages.verify.texts import channel_text, grouped_texts, mcap_texts
+from stages.verify.texts import grouped_texts, mcap_texts
 
 __all__ = ["VerifyResult", "scan_file_names", "verify_dataset"]
 
@@ -89,7 +89,7 @@ def _sound_episode(path: Path, entry: dict[str, Any]) -> int | None:
         return None
     exact = checked[1]  # pose channels in the writer's exact form: only compact dates can match there
     datas = {cid: [data for _, data in group] for cid, group in grouped.items()}
-    if any(scan_exact_poses(channel_text(datas.pop(cid))) for cid in exact if cid in datas):
+    if any(scan_exact_poses(b"\n".join(datas.pop(cid))) for cid in exact if cid in datas):
         return None
     if any(scan_text_for_personal_data(text) for _, text in grouped_texts(contents, datas)):
         return None

@@ -163,22 +163,30 @@ def scan_text_for_personal_data(text: str) -> list[str]:
     return findings
 
 
-def scan_exact_poses(text: str) -> list[str]:
-    """:func:`scan_text_for_personal_data` of a text whose every line is a pose in the episode writer's
-    exact form (:func:`miracle_reader.episode.exact_poses` accepted the channel): ``{"timestamp":{"sec":I,
-    "nsec":I},"frame_id":"room","pose":{"position":{"x":N,"y":N,"z":N},"orientation":{"x":0.0,"y":0.0,
-    "z":N,"w":N}}}`` with ``I`` a JSON integer and ``N`` a JSON number. Only the compact dates can match
-    there, so only they are searched; the findings are the same (``tests/stages/verify/test_scan_gates.py``):
+#: :data:`DIGIT_RUNS`' digit patterns for ASCII bytes (where ``\\d`` is an ASCII digit, as in ASCII text)
+_ASCII_DIGITS = {
+    kind: re.compile(digits.pattern.encode("ascii")) for kind, (_runs, digits) in DIGIT_RUNS.items()
+}
+
+
+def scan_exact_poses(data: bytes) -> list[str]:
+    """:func:`scan_text_for_personal_data` of the text of ``data``, lines each a pose in the episode
+    writer's exact form (:func:`miracle_reader.episode.exact_poses` accepted them, so ``data`` is ASCII
+    without a ``\\`` and its text is ``data`` decoded): ``{"timestamp":{"sec":I,"nsec":I},"frame_id":
+    "room","pose":{"position":{"x":N,"y":N,"z":N},"orientation":{"x":0.0,"y":0.0,"z":N,"w":N}}}`` with
+    ``I`` a JSON integer and ``N`` a JSON number. Only the compact dates can match there, so only they are
+    searched, on the bytes; the findings are the same (``tests/stages/verify/test_scan_gates.py``):
 
     - a date (y-m-d or d-m-y) needs two separators ``[-/._]`` each between digits; a JSON number holds at
       most one (the ``.``; a sign follows ``:`` or ``e``/``E``), and no two numbers touch;
     - a time of day needs a digit before a ``:``; every ``:`` follows a ``"``;
     - a path needs ``/``, ``\\`` or ``~``, an e-mail ``@``, a DeFINE id ``P``: none is in such text.
     """
-    copies = text.encode("ascii").translate(_ZERO_DIGITS), b""
+    zeroed = data.translate(_ZERO_DIGITS)
     return [
-        f"{kind} at offset {start}"
-        for kind, gate, pattern in PATTERNS
+        f"{kind} at offset {m.start()}"
+        for kind, _gate, _pattern in PATTERNS
         if kind in DIGIT_RUNS
-        for start in _matches(kind, gate, pattern, text, copies)
+        for m in DIGIT_RUNS[kind][0].finditer(zeroed)
+        if _ASCII_DIGITS[kind].fullmatch(data, m.start(), m.end())
     ]

@@ -87,17 +87,19 @@ def _chunk_grouped(chunk: Chunk, grouped: Grouped) -> list[McapRecord]:
     buffer = io.BytesIO(data)
     records: list[McapRecord] = []
     head, record = _MESSAGE.unpack_from, _RECORD.unpack_from
+    op_message, size = _OP_MESSAGE, _MESSAGE.size  # locals: this loop runs once per message
+    shortest, last = size - 9, end - size
     pos = 0
     while pos < end:
-        if data[pos] == _OP_MESSAGE and pos + _MESSAGE.size <= end:  # nearly every record
+        if data[pos] == op_message and pos <= last:  # nearly every record
             _op, length, channel, _sequence, log_time, _publish_time = head(data, pos)
             stop = pos + 9 + length
-            if stop > end or length < _MESSAGE.size - 9:
+            if stop > end or length < shortest:
                 raise ValueError(f"message record of {length} bytes at byte {pos} is cut off or too short")
             try:
-                grouped[channel].append((log_time, data[pos + _MESSAGE.size : stop]))
+                grouped[channel].append((log_time, data[pos + size : stop]))
             except KeyError:
-                grouped[channel] = [(log_time, data[pos + _MESSAGE.size : stop])]
+                grouped[channel] = [(log_time, data[pos + size : stop])]
             pos = stop
             continue
         if pos + 9 > end:

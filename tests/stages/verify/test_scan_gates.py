@@ -58,9 +58,9 @@ def test_exact_pose_scan_equals_the_ungated_scan(rows: list[tuple[str, ...]]) ->
     """Lines in the writer's exact pose form can only hold compact dates (scan_exact_poses' proof)."""
     text = "\n".join(_POSE.format(*row) for row in rows)
     assert exact_poses([(0, line.encode()) for line in text.split("\n")]) is not None
-    assert scan_exact_poses(text) == scan_text_for_personal_data(text) == _everywhere(text)
+    assert scan_exact_poses(text.encode()) == scan_text_for_personal_data(text) == _everywhere(text)
 
 
 def test_exact_pose_scan_finds_compact_dates() -> None:
     text = _POSE.format(1, 20230105, "-201201011200.5", "1e-20230105", "0.5", "0.0", "1.0")
-    assert scan_exact_poses(text) == _everywhere(text) != []
+    assert scan_exact_poses(text.encode()) == _everywhere(text) != []
