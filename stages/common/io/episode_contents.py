@@ -100,15 +100,21 @@ def _collect(data: bytes) -> McapContents:
     for record in mcap_records(data, _RECORD_LIMIT):
         if isinstance(record, Message):  # nearly every record: tested first (the classes are disjoint)
             append(record)
-        elif isinstance(record, Schema):
-            contents.schemas[record.id] = record
-        elif isinstance(record, Channel):
-            contents.channels[record.id] = record
-        elif isinstance(record, Metadata):
-            contents.metadata.append(record)
-        elif isinstance(record, Attachment):
-            contents.attachments.append(record)
+        else:
+            _keep(contents, record)
     return contents
+
+
+def _keep(contents: McapContents, record: object) -> None:
+    """File a record that is not a Message into ``contents`` (other kinds are not kept)."""
+    if isinstance(record, Schema):
+        contents.schemas[record.id] = record
+    elif isinstance(record, Channel):
+        contents.channels[record.id] = record
+    elif isinstance(record, Metadata):
+        contents.metadata.append(record)
+    elif isinstance(record, Attachment):
+        contents.attachments.append(record)
 
 
 def collect_grouped(data: bytes) -> tuple[McapContents, Grouped]:
@@ -121,14 +127,7 @@ def collect_grouped(data: bytes) -> tuple[McapContents, Grouped]:
     _check_summary_crc(data)
     contents, grouped = McapContents(), Grouped()
     for record in grouped_records(data, _RECORD_LIMIT, grouped):
-        if isinstance(record, Schema):
-            contents.schemas[record.id] = record
-        elif isinstance(record, Channel):
-            contents.channels[record.id] = record
-        elif isinstance(record, Metadata):
-            contents.metadata.append(record)
-        elif isinstance(record, Attachment):
-            contents.attachments.append(record)
+        _keep(contents, record)
     return contents, grouped
 
 

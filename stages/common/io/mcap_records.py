@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import io
 import struct
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
@@ -43,6 +43,27 @@ def _chunk_bytes(chunk: Chunk) -> bytes:
     return stream.read(size)
 
 
+def _other_record(data: bytes, pos: int, buffer: io.BytesIO, append: Callable[[McapRecord], None]) -> int:
+    """Read the record at ``pos`` of a chunk's ``data`` that is not a whole Message (``buffer`` holds the
+    same bytes): a Schema or Channel is appended, an unknown opcode skipped (MCAP spec), framing errors
+    raised; the position of the next record."""
+    end = len(data)
+    if pos + 9 > end:
+        raise ValueError(f"chunk record header cut off at byte {pos}")
+    opcode, length = _RECORD.unpack_from(data, pos)
+    body = pos + 9
+    if body + length > end:
+        raise ValueError(f"chunk record of {length} bytes at byte {pos} runs past the chunk's end")
+    if opcode == _OP_MESSAGE:
+        raise ValueError(f"message record at byte {pos} is cut off")
+    if opcode not in _PARSERS:
+        return body + int(length)  # an unknown record: skipped (MCAP spec)
+    buffer.seek(body)
+    stream = ReadDataStream(buffer)
+    append(_PARSERS[opcode](stream))
+    return body + int(stream.count)  # as mcap's reader: the next record follows what the parser read
+
+
 def chunk_records(chunk: Chunk) -> list[McapRecord]:
     """The Schema, Channel and Message records of ``chunk``, in order (its CRC checked when it has one)."""
     data = _chunk_bytes(chunk)
@@ -50,7 +71,7 @@ def chunk_records(chunk: Chunk) -> list[McapRecord]:
     buffer = io.BytesIO(data)
     records: list[McapRecord] = []
     append = records.append
-    head, record = _MESSAGE.unpack_from, _RECORD.unpack_from
+    head = _MESSAGE.unpack_from
     pos = 0
     while pos < end:
         if data[pos] == _OP_MESSAGE and pos + _MESSAGE.size <= end:  # nearly every record
@@ -61,21 +82,7 @@ def chunk_records(chunk: Chunk) -> list[McapRecord]:
             append(Message(channel, log_time, data[pos + _MESSAGE.size : stop], publish_time, sequence))
             pos = stop
             continue
-        if pos + 9 > end:
-            raise ValueError(f"chunk record header cut off at byte {pos}")
-        opcode, length = record(data, pos)
-        body = pos + 9
-        if body + length > end:
-            raise ValueError(f"chunk record of {length} bytes at byte {pos} runs past the chunk's end")
-        if opcode == _OP_MESSAGE:
-            raise ValueError(f"message record at byte {pos} is cut off")
-        if opcode in _PARSERS:
-            buffer.seek(body)
-            stream = ReadDataStream(buffer)
-            append(_PARSERS[opcode](stream))
-            pos = body + stream.count  # as mcap's reader: the next record follows what the parser read
-        else:
-            pos = body + length  # an unknown record: skipped (MCAP spec)
+        pos = _other_record(data, pos, buffer, append)
     return records
 
 
@@ -86,7 +93,7 @@ def _chunk_grouped(chunk: Chunk, grouped: Grouped) -> list[McapRecord]:
     end = len(data)
     buffer = io.BytesIO(data)
     records: list[McapRecord] = []
-    head, record = _MESSAGE.unpack_from, _RECORD.unpack_from
+    head = _MESSAGE.unpack_from
     op_message, size = _OP_MESSAGE, _MESSAGE.size  # locals: this loop runs once per message
     shortest, last = size - 9, end - size
     pos = 0
@@ -102,21 +109,7 @@ def _chunk_grouped(chunk: Chunk, grouped: Grouped) -> list[McapRecord]:
                 grouped[channel] = [(log_time, data[pos + size : stop])]
             pos = stop
             continue
-        if pos + 9 > end:
-            raise ValueError(f"chunk record header cut off at byte {pos}")
-        opcode, length = record(data, pos)
-        body = pos + 9
-        if body + length > end:
-            raise ValueError(f"chunk record of {length} bytes at byte {pos} runs past the chunk's end")
-        if opcode == _OP_MESSAGE:
-            raise ValueError(f"message record at byte {pos} is cut off")
-        if opcode in _PARSERS:
-            buffer.seek(body)
-            stream = ReadDataStream(buffer)
-            records.append(_PARSERS[opcode](stream))
-            pos = body + stream.count
-        else:
-            pos = body + length
+        pos = _other_record(data, pos, buffer, records.append)
     return records
 
 
@@ -136,13 +129,18 @@ class _Reader(StreamReader):
         return None
 
 
-def mcap_records(data: bytes, record_size_limit: int) -> Iterator[McapRecord]:
-    """Every record of the MCAP file ``data`` in file order, each chunk's in its place, with the chunk and
-    data-section CRCs checked (``mcap``'s ``StreamReader(validate_crcs=True)``, faster; module docstring)."""
+def _top_records(data: bytes, record_size_limit: int) -> Iterator[McapRecord]:
+    """The top-level records of ``data`` (chunks unopened), every CRC checked."""
     reader = _Reader(
         io.BytesIO(data), emit_chunks=True, validate_crcs=True, record_size_limit=record_size_limit
     )
-    for record in reader.records:
+    return reader.records
+
+
+def mcap_records(data: bytes, record_size_limit: int) -> Iterator[McapRecord]:
+    """Every record of the MCAP file ``data`` in file order, each chunk's in its place, with the chunk and
+    data-section CRCs checked (``mcap``'s ``StreamReader(validate_crcs=True)``, faster; module docstring)."""
+    for record in _top_records(data, record_size_limit):
         if isinstance(record, Chunk):
             yield from chunk_records(record)
         else:
@@ -153,10 +151,7 @@ def grouped_records(data: bytes, record_size_limit: int, grouped: Grouped) -> It
     """:func:`mcap_records` with every Message, in a chunk or not, appended to ``grouped`` (channel id ->
     ``(log_time, data)`` in file order) instead of yielded: the same reads and checks, no record object
     per message (``miracle verify`` groups messages by channel anyway)."""
-    reader = _Reader(
-        io.BytesIO(data), emit_chunks=True, validate_crcs=True, record_size_limit=record_size_limit
-    )
-    for record in reader.records:
+    for record in _top_records(data, record_size_limit):
         if isinstance(record, Chunk):
             yield from _chunk_grouped(record, grouped)
         elif isinstance(record, Message):
