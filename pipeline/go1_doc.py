@@ -33,7 +33,6 @@ __all__ = ["BLOCKS", "REPORTS", "Go1DocOutcome", "markers", "read_reports", "ren
 #: report name -> whether it must be given.
 REPORTS = {"default": True, "zeros": True, "new": True, "new_chase": False, "humans": False}
 BLOCKS = ("default", "groups", "new", "new_rooms", "likeness", "zeros")
-_BOOTSTRAP = 2000  # as stages.validate_go1.report.BOOTSTRAP
 
 Summary = Mapping[str, Any]
 
@@ -144,14 +143,11 @@ def _zeros(s: Summary) -> list[str]:
 
 
 def _bootstrap(values: list[float]) -> list[float]:
-    """The 2.5 and 97.5 percentiles of the mean over resamples, as ``validate_go1.report.bootstrap_ci``."""
-    if not values:
-        return [0.0, 0.0]
-    import numpy as np  # noqa: PLC0415 - only here: `miracle --help` imports this module's command
+    """The report's own interval (``stages.validate_go1.report.bootstrap_ci``), imported when a table needs
+    it: `miracle --help` imports this module's command, and the report module loads MuJoCo."""
+    from stages.validate_go1.report import bootstrap_ci  # noqa: PLC0415
 
-    v = np.asarray(values, dtype=np.float64)
-    means = v[np.random.default_rng(0).integers(0, len(v), size=(_BOOTSTRAP, len(v)))].mean(axis=1)
-    return [round(float(np.percentile(means, 2.5)), 4), round(float(np.percentile(means, 97.5)), 4)]
+    return bootstrap_ci(values)
 
 
 def _extra(new: Summary, chase: Summary | None) -> list[str]:

@@ -88,7 +88,7 @@ def _sound_episode(path: Path, entry: dict[str, Any]) -> int | None:
     if checked is None or entry_findings(rel, checked[0].meta, entry, messages):
         return None
     exact = checked[1]  # pose channels in the writer's exact form: only compact dates can match there
-    datas = {cid: [data for _, data in group] for cid, group in grouped.items()}
+    datas = {cid: [payload for _, payload in group] for cid, group in grouped.items()}
     if any(scan_exact_poses(b"\n".join(datas.pop(cid))) for cid in exact if cid in datas):
         return None
     if any(scan_text_for_personal_data(text) for _, text in grouped_texts(contents, datas)):
