@@ -30,10 +30,9 @@ from typing import Any
 
 import numpy as np
 
-from stages.common.io.splits import participant_folds
 from stages.train.errors import TrainConfigError
 from stages.train.evaluate import MODELS, EpisodeResult
-from stages.train.stats import BOOTSTRAP
+from stages.train.stats import BOOTSTRAP, value_order
 
 __all__ = [
     "METRICS",
@@ -159,11 +158,19 @@ def key_decides(participants: Iterable[str], layouts: Mapping[str, Iterable[str 
     return sorted(p for p in set(participants) if not any(x is not None for x in layouts.get(p, ())))
 
 
-def final_split(participants: Iterable[str], k: int) -> Fold:
-    """The exported model's split: no test part, fold 0 of ``participant_folds`` (the sorted pseudonyms:
-    the people the Go1 stage replays) chooses the epochs, everyone else trains."""
-    folds = participant_folds(participants, k)
-    return Fold(-1, (), tuple(folds[0]), tuple(sorted(p for f in folds[1:] for p in f)))
+def final_split(
+    participants: Iterable[str],
+    k: int,
+    *,
+    layouts: Mapping[str, Iterable[str | None]] | None = None,
+    seed: int = 0,
+) -> Fold:
+    """The exported model's split: no test part; the test part of fold 0 of repeat 0
+    (:func:`plan_folds`: layout groups drawn with ``seed``, so a new key gives the same people) chooses the
+    epochs and is the people the Go1 stage replays; everyone else trains."""
+    people = sorted(set(participants))
+    held = plan_folds(people, k, layouts=layouts, repeat=0, seed=seed)[0].test
+    return Fold(-1, (), held, tuple(p for p in people if p not in set(held)))
 
 
 Scored = tuple[EpisodeResult, float]  # an episode's results and its fold's stay probability
@@ -183,6 +190,8 @@ def repeated_ratio_ci(
         return {"mean": None, "ci95": None}, []
     n = np.array([[num.get(p, 0.0) for p in people] for num, _ in parts], dtype=np.float64)
     d = np.array([[den.get(p, 0.0) for p in people] for _, den in parts], dtype=np.float64)
+    order = value_order(n, d)
+    n, d = n[:, order], d[:, order]
     live = d.sum(axis=1) > 0
     n, d = n[live], d[live]
     each = n.sum(axis=1) / d.sum(axis=1)

@@ -23,6 +23,8 @@ Ground truth for evaluation: ``meta["true_goal"]`` (a simulator's) where present
 
 from __future__ import annotations
 
+import hashlib
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -33,7 +35,16 @@ from stages.common.nav.mdp import MOVES, Grid
 from stages.common.nav.observation import Sightings, ViewSpec, episode_flies, sightings_from_episode
 from stages.train.errors import DemoError, NoCueError
 
-__all__ = ["Demo", "EpisodeLike", "NoCueError", "demo_from_episode", "demo_from_track", "resample"]
+__all__ = [
+    "Demo",
+    "EpisodeLike",
+    "NoCueError",
+    "content_digest",
+    "content_order",
+    "demo_from_episode",
+    "demo_from_track",
+    "resample",
+]
 
 _MOVE_INDEX = {m: i for i, m in enumerate(MOVES)}
 
@@ -212,3 +223,24 @@ def demo_from_episode(
             "strategy_point": meta.get("true_strategy_point"),  # simulated truth: strategy_success
         },
     )
+
+
+def content_digest(demo: Demo) -> str:
+    """A digest of what the person did and saw: the cells, moves, resampled track, stay timing, trial and
+    every fly sample, never the pseudonym, the episode id or the file. Two keys give the same digests."""
+    h = hashlib.sha256()
+    for a in (demo.states, demo.moves, demo.track_xy):
+        h.update(np.ascontiguousarray(a).tobytes())
+    seen = demo.sightings
+    if seen is not None:
+        for a in (seen.t, seen.xy, seen.fly, seen.in_view):
+            h.update(np.ascontiguousarray(a).tobytes())
+    h.update(repr((demo.n_steps, demo.n_stays, demo.trial, demo.block_name, demo.tier)).encode())
+    return h.hexdigest()
+
+
+def content_order(demos: Iterable[Demo]) -> list[Demo]:
+    """``demos`` in the order of their :func:`content_digest`: the order training draws its minibatches
+    from, so a new pseudonym key (which renames people and so reorders the manifest) trains the same
+    model. Equal digests are the same data, so their order cannot change the result."""
+    return sorted(demos, key=content_digest)

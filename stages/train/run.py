@@ -6,6 +6,14 @@ fold, which chose its epochs; what ``miracle export`` reads), ``metrics.json`` (
 ``checkpoints/<label>/stage_<k>.{npz,json}``, ``scores.json`` (every held-out episode's figures per model
 and repeat: schema ``miracle.scores``), ``figures/*.png``, ``report.html`` and ``timing.json``
 (wall-clock seconds; not deterministic, so kept apart from the metrics).
+
+**The pseudonym key does not reach the model.** A new key renames the people, and so reorders the
+manifest and the sorted pseudonyms. Training draws its minibatches from the episodes in the order of their
+content (:func:`stages.train.demos.content_order`), the folds and the final model's validation people are
+layout groups drawn with ``--fold-seed`` (:mod:`stages.train.cv`), and the intervals resample people in
+the order of their figures: the same data under another key gives the same ``model.npz`` bytes and the same
+figures (tested). Only data without layout ids (folds by person) leaves the key a say, and the record says
+so.
 """
 
 from __future__ import annotations
@@ -33,7 +41,7 @@ from stages.train.cv import (
     scores_record,
     summarise,
 )
-from stages.train.demos import Demo
+from stages.train.demos import Demo, content_order
 from stages.train.jobs import FoldJob, FoldOutcome, run_fold_job
 from stages.train.kinds import new_reward
 from stages.train.loading import Excluded, load_demos
@@ -101,7 +109,8 @@ def _plan_jobs(config: TrainConfig, demos: Sequence[Demo], grid: Grid, fp: str) 
             progress=config.progress and main and fold.index <= 0,
         )
 
-    jobs = [job(config.curriculum, final_split(people, config.folds), FINAL)]
+    final = final_split(people, config.folds, layouts=_layouts(demos), seed=config.fold_seed)
+    jobs = [job(config.curriculum, final, FINAL)]
     for order in _orders(config):
         for fold in _cv_folds(config, demos):
             where = f"repeat-{fold.repeat}/" if fold.repeat else ""
@@ -156,7 +165,10 @@ def _write_model(
         "best_epochs": [s["best_epoch"] for s in final.stages],
         "seed": config.seed,
         "train_participants": len({d.participant for d in job.train}),
-        "validation": "participant fold 0 chose the epochs; every other participant trained",
+        "validation": (
+            "fold 0 of the first cross-validation draw (layout groups, --fold-seed) chose the epochs; "
+            "every other participant trained"
+        ),
         # the people this model never trained on (the Go1 stage replays their trials as unseen humans)
         "held_out_participants": sorted({d.participant for d in job.validation}),
     }
@@ -207,6 +219,7 @@ def train_on_demos(
     """Everything after loading: folds, training, baselines, metrics, the final model, figures."""
     if not config.resume:
         shutil.rmtree(config.out / "checkpoints", ignore_errors=True)
+    demos = content_order(demos)  # the key renames people and so reorders the manifest: not the model
     fp = _fingerprint(config, manifest_sha)
     jobs = _plan_jobs(config, demos, grid, fp)
     outcomes = _run_jobs(config, jobs)
