@@ -7,9 +7,10 @@ trained on: ``stages/train/cv.py final_split``); an older artifact without that 
 fold 0 of ``stages.common.io.splits.participant_folds`` with k = 5 (training's default; a policy trained
 with another ``--folds`` held out another fold 0). When it names another dataset, every person of this one
 is new to the policy. Of their test-block trials (the hidden goal, as in DeFINE's test blocks) with a
-resolved goal and a fly track, ``n`` are chosen, dealt round-robin over the people in sorted order, each
-person's taken in a spread order (index ``i`` ranked by ``frac(0.618 i)``) so they span sessions and
-layouts.
+resolved goal and a fly track, ``n`` are chosen, dealt round-robin over the people, each person's taken in
+a spread order (index ``i`` ranked by ``frac(0.618 i)``) so they span sessions and layouts. People are
+ordered by what they did (:func:`person_order`: their trials' sessions, numbers, rows and durations), not
+by their pseudonyms, so another key picks the same trials, peers and person numbers.
 
 Each becomes a scenario of group ``human``: the same room (the trial's floor, walls just outside it), the
 person's start position (moved in to 0.4 m from the walls if closer) and heading, the goal with DeFINE's
@@ -20,11 +21,11 @@ from a wall), its radius is pulled in to stay ``WALL_CLEARANCE`` inside the wall
 is unchanged. A trial whose circle would shrink below ``MIN_RADIUS`` is skipped.
 The person's path is kept beside the scenario for :mod:`stages.validate_go1.likeness`.
 
-The spread between people, the ceiling of human-likeness: for each chosen trial, the first (by episode
-file) test trial of *another* person, held out or not, with the same layout (``meta["layout"]``), start
-and goal (the settings' values), is its ``peer``; the distance between the two people's paths is what a
-controller could at best hope for. Trials without such a peer have none (a study where every person has a
-layout of their own has no peers at all).
+The spread between people, the ceiling of human-likeness: for each chosen trial, the first (in person
+order, then session and trial) test trial of *another* person, held out or not, with the same layout
+(``meta["layout"]``), start and goal (the settings' values), is its ``peer``; the distance between the two
+people's paths is what a controller could at best hope for. Trials without such a peer have none (a study
+where every person has a layout of their own has no peers at all).
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ from stages.validate_go1.likeness import path_distances
 from stages.validate_go1.scenarios import LightOrbit, Scenario
 from stages.validate_go1.suite import HIDDEN_GOAL_RADIUS
 
-__all__ = ["HumanTrial", "held_out_people", "human_trials"]
+__all__ = ["HumanTrial", "held_out_people", "human_trials", "person_order"]
 
 FOLDS = 5
 START_MARGIN = 0.4  # m from the walls
@@ -58,7 +59,7 @@ Path2 = tuple[tuple[float, float], ...]
 @dataclass(frozen=True)
 class HumanTrial:
     """A scenario rebuilt from a person's trial, with the path they walked (room frame, m), who walked it
-    (``person``: the index of their pseudonym among the held-out people, sorted), its layout id, the
+    (``person``: their index among the held-out people in :func:`person_order`), its layout id, the
     path of another person on the same layout, start and goal (``peer``, or None), and which people were
     held out (``held_out``)."""
 
@@ -139,8 +140,18 @@ def _trial_key(meta: dict[str, Any]) -> tuple[str, str, str] | None:
     return str(layout), repr([float(v) for v in start]), repr([float(v) for v in goal])
 
 
-def _spread(infos: Iterable[EpisodeInfo]) -> list[EpisodeInfo]:
-    """Each person's trials in a spread order, dealt round-robin over the people in sorted order."""
+def person_order(infos: Iterable[EpisodeInfo]) -> dict[str, int]:
+    """Each person's rank by what they did: the sorted ``(session, trial, rows, duration)`` of their trials,
+    never their pseudonym (which breaks a tie only between people whose every trial matches in all four)."""
+    mine: dict[str, list[tuple[int, int, int, float]]] = {}
+    for i in infos:
+        mine.setdefault(i.participant, []).append((i.session, i.trial, i.rows, round(i.duration_s, 6)))
+    order = sorted(mine, key=lambda p: (sorted(mine[p]), p))
+    return {p: k for k, p in enumerate(order)}
+
+
+def _spread(infos: Iterable[EpisodeInfo], rank: dict[str, int]) -> list[EpisodeInfo]:
+    """Each person's trials in a spread order, dealt round-robin over the people in ``rank`` order."""
     by_person: dict[str, list[EpisodeInfo]] = {}
     for info in infos:
         by_person.setdefault(info.participant, []).append(info)
@@ -148,7 +159,8 @@ def _spread(infos: Iterable[EpisodeInfo]) -> list[EpisodeInfo]:
         order = sorted(range(len(trials)), key=lambda i: (i * 0.618034) % 1.0)
         by_person[person] = [trials[i] for i in order]
     depth = max(map(len, by_person.values()), default=0)
-    return [by_person[p][k] for k in range(depth) for p in sorted(by_person) if k < len(by_person[p])]
+    people = sorted(by_person, key=rank.__getitem__)
+    return [by_person[p][k] for k in range(depth) for p in people if k < len(by_person[p])]
 
 
 def _peers(ds: MiracleDataset, tests: list[EpisodeInfo]) -> dict[tuple[str, str, str], list[EpisodeInfo]]:
@@ -183,10 +195,12 @@ def human_trials(dataset: Path, n: int, training: dict[str, Any] | None = None) 
     try:
         ds = open_dataset(dataset)
         held_out, why = held_out_people(dataset, ds.participants, training)
-        tests = sorted(ds.episodes(block="test"), key=lambda i: i.path)
+        rank = person_order(ds.episodes())
+        held_out = sorted(held_out, key=rank.__getitem__)
+        tests = sorted(ds.episodes(block="test"), key=lambda i: (rank[i.participant], i.session, i.trial))
         peers = _peers(ds, tests)
         out: list[HumanTrial] = []
-        for info in _spread(i for i in tests if i.participant in held_out):
+        for info in _spread((i for i in tests if i.participant in held_out), rank):
             if len(out) >= n:
                 break
             ep = ds.load(info)

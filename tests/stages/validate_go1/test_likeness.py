@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from stages.common.io.dataset import EpisodeInfo
 from stages.common.io.hashing import sha256_file
 from stages.validate_go1.errors import ScenarioError
-from stages.validate_go1.humans import human_trials
+from stages.validate_go1.humans import human_trials, person_order
 from stages.validate_go1.likeness import dtw, frechet, likeness_summary, path_distances, resample
 from stages.validate_go1.report import bootstrap_ci
 from tests.stages.handoff.tiny_dataset import PARTICIPANTS, make_dataset
@@ -165,3 +166,16 @@ def test_the_report_shows_the_ceiling_the_paired_differences_and_the_camera() ->
         "3 trials of 2 people, 2 layouts" in page and "the ceiling" in page and "policy minus chase" in page
     )
     assert "600 readings: 12.0 ms each" in page and "None" not in page
+
+
+def test_people_are_ordered_by_their_trials_not_their_pseudonyms() -> None:
+    def infos(names: tuple[str, str, str]) -> list[EpisodeInfo]:
+        trials = {names[0]: (3, 900, 9.0), names[1]: (3, 500, 5.0), names[2]: (4, 500, 5.0)}
+        return [
+            EpisodeInfo(f"e/{p}_S001_T{t:03d}.mcap", "0" * 64, p, 1, t, 1, "test", 1, rows, dur)
+            for p, (t, rows, dur) in trials.items()
+        ]
+
+    first, other = ("p-aaa", "p-bbb", "p-ccc"), ("p-zzz", "p-yyy", "p-xxx")  # the same people, another key
+    a, b = person_order(infos(first)), person_order(infos(other))
+    assert [a[p] for p in first] == [b[p] for p in other] == [1, 0, 2]  # the second's trial 3 was shorter
