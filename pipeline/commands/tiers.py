@@ -22,8 +22,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
             "by score (--tier-by quality, tier 1 = the highest-scoring episodes, so best-first trains on the "
             "best first). Writes the "
             "tier of every episode and a `tiers` section into DATASET/manifest.json, and a summary table "
-            "and a PNG of the paths per tier under DATASET/reports/, and the participant folds and the "
-            "recommended split into DATASET/splits.json."
+            "and a PNG of the paths per tier under DATASET/reports/, and the participant folds (training's "
+            "first draw: people who share a layout kept together) and the recommended split (it holds "
+            "layouts out, the same for any pseudonym key) into DATASET/splits.json."
         ),
     )
     add_config_options(parser, TiersConfig)

@@ -284,11 +284,23 @@ def _splits(b: BundleFacts) -> list[str]:
         f"{len(rec[k])} participants ({rec['episodes'][k]:,} episodes)"
         for k in ("train", "validation", "test")
     )
+    if s.get("grouped_by") == "layout":
+        how = (
+            " People who share a layout (the same goals and starts) are always in the same fold, so no test "
+            "person's layout is among the training or validation people, and the folds are the same for any "
+            "pseudonym key."
+        )
+    else:
+        how = (
+            " These folds are single participants (too few distinct layouts to keep people sharing one "
+            "together), so the parts share layouts: held-out figures on them are optimistic."
+        )
     return [
         block
         + f" `splits.json` holds {s['k']} cross-validation folds over participants, the folds MIRACLE's "
-        f"training cross-validates over, and a recommended split ({rec['rule']}): train / validation / "
-        f'test = {counts}. In Python: `ds.episodes(split="test")`, or `split=0` for a fold.'
+        f"training cross-validates over (repeat 0), and a recommended split ({rec['rule']}): train / "
+        f"validation / test = {counts}.{how}"
+        f' In Python: `ds.episodes(split="test")`, or `split=0` for a fold.'
     ]
 
 

@@ -31,8 +31,8 @@ from stages.common.io.dataset import ReaderError, open_dataset, read_episode_met
 from stages.common.io.episode_io import read_manifest
 from stages.common.io.hashing import sha256_file
 from stages.common.io.lock import output_lock
-from stages.common.io.splits import DEFAULT_FOLDS
-from stages.common.io.splits_file import SPLITS_FILE, splits_record
+from stages.common.io.splits import DEFAULT_FOLDS, layout_of
+from stages.common.io.splits_file import SPLITS_FILE, SPLITS_FORMAT_VERSION, splits_record
 from stages.common.runner.executor import ExecutorSpec, map_ordered
 from stages.handoff.bundle import copy_dataset_files, write_ros_package, write_schemas
 from stages.handoff.card import BundleFacts, render_card
@@ -136,8 +136,9 @@ def _simulation(config: HandoffConfig) -> dict[str, Any] | None:
     return {k: marker[k] for k in keys}
 
 
-def _splits(target: Path, manifest: dict[str, Any]) -> dict[str, Any] | None:
-    """``splits.json``: the dataset's (copied with its reports), else computed the same way here."""
+def _splits(target: Path, manifest: dict[str, Any], metas: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """``splits.json``: the dataset's (copied with its reports), else computed the same way here from the
+    episodes' layouts (``metas``, in manifest order)."""
     if any(r["path"] == SPLITS_FILE for r in manifest.get("reports", [])):
         loaded: dict[str, Any] = json.loads((target / SPLITS_FILE).read_text(encoding="utf-8"))
         listed = sorted(p for fold in loaded.get("folds", []) for p in fold.get("participants", []))
@@ -147,8 +148,16 @@ def _splits(target: Path, manifest: dict[str, Any]) -> dict[str, Any] | None:
                 "participants (sessions were added since); run `miracle tiers` on the dataset again"
             )
             raise HandoffInputError(msg)
+        if loaded.get("format_version") != SPLITS_FORMAT_VERSION:
+            msg = (
+                f"{SPLITS_FILE}: format {loaded.get('format_version')!r} (participants dealt in pseudonym "
+                "order, which puts people sharing a layout in both train and test); run `miracle tiers` "
+                f"on the dataset again to write format {SPLITS_FORMAT_VERSION} (layout groups)"
+            )
+            raise HandoffInputError(msg)
         return loaded
-    record = splits_record(manifest["episodes"], DEFAULT_FOLDS)
+    layouts = [layout_of(m) for m in metas]
+    record = splits_record(manifest["episodes"], DEFAULT_FOLDS, layouts=layouts)
     if record is not None:
         atomic_write_json(target / SPLITS_FILE, record)
     return record
@@ -204,9 +213,9 @@ def _build(config: HandoffConfig, manifest: dict[str, Any], target: Path) -> Han
     episode_bytes = copy_dataset_files(config.dataset, target, manifest, bar)
     write_schemas(target)
     wheel = copy_reader(target)
-    simulation, splits = _simulation(config), _splits(target, manifest)  # refused early if wrong
+    simulation, metas = _simulation(config), _metas(target, entries)
+    splits = _splits(target, manifest, metas)  # refused early if wrong
     atomic_write_text(target / "LICENSE.md", licence_text(config.licence, config.title, config.maintainer))
-    metas = _metas(target, entries)
     extent = max((max(m["room_size"][0], m["room_size"][2]) for m in metas), default=10.0)
     atomic_write_json(target / LAYOUT_FILES["mcap"], layout(extent, "mcap"))
     figure = write_paths_figure(target, manifest, metas)

@@ -97,7 +97,7 @@ def run(config: TiersConfig) -> TiersResult:
         atomic_write_json(ds / REPORT_JSON, {"tiers": section})
         atomic_write_bytes(ds / REPORT_PNG, paths_png(tiers, info, FIRST[config.tier_by]))
         written = [REPORT_JSON, REPORT_PNG]
-        splits = splits_record(episodes, config.folds)
+        splits = splits_record(episodes, config.folds, layouts=[i["layout"] for i in info])
         if splits is None:
             (ds / SPLITS_FILE).unlink(missing_ok=True)
         else:

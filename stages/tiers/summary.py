@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from stages.common.io.episode_io import read_episode
+from stages.common.io.splits import layout_of
 
 __all__ = ["format_table", "load_episode_summary", "paths_figure", "paths_png", "tier_table"]
 
@@ -32,6 +33,7 @@ def load_episode_summary(path: Path) -> dict[str, Any]:
         "block_name": m.get("block_name"),
         "room_size": m.get("room_size"),
         "goal": m.get("true_goal") or m.get("active_goal"),
+        "layout": layout_of(m),  # splits.json's folds keep people sharing a layout together
         "xy": ep.xy[::_PLOT_EVERY].tolist(),
     }
 

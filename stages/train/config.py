@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from stages.common.io.splits import DEFAULT_FOLDS
+from stages.common.io.splits import DEFAULT_FOLD_SEED, DEFAULT_FOLDS
 from stages.common.nav.mdp import FEATURE_KINDS, canonical_kind
 from stages.common.nav.observation import DEFAULT_HALF_ANGLE_DEG, ViewSpec
 from stages.common.nav.reward import SightingSpec
@@ -71,7 +71,7 @@ class TrainConfig:
         default=1, metadata={"help": "repeats of the K-fold cross-validation, each with another fold draw"}
     )
     fold_seed: int = field(
-        default=0,
+        default=DEFAULT_FOLD_SEED,
         metadata={
             "help": "seed of the folds' draw (with the repeat index; independent of the pseudonym key)"
         },

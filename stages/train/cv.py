@@ -1,17 +1,18 @@
 """Cross-validation over participants: repeated folds that hold layouts out; metrics.json's ``cv`` section.
 
-**Folds** (:func:`plan_folds`): participants who share a layout (``meta["layout"]``: the goals and starts
-shown; :func:`layout_of`) form one group, so no test person's layout is ever in training. Groups are named
-by their sorted layout ids (a function of the goals, never of the pseudonym key), ordered by that name,
-shuffled with ``default_rng([fold_seed, repeat])`` and dealt one by one into the fold with the fewest
-participants so far: the assignment depends on the study seed and the repeat index only, so a new key gives
-the same folds (as pseudonyms renamed). Only an episode without any layout (no goals recorded) falls back
-to its participant as the group, named by the pseudonym: then the key still decides who lands where, and
-the ``cv.repeats`` record says so; with fewer layout groups than folds (everyone in one fixed layout) the
-folds cannot hold layouts out and fall back to single participants (``layouts_unseen: false``). Fold ``i``
-is held out (test); fold ``i + 1`` (cyclically) is the
-validation set that chooses epochs; the rest trains (with only two folds every stage trains its full
-epochs). Every participant is held out exactly once per repeat.
+**Folds** (:func:`plan_folds`, drawn by :func:`stages.common.io.splits.layout_folds`; repeat 0 with the
+default ``fold_seed`` is what ``splits.json`` ships): participants who share a layout (``meta["layout"]``:
+the goals and starts shown; :func:`layout_of`) form one group, so no test person's layout is ever in
+training. Groups are named by their sorted layout ids (a function of the goals, never of the pseudonym
+key), ordered by that name, shuffled with ``default_rng([fold_seed, repeat])`` and dealt one by one into
+the fold with the fewest participants so far: the assignment depends on the study seed and the repeat
+index only, so a new key gives the same folds (as pseudonyms renamed). Only an episode without any layout
+(no goals recorded) falls back to its participant as the group, named by the pseudonym: then the key still
+decides who lands where, and the ``cv.repeats`` record says so; with fewer layout groups than folds
+(everyone in one fixed layout) the folds cannot hold layouts out and fall back to single participants
+(``layouts_unseen: false``). Fold ``i`` is held out (test); fold ``i + 1`` (cyclically) is the validation
+set that chooses epochs; the rest trains (with only two folds every stage trains its full epochs). Every
+participant is held out exactly once per repeat.
 
 **Repeats**: the whole K-fold is run ``repeats`` times with other fold draws. Each figure is the mean over
 repeats of the figure pooled over a repeat's folds; its 95% interval resamples participants (the same
@@ -22,14 +23,20 @@ moves it. With one repeat this is exactly the pooled figure of :func:`stages.tra
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from stages.common.io.splits import (
+    DEFAULT_FOLD_SEED,
+    Layouts,
+    key_decides,
+    layout_folds,
+    layout_of,
+    layouts_held_out,
+)
 from stages.train.errors import TrainConfigError
 from stages.train.evaluate import MODELS, EpisodeResult
 from stages.train.stats import BOOTSTRAP, value_order
@@ -39,6 +46,7 @@ __all__ = [
     "PAIRS",
     "Fold",
     "final_split",
+    "key_decides",
     "layout_of",
     "layouts_held_out",
     "plan_folds",
@@ -74,96 +82,37 @@ class Fold:
     repeat: int = 0
 
 
-def layout_of(info: Mapping[str, Any]) -> str | None:
-    """An episode's layout id: ``meta["layout"]`` where ingest wrote one, else a hash of its room and goals
-    (the same goals in the same room are the same layout), else ``None``."""
-    layout = info.get("layout")
-    if layout:
-        return str(layout)
-    goals = info.get("goals")
-    if not goals:
-        return None
-    text = json.dumps({"room": info.get("room_size"), "goals": np.round(goals, 2).tolist()})
-    return "goals-" + hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-def _groups(participants: Iterable[str], layouts: Mapping[str, Iterable[str | None]]) -> list[list[str]]:
-    """Participants linked by a shared layout, each group named by its sorted layout ids (or the person)."""
-    people = sorted(set(participants))
-    parent = {p: p for p in people}
-
-    def root(p: str) -> str:
-        while parent[p] != p:
-            parent[p] = parent[parent[p]]
-            p = parent[p]
-        return p
-
-    owner: dict[str, str] = {}
-    for p in people:
-        for lay in layouts.get(p, ()):
-            if lay is not None:
-                parent[root(p)] = root(owner.setdefault(lay, p))
-    members: dict[str, list[str]] = {}
-    for p in people:
-        members.setdefault(root(p), []).append(p)
-
-    def name(group: list[str]) -> str:
-        own = sorted({lay for p in group for lay in layouts.get(p, ()) if lay is not None})
-        return "|".join(own) if own else "participant:" + group[0]
-
-    return sorted(members.values(), key=name)
-
-
 def plan_folds(
     participants: Iterable[str],
     k: int,
     *,
-    layouts: Mapping[str, Iterable[str | None]] | None = None,
+    layouts: Layouts | None = None,
     repeat: int = 0,
-    seed: int = 0,
+    seed: int = DEFAULT_FOLD_SEED,
 ) -> list[Fold]:
-    """``k`` folds of repeat ``repeat`` (module doc); ``layouts``: each participant's layout ids."""
+    """``k`` folds of repeat ``repeat`` (module doc; :func:`stages.common.io.splits.layout_folds`);
+    ``layouts``: each participant's layout ids."""
     if k < 2:
         raise TrainConfigError(f"--folds {k}: need at least 2 folds")
     people = sorted(set(participants))
     if len(people) < k:
         raise TrainConfigError(f"{len(people)} participants cannot fill {k} folds; use --folds {len(people)}")
-    held_out = layouts_held_out(people, layouts or {}, k)
-    groups = _groups(people, layouts or {}) if held_out else [[p] for p in people]
-    order = np.random.default_rng([seed, repeat]).permutation(len(groups))
-    parts: list[list[str]] = [[] for _ in range(k)]
-    for g in order:
-        smallest = min(range(k), key=lambda i: (len(parts[i]), i))
-        parts[smallest] += groups[g]
+    parts = layout_folds(people, k, layouts=layouts or {}, repeat=repeat, seed=seed).folds
     out = []
     for i in range(k):
         val = (i + 1) % k if k > 2 else i
         train = tuple(sorted(p for j, f in enumerate(parts) if j not in (i, val) for p in f))
-        validation = tuple(sorted(parts[val])) if k > 2 else ()
-        out.append(Fold(i, tuple(sorted(parts[i])), validation, train, repeat))
+        validation = parts[val] if k > 2 else ()
+        out.append(Fold(i, parts[i], validation, train, repeat))
     return out
-
-
-def layouts_held_out(
-    participants: Iterable[str], layouts: Mapping[str, Iterable[str | None]], k: int
-) -> bool:
-    """Whether ``k`` folds can hold layouts out: at least ``k`` groups of participants sharing layouts. With
-    fewer (e.g. DeFINE's fixed ``scenario1`` for everyone) the folds fall back to one participant per
-    group, named by the pseudonym (the key then decides the folds), and ``cv.repeats`` says so."""
-    return len(_groups(participants, layouts)) >= k
-
-
-def key_decides(participants: Iterable[str], layouts: Mapping[str, Iterable[str | None]]) -> list[str]:
-    """Participants without any layout id: the pseudonym key decides their fold (module doc)."""
-    return sorted(p for p in set(participants) if not any(x is not None for x in layouts.get(p, ())))
 
 
 def final_split(
     participants: Iterable[str],
     k: int,
     *,
-    layouts: Mapping[str, Iterable[str | None]] | None = None,
-    seed: int = 0,
+    layouts: Layouts | None = None,
+    seed: int = DEFAULT_FOLD_SEED,
 ) -> Fold:
     """The exported model's split: no test part; the test part of fold 0 of repeat 0
     (:func:`plan_folds`: layout groups drawn with ``seed``, so a new key gives the same people) chooses the

@@ -24,6 +24,7 @@ from stages.common.io.episode_io import (
     read_episode,
     read_mcap,
 )
+from stages.common.io.splits import layout_of, participant_folds
 from stages.common.io.splits_file import splits_record
 from tests.stages.common.io.test_episode_io import _data
 from tests.stages.handoff.tiny_dataset import PARTICIPANTS, make_dataset
@@ -149,15 +150,49 @@ def test_splits_filter_episodes(tmp_path: Path) -> None:
     ds = open_dataset(dataset)
     with pytest.raises(ReaderError, match=r"no splits\.json"):
         ds.episodes(split="test")
-    record = splits_record(ds.manifest["episodes"], 5)
+    episodes = ds.manifest["episodes"]
+    layouts = [layout_of(miracle_reader.read_episode_meta(dataset / e["path"])) for e in episodes]
+    record = splits_record(episodes, 5, layouts=layouts)
+    assert record is not None
     (dataset / "splits.json").write_text(json.dumps(record))
     ds = open_dataset(dataset)
     test, fold1 = ds.episodes(split="test"), ds.episodes(split=1)
-    assert {i.participant for i in test} == {sorted(PARTICIPANTS)[0]} and len(test) == 2
-    assert {i.participant for i in fold1} == {sorted(PARTICIPANTS)[1]}
+    assert {i.participant for i in test} == set(record["recommended"]["test"]) and len(test) == 2
+    assert {i.participant for i in fold1} == set(record["folds"][1]["participants"])
     assert ds.episodes(split="train") == []
     with pytest.raises(ReaderError, match="choose one of"):
         ds.episodes(split="holdout")
+
+
+def test_an_old_splits_file_is_still_read(tmp_path: Path) -> None:
+    """Format 1 of splits.json (no grouped_by: sorted pseudonyms dealt round-robin), as older datasets
+    and bundles carry it."""
+    dataset = make_dataset(tmp_path / "dataset")
+    test, validation = participant_folds(PARTICIPANTS, 2)
+    old = {
+        "format_version": 1,
+        "unit": "participant",
+        "method": "stages.common.io.splits.participant_folds: the sorted pseudonyms dealt round-robin",
+        "k": 2,
+        "folds": [
+            {"fold": 0, "participants": test, "episodes": 2},
+            {"fold": 1, "participants": validation, "episodes": 2},
+        ],
+        "recommended": {
+            "rule": "fold 0 is the test set, fold 1 the validation set, the other folds the training set",
+            "train": [],
+            "validation": validation,
+            "test": test,
+            "episodes": {"train": 0, "validation": 2, "test": 2},
+        },
+        "blocks": "DeFINE's blocks are not a split",
+    }
+    schemas.validate("miracle.splits", old, "splits.json")
+    (dataset / "splits.json").write_text(json.dumps(old))
+    ds = open_dataset(dataset)
+    assert {i.participant for i in ds.episodes(split="test")} == set(test)
+    assert {i.participant for i in ds.episodes(split=1)} == set(validation)
+    assert ds.split_participants("validation") == validation and ds.episodes(split="train") == []
 
 
 def test_a_wrong_format_version_is_refused(tmp_path: Path) -> None:

@@ -18,6 +18,7 @@ from stages.common.io.bagit import write_checksums
 from stages.common.io.dataset import FRAME_COLUMNS, open_dataset, read_episode_meta, step_features
 from stages.common.io.episode_io import read_manifest
 from stages.common.io.hashing import sha256_file
+from stages.common.io.splits import layout_of, participant_folds
 from stages.common.io.splits_file import splits_record
 from stages.handoff import HandoffConfig, run
 from stages.handoff.errors import HandoffConfigError, HandoffInputError
@@ -47,7 +48,10 @@ def test_splits_travel_from_the_dataset_into_the_bundle(tiered_bundle: Path, ros
     assert (tiered_bundle / "splits.json").read_bytes() == (dataset / "splits.json").read_bytes()
     # a dataset that never went through `miracle tiers`: the handoff computes the same record
     computed = _json(rosbag_bundle / "splits.json")
-    assert computed == splits_record(read_manifest(rosbag_bundle)["episodes"], 5)
+    episodes = read_manifest(rosbag_bundle)["episodes"]
+    layouts = [layout_of(read_episode_meta(rosbag_bundle / e["path"])) for e in episodes]
+    assert computed == splits_record(episodes, 5, layouts=layouts)
+    assert computed["grouped_by"] == "participant" and computed["layouts"] == 1  # both share one layout
     by_split = _json(rosbag_bundle / "info.json")["counts"]["episodes_by_split"]
     assert sum(by_split.values()) == len(read_manifest(rosbag_bundle)["episodes"])  # counted from it too
     ds = open_dataset(tiered_bundle)
@@ -195,17 +199,33 @@ def test_verify_checks_the_shipped_reader_against_this_version(tiered_bundle: Pa
     ]
 
 
-def test_stale_splits_are_refused(tiered_bundle: Path, tmp_path: Path) -> None:
-    dataset = Path(shutil.copytree(tiered_bundle.parent / "dataset", tmp_path / "dataset"))
-    record = _json(dataset / "splits.json")
-    record["folds"][0]["participants"] = ["p-000000000000"]  # as if sessions had been added since
+def _with_splits(dataset: Path, record: dict[str, Any]) -> None:
+    """``record`` as the dataset's splits.json, listed with its new hash (as if written so)."""
     (dataset / "splits.json").write_text(json.dumps(record))
     manifest = _json(dataset / "manifest.json")
     for report in manifest["reports"]:
         if report["path"] == "splits.json":
             report["sha256"] = sha256_file(dataset / "splits.json")
     (dataset / "manifest.json").write_text(json.dumps(manifest))
+
+
+def test_stale_splits_are_refused(tiered_bundle: Path, tmp_path: Path) -> None:
+    dataset = Path(shutil.copytree(tiered_bundle.parent / "dataset", tmp_path / "dataset"))
+    record = _json(dataset / "splits.json")
+    stale = json.loads(json.dumps(record))
+    stale["folds"][0]["participants"] = ["p-000000000000"]  # as if sessions had been added since
+    _with_splits(dataset, stale)
     with pytest.raises(HandoffInputError, match=r"splits\.json: its folds do not hold exactly"):
+        run(HandoffConfig(dataset, tmp_path / "b", progress=False))
+    # format 1 (sorted pseudonyms round-robin: shares layouts between train and test) is not shipped
+    people = sorted({e["participant"] for e in read_manifest(dataset)["episodes"]})
+    old = {k: v for k, v in record.items() if k not in ("grouped_by", "fold_seed", "layouts")}
+    old = {k: v for k, v in old.items() if k != "participants_without_layout"} | {"format_version": 1}
+    old["folds"] = [
+        {"fold": i, "participants": f, "episodes": 2} for i, f in enumerate(participant_folds(people, 2))
+    ]
+    _with_splits(dataset, old)
+    with pytest.raises(HandoffInputError, match=r"splits\.json: format 1 .* run `miracle tiers`"):
         run(HandoffConfig(dataset, tmp_path / "b", progress=False))
 
 
