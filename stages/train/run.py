@@ -49,7 +49,7 @@ from stages.train.metrics import build_metrics
 from stages.train.report import write_report
 from stages.train.runfiles import WEIGHTS_NAME, run_spec, write_run, write_weights
 
-__all__ = ["TrainResult", "run", "train_on_demos"]
+__all__ = ["TrainResult", "plan_jobs", "run", "train_on_demos"]
 
 FINAL = "final"
 RULES_FILE = "rules.json"  # the final model's fitted rules, their scalars (stages.train.score)
@@ -116,6 +116,16 @@ def _plan_jobs(config: TrainConfig, demos: Sequence[Demo], grid: Grid, fp: str) 
             where = f"repeat-{fold.repeat}/" if fold.repeat else ""
             jobs.append(job(order, fold, f"{order}/{where}fold-{fold.index}"))
     return jobs
+
+
+def plan_jobs(
+    config: TrainConfig, demos: Sequence[Demo], grid: Grid, manifest_sha: str | None = None
+) -> list[FoldJob]:
+    """The jobs :func:`train_on_demos` runs on ``demos`` (in any order), as it plans them: the episodes in
+    content order, the final model's job first, then one per (order, fold), main order and repeat 0 first;
+    ``manifest_sha`` (the dataset manifest's SHA-256, as :func:`run` passes it) completes the fingerprint
+    the jobs' checkpoints carry."""
+    return _plan_jobs(config, content_order(demos), grid, _fingerprint(config, manifest_sha))
 
 
 def _layouts(demos: Sequence[Demo]) -> dict[str, set[str | None]]:
@@ -220,8 +230,7 @@ def train_on_demos(
     if not config.resume:
         shutil.rmtree(config.out / "checkpoints", ignore_errors=True)
     demos = content_order(demos)  # the key renames people and so reorders the manifest: not the model
-    fp = _fingerprint(config, manifest_sha)
-    jobs = _plan_jobs(config, demos, grid, fp)
+    jobs = plan_jobs(config, demos, grid, manifest_sha)
     outcomes = _run_jobs(config, jobs)
     final, scored = outcomes[0], outcomes[1:]
     _write_model(config, final, grid, manifest_sha, jobs[0])
