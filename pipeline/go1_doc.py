@@ -213,6 +213,13 @@ def _new_rooms(new: Summary, chase: Summary | None) -> list[str]:
     return _table(head, rows)
 
 
+def _at_end(v: Mapping[str, Any]) -> str:
+    """``k of n (p%)``: the trials whose Fréchet distance is attained in the last 10% of the person's
+    path; ``-`` for a report from before it was measured."""
+    k, n = v.get("frechet_at_end"), v.get("episodes")
+    return "-" if k is None or not n else f"{k} of {n} ({100 * k / n:.0f}%)"
+
+
 def _likeness(s: Summary) -> list[str]:
     like: Mapping[str, Any] = s.get("likeness") or {}
     if not like:
@@ -220,6 +227,7 @@ def _likeness(s: Summary) -> list[str]:
     paired: Mapping[str, Any] = s.get("likeness_paired") or {}
     human = s.get("groups", {}).get("human")
     by_group = s.get("baselines_by_group", {})
+    ends = any("frechet_at_end" in v for v in like.values())  # reports from before it lack them
     rows = []
     for n in sorted(like, key=lambda c: c != "policy"):  # the policy first, then the report's order
         v = like[n]
@@ -233,9 +241,12 @@ def _likeness(s: Summary) -> list[str]:
                 _fig(v.get("frechet_m"), v.get("frechet_ci95")),
                 "" if n == "policy" else _fig(p.get("dtw_difference_m"), p.get("dtw_ci95"), "+"),
                 "" if n == "policy" else _fig(p.get("frechet_difference_m"), p.get("frechet_ci95"), "+"),
+                *([_at_end(v), _fig(v.get("end_gap_m"), v.get("end_gap_ci95"))] if ends else []),
             ]
         )
     head = ["", "DTW", "Fréchet", "policy minus it, DTW", "policy minus it, Fréchet"]
+    if ends:
+        head += ["Fréchet attained at the end", "end gap"]
     lines = [*_table(head, rows), ""]
     pp: Mapping[str, Any] = s.get("likeness_people") or {}
     text = (
@@ -248,6 +259,11 @@ def _likeness(s: Summary) -> list[str]:
             f"; the people's own spread DTW {_fig(spread.get('dtw_m'), spread.get('dtw_ci95'))}, Fréchet "
             f"{_fig(spread.get('frechet_m'), spread.get('frechet_ci95'))}"
         )
+        if "frechet_at_end" in spread:
+            text += (
+                f", attained at the end in {_at_end(spread)}, end gap "
+                f"{_fig(spread.get('end_gap_m'), spread.get('end_gap_ci95'))}"
+            )
         gap = paired.get("people")
         if gap:
             text += (

@@ -10,6 +10,14 @@ where each went, not how fast (a person walked DeFINE at up to 2 m/s, the Go1 at
 - ``frechet``: the shortest leash over monotone couplings (Eiter and Mannila 1994),
   ``C(i, j) = max(d(i, j), min(C(i-1, j), C(i, j-1), C(i-1, j-1)))`` (metres).
 
+Where the Frechet distance is attained (:func:`frechet_pair`): the optimal coupling traced back from
+``(n, m)`` (each step to the predecessor of least ``C``, ties: the diagonal, then the step along ``a``,
+then along ``b``) and the first pair on it whose distance equals the Frechet distance. Robot paths end
+where the robot stopped, people walked on past the goal, so the leash is often longest at the end:
+:func:`path_distances` reports the person's arc fraction at that pair (``frechet_where``), whether it
+lies in the last ``END_FRACTION`` (10%) of the person's arc length (``frechet_at_end``), and the distance
+between the two paths' last points (``end_gap_m``).
+
 :func:`likeness_summary` turns a run's per-trial distances into the report's figures: every controller's
 against the people, the people's own spread (the ceiling), and the policy's paired differences.
 """
@@ -21,7 +29,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["dtw", "frechet", "likeness_summary", "path_distances", "resample"]
+__all__ = ["END_FRACTION", "dtw", "frechet", "frechet_pair", "likeness_summary", "path_distances", "resample"]
+
+END_FRACTION = 0.1  # frechet_at_end: the attaining pair in the last 10% of the person's arc length
 
 CI = Callable[[list[float]], list[float]]
 
@@ -70,42 +80,96 @@ def dtw(a: np.ndarray, b: np.ndarray) -> float:
     return float(total[n, m] / pairs[n, m])
 
 
-def frechet(a: np.ndarray, b: np.ndarray) -> float:
-    """Discrete Frechet distance (module doc), metres."""
+def _leash(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The Frechet table ``C`` (1-based, module doc) and the point distances ``d``."""
     n, m = len(a), len(b)
     d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
     c = _table(n, m, np.inf)
     for i, j in _diagonals(n, m):
         prev = np.minimum(np.minimum(c[i - 1, j], c[i, j - 1]), c[i - 1, j - 1])
         c[i, j] = np.maximum(d[i - 1, j - 1], prev)
-    return float(c[n, m])
+    return c, d
 
 
-def path_distances(robot: np.ndarray, human: np.ndarray, step_m: float = 0.1) -> dict[str, float]:
-    """``{"dtw_m", "frechet_m"}`` between two paths after resampling (module doc)."""
+def frechet(a: np.ndarray, b: np.ndarray) -> float:
+    """Discrete Frechet distance (module doc), metres."""
+    c, _ = _leash(a, b)
+    return float(c[len(a), len(b)])
+
+
+def frechet_pair(a: np.ndarray, b: np.ndarray) -> tuple[float, int, int]:
+    """The discrete Frechet distance and the pair ``(i, j)`` (0-based: ``a[i]``, ``b[j]``) attaining it:
+    the first such pair on the optimal coupling traced back from the end (module doc)."""
+    c, d = _leash(a, b)
+    n, m = len(a), len(b)
+    i, j, path = n, m, [(n - 1, m - 1)]
+    while (i, j) != (1, 1):
+        steps = ((i - 1, j - 1), (i - 1, j), (i, j - 1))  # min keeps the first of equals: the tie order
+        i, j = min(steps, key=lambda s: c[s])
+        path.append((i - 1, j - 1))
+    path.reverse()
+    k = int(np.argmax([d[p] for p in path]))
+    return float(c[n, m]), *path[k]
+
+
+def _arc(p: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+
+
+def path_distances(robot: np.ndarray, human: np.ndarray, step_m: float = 0.1) -> dict[str, Any]:
+    """Between two paths after resampling (module doc): ``dtw_m``, ``frechet_m``, ``frechet_where`` (the
+    person's arc-length fraction at the pair attaining the Frechet distance, 0 at their start, 1 at their
+    end; 1 for a person who did not move), ``frechet_at_end`` (``frechet_where >= 1 - END_FRACTION``:
+    attained in the last 10% of the person's path) and ``end_gap_m`` (from the robot's last point to the
+    person's last point)."""
     a, b = resample(robot, step_m), resample(human, step_m)
-    return {"dtw_m": round(dtw(a, b), 4), "frechet_m": round(frechet(a, b), 4)}
+    fre, _, j = frechet_pair(a, b)
+    s = _arc(b)
+    where = round(float(s[j] / s[-1]) if s[-1] > 0 else 1.0, 3)
+    return {
+        "dtw_m": round(dtw(a, b), 4),
+        "frechet_m": round(fre, 4),
+        "frechet_at_end": bool(where >= 1.0 - END_FRACTION),
+        "frechet_where": where,
+        "end_gap_m": round(float(np.hypot(*(a[-1] - b[-1]))), 4),
+    }
 
 
 def _mean(values: list[float]) -> float:
     return round(sum(values) / len(values), 4) if values else 0.0
 
 
-def _figure(dtw: list[float], fre: list[float], ci: CI) -> dict[str, Any]:
-    return {
+def _figure(got: list[dict[str, Any]], ci: CI) -> dict[str, Any]:
+    """Mean DTW and Frechet distance with intervals; where every trial has them (reports from before
+    they were measured do not), how many trials' Frechet distance is attained at the end (count and
+    share) and the mean end gap with its interval."""
+    dtw, fre = [g["dtw_m"] for g in got], [g["frechet_m"] for g in got]
+    out = {
         "episodes": len(dtw),
         "dtw_m": _mean(dtw),
         "dtw_ci95": ci(dtw),
         "frechet_m": _mean(fre),
         "frechet_ci95": ci(fre),
     }
+    if got and all("frechet_at_end" in g and "end_gap_m" in g for g in got):
+        at_end, gap = sum(bool(g["frechet_at_end"]) for g in got), [g["end_gap_m"] for g in got]
+        out.update(
+            frechet_at_end=at_end,
+            frechet_at_end_share=round(at_end / len(got), 4),
+            end_gap_m=_mean(gap),
+            end_gap_ci95=ci(gap),
+        )
+    return out
 
 
 def likeness_summary(records: list[dict[str, Any]], controllers: list[str], ci: CI) -> dict[str, Any]:
     """The human-likeness of a run, over its scenarios built from human trials (``records`` with a
     ``likeness`` entry; ``ci`` gives a 95% interval of a list's mean):
 
-    - ``likeness[controller]``: mean DTW and Frechet distance to the person's path, with intervals;
+    - ``likeness[controller]``: mean DTW and Frechet distance to the person's path, with intervals; and
+      where the trials have them, ``frechet_at_end`` (how many trials' Frechet distance is attained in
+      the last 10% of the person's path), ``frechet_at_end_share`` (that over the trials), ``end_gap_m``
+      (the mean distance between the robot's and the person's last points) and ``end_gap_ci95``;
     - ``likeness_people``: how many trials, people and layouts, and the people's own spread (the ceiling:
       each trial's person against another person on the same layout, start and goal, where there is one);
     - ``likeness_paired[controller]``: the policy's distance minus the controller's on the same trials,
@@ -121,7 +185,7 @@ def likeness_summary(records: list[dict[str, Any]], controllers: list[str], ci: 
     for c in controllers:
         got = [r["likeness"][c] for r in rows if c in r["likeness"]]
         if got:
-            out["likeness"][c] = _figure([g["dtw_m"] for g in got], [g["frechet_m"] for g in got], ci)
+            out["likeness"][c] = _figure(got, ci)
     humans = [r.get("human", {}) for r in rows]
     peers = [(r, h["people"]) for r, h in zip(rows, humans, strict=True) if h.get("people")]
     out["likeness_people"] = {
@@ -130,8 +194,7 @@ def likeness_summary(records: list[dict[str, Any]], controllers: list[str], ci: 
         "layouts": len({h["layout"] for h in humans if h.get("layout")}),
         "with_peer": len(peers),
         "held_out": next((str(h["held_out"]) for h in humans if h.get("held_out")), ""),
-        **({"people": _figure([p["dtw_m"] for _, p in peers], [p["frechet_m"] for _, p in peers], ci)}
-           if peers else {}),
+        **({"people": _figure([p for _, p in peers], ci)} if peers else {}),
     }  # fmt: skip
     if "policy" not in out["likeness"]:
         return out

@@ -84,20 +84,29 @@ def _groups(summary: dict[str, Any]) -> str:
     return "".join(out)
 
 
+def _ends(v: dict[str, Any]) -> list[str]:
+    """Where the Frechet distance is attained and the end gap (``-`` in reports from before them)."""
+    if "frechet_at_end" not in v:
+        return ["-", "-"]
+    share = f"{v['frechet_at_end']} of {v['episodes']} ({100 * v['frechet_at_end_share']:.0f}%)"
+    return [share, f"{fmt(v['end_gap_m'])} ({fmt(v['end_gap_ci95'])})"]
+
+
 def _likeness(summary: dict[str, Any]) -> str:
     like = summary.get("likeness")
     if not like:
         return "<p>No scenarios from human trials in this run (pass <code>--humans DATASET</code>).</p>"
     rows = [
         [html.escape(c), fmt(v["episodes"]), f"{fmt(v['dtw_m'])} ({fmt(v['dtw_ci95'])})",
-         f"{fmt(v['frechet_m'])} ({fmt(v['frechet_ci95'])})"]
+         f"{fmt(v['frechet_m'])} ({fmt(v['frechet_ci95'])})", *_ends(v)]
         for c, v in like.items()
     ]  # fmt: skip
     people = summary.get("likeness_people", {}).get("people")
     if people:
         rows.append(["two people, same layout (the ceiling)", fmt(people["episodes"]),
                      f"{fmt(people['dtw_m'])} ({fmt(people['dtw_ci95'])})",
-                     f"{fmt(people['frechet_m'])} ({fmt(people['frechet_ci95'])})"])  # fmt: skip
+                     f"{fmt(people['frechet_m'])} ({fmt(people['frechet_ci95'])})",
+                     *_ends(people)])  # fmt: skip
     n = summary.get("likeness_people", {})
     counts = (
         f"<p>{fmt(n.get('trials'))} trials of {fmt(n.get('participants'))} people, "
@@ -109,7 +118,9 @@ def _likeness(summary: dict[str, Any]) -> str:
          f"{fmt(v['frechet_difference_m'])} ({fmt(v['frechet_ci95'])})"]
         for c, v in summary.get("likeness_paired", {}).items()
     ]  # fmt: skip
-    table = _table(["", "trials", "DTW, m (95% CI)", "Frechet, m (95% CI)"], rows)
+    head = ["", "trials", "DTW, m (95% CI)", "Frechet, m (95% CI)",
+            "Frechet attained at the end (last 10% of the person's path)", "end gap, m (95% CI)"]  # fmt: skip
+    table = _table(head, rows)
     if not paired:
         return counts + table
     head = [

@@ -179,3 +179,17 @@ def test_the_peoples_spread_is_named_when_measured() -> None:
     like = render_blocks({"default": default, "zeros": ZEROS, "new": NEW})["likeness"]
     assert "12 trials with a peer; the people's own spread DTW 0.41 (0.30-0.52), Fréchet -" in like
     assert "the policy minus it DTW +0.17 (+0.05 to +0.29), Fréchet -." in like
+
+
+def test_where_the_frechet_distance_is_attained_is_shown_when_measured() -> None:
+    default = json.loads(json.dumps(DEFAULT))
+    default["likeness"]["policy"].update(
+        episodes=30, frechet_at_end=22, frechet_at_end_share=0.7333, end_gap_m=2.2443, end_gap_ci95=[1.9, 2.6]
+    )
+    default["likeness_people"]["people"] = {"dtw_m": 0.41, "frechet_m": 1.2, "episodes": 12,
+                                            "frechet_at_end": 6, "end_gap_m": 0.8}  # fmt: skip
+    like = render_blocks({"default": default, "zeros": ZEROS, "new": NEW})["likeness"]
+    assert "| Fréchet attained at the end | end gap |" in like
+    assert "| policy (26/30) | 0.58 (0.46-0.73) | 1.46 | | | 22 of 30 (73%) | 2.24 (1.90-2.60) |" in like
+    assert "| chase | 0.80 (0.69-0.93) | 1.89 | -0.22 (-0.28 to -0.17) | - | - | - |" in like  # an old row
+    assert "Fréchet 1.20, attained at the end in 6 of 12 (50%), end gap 0.80." in like

@@ -12,7 +12,14 @@ from stages.common.io.dataset import EpisodeInfo
 from stages.common.io.hashing import sha256_file
 from stages.validate_go1.errors import ScenarioError
 from stages.validate_go1.humans import human_trials, person_order
-from stages.validate_go1.likeness import dtw, frechet, likeness_summary, path_distances, resample
+from stages.validate_go1.likeness import (
+    dtw,
+    frechet,
+    frechet_pair,
+    likeness_summary,
+    path_distances,
+    resample,
+)
 from stages.validate_go1.report import bootstrap_ci
 from tests.stages.handoff.tiny_dataset import PARTICIPANTS, make_dataset
 
@@ -37,6 +44,39 @@ def test_distances_of_known_paths() -> None:
     assert 0 < near["dtw_m"] < far["dtw_m"]
     # time does not matter: the same path walked at another speed is at distance 0
     assert path_distances(np.repeat(a, 3, axis=0), a)["dtw_m"] == pytest.approx(0.0, abs=1e-9)
+
+
+def _line(x0: float, x1: float, y: float = 0.0) -> np.ndarray:
+    return np.stack([np.linspace(x0, x1, 11), np.full(11, y)], axis=1)
+
+
+def test_where_the_frechet_distance_is_attained() -> None:
+    person = _line(0.0, 5.0)  # the person walks on past the goal at x = 3
+    stopped = _line(0.0, 3.0)  # the robot stops there, on the person's line
+    value, i, j = frechet_pair(resample(stopped), resample(person))
+    assert value == frechet(resample(stopped), resample(person)) == pytest.approx(2.0)
+    assert (i, j) == (len(resample(stopped)) - 1, len(resample(person)) - 1)  # the two last points
+    end = path_distances(stopped, person)
+    assert end["frechet_at_end"] and end["frechet_where"] == 1.0 and end["end_gap_m"] == pytest.approx(2.0)
+    # a spike 1.5 m off the line halfway, then on to the person's end: the leash is longest in the middle
+    bump = np.array([[0.0, 0.0], [2.5, 0.0], [2.5, 1.5], [2.5, 0.0], [5.0, 0.0]])
+    mid = path_distances(bump, person)
+    assert mid["frechet_m"] == pytest.approx(1.5, abs=1e-6) and not mid["frechet_at_end"]
+    assert mid["frechet_where"] == 0.5 and mid["end_gap_m"] == 0.0
+    # the same distances as before, the new figures beside them
+    assert {k: mid[k] for k in ("dtw_m", "frechet_m")} == {
+        "dtw_m": round(dtw(resample(bump), resample(person)), 4),
+        "frechet_m": round(frechet(resample(bump), resample(person)), 4),
+    }
+    # the last 10% of the person's arc length counts as the end: 4.6 of 5 m is, 4.4 is not
+    assert path_distances(_line(0.0, 0.4), person)["frechet_where"] == 1.0  # stopped at 0.4: the end pair
+    near = path_distances(np.array([[0.0, 0.0], [4.6, 0.0], [4.6, 1.2], [4.6, 0.0], [5.0, 0.0]]), person)
+    far = path_distances(np.array([[0.0, 0.0], [4.4, 0.0], [4.4, 1.2], [4.4, 0.0], [5.0, 0.0]]), person)
+    assert near["frechet_where"] == pytest.approx(0.92) and near["frechet_at_end"]
+    assert far["frechet_where"] == pytest.approx(0.88) and not far["frechet_at_end"]
+    # a person who did not move: everything is at their end
+    still = path_distances(stopped, np.zeros((3, 2)))
+    assert still["frechet_where"] == 1.0 and still["frechet_at_end"] and still["end_gap_m"] == 3.0
 
 
 def test_human_trials_rebuild_the_held_out_persons_test_trial(tmp_path: Path) -> None:
@@ -104,6 +144,27 @@ def test_likeness_summary_gives_the_ceiling_and_paired_differences() -> None:
     assert likeness_summary(records[3:], ["policy"], bootstrap_ci) == {}
 
 
+def test_likeness_summary_counts_the_ends_where_the_trials_have_them() -> None:
+    records = [_record(k % 2, "AB"[k % 2], None, policy=0.5, circle_fit=0.6) for k in range(4)]
+    old = likeness_summary(records, ["policy", "circle_fit"], bootstrap_ci)
+    for k, r in enumerate(records):  # the policy's Frechet at the end in 3 of 4 trials, circle_fit's in 1
+        r["likeness"]["policy"].update(frechet_at_end=k < 3, frechet_where=0.95, end_gap_m=1.0 + k)
+        r["likeness"]["circle_fit"].update(frechet_at_end=k == 0, frechet_where=0.5, end_gap_m=0.5)
+    out = likeness_summary(records, ["policy", "circle_fit"], bootstrap_ci)
+    pol, cf = out["likeness"]["policy"], out["likeness"]["circle_fit"]
+    assert pol["frechet_at_end"] == 3 and pol["frechet_at_end_share"] == 0.75 and pol["end_gap_m"] == 2.5
+    assert pol["end_gap_ci95"][0] < 2.5 < pol["end_gap_ci95"][1]
+    assert cf["frechet_at_end"] == 1 and cf["frechet_at_end_share"] == 0.25
+    assert cf["end_gap_m"] == 0.5 and cf["end_gap_ci95"] == [0.5, 0.5]
+    # the existing figures are unchanged; records from before the new fields give none of them
+    for c in ("policy", "circle_fit"):
+        assert {k: v for k, v in out["likeness"][c].items() if k in old["likeness"][c]} == old["likeness"][c]
+        assert "frechet_at_end" not in old["likeness"][c] and "end_gap_m" not in old["likeness"][c]
+    assert out["likeness_paired"] == old["likeness_paired"]
+    del records[0]["likeness"]["policy"]["frechet_at_end"]  # one trial without them: not counted at all
+    assert "frechet_at_end" not in likeness_summary(records, ["policy"], bootstrap_ci)["likeness"]["policy"]
+
+
 def _reference(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     """DTW (mean matched distance on the best alignment, ties: diagonal, then a, then b) and discrete
     Frechet by the textbook cell-by-cell recurrences."""
@@ -131,6 +192,8 @@ def test_dtw_and_frechet_equal_the_cell_by_cell_recurrences() -> None:
         b[: m // 3] = np.round(b[: m // 3])
         want_dtw, want_frechet = _reference(a, b)
         assert dtw(a, b) == pytest.approx(want_dtw, rel=1e-12) and frechet(a, b) == want_frechet
+        value, i, j = frechet_pair(a, b)  # the same value, attained at a pair of points
+        assert value == want_frechet and math.dist(a[i], b[j]) == pytest.approx(value, rel=1e-12)
 
 
 def test_the_report_shows_the_ceiling_the_paired_differences_and_the_camera() -> None:
@@ -166,6 +229,12 @@ def test_the_report_shows_the_ceiling_the_paired_differences_and_the_camera() ->
         "3 trials of 2 people, 2 layouts" in page and "the ceiling" in page and "policy minus chase" in page
     )
     assert "600 readings: 12.0 ms each" in page and "None" not in page
+    assert "Frechet attained at the end" in page  # '-': these trials have no end figures
+    records[0]["likeness"]["policy"].update(frechet_at_end=True, frechet_where=1.0, end_gap_m=2.0)
+    records[1]["likeness"]["policy"].update(frechet_at_end=False, frechet_where=0.4, end_gap_m=1.0)
+    records[2]["likeness"]["policy"].update(frechet_at_end=True, frechet_where=0.95, end_gap_m=3.0)
+    s = build_summary(records, _Policy(), "a" * 64, robot, {"seed": 0})  # type: ignore[arg-type]
+    assert "<td>2 of 3 (67%)</td><td>2.00 (" in report_html(s, recorded=False)
 
 
 def test_people_are_ordered_by_their_trials_not_their_pseudonyms() -> None:

@@ -168,6 +168,7 @@ def test_human_trials_join_the_suite_with_distances_to_the_humans(small_policy: 
     like = s["likeness"]
     assert set(like) == {"policy", "running_mean"} and all(v["episodes"] == 1 for v in like.values())
     assert 0.0 < like["policy"]["dtw_m"] <= like["policy"]["frechet_m"]
+    assert like["policy"]["frechet_at_end"] in (0, 1) and like["policy"]["end_gap_m"] >= 0.0  # schema-checked
     record = json.loads((out / "scenarios" / "human00.json").read_text())
     assert record["human"]["episode"].startswith("p-") and record["human"]["path"][0] == [0.0, -4.0]
 
