@@ -13,7 +13,8 @@ The **headline** is the hidden-goal scenarios only (a light circling a goal noth
 static-light group, which tests walking, nor the human trials, which are for likeness): the policy's and
 every baseline's aggregate there, and the paired differences.
 
-Groups: every scenario ``group`` value, and ``with_push`` / ``with_obstacles`` across groups, for the
+Groups: every scenario ``group`` value, and ``with_push`` / ``with_obstacles`` / ``wide_orbit`` (a light
+circle wider than ``WIDE_ORBIT_M``) across groups, for the
 policy (``groups``) and for each baseline (``baselines_by_group``). ``comparisons[group][baseline]`` is the
 policy's success rate and SPL minus the baseline's on the same scenarios, each with a paired bootstrap 95%
 interval (the scenarios resampled together).
@@ -82,9 +83,12 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+WIDE_ORBIT_M = 1.0  # a light circle wider than this is "wide" (DeFINE: 0.75 m training, 1.5 m test blocks)
+
 _GROUP_TESTS: dict[str, Callable[[dict[str, Any]], bool]] = {
     "with_push": lambda sc: bool(sc.get("pushes")),
     "with_obstacles": lambda sc: bool(sc.get("obstacles")),
+    "wide_orbit": lambda sc: float((sc.get("light_orbit") or {}).get("radius_m", 0.0)) > WIDE_ORBIT_M,
 }
 
 

@@ -47,7 +47,7 @@ from stages.validate_go1.threads import one_blas_thread
 
 __all__ = ["CODE_VERSION", "Result", "run"]
 
-CODE_VERSION = "go1-validation/5"  # bump when results of the same inputs change
+CODE_VERSION = "go1-validation/6"  # bump when results of the same inputs change
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,13 @@ nothing. Layouts are DeFINE's room with its goals and start corners, and six nov
 jitters (0.1 m), every fourth blinks (lit 70 % of the time).
 
 Every scenario draws its foot/floor friction scale from ``U(0.7, 1.3)`` and a trunk payload from
-``U(-0.5, 2.0)`` kg; every second one a push of 30-60 N for 0.1 s at 3-8 s. Everything comes from
-``np.random.default_rng(seed)`` (the hidden group from ``default_rng([seed, 1])``): same seed, same suite.
+``U(-0.5, 2.0)`` kg; half of them a push of 30-60 N for 0.1 s at 3-8 s: every second static-light
+scenario, and in the hidden group one of each layout's two orbits, alternately the narrow and the wide
+one (scenario ``i`` is pushed when ``i mod 4`` is 1 or 2), so the push and the orbit's radius are
+crossed, not confounded (up to code version ``go1-validation/5`` every wide orbit was pushed and every
+narrow one not, and a miss in the pushed rooms could not be told from one in the wide circles).
+Everything comes from ``np.random.default_rng(seed)`` (the hidden group from ``default_rng([seed, 1])``):
+same seed, same suite.
 """
 
 from __future__ import annotations
@@ -73,9 +78,9 @@ def _body(rng: np.random.Generator) -> tuple[float, float]:
     return round(float(rng.uniform(0.7, 1.3)), 3), round(float(rng.uniform(-0.5, 2.0)), 3)
 
 
-def _disturbances(rng: np.random.Generator, i: int) -> tuple[float, tuple[Push, ...], float, float]:
-    """Scenario ``i``'s heading, pushes (every other one), friction scale and payload, drawn in this order."""
-    pushes = (_push(rng),) if i % 2 == 1 else ()
+def _disturbances(rng: np.random.Generator, pushed: bool) -> tuple[float, tuple[Push, ...], float, float]:
+    """A scenario's heading, pushes (one when ``pushed``), friction scale and payload, drawn in this order."""
+    pushes = (_push(rng),) if pushed else ()
     heading = round(float(rng.uniform(-math.pi, math.pi)), 4)
     friction, payload = _body(rng)
     return heading, pushes, friction, payload
@@ -102,7 +107,7 @@ def static_light_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
             goal[1] + LIGHT_OFFSET * math.sin(angle),
             LIGHT_HEIGHT,
         )
-        heading, pushes, friction, payload = _disturbances(rng, i)
+        heading, pushes, friction, payload = _disturbances(rng, pushed=i % 2 == 1)
         out.append(
             Scenario(
                 name=f"s{i:02d}",
@@ -138,7 +143,7 @@ def hidden_goal_suite(rng: np.random.Generator, n: int) -> list[Scenario]:
             jitter_m=0.1 if i % 3 == 2 else 0.0,
             visible_fraction=0.7 if i % 4 == 3 else 1.0,
         )
-        heading, pushes, friction, payload = _disturbances(rng, i)
+        heading, pushes, friction, payload = _disturbances(rng, pushed=i % 4 in (1, 2))
         out.append(
             Scenario(
                 name=f"h{i:02d}",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +49,10 @@ def test_default_suite_has_both_groups_and_is_deterministic() -> None:
     assert (6.0, 6.0) in sizes and (12.0, 9.0) in sizes and (10.0, 10.0) in sizes
     assert sum(bool(s.obstacles) for s in hidden) >= 6 and sum(not s.novel for s in hidden) >= 8
     assert sum(bool(s.pushes) for s in suite) >= len(suite) // 3
+    # the push and the orbit's radius are crossed in the hidden group: every pairing is there, none rules
+    cells = Counter((s.orbit.radius_m, bool(s.pushes)) for s in hidden)
+    assert set(cells) == {(0.75, False), (0.75, True), (1.5, False), (1.5, True)}
+    assert min(cells.values()) >= len(hidden) // 6
     assert any(s.orbit.jitter_m > 0 for s in hidden) and any(s.orbit.visible_fraction < 1 for s in hidden)
     doc = {"format_version": 1, "scenarios": [s.to_dict() for s in suite]}
     schemas.validate("miracle.scenarios", doc, "default suite")
