@@ -229,8 +229,8 @@ def train_on_demos(
     """Everything after loading: folds, training, baselines, metrics, the final model, figures."""
     if not config.resume:
         shutil.rmtree(config.out / "checkpoints", ignore_errors=True)
-    demos = content_order(demos)  # the key renames people and so reorders the manifest: not the model
-    jobs = plan_jobs(config, demos, grid, manifest_sha)
+    demos = content_order(demos)  # jobs, metrics and figures: the key renames people, it cannot reorder these
+    jobs = _plan_jobs(config, demos, grid, _fingerprint(config, manifest_sha))  # as plan_jobs, sorted once
     outcomes = _run_jobs(config, jobs)
     final, scored = outcomes[0], outcomes[1:]
     _write_model(config, final, grid, manifest_sha, jobs[0])
