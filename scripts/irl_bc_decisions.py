@@ -39,14 +39,13 @@ from stages.common.io.atomic import atomic_open, atomic_write_json, atomic_write
 from stages.common.io.hashing import sha256_file
 from stages.common.nav.mdp import EXIT, Grid
 from stages.common.nav.policy import read_weights
-from stages.train.augment import symmetric_copies
-from stages.train.bc import BCModel, bc_arrays, load_bc, train_bc
+from stages.train.bc import BCModel, bc_arrays, load_bc
 from stages.train.config import TrainConfig
 from stages.train.curriculum import curriculum_stages
 from stages.train.data import seconds_per_step
 from stages.train.demos import Demo
 from stages.train.evaluate import CausalPlans, causal_plans
-from stages.train.jobs import FoldJob, new_model
+from stages.train.jobs import FoldJob, job_bc, new_model
 from stages.train.kinds import encode_for
 from stages.train.loading import load_demos
 from stages.train.run import plan_jobs
@@ -192,18 +191,9 @@ def fold_bc(fold: Fold, out: Path) -> tuple[BCModel, int, Path]:
         )
         return model, int(meta["best_epoch"]), path
     train = [d for d in job.train if d.n_moves < horizon]
-    bc_train = symmetric_copies(train, job.grid)[0] if job.fit.augment else train
-    tqdm.write(f"fold {fold.k}: behaviour cloning, {len(bc_train)} episodes, at most {job.bc_epochs} epochs")
-    model, epoch = train_bc(
-        bc_train,
-        encode_for(bc_train, job.grid, fold.spec, horizon),
-        hidden=job.hidden,
-        epochs=job.bc_epochs,
-        lr=job.fit.lr,
-        seed=job.fit.seed,
-        validation=(val, val_data) if val_data is not None else None,
-        progress=True,
-    )
+    tqdm.write(f"fold {fold.k}: behaviour cloning of {len(train)} episodes, at most {job.bc_epochs} epochs")
+    validation = (val, val_data) if val_data is not None else None
+    model, epoch = job_bc(job, fold.spec, train, validation, progress=True)
     _save(path, bc_arrays(model), {"key": key, "best_epoch": epoch})
     return model, epoch, path
 

@@ -25,7 +25,7 @@ import torch
 from stages.common.nav.mdp import Grid
 from stages.common.nav.reward_features import FeatureSpec
 from stages.train.augment import symmetric_copies
-from stages.train.bc import bc_arrays, train_bc
+from stages.train.bc import BCModel, bc_arrays, train_bc
 from stages.train.curriculum import train_order
 from stages.train.data import seconds_per_step, stay_probability
 from stages.train.demos import Demo
@@ -41,6 +41,7 @@ __all__ = [
     "FoldJob",
     "FoldOutcome",
     "fit_rules",
+    "job_bc",
     "new_model",
     "run_fold_job",
 ]
@@ -121,6 +122,29 @@ def fit_rules(
     return models, records
 
 
+def job_bc(
+    job: FoldJob,
+    spec: FeatureSpec,
+    train: Sequence[Demo],
+    validation: tuple[Sequence[Demo], Any] | None,
+    *,
+    progress: bool | None = None,
+) -> tuple[BCModel, int]:
+    """The job's behaviour cloning and its best epoch: ``train`` (the job's episodes within the horizon) in
+    their symmetry copies when the fit augments, chosen on ``validation`` (episodes, their encoding)."""
+    bc_train = symmetric_copies(train, job.grid)[0] if job.fit.augment else train
+    return train_bc(
+        bc_train,
+        encode_for(bc_train, job.grid, spec, job.fit.horizon),
+        hidden=job.hidden,
+        epochs=job.bc_epochs,
+        lr=job.fit.lr,
+        seed=job.fit.seed,
+        validation=validation,
+        progress=job.progress if progress is None else progress,
+    )
+
+
 def run_fold_job(job: FoldJob) -> FoldOutcome:
     """Train ``job.order`` (resuming from its checkpoints), BC for the main order, and score the fold."""
     torch.set_num_threads(1)
@@ -149,17 +173,7 @@ def run_fold_job(job: FoldJob) -> FoldOutcome:
         sight_val = encode_rules(val, job.grid, spec, horizon) if val else None
         rules, rule_records = fit_rules(encode_rules(train, job.grid, spec, horizon), sight_val, job.fit)
     if job.with_bc and (job.test or job.fold is None):  # the final model's BC goes to RUN/bc.npz
-        bc_train = symmetric_copies(train, job.grid)[0] if job.fit.augment else train
-        bc, bc_epoch = train_bc(
-            bc_train,
-            encode_for(bc_train, job.grid, spec, horizon),
-            hidden=job.hidden,
-            epochs=job.bc_epochs,
-            lr=job.fit.lr,
-            seed=job.fit.seed,
-            validation=(val, val_data) if val_data is not None else None,
-            progress=job.progress,
-        )
+        bc, bc_epoch = job_bc(job, spec, train, (val, val_data) if val_data is not None else None)
     results: list[EpisodeResult] = []
     if job.test:
         test_rules = encode_rules(job.test, job.grid, spec, horizon) if rules else None

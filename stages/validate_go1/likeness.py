@@ -36,12 +36,17 @@ END_FRACTION = 0.1  # frechet_at_end: the attaining pair in the last 10% of the 
 CI = Callable[[list[float]], list[float]]
 
 
+def _arc(p: np.ndarray) -> np.ndarray:
+    """Cumulative arc length along ``p (N, 2)``, from 0."""
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+
+
 def resample(path: np.ndarray, step_m: float = 0.1) -> np.ndarray:
     """``path (N, 2)`` at equal arc-length steps of ``step_m`` (its end point kept)."""
     p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
     if len(p) < 2:
         return p
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+    s = _arc(p)
     if s[-1] <= 0:
         return p[:1]
     at = np.append(np.arange(0.0, s[-1], step_m), s[-1])
@@ -110,10 +115,6 @@ def frechet_pair(a: np.ndarray, b: np.ndarray) -> tuple[float, int, int]:
     path.reverse()
     k = int(np.argmax([d[p] for p in path]))
     return float(c[n, m]), *path[k]
-
-
-def _arc(p: np.ndarray) -> np.ndarray:
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
 
 
 def path_distances(robot: np.ndarray, human: np.ndarray, step_m: float = 0.1) -> dict[str, Any]:
